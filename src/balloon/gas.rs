@@ -1,0 +1,66 @@
+//! The lifting gas: helium properties, superpressure and the balloon's volume (eqs 39–41).
+
+/// Specific gas constant of helium, J/(kg K) (MODEL.md §3).
+pub const R_HE_J_KG_K: f64 = 2077.1;
+/// Specific heat of helium at constant pressure, J/(kg K).
+pub const CP_HE_J_KG_K: f64 = 5193.0;
+/// Specific heat of helium at constant volume, J/(kg K).
+pub const CV_HE_J_KG_K: f64 = 3116.0;
+/// Heat-capacity ratio of helium.
+pub const GAMMA_HE: f64 = 5.0 / 3.0;
+/// Prandtl number of helium (MODEL.md §3).
+pub const PRANDTL_HE: f64 = 0.68;
+
+/// Viscosity of helium, Pa s: 1.865e-5 (T/273.15)^0.66.
+pub fn helium_viscosity_pa_s(temperature_k: f64) -> f64 {
+    1.865e-5 * (temperature_k / 273.15).powf(0.66)
+}
+
+/// Thermal conductivity of helium, W/(m K): 0.1417 (T/273.15)^0.7.
+pub fn helium_conductivity_w_m_k(temperature_k: f64) -> f64 {
+    0.1417 * (temperature_k / 273.15).powf(0.7)
+}
+
+/// Mean pressure excess of the gas over the air, Pa: ΔP = 0.517 g (ρ_air − ρ_g) V^(1/3) (eq 39).
+pub fn superpressure_pa(gravity_m_s2: f64, air_density: f64, gas_density: f64, volume_m3: f64) -> f64 {
+    0.517 * gravity_m_s2 * (air_density - gas_density) * volume_m3.cbrt()
+}
+
+/// The gas bubble at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GasBubble {
+    /// Volume the gas would take at ambient pressure + ΔP, unconstrained by the envelope, m³.
+    pub free_volume_m3: f64,
+    /// Actual volume, capped at the design volume, m³.
+    pub volume_m3: f64,
+    pub density_kg_m3: f64,
+    pub superpressure_pa: f64,
+}
+
+impl GasBubble {
+    /// Solves V = m R T/(P_air + ΔP(V)) by two fixed-point passes from V = m R T/P_air (ΔP/P is below
+    /// 0.5 %, so two passes leave an error of order (ΔP/P)³), then caps V at the design volume.
+    pub fn solve(
+        helium_mass_kg: f64,
+        gas_temperature_k: f64,
+        air_pressure_pa: f64,
+        air_density: f64,
+        gravity_m_s2: f64,
+        design_volume_m3: f64,
+    ) -> Self {
+        let mrt = helium_mass_kg * R_HE_J_KG_K * gas_temperature_k;
+        let mut v = mrt / air_pressure_pa;
+        for _ in 0..2 {
+            let dp = superpressure_pa(gravity_m_s2, air_density, helium_mass_kg / v, v);
+            v = mrt / (air_pressure_pa + dp);
+        }
+        let volume_m3 = v.min(design_volume_m3);
+        let density_kg_m3 = helium_mass_kg / volume_m3;
+        Self {
+            free_volume_m3: v,
+            volume_m3,
+            density_kg_m3,
+            superpressure_pa: superpressure_pa(gravity_m_s2, air_density, density_kg_m3, volume_m3),
+        }
+    }
+}

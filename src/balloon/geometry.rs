@@ -1,0 +1,39 @@
+//! Shape of a zero-pressure balloon with shape factor 0.2 (paper eqs 33–38, Farley 2005).
+
+use std::f64::consts::PI;
+
+/// Top-view diameter, m: D = 1.383 V^(1/3) (eq 33).
+pub fn diameter_m(volume_m3: f64) -> f64 {
+    1.383 * volume_m3.cbrt()
+}
+
+/// Top-view projected area, m²: π D²/4 (eq 34).
+pub fn top_area_m2(volume_m3: f64) -> f64 {
+    let d = diameter_m(volume_m3);
+    PI * d * d / 4.0
+}
+
+/// Sunlit projected area, m²: A_top [0.9125 + 0.0875 cos(π − 2h)] (eq 35).
+pub fn projected_area_m2(top_area_m2: f64, solar_elevation_rad: f64) -> f64 {
+    top_area_m2 * (0.9125 + 0.0875 * (PI - 2.0 * solar_elevation_rad).cos())
+}
+
+/// Surface of the gas bubble, m²: 4.94 V^(2/3) (eq 36).
+pub fn surface_area_m2(volume_m3: f64) -> f64 {
+    4.94 * volume_m3.cbrt().powi(2)
+}
+
+/// Crenellated (exposed gore) area, m².
+///
+/// **[repair]** eq 37 as printed gives twice the design area when full; with the factor ½,
+/// A_surf1 = 4.94 V_d^(2/3) (1 − cos(π L/L_d))/2 and L/L_d = min(1, (V/V_d)^(1/3)), a full balloon has
+/// A_surf1 = A_surf.
+pub fn crenellated_area_m2(volume_m3: f64, design_volume_m3: f64) -> f64 {
+    let l_ratio = (volume_m3 / design_volume_m3).cbrt().min(1.0);
+    surface_area_m2(design_volume_m3) * (1.0 - (PI * l_ratio).cos()) / 2.0
+}
+
+/// Effective convective area, m²: 0.65 A_surf + 0.35 A_surf1 (eq 38).
+pub fn effective_area_m2(volume_m3: f64, design_volume_m3: f64) -> f64 {
+    0.65 * surface_area_m2(volume_m3) + 0.35 * crenellated_area_m2(volume_m3, design_volume_m3)
+}

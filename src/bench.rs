@@ -1,0 +1,42 @@
+//! Timing of the baseline flight, shared by `zpb bench` and `cargo bench`.
+
+use crate::{simulate, FlightOutcome, Scenario, SimOptions, Strategy, ZpbError};
+use std::time::Instant;
+
+/// Result of timing repeated baseline flights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BenchReport {
+    pub runs: usize,
+    pub mean_ms: f64,
+    pub min_ms: f64,
+    pub max_ms: f64,
+    pub flight_time_h: f64,
+    pub rhs_evaluations: usize,
+    pub accepted_steps: usize,
+}
+
+/// Flies the embedded paper baseline `runs` times (after one warm-up) on this thread.
+pub fn time_baseline(runs: usize) -> Result<BenchReport, ZpbError> {
+    let scenario = Scenario::embedded_default();
+    let strategy = Strategy::None;
+    let opts = SimOptions::default();
+    let warm = simulate(&scenario, &strategy, &opts)?;
+    assert_eq!(warm.outcome, FlightOutcome::Landed, "the baseline lands");
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs.max(1) {
+        let t0 = Instant::now();
+        let f = simulate(&scenario, &strategy, &opts)?;
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+        std::hint::black_box(f);
+    }
+    let n = times.len() as f64;
+    Ok(BenchReport {
+        runs: times.len(),
+        mean_ms: times.iter().sum::<f64>() / n,
+        min_ms: times.iter().copied().fold(f64::MAX, f64::min),
+        max_ms: times.iter().copied().fold(f64::MIN, f64::max),
+        flight_time_h: warm.final_time_s / 3600.0,
+        rhs_evaluations: warm.rhs_evaluations,
+        accepted_steps: warm.accepted_steps,
+    })
+}

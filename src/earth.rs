@@ -1,0 +1,58 @@
+//! WGS-84 Earth: radii of curvature, normal gravity with height, and geodesics on the ellipsoid.
+
+/// WGS-84 semi-major axis, m (NIMA TR8350.2).
+pub const A_M: f64 = 6_378_137.0;
+/// WGS-84 first eccentricity squared (NIMA TR8350.2).
+pub const E2: f64 = 6.694_379_990_14e-3;
+/// WGS-84 flattening (NIMA TR8350.2).
+pub const F: f64 = 1.0 / 298.257_223_563;
+/// Somigliana equatorial normal gravity, m/s² (NIMA TR8350.2 eq 4-1).
+const GAMMA_E: f64 = 9.780_325_335_9;
+/// Somigliana constant k (NIMA TR8350.2 eq 4-1).
+const SOMIGLIANA_K: f64 = 0.001_931_852_652_41;
+/// m = ω²a²b/GM (NIMA TR8350.2 Table 3.3).
+const M_RATIO: f64 = 0.003_449_786_506_84;
+/// Mean Earth radius used for view factors and the horizon dip, m (MODEL.md §2.3–2.4).
+pub const MEAN_RADIUS_M: f64 = 6_371_000.0;
+
+/// Meridian radius of curvature R_M, m (paper eq 26).
+pub fn meridian_radius_m(latitude_rad: f64) -> f64 {
+    let s = latitude_rad.sin();
+    let w = 1.0 - E2 * s * s;
+    A_M * (1.0 - E2) / (w * w.sqrt())
+}
+
+/// Normal (prime-vertical) radius of curvature R_N, m (paper eq 27).
+pub fn normal_radius_m(latitude_rad: f64) -> f64 {
+    let s = latitude_rad.sin();
+    A_M / (1.0 - E2 * s * s).sqrt()
+}
+
+/// WGS-84 normal gravity at latitude and height above the ellipsoid, m/s².
+///
+/// **[repair]** the paper's eq 29 is the surface value only; at 20 km that is 0.6 % too high. The
+/// height correction is NIMA TR8350.2 eq 4-3.
+pub fn gravity_m_s2(latitude_rad: f64, altitude_m: f64) -> f64 {
+    let s2 = latitude_rad.sin().powi(2);
+    let surface = GAMMA_E * (1.0 + SOMIGLIANA_K * s2) / (1.0 - E2 * s2).sqrt();
+    let h = altitude_m / A_M;
+    surface * (1.0 - 2.0 * h * (1.0 + F + M_RATIO - 2.0 * F * s2) + 3.0 * h * h)
+}
+
+/// Geodesic distance (m) and forward azimuth (degrees from north, 0–360) from point 1 to point 2 on
+/// the WGS-84 ellipsoid (Karney's algorithm via geographiclib-rs).
+pub fn geodesic_inverse(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64) -> (f64, f64) {
+    use geographiclib_rs::{Geodesic, InverseGeodesic};
+    let (s12, azi1, _azi2, _a12): (f64, f64, f64, f64) =
+        Geodesic::wgs84().inverse(lat1_deg, lon1_deg, lat2_deg, lon2_deg);
+    (s12, azi1.rem_euclid(360.0))
+}
+
+/// Great-circle distance on the mean sphere (haversine), m: a cheap proxy used to find the farthest
+/// sample before the geodesic measures it.
+pub fn haversine_m(lat1_rad: f64, lon1_rad: f64, lat2_rad: f64, lon2_rad: f64) -> f64 {
+    let dlat = lat2_rad - lat1_rad;
+    let dlon = lon2_rad - lon1_rad;
+    let a = (dlat / 2.0).sin().powi(2) + lat1_rad.cos() * lat2_rad.cos() * (dlon / 2.0).sin().powi(2);
+    2.0 * MEAN_RADIUS_M * a.sqrt().min(1.0).asin()
+}

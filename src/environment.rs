@@ -1,0 +1,69 @@
+//! Everything outside the balloon at one point in space and time: atmosphere, gravity, wind, Sun and
+//! the radiative environment. Built only from the environment modules; it never sees the balloon.
+
+use crate::atmosphere::{AirState, Ussa1976, P0_PA};
+use crate::balloon::heat::RadiativeEnvironment;
+use crate::earth;
+use crate::radiation;
+use crate::sun::{self, SunModel};
+use crate::time::UtcInstant;
+use crate::wind::{WindProfile, WindVector};
+
+/// The ground under the flight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ground {
+    pub elevation_m: f64,
+    /// Surface temperature, also the Earth's infrared temperature T_earth, K.
+    pub temperature_k: f64,
+    pub albedo: f64,
+    pub ir_emissivity: f64,
+}
+
+/// The environment a flight happens in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Environment {
+    pub atmosphere: Ussa1976,
+    pub wind: WindProfile,
+    pub sun: SunModel,
+    pub launch_time: UtcInstant,
+    pub ground: Ground,
+}
+
+/// Ambient conditions at one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ambient {
+    pub air: AirState,
+    pub gravity_m_s2: f64,
+    pub wind: WindVector,
+    pub radiative: RadiativeEnvironment,
+}
+
+impl Environment {
+    /// Ambient conditions `t_s` seconds after launch at latitude/longitude (rad) and altitude (m).
+    pub fn ambient(&self, t_s: f64, latitude_rad: f64, longitude_rad: f64, altitude_m: f64) -> Ambient {
+        let air = self.atmosphere.at(altitude_m);
+        let instant = self.launch_time.plus_seconds(t_s);
+        let sun_pos = self.sun.position(instant, latitude_rad, longitude_rad);
+        let elevation = sun_pos.elevation_rad;
+        let p_ratio = air.pressure_pa / P0_PA;
+        let air_mass = radiation::air_mass(elevation.to_degrees(), p_ratio);
+        Ambient {
+            air,
+            gravity_m_s2: earth::gravity_m_s2(latitude_rad, altitude_m),
+            wind: self.wind.at(altitude_m),
+            radiative: RadiativeEnvironment {
+                irradiance_w_m2: sun::irradiance_w_m2(instant),
+                sun_visible: elevation > -sun::horizon_dip_rad(altitude_m),
+                solar_elevation_rad: elevation,
+                air_mass,
+                direct_transmittance: radiation::direct_transmittance(air_mass),
+                ir_transmittance: radiation::ir_transmittance(p_ratio),
+                view_factor: radiation::earth_view_factor(altitude_m),
+                ground_albedo: self.ground.albedo,
+                ground_ir_emissivity: self.ground.ir_emissivity,
+                ground_temperature_k: self.ground.temperature_k,
+                air_temperature_k: air.temperature_k,
+            },
+        }
+    }
+}

@@ -1,0 +1,325 @@
+//! Scenario files: the balloon, its load, the launch and the environment. Read with serde (unknown
+//! fields rejected), then validated once into the types the simulator trusts.
+
+use crate::atmosphere::Ussa1976;
+use crate::balloon::dynamics::DragModel;
+use crate::balloon::heat::FilmOptics;
+use crate::environment::{Environment, Ground};
+use crate::error::{read_file, read_json, Validator, ZpbError};
+use crate::model::BalloonSystem;
+use crate::state::FlightState;
+use crate::sun::SunModel;
+use crate::time::UtcInstant;
+use crate::wind::{WindProfile, WindTable};
+use serde::{Deserialize, Serialize};
+
+/// The paper's Table 1 scenario, built into the binary.
+pub const EMBEDDED_PAPER_TABLE1: &str = include_str!("../scenarios/paper-table1.json");
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    pub balloon: BalloonFile,
+    pub payload: PayloadFile,
+    pub initial: InitialFile,
+    pub launch: LaunchFile,
+    pub ground: GroundFile,
+    pub atmosphere: AtmosphereFile,
+    pub wind: WindFile,
+    /// Solar-position model; `noaa` when left out.
+    #[serde(default)]
+    pub sun: SunModel,
+    /// Drag model; the Reynolds-number law of eq 44 when left out.
+    #[serde(default = "default_drag")]
+    pub drag: DragModel,
+    /// The flight ends with outcome `time_limit` at this many seconds after launch.
+    pub time_limit_s: f64,
+}
+
+fn default_drag() -> DragModel {
+    DragModel::Reynolds
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BalloonFile {
+    pub design_volume_m3: f64,
+    pub film_mass_kg: f64,
+    #[serde(rename = "film_specific_heat_J_kg_K")]
+    pub film_specific_heat_j_kg_k: f64,
+    pub optics: OpticsFile,
+    pub valves: ValvesFile,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpticsFile {
+    pub solar_absorptivity: f64,
+    pub solar_transmissivity: f64,
+    pub ir_absorptivity: f64,
+    pub ir_transmissivity: f64,
+    pub ir_emissivity: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValvesFile {
+    pub count: u32,
+    pub diameter_m: f64,
+    pub discharge_coefficient: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadFile {
+    /// Everything hung under the balloon, ballast included, kg.
+    pub suspended_mass_kg: f64,
+    /// The part of the suspended mass that is droppable ballast, kg.
+    pub ballast_kg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialFile {
+    pub helium_mass_kg: f64,
+    #[serde(rename = "film_temperature_K")]
+    pub film_temperature_k: f64,
+    #[serde(rename = "gas_temperature_K")]
+    pub gas_temperature_k: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaunchFile {
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    /// RFC 3339 instant, e.g. `2019-08-08T16:00:00Z`.
+    pub time_utc: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundFile {
+    pub elevation_m: f64,
+    #[serde(rename = "temperature_K")]
+    pub temperature_k: f64,
+    pub albedo: f64,
+    pub ir_emissivity: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AtmosphereFile {
+    /// US Standard Atmosphere 1976, optionally with every temperature shifted.
+    Ussa1976 {
+        #[serde(rename = "temperature_offset_K")]
+        temperature_offset_k: f64,
+    },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WindFile {
+    /// The paper's sum-of-sines fit (eqs 31–32), 0–32 km.
+    PaperFit,
+    /// Rows of [altitude m, eastward u m/s, northward v m/s], linear interpolation.
+    Table { rows: Vec<[f64; 3]> },
+}
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub file: ScenarioFile,
+    pub system: BalloonSystem,
+    pub environment: Environment,
+    pub initial: FlightState,
+    pub time_limit_s: f64,
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn from_path(path: &str) -> Result<Self, ZpbError> {
+        Self::from_json(path, &read_file(path)?)
+    }
+
+    /// The paper's Table 1 scenario (embedded copy of `scenarios/paper-table1.json`).
+    pub fn embedded_default() -> Self {
+        Self::from_json("<embedded paper-table1.json>", EMBEDDED_PAPER_TABLE1)
+            .expect("the embedded scenario is valid (checked by a test)")
+    }
+
+    /// Parses and validates scenario JSON; `path` names the source in messages.
+    pub fn from_json(path: &str, text: &str) -> Result<Self, ZpbError> {
+        let file: ScenarioFile = read_json(path, text, "scenario")?;
+        Self::from_file(path, file)
+    }
+
+    /// Validates a parsed scenario.
+    pub fn from_file(path: &str, f: ScenarioFile) -> Result<Self, ZpbError> {
+        let v = Validator { path };
+        let b = &f.balloon;
+        v.positive("balloon.design_volume_m3", b.design_volume_m3, 5.0e6, "m³")?;
+        v.positive("balloon.film_mass_kg", b.film_mass_kg, 1.0e5, "kg")?;
+        v.range(
+            "balloon.film_specific_heat_J_kg_K",
+            b.film_specific_heat_j_kg_k,
+            100.0,
+            1.0e4,
+            false,
+            false,
+            "J/(kg K)",
+        )?;
+        let o = &b.optics;
+        for (name, val) in [
+            ("balloon.optics.solar_absorptivity", o.solar_absorptivity),
+            ("balloon.optics.solar_transmissivity", o.solar_transmissivity),
+            ("balloon.optics.ir_absorptivity", o.ir_absorptivity),
+            ("balloon.optics.ir_transmissivity", o.ir_transmissivity),
+        ] {
+            v.range(name, val, 0.0, 1.0, false, false, "")?;
+        }
+        v.range("balloon.optics.ir_emissivity", o.ir_emissivity, 0.0, 1.0, true, false, "")?;
+        if o.solar_absorptivity + o.solar_transmissivity > 1.0 + 1e-12 {
+            return Err(v.fail(
+                "balloon.optics.solar_absorptivity + solar_transmissivity",
+                o.solar_absorptivity + o.solar_transmissivity,
+                "must be at most 1 (the rest is reflected)",
+            ));
+        }
+        if o.ir_absorptivity + o.ir_transmissivity > 1.0 + 1e-12 {
+            return Err(v.fail(
+                "balloon.optics.ir_absorptivity + ir_transmissivity",
+                o.ir_absorptivity + o.ir_transmissivity,
+                "must be at most 1 (the rest is reflected)",
+            ));
+        }
+        let valves = &b.valves;
+        if valves.count > 16 {
+            return Err(v.fail("balloon.valves.count", valves.count, "must be in [0, 16]"));
+        }
+        v.positive("balloon.valves.diameter_m", valves.diameter_m, 5.0, "m")?;
+        v.positive("balloon.valves.discharge_coefficient", valves.discharge_coefficient, 1.0, "")?;
+        let p = &f.payload;
+        v.positive("payload.suspended_mass_kg", p.suspended_mass_kg, 1.0e5, "kg")?;
+        v.range(
+            "payload.ballast_kg",
+            p.ballast_kg,
+            0.0,
+            p.suspended_mass_kg,
+            false,
+            true,
+            "kg (ballast is part of the suspended mass)",
+        )?;
+        let i = &f.initial;
+        v.positive("initial.helium_mass_kg", i.helium_mass_kg, 1.0e5, "kg")?;
+        v.range("initial.film_temperature_K", i.film_temperature_k, 150.0, 350.0, false, false, "K")?;
+        v.range("initial.gas_temperature_K", i.gas_temperature_k, 150.0, 350.0, false, false, "K")?;
+        let l = &f.launch;
+        v.range(
+            "launch.latitude_deg",
+            l.latitude_deg,
+            -89.0,
+            89.0,
+            false,
+            false,
+            "degrees (the wind equations are singular at the poles)",
+        )?;
+        v.range("launch.longitude_deg", l.longitude_deg, -180.0, 360.0, false, true, "degrees")?;
+        let launch_time = UtcInstant::parse(&l.time_utc)
+            .map_err(|e| v.fail("launch.time_utc", format!("\"{}\"", l.time_utc), e.reason))?;
+        let g = &f.ground;
+        v.range("ground.elevation_m", g.elevation_m, -500.0, 6000.0, false, false, "m")?;
+        v.range("ground.temperature_K", g.temperature_k, 180.0, 340.0, false, false, "K")?;
+        v.range("ground.albedo", g.albedo, 0.0, 1.0, false, false, "")?;
+        v.range("ground.ir_emissivity", g.ir_emissivity, 0.0, 1.0, true, false, "")?;
+        let atmosphere = match f.atmosphere {
+            AtmosphereFile::Ussa1976 { temperature_offset_k } => {
+                v.range("atmosphere.temperature_offset_K", temperature_offset_k, -40.0, 40.0, false, false, "K")?;
+                Ussa1976::with_offset(temperature_offset_k)
+            }
+        };
+        let wind = match &f.wind {
+            WindFile::PaperFit => WindProfile::PaperFit,
+            WindFile::Table { rows } => {
+                if rows.len() < 2 {
+                    return Err(v.fail("wind.rows", rows.len(), "needs at least 2 rows of [altitude_m, u_m_s, v_m_s]"));
+                }
+                for (k, r) in rows.iter().enumerate() {
+                    v.range(&format!("wind.rows[{k}][0] (altitude)"), r[0], -500.0, 86_000.0, false, false, "m")?;
+                    v.range(&format!("wind.rows[{k}][1] (u)"), r[1], -200.0, 200.0, false, false, "m/s")?;
+                    v.range(&format!("wind.rows[{k}][2] (v)"), r[2], -200.0, 200.0, false, false, "m/s")?;
+                    if k > 0 && r[0] <= rows[k - 1][0] {
+                        return Err(v.fail(
+                            &format!("wind.rows[{k}][0] (altitude)"),
+                            r[0],
+                            format!("altitudes must increase strictly (previous row: {})", rows[k - 1][0]),
+                        ));
+                    }
+                }
+                WindProfile::Table(WindTable::new(rows))
+            }
+        };
+        if let DragModel::Constant { cd } = f.drag {
+            v.positive("drag.cd", cd, 10.0, "")?;
+        }
+        v.positive("time_limit_s", f.time_limit_s, 30.0 * 86_400.0, "s")?;
+
+        let valve_area_m2 = f64::from(valves.count) * std::f64::consts::PI * valves.diameter_m.powi(2) / 4.0;
+        let system = BalloonSystem {
+            design_volume_m3: b.design_volume_m3,
+            film_mass_kg: b.film_mass_kg,
+            film_specific_heat_j_kg_k: b.film_specific_heat_j_kg_k,
+            optics: FilmOptics {
+                solar_absorptivity: o.solar_absorptivity,
+                solar_transmissivity: o.solar_transmissivity,
+                ir_absorptivity: o.ir_absorptivity,
+                ir_transmissivity: o.ir_transmissivity,
+                ir_emissivity: o.ir_emissivity,
+            },
+            valve_area_m2,
+            valve_coefficient: valves.discharge_coefficient,
+            payload_mass_kg: p.suspended_mass_kg - p.ballast_kg,
+            drag: f.drag,
+        };
+        let environment = Environment {
+            atmosphere,
+            wind,
+            sun: f.sun,
+            launch_time,
+            ground: Ground {
+                elevation_m: g.elevation_m,
+                temperature_k: g.temperature_k,
+                albedo: g.albedo,
+                ir_emissivity: g.ir_emissivity,
+            },
+        };
+        let initial = FlightState {
+            altitude_m: g.elevation_m,
+            vertical_speed_m_s: 0.0,
+            film_temperature_k: i.film_temperature_k,
+            gas_temperature_k: i.gas_temperature_k,
+            helium_mass_kg: i.helium_mass_kg,
+            ballast_mass_kg: p.ballast_kg,
+            latitude_rad: l.latitude_deg.to_radians(),
+            longitude_rad: l.longitude_deg.to_radians(),
+            helium_valved_kg: 0.0,
+        };
+        let time_limit_s = f.time_limit_s;
+        Ok(Self { file: f, system, environment, initial, time_limit_s })
+    }
+
+    /// Launch latitude and longitude, degrees.
+    pub fn launch_deg(&self) -> (f64, f64) {
+        (self.file.launch.latitude_deg, self.file.launch.longitude_deg)
+    }
+
+    /// A copy with the initial helium mass replaced (validated like the file's value).
+    pub fn with_helium_mass(&self, helium_mass_kg: f64) -> Result<Self, ZpbError> {
+        let mut f = self.file.clone();
+        f.initial.helium_mass_kg = helium_mass_kg;
+        Self::from_file("<modified scenario>", f)
+    }
+}
