@@ -86,9 +86,11 @@ pub struct SimOptions {
 impl Default for SimOptions {
     fn default() -> Self {
         Self {
-            // Absolute tolerances per component: altitude 1 mm, speed 0.1 mm/s, temperatures 0.1 mK,
-            // masses 1 g, latitude/longitude 1e-10 rad (0.6 mm), valved helium 1 g.
-            tolerances: Tolerances { rtol: 1e-7, atol: [1e-3, 1e-4, 1e-4, 1e-4, 1e-3, 1e-3, 1e-10, 1e-10, 1e-3] },
+            // Absolute tolerances per component: altitude 0.1 mm, speed 10 µm/s, temperatures 10 µK,
+            // masses 0.1 g, latitude/longitude 1e-11 rad (0.06 mm), valved helium 0.1 g. Chosen by
+            // the convergence study: at these settings the baseline landing point moves ~60 m when
+            // they are tightened tenfold (~240 m from rtol 1e-7, ~1 m from 1e-9 to 1e-10).
+            tolerances: Tolerances { rtol: 1e-8, atol: [1e-4, 1e-5, 1e-5, 1e-5, 1e-4, 1e-4, 1e-11, 1e-11, 1e-4] },
             limits: StepLimits { initial_s: 1.0, max_s: 600.0, min_s: 1e-9, max_steps: 2_000_000 },
             sample_interval_s: 10.0,
         }

@@ -24,6 +24,9 @@ pub struct BalloonSystem {
     /// Suspended mass without the ballast, kg.
     pub payload_mass_kg: f64,
     pub drag: DragModel,
+    /// Switches off the film-to-gas heat transfer (Q_int = 0), leaving the gas adiabatic. Not a
+    /// scenario option: it exists for the adiabatic-relation check.
+    pub adiabatic_gas: bool,
 }
 
 /// Discrete state, changed only at events.
@@ -89,7 +92,8 @@ pub fn evaluate(system: &BalloonSystem, env: &Environment, t_s: f64, s: &FlightS
         heat::external_coefficient_w_m2_k(d, speed, s.film_temperature_k, air.temperature_k, air.density_kg_m3, g);
     q.external_convection_w = h_ext * eff * (air.temperature_k - s.film_temperature_k);
     let h_int = heat::internal_coefficient_w_m2_k(d, s.film_temperature_k, s.gas_temperature_k, gas.density_kg_m3, g);
-    q.internal_convection_w = h_int * eff * (s.film_temperature_k - s.gas_temperature_k);
+    q.internal_convection_w =
+        if system.adiabatic_gas { 0.0 } else { h_int * eff * (s.film_temperature_k - s.gas_temperature_k) };
     let film_rate = q.film_net_w() / (system.film_mass_kg * system.film_specific_heat_j_kg_k);
 
     // Gas temperature, closed form of eq 25. [repair] eq 25 as printed is an algebraic loop (V̇

@@ -283,6 +283,7 @@ impl Scenario {
             valve_coefficient: valves.discharge_coefficient,
             payload_mass_kg: p.suspended_mass_kg - p.ballast_kg,
             drag: f.drag,
+            adiabatic_gas: false,
         };
         let environment = Environment {
             atmosphere,

@@ -15,26 +15,50 @@ pub enum DragModel {
     Constant { cd: f64 },
 }
 
+/// Half-width of the band, in log10 Re, over which the jump of eq 44 at Re = 1e6 is spread.
+pub const DRAG_JUMP_HALF_WIDTH_LOG10: f64 = 0.01;
+
+/// Eq 44 as printed (with the 1.5 repair), branch by branch.
+fn drag_eq44(re: f64) -> f64 {
+    if re <= 2.7e5 {
+        1.5 * (24.0 / re + 6.0 / (1.0 + re.sqrt()) + 0.4)
+    } else if re <= 3.7e5 {
+        1.5 * 10f64.powf(25.821 - 4.825 * re.log10())
+    } else if re <= 1e6 {
+        let x = (re / 3.7e5).log10();
+        1.5 * 10f64.powf(-0.699 - 0.347 * (-38.533 * x.powf(5.306)).exp())
+    } else {
+        0.3
+    }
+}
+
 /// Drag coefficient of the balloon at Reynolds number `re` (eq 44).
 ///
 /// **[repair]** the printed eq 44 puts the factor 1.5 on log C_d; it multiplies C_d itself, so the
-/// four branches join continuously (to within the correlation's rounding). At Re → 0 the first branch
-/// diverges as 36/Re; it is evaluated with Re ≥ 1e-6 so that a balloon at rest never divides by zero
-/// (the drag force C_d v² then still tends to zero).
+/// branches at 2.7e5 and 3.7e5 join continuously (to within the correlation's rounding).
+///
+/// **[numerics]** at Re = 1e6 the branches do not join (0.180 below, 0.3 above). A descending
+/// balloon whose terminal speed lies between the two rides that jump (the slower side pushes it up
+/// through 1e6, the faster side back down: a sliding mode), which an explicit integrator can only
+/// chatter through with ever smaller steps. The jump is therefore spread linearly in log10 Re over
+/// ±1 % around 1e6 (Re 0.977e6–1.023e6); outside that band eq 44 is unchanged. The sliding motion is
+/// the limit of such narrow spreads, so the trajectory changes by O(1 %) of the speed while sliding.
+///
+/// At Re → 0 the first branch diverges as 36/Re; it is evaluated with Re ≥ 1e-6 so that a balloon at
+/// rest never divides by zero (the drag force C_d v² then still tends to zero).
 pub fn drag_coefficient(model: DragModel, re: f64) -> f64 {
     match model {
         DragModel::Constant { cd } => cd,
         DragModel::Reynolds => {
             let re = re.max(1e-6);
-            if re <= 2.7e5 {
-                1.5 * (24.0 / re + 6.0 / (1.0 + re.sqrt()) + 0.4)
-            } else if re <= 3.7e5 {
-                1.5 * 10f64.powf(25.821 - 4.825 * re.log10())
-            } else if re <= 1e6 {
-                let x = (re / 3.7e5).log10();
-                1.5 * 10f64.powf(-0.699 - 0.347 * (-38.533 * x.powf(5.306)).exp())
+            let x = re.log10() - 6.0;
+            let w = DRAG_JUMP_HALF_WIDTH_LOG10;
+            if x.abs() < w {
+                let below = drag_eq44(10f64.powf(6.0 - w));
+                let above = drag_eq44(10f64.powf(6.0 + w));
+                below + (above - below) * (x + w) / (2.0 * w)
             } else {
-                0.3
+                drag_eq44(re)
             }
         }
     }

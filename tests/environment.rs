@@ -1,0 +1,189 @@
+//! Environment models against published reference values (tests/data/reference, copied from
+//! shared/reference; each file's first line names its source) and analytic limits.
+
+use zpb::atmosphere::{air_viscosity_pa_s, Ussa1976};
+use zpb::earth;
+use zpb::radiation;
+use zpb::sun::{self, SunModel};
+use zpb::time::UtcInstant;
+use zpb::wind::{WindProfile, WindTable};
+
+fn rows(name: &str) -> Vec<Vec<String>> {
+    let path = format!("{}/tests/data/reference/{name}", env!("CARGO_MANIFEST_DIR"));
+    let text = std::fs::read_to_string(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .skip(1)
+        .map(|l| l.split(',').map(|c| c.trim().to_string()).collect())
+        .collect()
+}
+
+fn num(s: &str) -> f64 {
+    s.parse().unwrap_or_else(|_| panic!("not a number: {s}"))
+}
+
+#[test]
+fn ussa1976_matches_published_tables() {
+    // Source: NOAA/NASA/USAF 1976 tables (reference/ussa1976.csv), 0–70 km.
+    let atm = Ussa1976::default();
+    let table = rows("ussa1976.csv");
+    assert_eq!(table.len(), 12);
+    for r in table {
+        let z = num(&r[0]);
+        let a = atm.at(z);
+        assert!((a.temperature_k - num(&r[1])).abs() < 2e-3, "T at {z} m: {} vs {}", a.temperature_k, r[1]);
+        let rel = |x: f64, y: f64| ((x - y) / y).abs();
+        assert!(rel(a.pressure_pa, num(&r[2])) < 2e-5, "P at {z} m: {} vs {}", a.pressure_pa, r[2]);
+        assert!(rel(a.density_kg_m3, num(&r[3])) < 2e-5, "rho at {z} m: {} vs {}", a.density_kg_m3, r[3]);
+        assert!(rel(Ussa1976::gravity_m_s2(z), num(&r[4])) < 1e-6, "g at {z} m");
+        if let Some(mu) = r.get(5).filter(|s| !s.is_empty()) {
+            assert!(rel(air_viscosity_pa_s(a.temperature_k), num(mu)) < 1e-4, "mu at {z} m");
+        }
+    }
+}
+
+#[test]
+fn ussa1976_pressure_gradient_is_hydrostatic() {
+    // Finite difference of P(z) against the reported dP/dz.
+    let atm = Ussa1976::default();
+    for z in [500.0, 10_999.0, 15_000.0, 25_000.0, 40_000.0, 60_000.0, 80_000.0] {
+        let dz = 0.5;
+        let fd = (atm.at(z + dz).pressure_pa - atm.at(z - dz).pressure_pa) / (2.0 * dz);
+        let an = atm.at(z).pressure_gradient_pa_m;
+        assert!(((fd - an) / an).abs() < 1e-6, "dP/dz at {z}: fd {fd} vs {an}");
+    }
+}
+
+#[test]
+fn temperature_offset_keeps_sea_level_pressure_and_shifts_temperature() {
+    let warm = Ussa1976::with_offset(10.0);
+    let std = Ussa1976::default();
+    assert!((warm.at(0.0).pressure_pa - 101_325.0).abs() < 1e-9);
+    assert!((warm.at(15_000.0).temperature_k - std.at(15_000.0).temperature_k - 10.0).abs() < 1e-9);
+    // A warmer column is less dense aloft at the same pressure scale height ratio: pressure aloft is higher.
+    assert!(warm.at(20_000.0).pressure_pa > std.at(20_000.0).pressure_pa);
+}
+
+#[test]
+fn wgs84_gravity_matches_tr8350() {
+    // Source: NIMA TR8350.2 eq 4-1 and 4-3 values (reference/wgs84_gravity.csv).
+    let heights = [0.0, 10_000.0, 20_000.0, 30_000.0, 40_000.0];
+    for r in rows("wgs84_gravity.csv") {
+        let lat = num(&r[0]).to_radians();
+        for (k, h) in heights.iter().enumerate() {
+            let g = earth::gravity_m_s2(lat, *h);
+            assert!((g - num(&r[k + 1])).abs() < 2e-8, "g({}, {h}) = {g} vs {}", r[0], r[k + 1]);
+        }
+    }
+}
+
+#[test]
+fn wgs84_radii_match_reference() {
+    for r in rows("wgs84_radii.csv") {
+        let lat = num(&r[0]).to_radians();
+        assert!((earth::normal_radius_m(lat) - num(&r[1])).abs() < 1e-3);
+        assert!((earth::meridian_radius_m(lat) - num(&r[2])).abs() < 1e-3);
+    }
+}
+
+#[test]
+fn geodesic_matches_published_value() {
+    // GeographicLib documentation example (Karney 2013): Wellington (41.32 S, 174.81 E) to Salamanca
+    // (40.96 N, 5.50 W) is 19 959 679.267 m on WGS-84 with initial azimuth 161.068°.
+    let (s, az) = earth::geodesic_inverse(-41.32, 174.81, 40.96, -5.50);
+    assert!((s - 19_959_679.267).abs() < 0.01, "s = {s}");
+    assert!((az - 161.067_67).abs() < 1e-4, "az = {az}");
+}
+
+#[test]
+fn noaa_sun_matches_nrel_spa() {
+    // Source: NREL SPA (reference/solar_positions.csv). Within 0.1° where the Sun stands over 10° from
+    // the horizon and 0.4° otherwise (apparent elevations include refraction, which zpb leaves out).
+    for r in rows("solar_positions.csv") {
+        let t = UtcInstant::parse(&r[0]).unwrap();
+        let p = SunModel::Noaa.position(t, num(&r[1]).to_radians(), num(&r[2]).to_radians());
+        let el = p.elevation_rad.to_degrees();
+        let want = num(&r[3]);
+        let tol = if want.abs() > 10.0 { 0.1 } else { 0.4 };
+        assert!((el - want).abs() < tol, "{}: elevation {el} vs {want}", r[0]);
+        if want > 10.0 {
+            let az = p.azimuth_rad.to_degrees();
+            assert!((az - num(&r[4])).abs() < 0.3, "{}: azimuth {az} vs {}", r[0], r[4]);
+        }
+    }
+}
+
+#[test]
+fn paper_sun_is_about_a_degree_off_in_october() {
+    // MODEL.md §2.3: the paper's declination is ~1° off on the NREL SPA example (17 Oct 2003), so its
+    // elevation there differs from SPA's true elevation by a clearly visible but bounded amount.
+    let r = &rows("solar_positions.csv")[0];
+    let t = UtcInstant::parse(&r[0]).unwrap();
+    let el = SunModel::Paper.position(t, num(&r[1]).to_radians(), num(&r[2]).to_radians()).elevation_rad.to_degrees();
+    let err = (el - num(&r[3])).abs();
+    assert!(err > 0.3 && err < 1.5, "paper model error {err}°");
+}
+
+#[test]
+fn irradiance_peaks_near_perihelion() {
+    // Extraterrestrial irradiance is highest in early January (perihelion) and lowest in early July,
+    // a ±3.3 % swing around 1367 W/m² (Duffie & Beckman, Solar Engineering, eq 1.4.1).
+    let jan = sun::irradiance_w_m2(UtcInstant::parse("2019-01-01T00:00Z").unwrap());
+    let jul = sun::irradiance_w_m2(UtcInstant::parse("2019-07-03T00:00Z").unwrap());
+    assert!((jan / 1367.0 - 1.033).abs() < 1e-3 && (jul / 1367.0 - 0.967).abs() < 1e-3);
+}
+
+#[test]
+fn horizon_dip_at_float_is_four_and_a_half_degrees() {
+    // MODEL.md §2.3: 4.5° at 20 km; analytic acos(R/(R+z)).
+    let dip = sun::horizon_dip_rad(20_000.0).to_degrees();
+    assert!((dip - 4.54).abs() < 0.02, "dip {dip}");
+    assert_eq!(sun::horizon_dip_rad(0.0), 0.0);
+}
+
+#[test]
+fn air_mass_limits() {
+    // Zenith: exactly one atmosphere at sea level; 30° elevation: plane-parallel 1/sin h = 2 within
+    // 0.3 %; horizon: Kasten & Young (1989) give 38.09, an independent fit, within 1 %.
+    assert!((radiation::air_mass(90.0, 1.0) - 1.0).abs() < 1e-12);
+    assert!((radiation::air_mass(30.0, 1.0) - 2.0).abs() < 6e-3);
+    assert!((radiation::air_mass(0.0, 1.0) / 38.09 - 1.0).abs() < 0.01);
+    assert_eq!(radiation::air_mass(-3.0, 1.0), radiation::air_mass(0.0, 1.0));
+    assert!((radiation::air_mass(90.0, 0.05) - 0.05).abs() < 1e-12);
+}
+
+#[test]
+fn transmittances_and_view_factor_limits() {
+    // No air: the beam is not attenuated.
+    assert!((radiation::direct_transmittance(0.0) - 1.0).abs() < 1e-15);
+    // A small sphere resting on an infinite plane sees it over half of its sky (analytic).
+    assert!((radiation::earth_view_factor(0.0) - 0.5).abs() < 1e-12);
+    let vf = radiation::earth_view_factor(20_000.0);
+    assert!(vf < 0.5 && vf > 0.45);
+    // Far away the Earth subtends a cone of half-angle asin(R/d): VF → (R/d)²/4 (analytic).
+    let z = 1.0e9;
+    let r = earth::MEAN_RADIUS_M / (earth::MEAN_RADIUS_M + z);
+    assert!((radiation::earth_view_factor(z) / (r * r / 4.0) - 1.0).abs() < 1e-3);
+}
+
+#[test]
+fn paper_wind_at_float_blows_west() {
+    // MODEL.md §9: at 20 km the printed fit blows about 6 m/s toward the west.
+    let w = WindProfile::PaperFit.at(20_000.0);
+    assert!(w.east_m_s < -4.0 && w.east_m_s > -8.0, "u(20 km) = {}", w.east_m_s);
+    // Outside 0–32 km the end values are held.
+    assert_eq!(WindProfile::PaperFit.at(40_000.0), WindProfile::PaperFit.at(32_000.0));
+    assert_eq!(WindProfile::PaperFit.at(-100.0), WindProfile::PaperFit.at(0.0));
+}
+
+#[test]
+fn wind_table_interpolates_a_linear_field_exactly() {
+    // u = 2 + 0.001 z, v = −1 − 0.0005 z tabulated at uneven altitudes is reproduced exactly between rows.
+    let f = |z: f64| [z, 2.0 + 0.001 * z, -1.0 - 0.0005 * z];
+    let table = WindProfile::Table(WindTable::new(&[f(0.0), f(1500.0), f(7000.0), f(20_000.0)]));
+    for z in [0.0, 700.0, 1500.0, 3333.0, 19_999.0] {
+        let w = table.at(z);
+        assert!((w.east_m_s - f(z)[1]).abs() < 1e-12 && (w.north_m_s - f(z)[2]).abs() < 1e-12);
+    }
+    assert_eq!(table.at(30_000.0).east_m_s, f(20_000.0)[1]);
+}
