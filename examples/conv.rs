@@ -6,7 +6,7 @@ fn main() {
     for f in [10.0, 1.0, 0.1, 0.01, 0.001] {
         let o = SimOptions { tolerances: base.tolerances.scaled(f), ..base };
         let t = std::time::Instant::now();
-        let fl = simulate(&sc, &Strategy::None, &o).unwrap();
+        let fl = simulate(&sc, &Strategy::None {}, &o).unwrap();
         let el = t.elapsed().as_secs_f64() * 1e3;
         let s = Summary::new(&sc, &fl).unwrap();
         let d = prev

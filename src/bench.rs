@@ -8,6 +8,7 @@ use std::time::Instant;
 pub struct BenchReport {
     pub runs: usize,
     pub mean_ms: f64,
+    pub median_ms: f64,
     pub min_ms: f64,
     pub max_ms: f64,
     pub flight_time_h: f64,
@@ -18,7 +19,7 @@ pub struct BenchReport {
 /// Flies the embedded paper baseline `runs` times (after one warm-up) on this thread.
 pub fn time_baseline(runs: usize) -> Result<BenchReport, ZpbError> {
     let scenario = Scenario::embedded_default();
-    let strategy = Strategy::None;
+    let strategy = Strategy::None {};
     let opts = SimOptions::default();
     let warm = simulate(&scenario, &strategy, &opts)?;
     assert_eq!(warm.outcome, FlightOutcome::Landed, "the baseline lands");
@@ -30,9 +31,12 @@ pub fn time_baseline(runs: usize) -> Result<BenchReport, ZpbError> {
         std::hint::black_box(f);
     }
     let n = times.len() as f64;
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
     Ok(BenchReport {
         runs: times.len(),
         mean_ms: times.iter().sum::<f64>() / n,
+        median_ms: sorted[sorted.len() / 2],
         min_ms: times.iter().copied().fold(f64::MAX, f64::min),
         max_ms: times.iter().copied().fold(f64::MIN, f64::max),
         flight_time_h: warm.final_time_s / 3600.0,

@@ -48,7 +48,7 @@ impl Controller {
             rules.len() - 1
         };
         match strategy {
-            Strategy::None => {}
+            Strategy::None {} => {}
             Strategy::Paper { float_duration_s, ballast_drop_altitude_m, ballast_rate_kg_s } => {
                 let open = push(When::At(Trigger::AfterFloat(*float_duration_s)), Action::OpenValve, None);
                 let z = Trigger::DescendingThrough(*ballast_drop_altitude_m);

@@ -5,7 +5,7 @@ use crate::atmosphere::{AirState, Ussa1976, P0_PA};
 use crate::balloon::heat::RadiativeEnvironment;
 use crate::earth;
 use crate::radiation;
-use crate::sun::{self, SunModel};
+use crate::sun::{self, SunEphemeris};
 use crate::time::UtcInstant;
 use crate::wind::{WindProfile, WindVector};
 
@@ -24,7 +24,8 @@ pub struct Ground {
 pub struct Environment {
     pub atmosphere: Ussa1976,
     pub wind: WindProfile,
-    pub sun: SunModel,
+    /// The Sun over the flight (tabulated from the launch time).
+    pub sun: SunEphemeris,
     pub launch_time: UtcInstant,
     pub ground: Ground,
 }
@@ -42,8 +43,7 @@ impl Environment {
     /// Ambient conditions `t_s` seconds after launch at latitude/longitude (rad) and altitude (m).
     pub fn ambient(&self, t_s: f64, latitude_rad: f64, longitude_rad: f64, altitude_m: f64) -> Ambient {
         let air = self.atmosphere.at(altitude_m);
-        let instant = self.launch_time.plus_seconds(t_s);
-        let sun_pos = self.sun.position(instant, latitude_rad, longitude_rad);
+        let (sun_pos, irradiance_w_m2) = self.sun.at(t_s, latitude_rad, longitude_rad);
         let elevation = sun_pos.elevation_rad;
         let p_ratio = air.pressure_pa / P0_PA;
         let air_mass = radiation::air_mass(elevation.to_degrees(), p_ratio);
@@ -52,7 +52,7 @@ impl Environment {
             gravity_m_s2: earth::gravity_m_s2(latitude_rad, altitude_m),
             wind: self.wind.at(altitude_m),
             radiative: RadiativeEnvironment {
-                irradiance_w_m2: sun::irradiance_w_m2(instant),
+                irradiance_w_m2,
                 sun_visible: elevation > -sun::horizon_dip_rad(altitude_m),
                 solar_elevation_rad: elevation,
                 air_mass,

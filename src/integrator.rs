@@ -6,6 +6,9 @@
 //! variant of regula falsi on the dense output, so that discontinuities are met exactly and the caller
 //! can restart integration on the far side.
 
+// Index loops over several state arrays at once read more plainly than zipped iterators here.
+#![allow(clippy::needless_range_loop)]
+
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
 const C4: f64 = 4.0 / 5.0;
@@ -79,9 +82,12 @@ pub enum Direction {
     Falling,
 }
 
+/// An event function g(t, y); its zero crossings are located.
+pub type EventFn<'a, const N: usize> = Box<dyn Fn(f64, &[f64; N]) -> f64 + 'a>;
+
 /// A zero crossing to stop at.
 pub struct Event<'a, const N: usize> {
-    pub g: Box<dyn Fn(f64, &[f64; N]) -> f64 + 'a>,
+    pub g: EventFn<'a, N>,
     pub direction: Direction,
 }
 
@@ -156,8 +162,9 @@ fn lin<const N: usize>(y: &[f64; N], h: f64, terms: &[(f64, &[f64; N])]) -> [f64
     out
 }
 
-/// Locates the crossing of an event inside a step (Illinois method on the dense output); returns the
-/// time of the crossing to ~1e-6 s.
+/// Locates the crossing of an event inside a step (Illinois method on the dense output). Invariant:
+/// `ta` is on the side before the crossing and `tb` on the side after it, as `direction` defines them;
+/// `tb` is returned, so the event condition holds at the returned state. Converges to ~1e-7 s.
 fn locate<const N: usize>(
     ev: &Event<'_, N>,
     step: &DenseStep<N>,
@@ -166,29 +173,32 @@ fn locate<const N: usize>(
     mut tb: f64,
     mut gb: f64,
 ) -> f64 {
-    let mut side = 0i8;
-    for _ in 0..100 {
-        if (tb - ta).abs() < 1e-6 {
+    let after = |g: f64| match ev.direction {
+        Direction::Rising => g >= 0.0,
+        Direction::Falling => g <= 0.0,
+    };
+    let mut last_moved_b: Option<bool> = None;
+    for _ in 0..200 {
+        if tb - ta <= 1e-7 * (1.0 + tb.abs() * 1e-9) {
             break;
         }
-        let tc = (ta * gb - tb * ga) / (gb - ga);
-        let tc = if tc.is_finite() && tc > ta && tc < tb { tc } else { 0.5 * (ta + tb) };
+        let secant = (ta * gb - tb * ga) / (gb - ga);
+        let tc = if secant.is_finite() && secant > ta && secant < tb { secant } else { 0.5 * (ta + tb) };
         let gc = (ev.g)(tc, &step.eval(tc));
-        if (gc > 0.0) == (gb > 0.0) || gc == 0.0 && ev.direction == Direction::Rising {
-            // gc on b's side: move b
+        if after(gc) {
             tb = tc;
             gb = gc;
-            if side == -1 {
+            if last_moved_b == Some(true) {
                 ga *= 0.5;
             }
-            side = -1;
+            last_moved_b = Some(true);
         } else {
             ta = tc;
             ga = gc;
-            if side == 1 {
+            if last_moved_b == Some(false) {
                 gb *= 0.5;
             }
-            side = 1;
+            last_moved_b = Some(false);
         }
     }
     tb
@@ -416,6 +426,42 @@ mod tests {
         assert_eq!(out.stop, Stop::Event(0));
         assert!((out.t - (200.0 / g).sqrt()).abs() < 1e-5, "t = {}", out.t);
         assert!(out.y[0].abs() < 1e-4);
+    }
+
+    #[test]
+    fn located_state_is_past_a_discontinuous_event() {
+        // g jumps from −1 to +1 at t = 0.5 (no secant information at all): the locator must bisect to
+        // the jump and return a time on the far side of it.
+        let ev =
+            Event { g: Box::new(|t, _: &[f64; 1]| if t < 0.5 { -1.0 } else { 1.0 }), direction: Direction::Rising };
+        let out = integrate(
+            |_, _| [1.0],
+            0.0,
+            [0.0],
+            10.0,
+            &[ev],
+            &tol1(1e-9, 1e-9),
+            &StepLimits { max_s: 5.0, ..LIMITS },
+            |_, _| {},
+        )
+        .unwrap();
+        assert_eq!(out.stop, Stop::Event(0));
+        assert!(out.t >= 0.5 && out.t - 0.5 < 1e-6, "t = {}", out.t);
+        // An event function that is exactly zero at the step end still counts as crossed (g ≥ 0).
+        let ev = Event { g: Box::new(|t, _: &[f64; 1]| t - 2.0), direction: Direction::Rising };
+        let out = integrate(
+            |_, _| [1.0],
+            0.0,
+            [0.0],
+            10.0,
+            &[ev],
+            &tol1(1e-9, 1e-9),
+            &StepLimits { max_s: 1.0, initial_s: 1.0, ..LIMITS },
+            |_, _| {},
+        )
+        .unwrap();
+        assert_eq!(out.stop, Stop::Event(0));
+        assert!((out.t - 2.0).abs() < 1e-9);
     }
 
     #[test]

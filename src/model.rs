@@ -5,7 +5,7 @@ use crate::atmosphere::air_viscosity_pa_s;
 use crate::balloon::dynamics::{drag_coefficient, DragModel, VerticalForces};
 use crate::balloon::flows;
 use crate::balloon::gas::{GasBubble, CP_HE_J_KG_K, GAMMA_HE};
-use crate::balloon::geometry;
+use crate::balloon::geometry::{self, Size};
 use crate::balloon::heat::{self, FilmOptics, HeatFlows};
 use crate::earth;
 use crate::environment::{Ambient, Environment};
@@ -15,6 +15,8 @@ use crate::state::FlightState;
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct BalloonSystem {
     pub design_volume_m3: f64,
+    /// The design volume's linear size (derived from `design_volume_m3` by [`BalloonSystem::new`]).
+    pub design_size: Size,
     pub film_mass_kg: f64,
     pub film_specific_heat_j_kg_k: f64,
     pub optics: FilmOptics,
@@ -79,10 +81,11 @@ pub fn evaluate(system: &BalloonSystem, env: &Environment, t_s: f64, s: &FlightS
         system.design_volume_m3,
     );
     let v_m3 = gas.volume_m3;
-    let d = geometry::diameter_m(v_m3);
-    let top = std::f64::consts::PI * d * d / 4.0;
-    let surf = geometry::surface_area_m2(v_m3);
-    let eff = geometry::effective_area_m2(v_m3, system.design_volume_m3);
+    let size = Size { volume_m3: v_m3, cbrt_volume_m: gas.cbrt_volume_m };
+    let d = size.diameter_m();
+    let top = size.top_area_m2();
+    let surf = size.surface_area_m2();
+    let eff = size.effective_area_m2(&system.design_size);
     let proj = geometry::projected_area_m2(top, amb.radiative.solar_elevation_rad);
     let speed = s.vertical_speed_m_s;
 

@@ -100,7 +100,7 @@ pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<(), ZpbError> {
     let path = dir.join(name);
     std::fs::create_dir_all(dir)
         .and_then(|_| std::fs::write(&path, text))
-        .map_err(|source| ZpbError::Write { path: path.display().to_string(), source })
+        .map_err(|cause| ZpbError::Write { path: path.display().to_string(), cause })
 }
 
 /// Writes `summary.json`, `trajectory.csv` and `trajectory.geojson` into `dir`.

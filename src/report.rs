@@ -125,7 +125,7 @@ const CAUSE_DESCENT: &str = "Follows from the faster, heavier descent (landing-s
 pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     let dir = out.join("baseline");
     let scenario = Scenario::embedded_default();
-    let (flight, s) = crate::fly(&scenario, &Strategy::None)?;
+    let (flight, s) = crate::fly(&scenario, &Strategy::None {})?;
     write_flight(&dir, &scenario, &flight, &s)?;
     let ext = ascent_speed_extrema(&flight, 0.3);
     let w_shape = ext.len() >= 4 && ext[0].3 && !ext[1].3 && ext[2].3 && !ext[3].3;
@@ -252,7 +252,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
         ));
     }
     for (name, sc) in &variants {
-        let (_, v) = crate::fly(sc, &Strategy::None)?;
+        let (_, v) = crate::fly(sc, &Strategy::None {})?;
         let _ = writeln!(
             md,
             "| {name} | {:.1} | {:.3} | {:+.1} / {:+.1} | {:.1} | {:.2} | {} | {:.1} |",

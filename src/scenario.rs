@@ -5,10 +5,10 @@ use crate::atmosphere::Ussa1976;
 use crate::balloon::dynamics::DragModel;
 use crate::balloon::heat::FilmOptics;
 use crate::environment::{Environment, Ground};
-use crate::error::{read_file, read_json, Validator, ZpbError};
+use crate::error::{read_file, read_json, Interval, Validator, ZpbError};
 use crate::model::BalloonSystem;
 use crate::state::FlightState;
-use crate::sun::SunModel;
+use crate::sun::{SunEphemeris, SunModel};
 use crate::time::UtcInstant;
 use crate::wind::{WindProfile, WindTable};
 use serde::{Deserialize, Serialize};
@@ -40,7 +40,7 @@ pub struct ScenarioFile {
 }
 
 fn default_drag() -> DragModel {
-    DragModel::Reynolds
+    DragModel::Reynolds {}
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -120,11 +120,13 @@ pub enum AtmosphereFile {
     },
 }
 
+/// (Field-less variants are written `Variant {}`: serde ignores unknown keys on unit variants of
+/// internally tagged enums, and `{}` makes `deny_unknown_fields` apply to them too.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum WindFile {
     /// The paper's sum-of-sines fit (eqs 31–32), 0–32 km.
-    PaperFit,
+    PaperFit {},
     /// Rows of [altitude m, eastward u m/s, northward v m/s], linear interpolation.
     Table { rows: Vec<[f64; 3]> },
 }
@@ -166,10 +168,7 @@ impl Scenario {
         v.range(
             "balloon.film_specific_heat_J_kg_K",
             b.film_specific_heat_j_kg_k,
-            100.0,
-            1.0e4,
-            false,
-            false,
+            Interval::closed(100.0, 1.0e4),
             "J/(kg K)",
         )?;
         let o = &b.optics;
@@ -179,9 +178,9 @@ impl Scenario {
             ("balloon.optics.ir_absorptivity", o.ir_absorptivity),
             ("balloon.optics.ir_transmissivity", o.ir_transmissivity),
         ] {
-            v.range(name, val, 0.0, 1.0, false, false, "")?;
+            v.range(name, val, Interval::closed(0.0, 1.0), "")?;
         }
-        v.range("balloon.optics.ir_emissivity", o.ir_emissivity, 0.0, 1.0, true, false, "")?;
+        v.range("balloon.optics.ir_emissivity", o.ir_emissivity, Interval::left_open(0.0, 1.0), "")?;
         if o.solar_absorptivity + o.solar_transmissivity > 1.0 + 1e-12 {
             return Err(v.fail(
                 "balloon.optics.solar_absorptivity + solar_transmissivity",
@@ -207,50 +206,49 @@ impl Scenario {
         v.range(
             "payload.ballast_kg",
             p.ballast_kg,
-            0.0,
-            p.suspended_mass_kg,
-            false,
-            true,
+            Interval::right_open(0.0, p.suspended_mass_kg),
             "kg (ballast is part of the suspended mass)",
         )?;
         let i = &f.initial;
         v.positive("initial.helium_mass_kg", i.helium_mass_kg, 1.0e5, "kg")?;
-        v.range("initial.film_temperature_K", i.film_temperature_k, 150.0, 350.0, false, false, "K")?;
-        v.range("initial.gas_temperature_K", i.gas_temperature_k, 150.0, 350.0, false, false, "K")?;
+        v.range("initial.film_temperature_K", i.film_temperature_k, Interval::closed(150.0, 350.0), "K")?;
+        v.range("initial.gas_temperature_K", i.gas_temperature_k, Interval::closed(150.0, 350.0), "K")?;
         let l = &f.launch;
         v.range(
             "launch.latitude_deg",
             l.latitude_deg,
-            -89.0,
-            89.0,
-            false,
-            false,
+            Interval::closed(-89.0, 89.0),
             "degrees (the wind equations are singular at the poles)",
         )?;
-        v.range("launch.longitude_deg", l.longitude_deg, -180.0, 360.0, false, true, "degrees")?;
-        let launch_time = UtcInstant::parse(&l.time_utc)
-            .map_err(|e| v.fail("launch.time_utc", format!("\"{}\"", l.time_utc), e.reason))?;
+        v.range("launch.longitude_deg", l.longitude_deg, Interval::right_open(-180.0, 360.0), "degrees")?;
+        let launch_time = UtcInstant::parse(&l.time_utc).map_err(|e| {
+            v.fail(
+                "launch.time_utc",
+                format!("\"{}\"", l.time_utc),
+                format!("must be an RFC 3339 UTC timestamp like 2019-08-08T16:00:00Z ({})", e.reason),
+            )
+        })?;
         let g = &f.ground;
-        v.range("ground.elevation_m", g.elevation_m, -500.0, 6000.0, false, false, "m")?;
-        v.range("ground.temperature_K", g.temperature_k, 180.0, 340.0, false, false, "K")?;
-        v.range("ground.albedo", g.albedo, 0.0, 1.0, false, false, "")?;
-        v.range("ground.ir_emissivity", g.ir_emissivity, 0.0, 1.0, true, false, "")?;
+        v.range("ground.elevation_m", g.elevation_m, Interval::closed(-500.0, 6000.0), "m")?;
+        v.range("ground.temperature_K", g.temperature_k, Interval::closed(180.0, 340.0), "K")?;
+        v.range("ground.albedo", g.albedo, Interval::closed(0.0, 1.0), "")?;
+        v.range("ground.ir_emissivity", g.ir_emissivity, Interval::left_open(0.0, 1.0), "")?;
         let atmosphere = match f.atmosphere {
             AtmosphereFile::Ussa1976 { temperature_offset_k } => {
-                v.range("atmosphere.temperature_offset_K", temperature_offset_k, -40.0, 40.0, false, false, "K")?;
+                v.range("atmosphere.temperature_offset_K", temperature_offset_k, Interval::closed(-40.0, 40.0), "K")?;
                 Ussa1976::with_offset(temperature_offset_k)
             }
         };
         let wind = match &f.wind {
-            WindFile::PaperFit => WindProfile::PaperFit,
+            WindFile::PaperFit {} => WindProfile::PaperFit(Default::default()),
             WindFile::Table { rows } => {
                 if rows.len() < 2 {
                     return Err(v.fail("wind.rows", rows.len(), "needs at least 2 rows of [altitude_m, u_m_s, v_m_s]"));
                 }
                 for (k, r) in rows.iter().enumerate() {
-                    v.range(&format!("wind.rows[{k}][0] (altitude)"), r[0], -500.0, 86_000.0, false, false, "m")?;
-                    v.range(&format!("wind.rows[{k}][1] (u)"), r[1], -200.0, 200.0, false, false, "m/s")?;
-                    v.range(&format!("wind.rows[{k}][2] (v)"), r[2], -200.0, 200.0, false, false, "m/s")?;
+                    v.range(&format!("wind.rows[{k}][0] (altitude)"), r[0], Interval::closed(-500.0, 86_000.0), "m")?;
+                    v.range(&format!("wind.rows[{k}][1] (u)"), r[1], Interval::closed(-200.0, 200.0), "m/s")?;
+                    v.range(&format!("wind.rows[{k}][2] (v)"), r[2], Interval::closed(-200.0, 200.0), "m/s")?;
                     if k > 0 && r[0] <= rows[k - 1][0] {
                         return Err(v.fail(
                             &format!("wind.rows[{k}][0] (altitude)"),
@@ -270,6 +268,7 @@ impl Scenario {
         let valve_area_m2 = f64::from(valves.count) * std::f64::consts::PI * valves.diameter_m.powi(2) / 4.0;
         let system = BalloonSystem {
             design_volume_m3: b.design_volume_m3,
+            design_size: crate::balloon::geometry::Size::of(b.design_volume_m3),
             film_mass_kg: b.film_mass_kg,
             film_specific_heat_j_kg_k: b.film_specific_heat_j_kg_k,
             optics: FilmOptics {
@@ -288,7 +287,7 @@ impl Scenario {
         let environment = Environment {
             atmosphere,
             wind,
-            sun: f.sun,
+            sun: SunEphemeris::new(f.sun, launch_time, f.time_limit_s),
             launch_time,
             ground: Ground {
                 elevation_m: g.elevation_m,

@@ -1,6 +1,6 @@
 //! Strategy files: what the operators will do during the flight (valve and ballast commands).
 
-use crate::error::{read_file, read_json, Validator, ZpbError};
+use crate::error::{read_file, read_json, Interval, Validator, ZpbError};
 use serde::{Deserialize, Serialize};
 
 /// When a command is given.
@@ -43,11 +43,13 @@ pub struct BallastAction {
 }
 
 /// A strategy file.
+/// (Field-less variants are written `Variant {}`: serde ignores unknown keys on unit variants of
+/// internally tagged enums, and `{}` makes `deny_unknown_fields` apply to them too.)
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Strategy {
     /// Uncontrolled flight.
-    None,
+    None {},
     /// The paper's §4.3 strategy: float `float_duration_s` after float is reached, then open the apex
     /// valve; close it when descending through `ballast_drop_altitude_m` and drop ballast from there
     /// at `ballast_rate_kg_s` until touchdown or until the ballast is gone.
@@ -79,22 +81,22 @@ impl Strategy {
         let trigger = |field: &str, t: &Trigger| -> Result<(), ZpbError> {
             match *t {
                 Trigger::Time(s) => {
-                    v.range(&format!("{field}.time_s"), s, 0.0, 30.0 * 86_400.0, false, false, "s").map(|_| ())
+                    v.range(&format!("{field}.time_s"), s, Interval::closed(0.0, 30.0 * 86_400.0), "s").map(|_| ())
                 }
-                Trigger::AfterFloat(s) => {
-                    v.range(&format!("{field}.after_float_s"), s, 0.0, 30.0 * 86_400.0, false, false, "s").map(|_| ())
-                }
+                Trigger::AfterFloat(s) => v
+                    .range(&format!("{field}.after_float_s"), s, Interval::closed(0.0, 30.0 * 86_400.0), "s")
+                    .map(|_| ()),
                 Trigger::DescendingThrough(z) => v
-                    .range(&format!("{field}.descending_through_m"), z, -500.0, 86_000.0, false, false, "m")
+                    .range(&format!("{field}.descending_through_m"), z, Interval::closed(-500.0, 86_000.0), "m")
                     .map(|_| ()),
             }
         };
         match self {
-            Strategy::None => Ok(()),
+            Strategy::None {} => Ok(()),
             Strategy::Paper { float_duration_s, ballast_drop_altitude_m, ballast_rate_kg_s } => {
-                v.range("float_duration_s", *float_duration_s, 0.0, 30.0 * 86_400.0, false, false, "s")?;
-                v.range("ballast_drop_altitude_m", *ballast_drop_altitude_m, 0.0, 86_000.0, false, false, "m")?;
-                v.range("ballast_rate_kg_s", *ballast_rate_kg_s, 0.0, 1000.0, false, false, "kg/s")?;
+                v.range("float_duration_s", *float_duration_s, Interval::closed(0.0, 30.0 * 86_400.0), "s")?;
+                v.range("ballast_drop_altitude_m", *ballast_drop_altitude_m, Interval::closed(0.0, 86_000.0), "m")?;
+                v.range("ballast_rate_kg_s", *ballast_rate_kg_s, Interval::closed(0.0, 1000.0), "kg/s")?;
                 Ok(())
             }
             Strategy::Timed { valve, ballast } => {
@@ -112,7 +114,7 @@ impl Strategy {
                 for (k, a) in ballast.iter().enumerate() {
                     let f = format!("ballast[{k}]");
                     trigger(&format!("{f}.start"), &a.start)?;
-                    v.range(&format!("{f}.rate_kg_s"), a.rate_kg_s, 0.0, 1000.0, false, false, "kg/s")?;
+                    v.range(&format!("{f}.rate_kg_s"), a.rate_kg_s, Interval::closed(0.0, 1000.0), "kg/s")?;
                     if let Some(d) = a.duration_s {
                         v.positive(&format!("{f}.duration_s"), d, 30.0 * 86_400.0, "s")?;
                     }

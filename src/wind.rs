@@ -37,11 +37,73 @@ fn sum_of_sines(coeffs: &[(f64, f64, f64); 8], z: f64) -> f64 {
     coeffs.iter().map(|&(a, b, c)| a * (b * z + c).sin()).sum()
 }
 
+fn sum_of_sines_slope(coeffs: &[(f64, f64, f64); 8], z: f64) -> f64 {
+    coeffs.iter().map(|&(a, b, c)| a * b * (b * z + c).cos()).sum()
+}
+
+/// Node spacing of the tabulated paper fit, m.
+const PAPER_TABLE_STEP_M: f64 = 10.0;
+
+/// The paper's fit evaluated once on a 10 m grid with its analytic slopes, and read back by cubic
+/// Hermite interpolation: the error bound h⁴/384 · max|f⁗| = 10⁴/384 · Σ a b⁴ ≈ 2e-9 m/s, while a
+/// lookup costs a few multiplications instead of sixteen sines.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PaperFitTable {
+    /// Per node: [u, du/dz, v, dv/dz].
+    nodes: Vec<[f64; 4]>,
+}
+
+impl Default for PaperFitTable {
+    fn default() -> Self {
+        let n = ((PAPER_FIT_RANGE_M.1 - PAPER_FIT_RANGE_M.0) / PAPER_TABLE_STEP_M).round() as usize + 1;
+        let nodes = (0..n)
+            .map(|k| {
+                let z = PAPER_FIT_RANGE_M.0 + k as f64 * PAPER_TABLE_STEP_M;
+                [
+                    sum_of_sines(&PAPER_U, z),
+                    sum_of_sines_slope(&PAPER_U, z),
+                    sum_of_sines(&PAPER_V, z),
+                    sum_of_sines_slope(&PAPER_V, z),
+                ]
+            })
+            .collect();
+        Self { nodes }
+    }
+}
+
+impl PaperFitTable {
+    fn at(&self, altitude_m: f64) -> WindVector {
+        let z = altitude_m.clamp(PAPER_FIT_RANGE_M.0, PAPER_FIT_RANGE_M.1);
+        let x = (z - PAPER_FIT_RANGE_M.0) / PAPER_TABLE_STEP_M;
+        let k = (x.floor() as usize).min(self.nodes.len() - 2);
+        let t = x - k as f64;
+        let (a, b) = (&self.nodes[k], &self.nodes[k + 1]);
+        let h = PAPER_TABLE_STEP_M;
+        // Hermite basis.
+        let t2 = t * t;
+        let t3 = t2 * t;
+        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
+        let h10 = t3 - 2.0 * t2 + t;
+        let h01 = -2.0 * t3 + 3.0 * t2;
+        let h11 = t3 - t2;
+        WindVector {
+            east_m_s: h00 * a[0] + h10 * h * a[1] + h01 * b[0] + h11 * h * b[1],
+            north_m_s: h00 * a[2] + h10 * h * a[3] + h01 * b[2] + h11 * h * b[3],
+        }
+    }
+}
+
+/// The paper's fit evaluated term by term (eqs 31–32), end values held outside 0–32 km.
+pub fn paper_fit_exact(altitude_m: f64) -> WindVector {
+    let z = altitude_m.clamp(PAPER_FIT_RANGE_M.0, PAPER_FIT_RANGE_M.1);
+    WindVector { east_m_s: sum_of_sines(&PAPER_U, z), north_m_s: sum_of_sines(&PAPER_V, z) }
+}
+
 /// A wind profile w(z) that depends on altitude only.
 #[derive(Debug, Clone, PartialEq)]
 pub enum WindProfile {
-    /// The paper's fit to its 8 August 2019 sounding.
-    PaperFit,
+    /// The paper's fit to its 8 August 2019 sounding (tabulated, see [`PaperFitTable`]).
+    PaperFit(PaperFitTable),
     /// Linear interpolation in a table; the end rows are held outside it.
     Table(WindTable),
 }
@@ -88,10 +150,7 @@ impl WindProfile {
     /// The wind at geometric altitude `altitude_m`.
     pub fn at(&self, altitude_m: f64) -> WindVector {
         match self {
-            WindProfile::PaperFit => {
-                let z = altitude_m.clamp(PAPER_FIT_RANGE_M.0, PAPER_FIT_RANGE_M.1);
-                WindVector { east_m_s: sum_of_sines(&PAPER_U, z), north_m_s: sum_of_sines(&PAPER_V, z) }
-            }
+            WindProfile::PaperFit(t) => t.at(altitude_m),
             WindProfile::Table(t) => t.at(altitude_m),
         }
     }

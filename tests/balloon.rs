@@ -44,7 +44,7 @@ fn full_balloon_crenellated_area_equals_its_surface() {
 
 #[test]
 fn drag_branches_join_and_stokes_limit_holds() {
-    let cd = |re| drag_coefficient(DragModel::Reynolds, re);
+    let cd = |re| drag_coefficient(DragModel::Reynolds {}, re);
     // [repair] of eq 44: with 1.5 multiplying C_d the branches meet at 2.7e5 and 3.7e5 (within 0.5 %).
     for re in [2.7e5, 3.7e5] {
         let (lo, hi) = (cd(re * (1.0 - 1e-9)), cd(re * (1.0 + 1e-9)));

@@ -6,7 +6,7 @@ use zpb::earth;
 use zpb::radiation;
 use zpb::sun::{self, SunModel};
 use zpb::time::UtcInstant;
-use zpb::wind::{WindProfile, WindTable};
+use zpb::wind::{self, WindProfile, WindTable};
 
 fn rows(name: &str) -> Vec<Vec<String>> {
     let path = format!("{}/tests/data/reference/{name}", env!("CARGO_MANIFEST_DIR"));
@@ -107,7 +107,7 @@ fn noaa_sun_matches_nrel_spa() {
         let tol = if want.abs() > 10.0 { 0.1 } else { 0.4 };
         assert!((el - want).abs() < tol, "{}: elevation {el} vs {want}", r[0]);
         if want > 10.0 {
-            let az = p.azimuth_rad.to_degrees();
+            let az = p.azimuth_rad().to_degrees();
             assert!((az - num(&r[4])).abs() < 0.3, "{}: azimuth {az} vs {}", r[0], r[4]);
         }
     }
@@ -122,6 +122,25 @@ fn paper_sun_is_about_a_degree_off_in_october() {
     let el = SunModel::Paper.position(t, num(&r[1]).to_radians(), num(&r[2]).to_radians()).elevation_rad.to_degrees();
     let err = (el - num(&r[3])).abs();
     assert!(err > 0.3 && err < 1.5, "paper model error {err}°");
+}
+
+#[test]
+fn tabulated_sun_equals_direct_computation() {
+    // The 10-minute ephemeris table against the direct NOAA and paper formulas, off-grid.
+    let start = UtcInstant::parse("2019-08-08T16:00:00Z").unwrap();
+    for model in [SunModel::Noaa, SunModel::Paper] {
+        let eph = sun::SunEphemeris::new(model, start, 2.0 * 86_400.0);
+        for k in 0..500 {
+            let t = k as f64 * 347.3;
+            let (p, irr) = eph.at(t, 0.68, 1.83);
+            let q = model.position(start.plus_seconds(t), 0.68, 1.83);
+            assert!((p.elevation_rad - q.elevation_rad).abs().to_degrees() < 1e-5, "{model:?} at {t}");
+            assert!((irr - sun::irradiance_w_m2(start.plus_seconds(t))).abs() < 1e-3);
+        }
+        // Beyond the table it computes directly.
+        let (p, _) = eph.at(5.0 * 86_400.0, 0.68, 1.83);
+        assert_eq!(p, model.position(start.plus_seconds(5.0 * 86_400.0), 0.68, 1.83));
+    }
 }
 
 #[test]
@@ -169,11 +188,26 @@ fn transmittances_and_view_factor_limits() {
 #[test]
 fn paper_wind_at_float_blows_west() {
     // MODEL.md §9: at 20 km the printed fit blows about 6 m/s toward the west.
-    let w = WindProfile::PaperFit.at(20_000.0);
+    let w = wind::paper_fit_exact(20_000.0);
     assert!(w.east_m_s < -4.0 && w.east_m_s > -8.0, "u(20 km) = {}", w.east_m_s);
     // Outside 0–32 km the end values are held.
-    assert_eq!(WindProfile::PaperFit.at(40_000.0), WindProfile::PaperFit.at(32_000.0));
-    assert_eq!(WindProfile::PaperFit.at(-100.0), WindProfile::PaperFit.at(0.0));
+    let fit = WindProfile::PaperFit(Default::default());
+    assert_eq!(fit.at(40_000.0), fit.at(32_000.0));
+    assert_eq!(fit.at(-100.0), fit.at(0.0));
+}
+
+#[test]
+fn tabulated_paper_fit_equals_the_sum_of_sines() {
+    // The 10 m Hermite table against eqs 31–32 evaluated term by term, on an off-grid sweep.
+    let fit = WindProfile::PaperFit(Default::default());
+    let mut worst: f64 = 0.0;
+    let mut z = -50.0;
+    while z < 32_100.0 {
+        let (a, b) = (fit.at(z), wind::paper_fit_exact(z));
+        worst = worst.max((a.east_m_s - b.east_m_s).abs()).max((a.north_m_s - b.north_m_s).abs());
+        z += 3.7;
+    }
+    assert!(worst < 1e-7, "worst table error {worst} m/s");
 }
 
 #[test]

@@ -32,7 +32,7 @@ fn integrate_flow(sc: &Scenario, fl: &Flight, flow: impl Fn(&zpb::model::Diagnos
 #[test]
 fn baseline_lands_within_the_expected_envelope() {
     // Ranges from the simulator issue (what the MODEL.md physics should give for Table 1).
-    let (_, s) = fly(&Scenario::embedded_default(), &Strategy::None).unwrap();
+    let (_, s) = fly(&Scenario::embedded_default(), &Strategy::None {}).unwrap();
     assert_eq!(s.outcome, FlightOutcome::Landed);
     assert!((19_900.0..=20_500.0).contains(&s.max_altitude_m), "{}", s.max_altitude_m);
     assert!((14.0..=20.0).contains(&(s.flight_time_s / 3600.0)));
@@ -109,7 +109,7 @@ fn full_balloon_keeps_its_design_volume() {
     // While the ducts vent, the free gas volume must stay at the design volume (the venting law holds
     // V = V_d); drift here would be an error of the rate-form eq 49.
     let sc = Scenario::embedded_default();
-    let fl = simulate(&sc, &Strategy::None, &SimOptions::default()).unwrap();
+    let fl = simulate(&sc, &Strategy::None {}, &SimOptions::default()).unwrap();
     let vd = sc.system.design_volume_m3;
     let mut worst: f64 = 0.0;
     for s in fl.samples.iter().filter(|s| s.modes.full) {
@@ -125,7 +125,7 @@ fn full_balloon_keeps_its_design_volume() {
 fn zero_wind_flight_lands_where_it_launched() {
     let mut f = baseline_file();
     f.wind = WindFile::Table { rows: vec![[0.0, 0.0, 0.0], [40_000.0, 0.0, 0.0]] };
-    let (_, s) = fly(&scenario(f), &Strategy::None).unwrap();
+    let (_, s) = fly(&scenario(f), &Strategy::None {}).unwrap();
     assert_eq!(s.outcome, FlightOutcome::Landed);
     assert!(s.range_km < 1e-6 && s.max_distance_km < 1e-6, "range {} km", s.range_km);
 }
@@ -136,7 +136,7 @@ fn constant_wind_drifts_wind_times_time() {
     // altitude factor R/(R+z) (≤ 0.3 %) and the parallel-vs-geodesic difference (< 0.1 % here).
     let mut f = baseline_file();
     f.wind = WindFile::Table { rows: vec![[0.0, 10.0, 0.0], [40_000.0, 10.0, 0.0]] };
-    let (_, s) = fly(&scenario(f), &Strategy::None).unwrap();
+    let (_, s) = fly(&scenario(f), &Strategy::None {}).unwrap();
     let expect_km = 10.0 * s.flight_time_s / 1000.0;
     assert!((s.range_km / expect_km - 1.0).abs() < 0.005, "{} vs {expect_km}", s.range_km);
     assert!((s.azimuth_deg - 90.0).abs() < 3.0, "azimuth {}", s.azimuth_deg);
@@ -154,7 +154,7 @@ fn closed_adiabatic_ascent_follows_the_isentrope() {
     f.initial.helium_mass_kg = 1200.0;
     let mut sc = scenario(f);
     sc.system.adiabatic_gas = true;
-    let fl = simulate(&sc, &Strategy::None, &SimOptions::default()).unwrap();
+    let fl = simulate(&sc, &Strategy::None {}, &SimOptions::default()).unwrap();
     assert!(fl.samples.iter().all(|s| !s.modes.full));
     let k = (GAMMA_HE - 1.0) / GAMMA_HE;
     let inv =
@@ -172,8 +172,8 @@ fn tightening_the_tolerance_tenfold_barely_moves_the_landing() {
     let sc = Scenario::embedded_default();
     let opts = SimOptions::default();
     let tight = SimOptions { tolerances: opts.tolerances.scaled(0.1), ..opts };
-    let a = zpb::Summary::new(&sc, &simulate(&sc, &Strategy::None, &opts).unwrap()).unwrap();
-    let b = zpb::Summary::new(&sc, &simulate(&sc, &Strategy::None, &tight).unwrap()).unwrap();
+    let a = zpb::Summary::new(&sc, &simulate(&sc, &Strategy::None {}, &opts).unwrap()).unwrap();
+    let b = zpb::Summary::new(&sc, &simulate(&sc, &Strategy::None {}, &tight).unwrap()).unwrap();
     let (moved_m, _) = zpb::earth::geodesic_inverse(a.final_lat_deg, a.final_lon_deg, b.final_lat_deg, b.final_lon_deg);
     assert!(moved_m < 200.0, "landing point moved {moved_m} m");
     assert!((a.landing_speed_m_s.unwrap() - b.landing_speed_m_s.unwrap()).abs() < 0.05);
@@ -183,7 +183,7 @@ fn tightening_the_tolerance_tenfold_barely_moves_the_landing() {
 fn too_little_helium_is_no_lift_with_the_free_lift_named() {
     let mut f = baseline_file();
     f.initial.helium_mass_kg = 400.0;
-    let (_, s) = fly(&scenario(f), &Strategy::None).unwrap();
+    let (_, s) = fly(&scenario(f), &Strategy::None {}).unwrap();
     assert_eq!(s.outcome, FlightOutcome::NoLift);
     assert!(s.launch_free_lift_kg < 0.0);
     assert!(
@@ -199,7 +199,7 @@ fn too_little_helium_is_no_lift_with_the_free_lift_named() {
 fn time_limit_is_a_named_outcome() {
     let mut f = baseline_file();
     f.time_limit_s = 7200.0;
-    let (_, s) = fly(&scenario(f), &Strategy::None).unwrap();
+    let (_, s) = fly(&scenario(f), &Strategy::None {}).unwrap();
     assert_eq!(s.outcome, FlightOutcome::TimeLimit);
     assert!((s.flight_time_s - 7200.0).abs() < 1e-9);
     assert!(s.landing_lat_deg.is_none() && s.final_altitude_m > 15_000.0);
@@ -213,9 +213,9 @@ fn leaving_the_atmosphere_model_is_a_named_outcome() {
     f.balloon.film_mass_kg = 1.0;
     f.payload = zpb::scenario::PayloadFile { suspended_mass_kg: 1.0, ballast_kg: 0.0 };
     f.initial.helium_mass_kg = 5.0;
-    let (_, s) = fly(&scenario(f), &Strategy::None).unwrap();
+    let (_, s) = fly(&scenario(f), &Strategy::None {}).unwrap();
     assert_eq!(s.outcome, FlightOutcome::Ceiling, "{}", s.message);
-    assert!((s.final_altitude_m - 86_000.0).abs() < 0.1);
+    assert!((s.final_altitude_m - 86_000.0).abs() < 0.1, "stopped at {} m", s.final_altitude_m);
 }
 
 #[test]
@@ -235,7 +235,7 @@ fn emptying_the_envelope_is_a_named_outcome() {
 #[test]
 fn samples_are_ten_seconds_apart() {
     let sc = Scenario::embedded_default();
-    let fl = simulate(&sc, &Strategy::None, &SimOptions::default()).unwrap();
+    let fl = simulate(&sc, &Strategy::None {}, &SimOptions::default()).unwrap();
     assert!(fl.samples.windows(2).all(|w| (w[1].t_s - w[0].t_s - 10.0).abs() < 1e-9));
     assert!(fl.samples.last().unwrap().t_s <= fl.final_time_s);
 }

@@ -6,11 +6,13 @@ use serde::{Deserialize, Serialize};
 pub const VIRTUAL_MASS_COEFFICIENT: f64 = 0.5;
 
 /// How the drag coefficient is found.
+/// (Field-less variants are written `Variant {}`: serde ignores unknown keys on unit variants of
+/// internally tagged enums, and `{}` makes `deny_unknown_fields` apply to them too.)
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
 pub enum DragModel {
     /// The paper's eq 44 as a function of the Reynolds number.
-    Reynolds,
+    Reynolds {},
     /// A constant C_d (the paper's validation runs use 0.45).
     Constant { cd: f64 },
 }
@@ -49,7 +51,7 @@ fn drag_eq44(re: f64) -> f64 {
 pub fn drag_coefficient(model: DragModel, re: f64) -> f64 {
     match model {
         DragModel::Constant { cd } => cd,
-        DragModel::Reynolds => {
+        DragModel::Reynolds {} => {
             let re = re.max(1e-6);
             let x = re.log10() - 6.0;
             let w = DRAG_JUMP_HALF_WIDTH_LOG10;

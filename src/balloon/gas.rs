@@ -23,7 +23,11 @@ pub fn helium_conductivity_w_m_k(temperature_k: f64) -> f64 {
 
 /// Mean pressure excess of the gas over the air, Pa: ΔP = 0.517 g (ρ_air − ρ_g) V^(1/3) (eq 39).
 pub fn superpressure_pa(gravity_m_s2: f64, air_density: f64, gas_density: f64, volume_m3: f64) -> f64 {
-    0.517 * gravity_m_s2 * (air_density - gas_density) * volume_m3.cbrt()
+    superpressure_from_size_pa(gravity_m_s2, air_density, gas_density, volume_m3.cbrt())
+}
+
+fn superpressure_from_size_pa(gravity_m_s2: f64, air_density: f64, gas_density: f64, cbrt_volume_m: f64) -> f64 {
+    0.517 * gravity_m_s2 * (air_density - gas_density) * cbrt_volume_m
 }
 
 /// The gas bubble at one instant.
@@ -35,6 +39,8 @@ pub struct GasBubble {
     pub volume_m3: f64,
     pub density_kg_m3: f64,
     pub superpressure_pa: f64,
+    /// V^(1/3) of the actual volume, m.
+    pub cbrt_volume_m: f64,
 }
 
 impl GasBubble {
@@ -50,17 +56,24 @@ impl GasBubble {
     ) -> Self {
         let mrt = helium_mass_kg * R_HE_J_KG_K * gas_temperature_k;
         let mut v = mrt / air_pressure_pa;
+        let mut cbrt_v = v.cbrt();
         for _ in 0..2 {
-            let dp = superpressure_pa(gravity_m_s2, air_density, helium_mass_kg / v, v);
+            let dp = superpressure_from_size_pa(gravity_m_s2, air_density, helium_mass_kg / v, cbrt_v);
             v = mrt / (air_pressure_pa + dp);
+            cbrt_v = v.cbrt();
         }
-        let volume_m3 = v.min(design_volume_m3);
-        let density_kg_m3 = helium_mass_kg / volume_m3;
+        let free_volume_m3 = v;
+        if v > design_volume_m3 {
+            v = design_volume_m3;
+            cbrt_v = v.cbrt();
+        }
+        let density_kg_m3 = helium_mass_kg / v;
         Self {
-            free_volume_m3: v,
-            volume_m3,
+            free_volume_m3,
+            volume_m3: v,
             density_kg_m3,
-            superpressure_pa: superpressure_pa(gravity_m_s2, air_density, density_kg_m3, volume_m3),
+            superpressure_pa: superpressure_from_size_pa(gravity_m_s2, air_density, density_kg_m3, cbrt_v),
+            cbrt_volume_m: cbrt_v,
         }
     }
 }

@@ -2,15 +2,48 @@
 
 use std::f64::consts::PI;
 
+/// Linear size of a gas bubble, V^(1/3) (m), computed once per evaluation and shared by the shape
+/// functions below.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Size {
+    pub volume_m3: f64,
+    pub cbrt_volume_m: f64,
+}
+
+impl Size {
+    pub fn of(volume_m3: f64) -> Self {
+        Self { volume_m3, cbrt_volume_m: volume_m3.cbrt() }
+    }
+    /// Top-view diameter, m (eq 33).
+    pub fn diameter_m(&self) -> f64 {
+        1.383 * self.cbrt_volume_m
+    }
+    /// Top-view area, m² (eq 34).
+    pub fn top_area_m2(&self) -> f64 {
+        let d = self.diameter_m();
+        PI * d * d / 4.0
+    }
+    /// Bubble surface, m² (eq 36).
+    pub fn surface_area_m2(&self) -> f64 {
+        4.94 * self.cbrt_volume_m * self.cbrt_volume_m
+    }
+    /// Effective convective area, m² (eq 38) with the crenellated area of the repaired eq 37, for an
+    /// envelope of design size `design`.
+    pub fn effective_area_m2(&self, design: &Size) -> f64 {
+        let l_ratio = (self.cbrt_volume_m / design.cbrt_volume_m).min(1.0);
+        let crenellated = design.surface_area_m2() * (1.0 - (PI * l_ratio).cos()) / 2.0;
+        0.65 * self.surface_area_m2() + 0.35 * crenellated
+    }
+}
+
 /// Top-view diameter, m: D = 1.383 V^(1/3) (eq 33).
 pub fn diameter_m(volume_m3: f64) -> f64 {
-    1.383 * volume_m3.cbrt()
+    Size::of(volume_m3).diameter_m()
 }
 
 /// Top-view projected area, m²: π D²/4 (eq 34).
 pub fn top_area_m2(volume_m3: f64) -> f64 {
-    let d = diameter_m(volume_m3);
-    PI * d * d / 4.0
+    Size::of(volume_m3).top_area_m2()
 }
 
 /// Sunlit projected area, m²: A_top [0.9125 + 0.0875 cos(π − 2h)] (eq 35).
@@ -20,7 +53,7 @@ pub fn projected_area_m2(top_area_m2: f64, solar_elevation_rad: f64) -> f64 {
 
 /// Surface of the gas bubble, m²: 4.94 V^(2/3) (eq 36).
 pub fn surface_area_m2(volume_m3: f64) -> f64 {
-    4.94 * volume_m3.cbrt().powi(2)
+    Size::of(volume_m3).surface_area_m2()
 }
 
 /// Crenellated (exposed gore) area, m².
@@ -35,5 +68,5 @@ pub fn crenellated_area_m2(volume_m3: f64, design_volume_m3: f64) -> f64 {
 
 /// Effective convective area, m²: 0.65 A_surf + 0.35 A_surf1 (eq 38).
 pub fn effective_area_m2(volume_m3: f64, design_volume_m3: f64) -> f64 {
-    0.65 * surface_area_m2(volume_m3) + 0.35 * crenellated_area_m2(volume_m3, design_volume_m3)
+    Size::of(volume_m3).effective_area_m2(&Size::of(design_volume_m3))
 }

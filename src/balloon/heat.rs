@@ -3,6 +3,9 @@
 use crate::atmosphere::{air_conductivity_w_m_k, air_viscosity_pa_s, PRANDTL_AIR};
 use crate::balloon::gas::{helium_conductivity_w_m_k, helium_viscosity_pa_s, PRANDTL_HE};
 
+/// Pr_air^(1/3) for the forced-convection correlation (0.71^(1/3)).
+const PRANDTL_AIR_CBRT: f64 = 0.892_112_140_445_634_7;
+
 /// Stefan–Boltzmann constant, W/(m² K⁴) (CODATA 2018).
 pub const STEFAN_BOLTZMANN: f64 = 5.670_374_419e-8;
 
@@ -120,7 +123,7 @@ pub fn radiation_w(
         * env.ir_transmittance
         * f_ir;
     // Eq 19: effective sky temperature, ε_sky = 1.
-    let t_sky = 0.052 * env.air_temperature_k.powf(1.5);
+    let t_sky = 0.052 * env.air_temperature_k * env.air_temperature_k.sqrt();
     let sky_ir_w = optics.ir_absorptivity * sigma * t_sky.powi(4) * surface_m2 * (1.0 - env.view_factor) * f_ir;
     let tf4 = film_temperature_k.powi(4);
     let eps = optics.ir_emissivity;
@@ -151,12 +154,12 @@ pub fn external_coefficient_w_m2_k(
         * air_density
         * PRANDTL_AIR
         / (air_temperature_k * mu * mu);
-    let nu_free = if ra < 1.5e8 { 2.0 + 0.6 * ra.powf(0.25) } else { 0.1 * ra.powf(0.34) };
+    let nu_free = if ra < 1.5e8 { 2.0 + 0.6 * ra.sqrt().sqrt() } else { 0.1 * ra.powf(0.34) };
     let re = air_density * speed_m_s.abs() * diameter_m / mu;
     let nu_forced = if re < 5e5 {
-        2.0 + 0.47 * re.sqrt() * PRANDTL_AIR.cbrt()
+        2.0 + 0.47 * re.sqrt() * PRANDTL_AIR_CBRT
     } else {
-        (0.0262 * re.powf(0.8) - 615.0) * PRANDTL_AIR.cbrt()
+        (0.0262 * re.powf(0.8) - 615.0) * PRANDTL_AIR_CBRT
     };
     (k / diameter_m) * (nu_free.powi(3) + nu_forced.powi(3)).cbrt()
 }
@@ -178,6 +181,14 @@ pub fn internal_coefficient_w_m2_k(
         * gas_density
         * PRANDTL_HE
         / (gas_temperature_k * mu * mu);
-    let nu = if ra < 1.35e8 { 2.5 * (2.0 + 0.6 * ra.powf(0.25)) } else { 0.325 * ra.cbrt() };
+    let nu = if ra < 1.35e8 { 2.5 * (2.0 + 0.6 * ra.sqrt().sqrt()) } else { 0.325 * ra.cbrt() };
     nu * k / diameter_m
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn prandtl_cube_root_constant() {
+        assert!((super::PRANDTL_AIR_CBRT - super::PRANDTL_AIR.cbrt()).abs() < 1e-15);
+    }
 }

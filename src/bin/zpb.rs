@@ -56,7 +56,7 @@ fn run(cli: Cli) -> Result<()> {
             let scenario = load_scenario(&scenario)?;
             let strategy = match &strategy {
                 Some(p) => Strategy::from_path(&p.to_string_lossy())?,
-                None => Strategy::None,
+                None => Strategy::None {},
             };
             let (flight, summary) = zpb::fly(&scenario, &strategy)?;
             if let Some(dir) = &out {
@@ -79,8 +79,8 @@ fn run(cli: Cli) -> Result<()> {
                 eprintln!("warning: debug build; time the release build with `cargo run --release -- bench`");
             }
             println!(
-                "baseline flight ({:.2} h simulated, {} steps, {} right-hand-side calls): mean {:.3} ms, min {:.3} ms, max {:.3} ms over {} runs on one thread",
-                r.flight_time_h, r.accepted_steps, r.rhs_evaluations, r.mean_ms, r.min_ms, r.max_ms, r.runs
+                "baseline flight ({:.2} h simulated, {} steps, {} right-hand-side calls): median {:.3} ms, mean {:.3} ms, min {:.3} ms, max {:.3} ms over {} runs on one thread",
+                r.flight_time_h, r.accepted_steps, r.rhs_evaluations, r.median_ms, r.mean_ms, r.min_ms, r.max_ms, r.runs
             );
             Ok(())
         }

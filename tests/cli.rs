@@ -1,0 +1,183 @@
+//! The `zpb` binary end to end: output contracts, files, and errors with non-zero exits.
+
+use std::process::Command;
+
+fn zpb(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_zpb"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run zpb")
+}
+
+const SUMMARY_FIELDS: [&str; 21] = [
+    "outcome",
+    "flight_time_s",
+    "float_reached_s",
+    "max_altitude_m",
+    "max_ascent_speed_m_s",
+    "landing_speed_m_s",
+    "helium_initial_kg",
+    "helium_vented_kg",
+    "helium_valved_kg",
+    "ballast_dropped_kg",
+    "min_gas_minus_air_K",
+    "max_gas_minus_air_K",
+    "ascent_time_s",
+    "descent_time_s",
+    "landing_lat_deg",
+    "landing_lon_deg",
+    "range_km",
+    "azimuth_deg",
+    "max_distance_km",
+    "message",
+    "launch_free_lift_kg",
+];
+
+fn temp_dir(name: &str) -> std::path::PathBuf {
+    let d = std::env::temp_dir().join(format!("zpb-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn simulate_json_is_one_object_with_every_field() {
+    let out = zpb(&["simulate", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    assert_eq!(text.trim().lines().count(), 1, "exactly one line of JSON");
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for f in SUMMARY_FIELDS {
+        assert!(v.get(f).is_some(), "missing {f}");
+    }
+    assert_eq!(v["outcome"], "landed");
+    assert!(v["landing_speed_m_s"].as_f64().unwrap() > 0.0);
+    // The same scenario and the uncontrolled strategy from files give the same object.
+    let again = zpb(&["simulate", "scenarios/paper-table1.json", "--strategy", "strategies/none.json", "--json"]);
+    assert_eq!(serde_json::from_slice::<serde_json::Value>(&again.stdout).unwrap(), v);
+}
+
+#[test]
+fn simulate_without_arguments_prints_a_readable_summary() {
+    let out = zpb(&["simulate"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    for word in ["outcome", "landed", "helium", "landing", "azimuth"] {
+        assert!(text.contains(word), "{word} missing from:\n{text}");
+    }
+}
+
+#[test]
+fn out_dir_gets_summary_trajectory_and_geojson() {
+    let dir = temp_dir("out");
+    let out =
+        zpb(&["simulate", "--strategy", "strategies/paper-mission-a.json", "--out", dir.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary, serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap());
+    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    for col in [
+        "time_s",
+        "altitude_m",
+        "vertical_speed_m_s",
+        "latitude_deg",
+        "longitude_deg",
+        "film_temperature_K",
+        "gas_temperature_K",
+        "air_temperature_K",
+        "helium_mass_kg",
+        "ballast_mass_kg",
+        "volume_m3",
+        "duct_flow_kg_s",
+        "valve_flow_kg_s",
+        "solar_elevation_deg",
+        "drag_coefficient",
+    ] {
+        assert!(header.contains(&col), "no column {col}");
+    }
+    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap()).collect()).collect();
+    let flight_time = summary["flight_time_s"].as_f64().unwrap();
+    assert!(rows.len() as f64 <= flight_time / 10.0 + 2.0, "{} rows for {flight_time} s", rows.len());
+    assert!(rows.iter().all(|r| r.len() == header.len() && r.iter().all(|x| x.is_finite())));
+    assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]));
+    // The valve was used and ballast dropped in this strategy; the CSV shows both.
+    assert!(rows.iter().any(|r| r[12] < 0.0) && rows.iter().any(|r| r[13] < 0.0));
+    let gj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("trajectory.geojson")).unwrap()).unwrap();
+    let feats = gj["features"].as_array().unwrap();
+    assert_eq!(feats[0]["geometry"]["type"], "LineString");
+    assert_eq!(feats[1]["geometry"]["type"], "Point");
+    assert_eq!(feats[2]["geometry"]["type"], "Point");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+fn assert_clean_error(out: &std::process::Output, needles: &[&str]) {
+    assert!(!out.status.success(), "should fail");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!err.contains("panicked"), "panic: {err}");
+    for n in needles {
+        assert!(err.contains(n), "`{n}` not in: {err}");
+    }
+    assert!(out.stdout.is_empty(), "nothing on stdout on error");
+}
+
+#[test]
+fn bad_input_exits_non_zero_with_a_named_field() {
+    let dir = temp_dir("bad");
+    std::fs::create_dir_all(&dir).unwrap();
+    let base: serde_json::Value = serde_json::from_str(zpb::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let write = |name: &str, v: &serde_json::Value| {
+        let p = dir.join(name);
+        std::fs::write(&p, v.to_string()).unwrap();
+        p.to_str().unwrap().to_string()
+    };
+    let mut v = base.clone();
+    v["balloon"]["film_mass_kg"] = serde_json::json!(-487.0);
+    assert_clean_error(
+        &zpb(&["simulate", &write("neg.json", &v), "--json"]),
+        &["balloon.film_mass_kg", "-487", "(0, 100000]"],
+    );
+    let mut v = base.clone();
+    v["launch"]["latitude_deg"] = serde_json::json!(123.0);
+    assert_clean_error(&zpb(&["simulate", &write("lat.json", &v)]), &["launch.latitude_deg", "123"]);
+    let mut v = base.clone();
+    v["balloon"]["optics"]["solar_absorptivity"] = serde_json::json!(0.5);
+    assert_clean_error(
+        &zpb(&["simulate", &write("optics.json", &v)]),
+        &["solar_absorptivity + solar_transmissivity", "at most 1"],
+    );
+    let mut v = base.clone();
+    v["launch"]["time_utc"] = serde_json::json!("8 August 2019");
+    assert_clean_error(&zpb(&["simulate", &write("time.json", &v)]), &["launch.time_utc", "RFC 3339"]);
+    let mut v = base.clone();
+    v["ballast"] = serde_json::json!(3);
+    assert_clean_error(&zpb(&["simulate", &write("unknown.json", &v)]), &["unknown field `ballast`"]);
+    std::fs::write(dir.join("broken.json"), "{ \"name\": \"x\", ").unwrap();
+    assert_clean_error(
+        &zpb(&["simulate", dir.join("broken.json").to_str().unwrap()]),
+        &["broken.json", "not a valid scenario file"],
+    );
+    assert_clean_error(&zpb(&["simulate", "no/such/file.json"]), &["no/such/file.json"]);
+    assert_clean_error(&zpb(&["simulate", "--strategy", "no/such/strategy.json"]), &["no/such/strategy.json"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn no_lift_is_an_outcome_not_an_error() {
+    let dir = temp_dir("nolift");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(zpb::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    v["initial"]["helium_mass_kg"] = serde_json::json!(300.0);
+    let p = dir.join("heavy.json");
+    std::fs::write(&p, v.to_string()).unwrap();
+    let out = zpb(&["simulate", p.to_str().unwrap(), "--json"]);
+    assert!(out.status.success());
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["outcome"], "no_lift");
+    assert!(s["launch_free_lift_kg"].as_f64().unwrap() < 0.0);
+    assert!(s["message"].as_str().unwrap().contains("free lift"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
