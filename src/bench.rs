@@ -1,6 +1,6 @@
 //! Timing of the baseline flight, shared by `zpb bench` and `cargo bench`.
 
-use crate::{simulate, FlightOutcome, Scenario, SimOptions, Strategy, ZpbError};
+use crate::{simulate, Scenario, SimOptions, Strategy, ZpbError};
 use std::time::Instant;
 
 /// Result of timing repeated baseline flights.
@@ -22,7 +22,6 @@ pub fn time_baseline(runs: usize) -> Result<BenchReport, ZpbError> {
     let strategy = Strategy::None {};
     let opts = SimOptions::default();
     let warm = simulate(&scenario, &strategy, &opts)?;
-    assert_eq!(warm.outcome, FlightOutcome::Landed, "the baseline lands");
     let mut times = Vec::with_capacity(runs);
     for _ in 0..runs.max(1) {
         let t0 = Instant::now();

@@ -4,6 +4,17 @@
 //! Environment modules (`atmosphere`, `earth`, `sun`, `radiation`, `wind`, `environment`) know nothing
 //! of the balloon; `balloon` holds its physics as pure functions; `model` assembles the right-hand
 //! side; `integrator` is a generic ODE solver; `control` makes decisions; `flight` runs a flight.
+//!
+//! ```
+//! use zpb::{fly, FlightOutcome, Scenario, Strategy};
+//!
+//! // The paper's Table 1 balloon, uncontrolled.
+//! let scenario = Scenario::embedded_default();
+//! let (_flight, summary) = fly(&scenario, &Strategy::None {}).unwrap();
+//! assert_eq!(summary.outcome, FlightOutcome::Landed);
+//! // Float near 20 km (paper: 20 200.9 m maximum altitude).
+//! assert!((summary.max_altitude_m - 20_200.0).abs() < 300.0);
+//! ```
 
 pub mod atmosphere;
 pub mod balloon;
