@@ -132,6 +132,22 @@ pub fn radiation_w(
     HeatFlows { direct_w, albedo_w, diffuse_w, earth_ir_w, sky_ir_w, emission_w, ..HeatFlows::default() }
 }
 
+/// A fluid next to the film, for the free-convection Rayleigh number.
+struct FluidProperties {
+    density: f64,
+    temperature_k: f64,
+    viscosity_pa_s: f64,
+    prandtl: f64,
+}
+
+impl FluidProperties {
+    /// Ra = g |ΔT| D³ ρ² Pr / (T μ²) for a sphere of diameter D with the film ΔT warmer than the fluid.
+    fn rayleigh(&self, gravity_m_s2: f64, delta_t_k: f64, diameter_m: f64) -> f64 {
+        gravity_m_s2 * delta_t_k.abs() * diameter_m.powi(3) * self.density * self.density * self.prandtl
+            / (self.temperature_k * self.viscosity_pa_s * self.viscosity_pa_s)
+    }
+}
+
 /// External heat-transfer coefficient, W/(m² K) (eq 22, Kreith–Kreider sphere correlations, air
 /// properties at T_air).
 ///
@@ -147,13 +163,13 @@ pub fn external_coefficient_w_m2_k(
 ) -> f64 {
     let mu = air_viscosity_pa_s(air_temperature_k);
     let k = air_conductivity_w_m_k(air_temperature_k);
-    let ra = gravity_m_s2
-        * (film_temperature_k - air_temperature_k).abs()
-        * diameter_m.powi(3)
-        * air_density
-        * air_density
-        * PRANDTL_AIR
-        / (air_temperature_k * mu * mu);
+    let ra = FluidProperties {
+        density: air_density,
+        temperature_k: air_temperature_k,
+        viscosity_pa_s: mu,
+        prandtl: PRANDTL_AIR,
+    }
+    .rayleigh(gravity_m_s2, film_temperature_k - air_temperature_k, diameter_m);
     let nu_free = if ra < 1.5e8 { 2.0 + 0.6 * ra.sqrt().sqrt() } else { 0.1 * ra.powf(0.34) };
     let re = air_density * speed_m_s.abs() * diameter_m / mu;
     let nu_forced = if re < 5e5 {
@@ -174,13 +190,13 @@ pub fn internal_coefficient_w_m2_k(
 ) -> f64 {
     let mu = helium_viscosity_pa_s(gas_temperature_k);
     let k = helium_conductivity_w_m_k(gas_temperature_k);
-    let ra = gravity_m_s2
-        * (film_temperature_k - gas_temperature_k).abs()
-        * diameter_m.powi(3)
-        * gas_density
-        * gas_density
-        * PRANDTL_HE
-        / (gas_temperature_k * mu * mu);
+    let ra = FluidProperties {
+        density: gas_density,
+        temperature_k: gas_temperature_k,
+        viscosity_pa_s: mu,
+        prandtl: PRANDTL_HE,
+    }
+    .rayleigh(gravity_m_s2, film_temperature_k - gas_temperature_k, diameter_m);
     let nu = if ra < 1.35e8 { 2.5 * (2.0 + 0.6 * ra.sqrt().sqrt()) } else { 0.325 * ra.cbrt() };
     nu * k / diameter_m
 }
