@@ -27,6 +27,7 @@ pub mod flight;
 pub mod integrator;
 pub mod model;
 pub mod output;
+pub mod planner;
 pub mod radiation;
 pub mod report;
 pub mod scenario;

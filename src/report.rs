@@ -68,6 +68,65 @@ pub fn readable_summary(scenario: &Scenario, s: &Summary) -> String {
     o
 }
 
+/// A plan as text.
+pub fn readable_plan(scenario: &Scenario, p: &crate::planner::optimize::PlanResult) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "mission     {} — {}",
+        p.mission,
+        if p.feasible { "feasible plan found" } else { "NO FEASIBLE PLAN" }
+    );
+    let _ = writeln!(o, "strategy    {}", serde_json::to_string(&p.strategy).unwrap_or_default());
+    o.push_str(&readable_summary(scenario, &p.summary));
+    let _ = writeln!(o, "requirements");
+    for r in &p.requirements {
+        let _ = writeln!(
+            o,
+            "  {:<32} limit {:>10.3}  value {:>10.3}  margin {:>10.3}  {}",
+            r.name,
+            r.limit,
+            r.value,
+            r.margin,
+            if r.satisfied { "ok" } else { "MISSED" }
+        );
+    }
+    if !p.binding.is_empty() {
+        let _ = writeln!(o, "binding     {}", p.binding.join("; "));
+    }
+    let _ = writeln!(
+        o,
+        "optimiser   {} Nelder–Mead iterations, {} flights simulated, objective {:.4}",
+        p.iterations, p.evaluations, p.objective
+    );
+    o
+}
+
+/// A ballast-rate answer as text.
+pub fn readable_ballast_rate(a: &crate::planner::ballast_rate::BallastRateAnswer) -> String {
+    let mut o = String::new();
+    let _ = writeln!(o, "drop at {:.0} m after {:.0} min float (paper strategy)", a.drop_altitude_m, a.float_min);
+    let _ = writeln!(o, "rate        {:.4} kg/s (softest landing)", a.rate_kg_s);
+    let _ = writeln!(
+        o,
+        "landing     {} ({})",
+        a.landing_speed_m_s.map_or("—".into(), |v| format!("{v:.3} m/s")),
+        a.outcome.as_str()
+    );
+    let _ = writeln!(
+        o,
+        "ballast     {:.1} kg used{}",
+        a.ballast_used_kg,
+        if a.ballast_ran_out { " (ran out before touchdown)" } else { "" }
+    );
+    let _ = writeln!(o, "range       {:.2} km; flight {:.2} h", a.range_km, a.flight_time_s / 3600.0);
+    if let Some(r) = a.reascent_rate_kg_s {
+        let _ = writeln!(o, "limit       from {r:.4} kg/s the balloon climbs back after the drop starts");
+    }
+    let _ = writeln!(o, "simulations {}", a.evaluations);
+    o
+}
+
 /// Local extrema of the vertical speed during the ascent (lift-off to float), with a prominence of at
 /// least `min_prominence_m_s`: (time s, altitude m, speed m/s, is_maximum).
 pub fn ascent_speed_extrema(flight: &Flight, min_prominence_m_s: f64) -> Vec<(f64, f64, f64, bool)> {

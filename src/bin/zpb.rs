@@ -29,6 +29,45 @@ enum Command {
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
+    /// Plan a mission: choose valve timing, ballast drop altitude and rates within the mission's limits.
+    Plan {
+        /// Mission file (JSON), e.g. strategies/mission-a.json.
+        mission: PathBuf,
+        /// Print one JSON object: strategy, summary, requirements, feasible, iterations, evaluations.
+        #[arg(long)]
+        json: bool,
+        /// Also write strategy.json, scenario.json, summary.json and the trajectory into DIR.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// No progress on stderr.
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The softest-landing ballast rate for the paper's strategy with a drop at the given altitude.
+    BallastRate {
+        /// Start dropping ballast (and close the valve) when descending through this altitude, m.
+        #[arg(long, value_name = "M")]
+        drop_altitude: f64,
+        /// Float duration before the valve opens, minutes.
+        #[arg(long, value_name = "MIN", default_value_t = 30.0)]
+        float_min: f64,
+        /// Scenario file; the embedded paper-table1 scenario when left out.
+        scenario: Option<PathBuf>,
+        /// Print one JSON object.
+        #[arg(long)]
+        json: bool,
+    },
+    /// Calibrate the apex-valve diameter (count and coefficient fixed) so that the softest ballast rate
+    /// of a reference mission equals a target (default: the paper's Mission A, 1.023 kg/s).
+    CalibrateValve {
+        #[arg(long, default_value_t = zpb::planner::calibrate::MISSION_A_RATE_KG_S)]
+        target_rate: f64,
+        #[arg(long, default_value_t = zpb::planner::calibrate::MISSION_A_DROP_ALTITUDE_M)]
+        drop_altitude: f64,
+        #[arg(long, default_value_t = zpb::planner::calibrate::MISSION_A_FLOAT_S / 60.0)]
+        float_min: f64,
+        scenario: Option<PathBuf>,
+    },
     /// Time the full baseline flight (release build: `cargo run --release -- bench`).
     Bench {
         /// Number of timed flights.
@@ -71,6 +110,51 @@ fn run(cli: Cli) -> Result<()> {
                     println!("files written to {}", dir.display());
                 }
             }
+            Ok(())
+        }
+        Command::Plan { mission, json, out, quiet } => {
+            let mission = zpb::planner::mission::Mission::from_path(&mission.to_string_lossy())?;
+            let result = zpb::planner::optimize::plan(&mission, zpb::planner::optimize::progress_wanted(quiet))?;
+            if let Some(dir) = &out {
+                let (flight, summary) = zpb::fly(&mission.scenario, &result.strategy)?;
+                output::write_flight(dir, &mission.scenario, &flight, &summary)?;
+                output::write_file(dir, "strategy.json", &(serde_json::to_string_pretty(&result.strategy)? + "\n"))?;
+                output::write_file(
+                    dir,
+                    "scenario.json",
+                    &(serde_json::to_string_pretty(&mission.scenario.file)? + "\n"),
+                )?;
+            }
+            if json {
+                println!("{}", serde_json::to_string(&result)?);
+            } else {
+                print!("{}", report::readable_plan(&mission.scenario, &result));
+            }
+            Ok(())
+        }
+        Command::BallastRate { drop_altitude, float_min, scenario, json } => {
+            let scenario = load_scenario(&scenario)?;
+            if !(float_min.is_finite() && float_min >= 0.0) {
+                anyhow::bail!("--float-min = {float_min}: must be a number of minutes >= 0");
+            }
+            let a = zpb::planner::ballast_rate::softest_rate(&scenario, drop_altitude, float_min * 60.0)?;
+            if json {
+                println!("{}", serde_json::to_string(&a)?);
+            } else {
+                print!("{}", report::readable_ballast_rate(&a));
+            }
+            Ok(())
+        }
+        Command::CalibrateValve { target_rate, drop_altitude, float_min, scenario } => {
+            let scenario = load_scenario(&scenario)?;
+            let c = zpb::planner::calibrate::valve_diameter_for_rate(
+                &scenario,
+                target_rate,
+                drop_altitude,
+                float_min * 60.0,
+                (0.05, 2.0),
+            )?;
+            println!("{}", serde_json::to_string_pretty(&c)?);
             Ok(())
         }
         Command::Bench { runs } => {

@@ -1,0 +1,161 @@
+//! Judging a simulated flight against a mission: each requirement with its margin, the objective, and
+//! a finite, graded penalty for every requirement missed, so that an optimiser can move back towards
+//! feasibility (never NaN, never an error for a physical outcome).
+
+use crate::control::Action;
+use crate::flight::{EventKind, Flight, FlightOutcome};
+use crate::planner::airspace::LocalPlane;
+use crate::planner::mission::Mission;
+use crate::summary::{Summary, FLOAT_BAND_M};
+use serde::{Deserialize, Serialize};
+
+/// Every missed requirement costs at least this much, more than any feasible objective.
+pub const PENALTY_BASE: f64 = 1.0e4;
+/// Objective weight on ballast used, per kg (a small tie-breaker).
+pub const BALLAST_WEIGHT_PER_KG: f64 = 1.0e-3;
+/// Climb after the drop starts that counts as re-ascent, m.
+pub const REASCENT_TOLERANCE_M: f64 = 1.0;
+
+/// One requirement with its limit, the simulated value and the margin (positive = satisfied with room).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Requirement {
+    pub name: String,
+    pub limit: f64,
+    pub value: f64,
+    pub margin: f64,
+    pub satisfied: bool,
+}
+
+/// A flight judged against a mission.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Assessment {
+    pub summary: Summary,
+    pub requirements: Vec<Requirement>,
+    pub feasible: bool,
+    /// Weighted drift + landing speed² + ballast term.
+    pub objective: f64,
+    pub penalty: f64,
+    /// Landing (or end) point in the drift plane, km east/north of the drift origin.
+    pub end_point_km: [f64; 2],
+    pub landing_speed_m_s: f64,
+    pub ballast_used_kg: f64,
+    pub climb_after_drop_m: f64,
+}
+
+impl Assessment {
+    pub fn cost(&self) -> f64 {
+        self.objective + self.penalty
+    }
+    /// Requirements missed, worst first (by margin relative to the limit).
+    pub fn binding(&self) -> Vec<&Requirement> {
+        let mut v: Vec<&Requirement> = self.requirements.iter().filter(|r| !r.satisfied).collect();
+        v.sort_by(|a, b| (a.margin / a.limit.abs().max(1.0)).total_cmp(&(b.margin / b.limit.abs().max(1.0))));
+        v
+    }
+}
+
+fn req(name: &str, limit: f64, value: f64, margin: f64) -> Requirement {
+    Requirement { name: name.into(), limit, value, margin, satisfied: margin >= 0.0 }
+}
+
+/// Judges `flight` (already summarised) against `mission`.
+pub fn assess(mission: &Mission, flight: &Flight, summary: Summary) -> Assessment {
+    let r = &mission.file.requirements;
+    let w = &mission.file.objective;
+    let landed = flight.outcome == FlightOutcome::Landed;
+    let (olat, olon) = mission.drift_origin_deg();
+    let plane = LocalPlane::new(olat, olon);
+    let fin = flight.final_state;
+    let end_point_km = plane.project(fin.latitude_rad.to_degrees(), fin.longitude_rad.to_degrees());
+    let drift_km = (end_point_km[0].powi(2) + end_point_km[1].powi(2)).sqrt();
+    let landing_speed_m_s = fin.vertical_speed_m_s.abs();
+
+    // Float duration: float reached until the balloon is FLOAT_BAND_M below that altitude.
+    let float_s = match (flight.float_reached_s, summary.float_altitude_m) {
+        (Some(tf), Some(zf)) => {
+            flight
+                .samples
+                .iter()
+                .find(|s| s.t_s > tf && s.state.altitude_m < zf - FLOAT_BAND_M)
+                .map_or(flight.final_time_s, |s| s.t_s)
+                - tf
+        }
+        _ => 0.0,
+    };
+    // Airspace: the smallest clearance over the trajectory (samples every 10 s and the end point).
+    let clearance_km = flight
+        .samples
+        .iter()
+        .map(|s| s.state)
+        .chain(std::iter::once(fin))
+        .map(|s| mission.airspace.clearance_km(s.latitude_rad.to_degrees(), s.longitude_rad.to_degrees()))
+        .fold(f64::INFINITY, f64::min);
+    // Climb after the ballast drop started.
+    let drop_t = flight
+        .events
+        .iter()
+        .find(|e| matches!(e.kind, EventKind::Control(Action::SetBallastRate(k)) if k > 0.0))
+        .map(|e| e.t_s);
+    let climb_after_drop_m = drop_t.map_or(0.0, |t0| {
+        let mut lowest = f64::INFINITY;
+        let mut climb: f64 = 0.0;
+        for s in flight.samples.iter().filter(|s| s.t_s >= t0) {
+            lowest = lowest.min(s.state.altitude_m);
+            climb = climb.max(s.state.altitude_m - lowest);
+        }
+        climb
+    });
+    let empty_t = flight.events.iter().find(|e| e.kind == EventKind::BallastEmpty).map(|e| e.t_s);
+    let ballast_used_kg = summary.ballast_dropped_kg;
+    let left_at_touchdown =
+        if empty_t.is_some() && landed { -(flight.final_time_s - empty_t.unwrap_or(0.0)) } else { 0.0 };
+
+    let requirements = vec![
+        req("landed", 1.0, f64::from(u8::from(landed)), if landed { 0.0 } else { -1.0 }),
+        req("min_float_s", r.min_float_s, float_s, float_s - r.min_float_s),
+        req("airspace_clearance_km", 0.0, clearance_km, clearance_km),
+        req(
+            "max_landing_speed_m_s",
+            r.max_landing_speed_m_s,
+            landing_speed_m_s,
+            if landed { r.max_landing_speed_m_s - landing_speed_m_s } else { -landing_speed_m_s.max(1.0) },
+        ),
+        req("ballast_used_kg", r.ballast_kg, ballast_used_kg, r.ballast_kg - ballast_used_kg),
+        // Seconds flown with the ballast gone before touchdown (0 when some is left).
+        req("ballast_left_until_touchdown_s", 0.0, left_at_touchdown.abs(), left_at_touchdown),
+        req("max_flight_time_s", r.max_flight_time_s, flight.final_time_s, r.max_flight_time_s - flight.final_time_s),
+        req("climb_after_drop_m", REASCENT_TOLERANCE_M, climb_after_drop_m, REASCENT_TOLERANCE_M - climb_after_drop_m),
+    ];
+    // Graded penalties: a base per missed requirement plus its shortfall on a scale of its own.
+    let scale = |name: &str| match name {
+        "landed" => 0.0,
+        "min_float_s" | "ballast_left_until_touchdown_s" | "max_flight_time_s" => 0.1,
+        "airspace_clearance_km" | "max_landing_speed_m_s" => 100.0,
+        "ballast_used_kg" | "climb_after_drop_m" => 1.0,
+        _ => 1.0,
+    };
+    let mut penalty: f64 = requirements
+        .iter()
+        .filter(|q| !q.satisfied)
+        .map(|q| PENALTY_BASE + scale(&q.name) * (-q.margin).min(1e6))
+        .sum();
+    if !landed {
+        // Lower is closer to landing.
+        penalty += fin.altitude_m.max(0.0) / 10.0;
+    }
+    let objective = w.drift_weight_per_km * drift_km
+        + w.landing_speed_weight * landing_speed_m_s.powi(2)
+        + BALLAST_WEIGHT_PER_KG * ballast_used_kg;
+    let feasible = requirements.iter().all(|q| q.satisfied);
+    Assessment {
+        summary,
+        requirements,
+        feasible,
+        objective,
+        penalty,
+        end_point_km,
+        landing_speed_m_s,
+        ballast_used_kg,
+        climb_after_drop_m,
+    }
+}

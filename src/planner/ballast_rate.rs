@@ -1,0 +1,167 @@
+//! "Which ballast flow rate do we need if we start dropping at M metres?" — the paper's strategy
+//! (float, open the valve, close it and drop ballast at the drop altitude) searched over the rate.
+//!
+//! Landing speed falls as the rate grows, down to near zero at the threshold above which the balloon
+//! stops before the ground and climbs back up (a little too much ballast). The search brackets that
+//! threshold by doubling, bisects it, then scans the rates below it in parallel, because a rate that
+//! empties the ballast before touchdown can land harder than a slightly smaller one.
+
+use crate::control::Action;
+use crate::error::ZpbError;
+use crate::flight::{simulate, EventKind, Flight, FlightOutcome, SimOptions};
+use crate::scenario::Scenario;
+use crate::strategy::Strategy;
+use crate::summary::Summary;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Resolution of the threshold bisection, kg/s.
+pub const RATE_RESOLUTION_KG_S: f64 = 1e-4;
+/// Highest rate tried, kg/s.
+pub const MAX_RATE_KG_S: f64 = 50.0;
+
+/// The answer to a ballast-rate question.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct BallastRateAnswer {
+    pub drop_altitude_m: f64,
+    pub float_min: f64,
+    /// The rate with the softest landing, kg/s.
+    pub rate_kg_s: f64,
+    pub landing_speed_m_s: Option<f64>,
+    pub ballast_used_kg: f64,
+    pub range_km: f64,
+    pub flight_time_s: f64,
+    pub outcome: FlightOutcome,
+    /// Smallest rate found to make the balloon climb back after the drop starts, kg/s (null if none up
+    /// to the largest rate tried).
+    pub reascent_rate_kg_s: Option<f64>,
+    /// Whether the ballast ran out before touchdown at the chosen rate.
+    pub ballast_ran_out: bool,
+    /// Simulations run.
+    pub evaluations: usize,
+    /// The strategy that realises the answer (a `paper` strategy file).
+    pub strategy: Strategy,
+}
+
+/// One trial of the paper strategy at a rate.
+struct Trial {
+    rate_kg_s: f64,
+    summary: Summary,
+    /// Climbed after the ballast started (or never landed).
+    reascends: bool,
+    ballast_started: bool,
+    ballast_ran_out: bool,
+}
+
+fn strategy(drop_altitude_m: f64, float_duration_s: f64, rate_kg_s: f64) -> Strategy {
+    Strategy::Paper { float_duration_s, ballast_drop_altitude_m: drop_altitude_m, ballast_rate_kg_s: rate_kg_s }
+}
+
+/// Time the ballast gate opened, if it did.
+fn ballast_start_s(flight: &Flight) -> Option<f64> {
+    flight
+        .events
+        .iter()
+        .find(|e| matches!(e.kind, EventKind::Control(Action::SetBallastRate(k)) if k > 0.0))
+        .map(|e| e.t_s)
+}
+
+fn trial(scenario: &Scenario, drop_altitude_m: f64, float_duration_s: f64, rate_kg_s: f64) -> Result<Trial, ZpbError> {
+    let flight = simulate(scenario, &strategy(drop_altitude_m, float_duration_s, rate_kg_s), &SimOptions::default())?;
+    let start = ballast_start_s(&flight);
+    let climbed = start.is_some_and(|t0| flight.samples.iter().any(|s| s.t_s > t0 && s.state.vertical_speed_m_s > 0.0));
+    let summary = Summary::new(scenario, &flight)?;
+    Ok(Trial {
+        rate_kg_s,
+        reascends: climbed || flight.outcome != FlightOutcome::Landed,
+        ballast_started: start.is_some(),
+        ballast_ran_out: flight.events.iter().any(|e| e.kind == EventKind::BallastEmpty),
+        summary,
+    })
+}
+
+/// Why no ballast rate can be given.
+fn no_drop(drop_altitude_m: f64, t: &Trial) -> ZpbError {
+    ZpbError::Invalid {
+        path: "ballast-rate".into(),
+        field: "drop_altitude_m".into(),
+        value: format!("{drop_altitude_m}"),
+        rule: format!(
+            "the balloon never descends through this altitude with the valve open (it reached {:.0} m; outcome {}); choose a drop altitude below the float altitude",
+            t.summary.max_altitude_m,
+            t.summary.outcome.as_str()
+        ),
+    }
+}
+
+/// The softest-landing ballast rate for a drop at `drop_altitude_m` after `float_duration_s` of float.
+pub fn softest_rate(
+    scenario: &Scenario,
+    drop_altitude_m: f64,
+    float_duration_s: f64,
+) -> Result<BallastRateAnswer, ZpbError> {
+    let evaluations = std::cell::Cell::new(0usize);
+    let run = |rate: f64| {
+        evaluations.set(evaluations.get() + 1);
+        trial(scenario, drop_altitude_m, float_duration_s, rate)
+    };
+    // The drop must happen at all.
+    let probe = run(RATE_RESOLUTION_KG_S)?;
+    if !probe.ballast_started {
+        return Err(no_drop(drop_altitude_m, &probe));
+    }
+    // Bracket the re-ascent threshold by doubling.
+    let (mut lo, mut hi) = (RATE_RESOLUTION_KG_S, None);
+    let mut r = 0.25;
+    while r <= MAX_RATE_KG_S {
+        if run(r)?.reascends {
+            hi = Some(r);
+            break;
+        }
+        lo = r;
+        r *= 2.0;
+    }
+    // Bisect it.
+    if let Some(mut h) = hi {
+        while h - lo > RATE_RESOLUTION_KG_S {
+            let mid = 0.5 * (lo + h);
+            if run(mid)?.reascends {
+                h = mid;
+            } else {
+                lo = mid;
+            }
+        }
+        hi = Some(h);
+    }
+    // Scan the feasible range in parallel for the softest landing (ballast may run out first).
+    let grid: Vec<f64> = (1..=16).map(|k| lo * k as f64 / 16.0).collect();
+    let scanned: Vec<Trial> = grid
+        .par_iter()
+        .map(|&rate| trial(scenario, drop_altitude_m, float_duration_s, rate))
+        .collect::<Result<_, _>>()?;
+    evaluations.set(evaluations.get() + scanned.len());
+    let speed = |t: &Trial| t.summary.landing_speed_m_s.unwrap_or(f64::INFINITY);
+    let best = scanned
+        .into_iter()
+        .filter(|t| !t.reascends)
+        .min_by(|a, b| speed(a).total_cmp(&speed(b)).then(b.rate_kg_s.total_cmp(&a.rate_kg_s)));
+    let best = match best {
+        Some(b) => b,
+        None => run(lo)?,
+    };
+    let s = &best.summary;
+    Ok(BallastRateAnswer {
+        drop_altitude_m,
+        float_min: float_duration_s / 60.0,
+        rate_kg_s: best.rate_kg_s,
+        landing_speed_m_s: s.landing_speed_m_s,
+        ballast_used_kg: s.ballast_dropped_kg,
+        range_km: s.range_km,
+        flight_time_s: s.flight_time_s,
+        outcome: s.outcome,
+        reascent_rate_kg_s: hi,
+        ballast_ran_out: best.ballast_ran_out,
+        evaluations: evaluations.get(),
+        strategy: strategy(drop_altitude_m, float_duration_s, best.rate_kg_s),
+    })
+}

@@ -1,0 +1,77 @@
+//! One-time calibration of the apex valve on Mission A (MODEL.md §9): the paper gives two valves but no
+//! size; with c = 0.6 fixed, find the diameter for which the softest-landing ballast rate of Mission A
+//! (30 min float, drop at 10 km) is the paper's 1.023 kg/s. Missions B–D are then predictions.
+
+use crate::error::ZpbError;
+use crate::planner::ballast_rate::softest_rate;
+use crate::scenario::Scenario;
+use serde::{Deserialize, Serialize};
+
+/// Mission A of the paper's Table 2.
+pub const MISSION_A_RATE_KG_S: f64 = 1.023;
+pub const MISSION_A_DROP_ALTITUDE_M: f64 = 10_000.0;
+pub const MISSION_A_FLOAT_S: f64 = 1800.0;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ValveCalibration {
+    pub valve_count: u32,
+    pub discharge_coefficient: f64,
+    pub diameter_m: f64,
+    /// The softest-landing rate with that diameter, kg/s.
+    pub rate_kg_s: f64,
+    pub target_rate_kg_s: f64,
+    pub bisection_steps: usize,
+}
+
+fn with_diameter(scenario: &Scenario, diameter_m: f64) -> Result<Scenario, ZpbError> {
+    let mut f = scenario.file.clone();
+    f.balloon.valves.diameter_m = diameter_m;
+    Scenario::from_file("<valve calibration>", f)
+}
+
+/// Bisects the valve diameter in [lo_m, hi_m] (the softest rate grows with the diameter: a larger
+/// valve lets out more helium, so the balloon falls faster at the drop altitude) until the rate is
+/// within 2e-4 kg/s of the target or the diameter within 1e-5 m.
+pub fn valve_diameter_for_rate(
+    scenario: &Scenario,
+    target_rate_kg_s: f64,
+    drop_altitude_m: f64,
+    float_s: f64,
+    (mut lo_m, mut hi_m): (f64, f64),
+) -> Result<ValveCalibration, ZpbError> {
+    let rate_at = |d: f64| -> Result<f64, ZpbError> {
+        Ok(softest_rate(&with_diameter(scenario, d)?, drop_altitude_m, float_s)?.rate_kg_s)
+    };
+    let (r_lo, r_hi) = (rate_at(lo_m)?, rate_at(hi_m)?);
+    if !(r_lo <= target_rate_kg_s && target_rate_kg_s <= r_hi) {
+        return Err(ZpbError::Invalid {
+            path: "valve calibration".into(),
+            field: "target_rate_kg_s".into(),
+            value: format!("{target_rate_kg_s}"),
+            rule: format!("not reachable with valve diameters {lo_m}–{hi_m} m (rates {r_lo:.4}–{r_hi:.4} kg/s)"),
+        });
+    }
+    let mut steps = 0;
+    let (mut d, mut r) = (0.5 * (lo_m + hi_m), f64::NAN);
+    while steps < 60 {
+        d = 0.5 * (lo_m + hi_m);
+        r = rate_at(d)?;
+        steps += 1;
+        if (r - target_rate_kg_s).abs() < 2e-4 || hi_m - lo_m < 1e-5 {
+            break;
+        }
+        if r < target_rate_kg_s {
+            lo_m = d;
+        } else {
+            hi_m = d;
+        }
+    }
+    Ok(ValveCalibration {
+        valve_count: scenario.file.balloon.valves.count,
+        discharge_coefficient: scenario.file.balloon.valves.discharge_coefficient,
+        diameter_m: d,
+        rate_kg_s: r,
+        target_rate_kg_s,
+        bisection_steps: steps,
+    })
+}

@@ -1,0 +1,238 @@
+//! The recovery planner: the convex step, the graded objective, known optima, infeasibility reports,
+//! and reproducibility of the written strategy.
+
+use zpb::planner::airspace::ConvexAirspace;
+use zpb::planner::assess::{assess, PENALTY_BASE};
+use zpb::planner::mission::{Mission, MissionFile};
+use zpb::planner::optimize::plan;
+use zpb::planner::subproblem::{solve, RateStep};
+use zpb::{simulate, SimOptions, Strategy, Summary};
+
+fn mission_json(name: &str) -> serde_json::Value {
+    let path = format!("{}/strategies/{name}.json", env!("CARGO_MANIFEST_DIR"));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn mission(v: &serde_json::Value) -> Result<Mission, zpb::ZpbError> {
+    let file: MissionFile = serde_json::from_value(v.clone()).map_err(|e| zpb::ZpbError::Invalid {
+        path: "test".into(),
+        field: "json".into(),
+        value: "".into(),
+        rule: e.to_string(),
+    })?;
+    Mission::from_file(
+        "test-mission.json",
+        file,
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies")),
+    )
+}
+
+fn one_rate_step(trust: f64) -> RateStep {
+    RateStep {
+        rates_kg_s: vec![1.0],
+        lower_kg_s: vec![0.0],
+        upper_kg_s: vec![10.0],
+        trust_kg_s: trust,
+        landing_speed_m_s: 4.0,
+        grad_landing_speed: vec![-2.0],
+        end_point_km: [0.0, 0.0],
+        jac_end_point: [vec![0.0], vec![0.0]],
+        ballast_used_kg: 1000.0,
+        grad_ballast: vec![100.0],
+        ballast_carried_kg: 2000.0,
+        airspace: ConvexAirspace::Disc { center: [0.0, 0.0], radius_km: 1000.0 },
+        landing_speed_weight: 1.0,
+        drift_weight_per_km: 0.0,
+        ballast_weight_per_kg: 0.0,
+    }
+}
+
+#[test]
+fn convex_step_matches_hand_solutions() {
+    // min (4 − 2Δ)² (+1e-6 Δ²): by hand Δ = 16/(8 + 2e-6) ≈ 2, where the linear landing speed is zero.
+    let d = solve(&one_rate_step(5.0)).unwrap().delta_kg_s[0];
+    assert!((d - 2.0).abs() < 1e-5, "Δ = {d}");
+    // A trust radius of 1 binds: Δ = 1.
+    let d = solve(&one_rate_step(1.0)).unwrap().delta_kg_s[0];
+    assert!((d - 1.0).abs() < 1e-6, "Δ = {d}");
+    // Ballast: 1000 + 100 Δ ≤ 1050 binds at Δ = 0.5.
+    let mut s = one_rate_step(5.0);
+    s.ballast_carried_kg = 1050.0;
+    let d = solve(&s).unwrap().delta_kg_s[0];
+    assert!((d - 0.5).abs() < 1e-6, "Δ = {d}");
+    // No step satisfies an airspace the landing point cannot reach: reported as infeasible.
+    let mut s = one_rate_step(0.1);
+    s.end_point_km = [50.0, 0.0];
+    s.jac_end_point = [vec![1.0], vec![0.0]];
+    s.airspace = ConvexAirspace::Disc { center: [0.0, 0.0], radius_km: 10.0 };
+    assert!(solve(&s).is_err());
+}
+
+#[test]
+fn convex_step_satisfies_its_constraints() {
+    // Two rates, drift and airspace active; constraints re-checked here without Clarabel.
+    for airspace in [
+        ConvexAirspace::Disc { center: [10.0, 0.0], radius_km: 45.0 },
+        ConvexAirspace::HalfPlanes(vec![
+            ([1.0, 0.0], 40.0),
+            ([0.0, 1.0], 15.0),
+            ([-1.0, 0.0], 40.0),
+            ([0.0, -1.0], 40.0),
+        ]),
+    ] {
+        let s = RateStep {
+            rates_kg_s: vec![1.0, 1.5],
+            lower_kg_s: vec![0.5, 0.0],
+            upper_kg_s: vec![1.2, 3.0],
+            trust_kg_s: 0.8,
+            landing_speed_m_s: 3.0,
+            grad_landing_speed: vec![-2.0, -1.0],
+            end_point_km: [48.0, 20.0],
+            jac_end_point: [vec![-20.0, -5.0], vec![-8.0, -12.0]],
+            ballast_used_kg: 900.0,
+            grad_ballast: vec![300.0, 200.0],
+            ballast_carried_kg: 1200.0,
+            airspace: airspace.clone(),
+            landing_speed_weight: 10.0,
+            drift_weight_per_km: 1.0,
+            ballast_weight_per_kg: 1e-3,
+        };
+        let d = solve(&s).unwrap().delta_kg_s;
+        let tol = 1e-6;
+        for (i, di) in d.iter().enumerate() {
+            let k = s.rates_kg_s[i] + di;
+            assert!(k >= s.lower_kg_s[i] - tol && k <= s.upper_kg_s[i] + tol, "bounds {i}: {k}");
+            assert!(di.abs() <= s.trust_kg_s + tol, "trust {i}");
+        }
+        assert!(s.ballast_used_kg + s.grad_ballast[0] * d[0] + s.grad_ballast[1] * d[1] <= s.ballast_carried_kg + tol);
+        let p = [48.0 - 20.0 * d[0] - 5.0 * d[1], 20.0 - 8.0 * d[0] - 12.0 * d[1]];
+        match airspace {
+            ConvexAirspace::Disc { center, radius_km } => {
+                assert!(((p[0] - center[0]).powi(2) + (p[1] - center[1]).powi(2)).sqrt() <= radius_km + 1e-5)
+            }
+            ConvexAirspace::HalfPlanes(h) => {
+                for (n, c) in h {
+                    assert!(n[0] * p[0] + n[1] * p[1] <= c + 1e-5, "half-plane {n:?}");
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn objective_is_finite_and_penalises_infeasible_outcomes() {
+    let m = mission(&mission_json("mission-a")).unwrap();
+    let mut saw_feasible = false;
+    let mut saw_climb = false;
+    // A sweep over the bounds plus the soft-landing rate of the calibrated valve (1.0230 kg/s).
+    for rate in (0..=10).map(|k| 0.5 * k as f64).chain([1.0230]) {
+        let s =
+            Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: rate };
+        let f = simulate(&m.scenario, &s, &SimOptions::default()).unwrap();
+        let a = assess(&m, &f, Summary::new(&m.scenario, &f).unwrap());
+        assert!(a.cost().is_finite() && a.objective.is_finite(), "rate {rate}");
+        if a.feasible {
+            saw_feasible = true;
+            assert!(a.cost() < PENALTY_BASE);
+        } else {
+            assert!(a.penalty >= PENALTY_BASE, "infeasible at {rate} but penalty {}", a.penalty);
+        }
+        saw_climb |= a.climb_after_drop_m > 1.0;
+    }
+    // Too little ballast lands hard (infeasible); too much climbs back (infeasible).
+    assert!(saw_climb && saw_feasible);
+}
+
+#[test]
+fn planner_agrees_with_the_independent_threshold_search() {
+    // Mission A with only the rate free: the planner's rate must sit at the soft-landing threshold that
+    // the ballast-rate bisection finds by a different method.
+    let m = mission(&mission_json("mission-a")).unwrap();
+    let p = plan(&m, false).unwrap();
+    assert!(p.feasible, "{:?}", p.binding);
+    let rate = match &p.strategy {
+        Strategy::Timed { ballast, .. } => ballast[0].rate_kg_s,
+        other => panic!("{other:?}"),
+    };
+    let b = zpb::planner::ballast_rate::softest_rate(&m.scenario, 10_000.0, 1800.0).unwrap();
+    assert!((rate - b.rate_kg_s).abs() < 0.01 * b.rate_kg_s, "planner {rate} vs threshold search {}", b.rate_kg_s);
+    assert!(p.summary.landing_speed_m_s.unwrap() <= 1.0);
+    assert!(p.summary.ballast_dropped_kg <= 1500.0);
+}
+
+#[test]
+fn written_strategy_reproduces_the_plan_exactly() {
+    let m = mission(&mission_json("mission-b")).unwrap();
+    let p = plan(&m, false).unwrap();
+    let text = serde_json::to_string_pretty(&p.strategy).unwrap();
+    let again = Strategy::from_json("strategy.json", &text).unwrap();
+    let f = simulate(&m.scenario, &again, &SimOptions::default()).unwrap();
+    assert_eq!(Summary::new(&m.scenario, &f).unwrap(), p.summary);
+}
+
+#[test]
+fn synthetic_mission_finds_the_known_optimum() {
+    // Zero wind below 15 km and a steady 10 m/s easterly above it: drift is 10 m/s × time spent above
+    // 15 km, so the best plan opens the valve as early as allowed (lower bound 1800 s).
+    let mut v = mission_json("mission-a");
+    let mut sc: serde_json::Value = serde_json::from_str(zpb::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    sc["wind"] =
+        serde_json::json!({"kind": "table", "rows": [[0, 0, 0], [15000, 0, 0], [15001, 10, 0], [40000, 10, 0]]});
+    v["scenario"] = sc;
+    v["decisions"]["valve_open_after_float_s"] = serde_json::json!({"free": [1800, 5400]});
+    v["objective"]["drift_weight_per_km"] = serde_json::json!(1.0);
+    let m = mission(&v).unwrap();
+    let p = plan(&m, false).unwrap();
+    let open = match &p.strategy {
+        Strategy::Timed { valve, .. } => match valve[0].open {
+            zpb::strategy::Trigger::AfterFloat(t) => t,
+            other => panic!("{other:?}"),
+        },
+        other => panic!("{other:?}"),
+    };
+    assert!(open < 1800.0 + 0.05 * 3600.0, "valve opened {open} s after float (optimum 1800)");
+    assert!(p.feasible);
+}
+
+#[test]
+fn infeasible_missions_say_which_limit_binds() {
+    let mut v = mission_json("mission-a");
+    v["requirements"]["airspace"]["radius_km"] = serde_json::json!(5.0);
+    let p = plan(&mission(&v).unwrap(), false).unwrap();
+    assert!(!p.feasible);
+    assert!(p.binding.iter().any(|b| b.starts_with("airspace_clearance_km")), "{:?}", p.binding);
+}
+
+#[test]
+fn mission_files_are_validated() {
+    let cases: Vec<(&str, serde_json::Value, &str)> = vec![
+        ("/requirements/airspace/radius_km", serde_json::json!(0.0), "radius_km"),
+        ("/decisions/ballast_rate", serde_json::json!({"constant": {"free": [3.0, 1.0]}}), "ordered"),
+        ("/decisions/ballast_rate", serde_json::json!({"constant": {"free": [-1.0, 1.0]}}), "ballast_rate[0]"),
+        ("/decisions/valve_open_after_float_s", serde_json::json!({"fixed": 600}), "required float"),
+        (
+            "/requirements/airspace",
+            serde_json::json!({"kind": "polygon", "vertices": [[38, 104], [38, 106], [40, 106], [40, 104]]}),
+            "not closed",
+        ),
+        (
+            "/decisions/ballast_rate",
+            serde_json::json!({"bands": {"lower_edges_m": [12000], "rates_kg_s": [{"fixed": 1}, {"fixed": 1}]}}),
+            "below the lowest drop altitude",
+        ),
+        ("/requirements/ballast_kg", serde_json::json!(5000.0), "part of the suspended mass"),
+    ];
+    for (ptr, val, needle) in cases {
+        let mut v = mission_json("mission-a");
+        *v.pointer_mut(ptr).unwrap() = val;
+        let e = mission(&v).unwrap_err().to_string();
+        assert!(e.contains(needle), "{ptr}: {e}");
+    }
+    let mut v = mission_json("mission-a");
+    v["requirements"]["max_altitude"] = serde_json::json!(1);
+    assert!(mission(&v).unwrap_err().to_string().contains("unknown field"));
+    for name in ["mission-a", "mission-b", "mission-c", "mission-d", "mission-free"] {
+        Mission::from_path(&format!("{}/strategies/{name}.json", env!("CARGO_MANIFEST_DIR")))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+}
