@@ -181,3 +181,62 @@ fn no_lift_is_an_outcome_not_an_error() {
     assert!(s["message"].as_str().unwrap().contains("free lift"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn ballast_rate_answers_the_calibrated_mission_a() {
+    // The valve was calibrated once so that this returns the paper's 1.023 kg/s (Table 2, Mission A).
+    let out = zpb(&["ballast-rate", "--drop-altitude", "10000", "--float-min", "30", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for f in [
+        "drop_altitude_m",
+        "float_min",
+        "rate_kg_s",
+        "landing_speed_m_s",
+        "ballast_used_kg",
+        "range_km",
+        "flight_time_s",
+        "outcome",
+    ] {
+        assert!(v.get(f).is_some(), "missing {f}");
+    }
+    assert!((v["rate_kg_s"].as_f64().unwrap() - 1.023).abs() < 0.002, "{}", v["rate_kg_s"]);
+    assert_eq!(v["outcome"], "landed");
+    assert!(v["landing_speed_m_s"].as_f64().unwrap() < 1.0);
+    assert!(v["flight_time_s"].as_f64().unwrap() < 3.0 * 3600.0);
+    assert_clean_error(
+        &zpb(&["ballast-rate", "--drop-altitude", "25000"]),
+        &["drop_altitude_m", "25000", "below the float altitude"],
+    );
+}
+
+#[test]
+fn plan_writes_a_strategy_that_simulate_reproduces() {
+    let dir = temp_dir("plan");
+    let out = zpb(&["plan", "strategies/mission-a.json", "--json", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "no progress when stderr is not a terminal");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for f in ["strategy", "summary", "requirements", "feasible", "iterations", "evaluations"] {
+        assert!(v.get(f).is_some(), "missing {f}");
+    }
+    assert_eq!(v["feasible"], true);
+    for r in v["requirements"].as_array().unwrap() {
+        for k in ["name", "limit", "value", "margin", "satisfied"] {
+            assert!(r.get(k).is_some(), "requirement without {k}");
+        }
+    }
+    let again = zpb(&[
+        "simulate",
+        dir.join("scenario.json").to_str().unwrap(),
+        "--strategy",
+        dir.join("strategy.json").to_str().unwrap(),
+        "--json",
+    ]);
+    assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
+    assert_eq!(serde_json::from_slice::<serde_json::Value>(&again.stdout).unwrap(), v["summary"]);
+    let written: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(written, v["summary"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

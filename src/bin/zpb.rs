@@ -74,11 +74,18 @@ enum Command {
         #[arg(long, default_value_t = 200)]
         runs: usize,
     },
-    /// Regenerate the tables and files under results/ (now: results/baseline).
+    /// Regenerate the tables and files under results/ (baseline and missions). Run from the
+    /// repository root: the mission files are read from strategies/.
     Reproduce {
         /// Output folder.
         #[arg(long, default_value = "results")]
         out: PathBuf,
+        /// Folder with mission-a … mission-d and mission-free.json.
+        #[arg(long, default_value = "strategies")]
+        missions: PathBuf,
+        /// No progress on stderr.
+        #[arg(long)]
+        quiet: bool,
     },
 }
 
@@ -168,8 +175,13 @@ fn run(cli: Cli) -> Result<()> {
             );
             Ok(())
         }
-        Command::Reproduce { out } => {
-            let written = report::reproduce(&out)?;
+        Command::Reproduce { out, missions, quiet } => {
+            let mut written = report::reproduce(&out)?;
+            written.extend(report::reproduce_missions(
+                &out,
+                &missions,
+                zpb::planner::optimize::progress_wanted(quiet),
+            )?);
             for w in written {
                 println!("wrote {}", w.display());
             }

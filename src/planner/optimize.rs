@@ -91,7 +91,7 @@ struct Planner<'a> {
 
 impl Planner<'_> {
     fn evaluate(&self, controls: &Controls) -> Result<Assessment, ZpbError> {
-        self.simulations.fetch_add(1, Ordering::Relaxed);
+        let n = self.simulations.fetch_add(1, Ordering::Relaxed) + 1;
         let strategy = controls.strategy(self.mission);
         let flight = simulate(&self.mission.scenario, &strategy, &SimOptions::default())?;
         let summary = Summary::new(&self.mission.scenario, &flight)?;
@@ -99,6 +99,11 @@ impl Planner<'_> {
         let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
         if best.as_ref().is_none_or(|(_, b)| a.cost() < b.cost()) {
             *best = Some((controls.clone(), a.clone()));
+        }
+        if self.progress && n % 10 == 0 {
+            let cost = best.as_ref().map_or(f64::NAN, |(_, b)| b.cost());
+            let timings = self.outer_evaluations.load(Ordering::Relaxed);
+            eprint!("\rplan: {n} flights simulated, {timings} timings tried, best cost {cost:.3}   ");
         }
         Ok(a)
     }
