@@ -105,7 +105,28 @@ pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<(), ZpbError> {
 
 /// Writes `summary.json`, `trajectory.csv` and `trajectory.geojson` into `dir`.
 pub fn write_flight(dir: &Path, scenario: &Scenario, flight: &Flight, summary: &Summary) -> Result<(), ZpbError> {
-    write_file(dir, "summary.json", &(serde_json::to_string_pretty(summary).unwrap_or_default() + "\n"))?;
+    write_file(dir, "summary.json", &pretty(summary))?;
     write_file(dir, "trajectory.csv", &trajectory_csv(scenario, flight))?;
     write_file(dir, "trajectory.geojson", &(trajectory_geojson(scenario, flight, summary) + "\n"))
+}
+
+fn pretty<T: serde::Serialize>(value: &T) -> String {
+    serde_json::to_string_pretty(value).unwrap_or_default() + "\n"
+}
+
+/// Writes a plan into `dir`: the flight files of its strategy re-simulated (`summary.json`,
+/// `trajectory.csv`, `trajectory.geojson`), `strategy.json`, `scenario.json` (the mission's scenario,
+/// ballast included, so that `zpb simulate DIR/scenario.json --strategy DIR/strategy.json` reproduces
+/// the plan) and `plan.json`.
+pub fn write_plan(
+    dir: &Path,
+    mission: &crate::planner::mission::Mission,
+    plan: &crate::planner::optimize::PlanResult,
+) -> Result<(Flight, Summary), ZpbError> {
+    let (flight, summary) = crate::fly(&mission.scenario, &plan.strategy)?;
+    write_flight(dir, &mission.scenario, &flight, &summary)?;
+    write_file(dir, "strategy.json", &pretty(&plan.strategy))?;
+    write_file(dir, "scenario.json", &pretty(&mission.scenario.file))?;
+    write_file(dir, "plan.json", &pretty(plan))?;
+    Ok((flight, summary))
 }

@@ -4,7 +4,7 @@
 use crate::balloon::dynamics::DragModel;
 use crate::error::ZpbError;
 use crate::flight::Flight;
-use crate::output::{write_file, write_flight};
+use crate::output::{write_file, write_flight, write_plan};
 use crate::scenario::Scenario;
 use crate::strategy::Strategy;
 use crate::summary::Summary;
@@ -206,16 +206,8 @@ pub fn reproduce_missions(out: &Path, missions_dir: &Path, progress: bool) -> Re
             Strategy::Timed { ballast, .. } => ballast.first().map_or(f64::NAN, |b| b.rate_kg_s),
             _ => f64::NAN,
         };
-        let (flight, summary) = crate::fly(&mission.scenario, &p.strategy)?;
         let mdir = dir.join(name);
-        write_flight(&mdir, &mission.scenario, &flight, &summary)?;
-        write_file(&mdir, "strategy.json", &(serde_json::to_string_pretty(&p.strategy).unwrap_or_default() + "\n"))?;
-        write_file(
-            &mdir,
-            "scenario.json",
-            &(serde_json::to_string_pretty(&mission.scenario.file).unwrap_or_default() + "\n"),
-        )?;
-        write_file(&mdir, "plan.json", &(serde_json::to_string_pretty(&p).unwrap_or_default() + "\n"))?;
+        let (_, summary) = write_plan(&mdir, &mission, &p)?;
         written.push(mdir.clone());
         let paper = mission.file.paper.clone();
         let (pr, prange) = paper.as_ref().map_or((f64::NAN, f64::NAN), |x| (x.rate_kg_s, x.range_km));
@@ -258,16 +250,8 @@ pub fn reproduce_missions(out: &Path, missions_dir: &Path, progress: bool) -> Re
     // The optimiser free.
     let free = Mission::from_path(&missions_dir.join("mission-free.json").to_string_lossy())?;
     let p = plan(&free, progress)?;
-    let (flight, summary) = crate::fly(&free.scenario, &p.strategy)?;
     let fdir = dir.join("mission-free");
-    write_flight(&fdir, &free.scenario, &flight, &summary)?;
-    write_file(&fdir, "strategy.json", &(serde_json::to_string_pretty(&p.strategy).unwrap_or_default() + "\n"))?;
-    write_file(
-        &fdir,
-        "scenario.json",
-        &(serde_json::to_string_pretty(&free.scenario.file).unwrap_or_default() + "\n"),
-    )?;
-    write_file(&fdir, "plan.json", &(serde_json::to_string_pretty(&p).unwrap_or_default() + "\n"))?;
+    let (_, summary) = write_plan(&fdir, &free, &p)?;
     written.push(fdir);
     let _ = writeln!(md, "## The optimiser free (`strategies/mission-free.json`)\n");
     let _ = writeln!(md, "Valve timing, valve-close altitude, drop altitude and a three-band ballast schedule (bands from the drop altitude to 4 km, 4–2 km, 2 km–ground) free; 60 km circle around the launch; at least 30 min float; objective 1 per km of drift, 10 per (m/s)² of landing speed.\n");

@@ -123,14 +123,7 @@ fn run(cli: Cli) -> Result<()> {
             let mission = zpb::planner::mission::Mission::from_path(&mission.to_string_lossy())?;
             let result = zpb::planner::optimize::plan(&mission, zpb::planner::optimize::progress_wanted(quiet))?;
             if let Some(dir) = &out {
-                let (flight, summary) = zpb::fly(&mission.scenario, &result.strategy)?;
-                output::write_flight(dir, &mission.scenario, &flight, &summary)?;
-                output::write_file(dir, "strategy.json", &(serde_json::to_string_pretty(&result.strategy)? + "\n"))?;
-                output::write_file(
-                    dir,
-                    "scenario.json",
-                    &(serde_json::to_string_pretty(&mission.scenario.file)? + "\n"),
-                )?;
+                output::write_plan(dir, &mission, &result)?;
             }
             if json {
                 println!("{}", serde_json::to_string(&result)?);
