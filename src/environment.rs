@@ -7,6 +7,7 @@ use crate::earth;
 use crate::radiation;
 use crate::sun::{self, SunEphemeris};
 use crate::time::UtcInstant;
+use crate::weather::sounding::SoundingAtmosphere;
 use crate::wind::{WindProfile, WindVector};
 
 /// The ground under the flight.
@@ -19,10 +20,28 @@ pub struct Ground {
     pub ir_emissivity: f64,
 }
 
+/// The atmosphere a flight flies through.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Atmosphere {
+    Standard(Ussa1976),
+    /// A radiosonde profile below its top, blended into USSA-1976 above it.
+    Sounding(SoundingAtmosphere),
+}
+
+impl Atmosphere {
+    /// The air at geometric altitude `altitude_m`.
+    pub fn at(&self, altitude_m: f64) -> AirState {
+        match self {
+            Atmosphere::Standard(a) => a.at(altitude_m),
+            Atmosphere::Sounding(a) => a.at(altitude_m),
+        }
+    }
+}
+
 /// The environment a flight happens in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Environment {
-    pub atmosphere: Ussa1976,
+    pub atmosphere: Atmosphere,
     pub wind: WindProfile,
     /// The Sun over the flight (tabulated from the launch time).
     pub sun: SunEphemeris,

@@ -36,6 +36,7 @@ pub mod strategy;
 pub mod summary;
 pub mod sun;
 pub mod time;
+pub mod weather;
 pub mod wind;
 
 pub use error::ZpbError;

@@ -4,14 +4,17 @@
 use crate::atmosphere::Ussa1976;
 use crate::balloon::dynamics::DragModel;
 use crate::balloon::heat::FilmOptics;
+use crate::environment::Atmosphere;
 use crate::environment::{Environment, Ground};
 use crate::error::{read_file, read_json, Interval, Validator, ZpbError};
 use crate::model::BalloonSystem;
 use crate::state::FlightState;
 use crate::sun::{SunEphemeris, SunModel};
 use crate::time::UtcInstant;
+use crate::weather::sounding::{Sounding, SoundingFormat, BLEND_DEPTH_M};
 use crate::wind::{WindProfile, WindTable};
 use serde::{Deserialize, Serialize};
+use std::path::Path;
 
 /// The paper's Table 1 scenario, built into the binary.
 pub const EMBEDDED_PAPER_TABLE1: &str = include_str!("../scenarios/paper-table1.json");
@@ -118,6 +121,22 @@ pub enum AtmosphereFile {
         #[serde(rename = "temperature_offset_K")]
         temperature_offset_k: f64,
     },
+    /// Temperature and pressure of a radiosonde sounding, blended into USSA-1976 above its top.
+    Sounding(SoundingSource),
+}
+
+/// A sounding file named by a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoundingSource {
+    /// Path relative to the scenario file.
+    pub path: String,
+    /// `wyoming_csv` or `igra2`; detected from the file when left out (`.csv` → Wyoming, `#` header → IGRA2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<SoundingFormat>,
+    /// For IGRA2 files holding several soundings: the nominal time of the one to use (default: the first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_utc: Option<String>,
 }
 
 /// (Field-less variants are written `Variant {}`: serde ignores unknown keys on unit variants of
@@ -129,6 +148,33 @@ pub enum WindFile {
     PaperFit {},
     /// Rows of [altitude m, eastward u m/s, northward v m/s], linear interpolation.
     Table { rows: Vec<[f64; 3]> },
+    /// The winds of a radiosonde sounding (linear interpolation between its levels, ends held).
+    Sounding(SoundingSource),
+}
+
+/// Reads the sounding a scenario names; errors name the field.
+fn load_sounding(v: &Validator<'_>, field: &str, src: &SoundingSource, base: &Path) -> Result<Sounding, ZpbError> {
+    let full = base.join(&src.path);
+    let full_s = full.to_string_lossy().to_string();
+    let text = read_file(&full_s)?;
+    let format = match src.format {
+        Some(f) => f,
+        None if src.path.to_lowercase().ends_with(".csv") => SoundingFormat::WyomingCsv,
+        None if text.starts_with('#') => SoundingFormat::Igra2,
+        None => {
+            return Err(v.fail(
+                &format!("{field}.format"),
+                "(left out)",
+                "cannot tell the layout from the file: give `wyoming_csv` or `igra2`",
+            ))
+        }
+    };
+    let select = match &src.time_utc {
+        Some(t) => Some(UtcInstant::parse(t).map_err(|e| v.fail(&format!("{field}.time_utc"), t, e.reason))?),
+        None => None,
+    };
+    Sounding::parse(&text, format, &full_s, select)
+        .map_err(|e| v.fail(&format!("{field}.path"), &src.path, e.to_string()))
 }
 
 /// A validated scenario.
@@ -139,6 +185,8 @@ pub struct Scenario {
     pub environment: Environment,
     pub initial: FlightState,
     pub time_limit_s: f64,
+    /// Things worth telling the user about the inputs (missing sounding values skipped, …).
+    pub notes: Vec<String>,
 }
 
 impl Scenario {
@@ -153,15 +201,22 @@ impl Scenario {
             .expect("the embedded scenario is valid (checked by a test)")
     }
 
-    /// Parses and validates scenario JSON; `path` names the source in messages.
+    /// Parses and validates scenario JSON; `path` names the source in messages, and files the scenario
+    /// names (soundings) are looked up relative to its folder.
     pub fn from_json(path: &str, text: &str) -> Result<Self, ZpbError> {
         let file: ScenarioFile = read_json(path, text, "scenario")?;
-        Self::from_file(path, file)
+        Self::from_file_in(path, file, Path::new(path).parent().unwrap_or(Path::new(".")))
     }
 
-    /// Validates a parsed scenario.
+    /// Validates a parsed scenario (relative file names from the working directory).
     pub fn from_file(path: &str, f: ScenarioFile) -> Result<Self, ZpbError> {
+        Self::from_file_in(path, f, Path::new("."))
+    }
+
+    /// Validates a parsed scenario whose relative file names start at `base`.
+    pub fn from_file_in(path: &str, f: ScenarioFile, base: &Path) -> Result<Self, ZpbError> {
         let v = Validator { path };
+        let mut notes = Vec::new();
         let b = &f.balloon;
         v.positive("balloon.design_volume_m3", b.design_volume_m3, 5.0e6, "m³")?;
         v.positive("balloon.film_mass_kg", b.film_mass_kg, 1.0e5, "kg")?;
@@ -233,10 +288,22 @@ impl Scenario {
         v.range("ground.temperature_K", g.temperature_k, Interval::closed(180.0, 340.0), "K")?;
         v.range("ground.albedo", g.albedo, Interval::closed(0.0, 1.0), "")?;
         v.range("ground.ir_emissivity", g.ir_emissivity, Interval::left_open(0.0, 1.0), "")?;
-        let atmosphere = match f.atmosphere {
+        let atmosphere = match &f.atmosphere {
             AtmosphereFile::Ussa1976 { temperature_offset_k } => {
-                v.range("atmosphere.temperature_offset_K", temperature_offset_k, Interval::closed(-40.0, 40.0), "K")?;
-                Ussa1976::with_offset(temperature_offset_k)
+                v.range("atmosphere.temperature_offset_K", *temperature_offset_k, Interval::closed(-40.0, 40.0), "K")?;
+                Atmosphere::Standard(Ussa1976::with_offset(*temperature_offset_k))
+            }
+            AtmosphereFile::Sounding(src) => {
+                let sounding = load_sounding(&v, "atmosphere", src, base)?;
+                let atm = sounding.atmosphere().map_err(|e| v.fail("atmosphere.path", &src.path, e))?;
+                notes.push(format!(
+                    "atmosphere from {}: {} levels, {} without pressure, {} without height, {} without temperature skipped, {} dropped (pressure not falling with height); above {:.0} m it blends into USSA-1976 over {:.0} m",
+                    src.path, sounding.levels.len(), sounding.skipped.pressure, sounding.skipped.height, sounding.skipped.temperature, atm.dropped_levels, atm.top_m(), BLEND_DEPTH_M
+                ));
+                if g.elevation_m < atm.bottom_m() - 100.0 {
+                    notes.push(format!("the ground ({:.0} m) is below the sounding's lowest level ({:.0} m): its lowest layer is extended down", g.elevation_m, atm.bottom_m()));
+                }
+                Atmosphere::Sounding(atm)
             }
         };
         let wind = match &f.wind {
@@ -258,6 +325,17 @@ impl Scenario {
                     }
                 }
                 WindProfile::Table(WindTable::new(rows))
+            }
+            WindFile::Sounding(src) => {
+                let sounding = load_sounding(&v, "wind", src, base)?;
+                let table = sounding.wind_table().map_err(|e| v.fail("wind.path", &src.path, e))?;
+                notes.push(format!(
+                    "wind from {}: {} levels, {} without wind or height skipped",
+                    src.path,
+                    sounding.levels.len(),
+                    sounding.levels.iter().filter(|l| l.wind_m_s.is_none() || l.altitude_m.is_none()).count()
+                ));
+                WindProfile::Table(table)
             }
         };
         if let DragModel::Constant { cd } = f.drag {
@@ -308,7 +386,7 @@ impl Scenario {
             helium_valved_kg: 0.0,
         };
         let time_limit_s = f.time_limit_s;
-        Ok(Self { file: f, system, environment, initial, time_limit_s })
+        Ok(Self { file: f, system, environment, initial, time_limit_s, notes })
     }
 
     /// Launch latitude and longitude, degrees.

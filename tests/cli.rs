@@ -240,3 +240,40 @@ fn plan_writes_a_strategy_that_simulate_reproduces() {
     assert_eq!(written, v["summary"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn weather_shows_the_profile_in_three_formats() {
+    let md = zpb(&["weather", "scenarios/data/sounding-boise-2010120911.csv"]);
+    assert!(md.status.success(), "{}", String::from_utf8_lossy(&md.stderr));
+    let text = String::from_utf8(md.stdout).unwrap();
+    assert!(text
+        .contains("| altitude (m) | pressure (Pa) | temperature (K) | u (m/s) | v (m/s) | speed (m/s) | from (°) |"));
+    // First level of the file: 874 gpm (874.1 m), 919 hPa, −0.1 °C, 240° at 1.5 m/s.
+    assert!(text.contains("| 874.1 | 91900.0 | 273.05 | 1.30 | 0.75 | 1.50 | 240.0 |"), "{text}");
+    assert!(String::from_utf8_lossy(&md.stderr).contains("1 wind"));
+    let csv = zpb(&[
+        "weather",
+        "scenarios/data/igra2-USM00070026-data.txt",
+        "--time",
+        "2010-06-01T12:00Z",
+        "--format",
+        "csv",
+    ]);
+    assert!(csv.status.success());
+    let csv = String::from_utf8(csv.stdout).unwrap();
+    assert!(
+        csv.starts_with(
+            "altitude_m,pressure_Pa,temperature_K,u_m_s,v_m_s,speed_m_s,direction_from_deg\n12.0,100840.0,271.45,"
+        ),
+        "{csv}"
+    );
+    let json = zpb(&["weather", "scenarios/data/igra2-USM00070026-data.txt", "--format", "json"]);
+    let v: serde_json::Value = serde_json::from_slice(&json.stdout).unwrap();
+    assert_eq!(v["station"], "USM00070026");
+    assert!((v["rows"][0]["altitude_m"].as_f64().unwrap() - 12.0).abs() < 1e-3);
+    assert_clean_error(&zpb(&["weather", "scenarios/paper-table1.json"]), &["not a sounding"]);
+    assert_clean_error(
+        &zpb(&["weather", "scenarios/data/igra2-USM00070026-data.txt", "--time", "2011-01-01T00:00Z"]),
+        &["2011-01-01"],
+    );
+}

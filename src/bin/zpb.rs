@@ -68,6 +68,18 @@ enum Command {
         float_min: f64,
         scenario: Option<PathBuf>,
     },
+    /// Show the weather profile the simulator will use from a sounding file (altitude, pressure,
+    /// temperature, u, v, speed, direction), so that the data can be checked before a flight.
+    Weather {
+        /// Sounding file: University of Wyoming CSV (.csv) or IGRA2 (starts with `#`).
+        file: PathBuf,
+        /// For IGRA2 files with several soundings: the nominal time of the one to show.
+        #[arg(long)]
+        time: Option<String>,
+        /// Output layout.
+        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
+        format: TableFormat,
+    },
     /// Time the full baseline flight (release build: `cargo run --release -- bench`).
     Bench {
         /// Number of timed flights.
@@ -89,11 +101,27 @@ enum Command {
     },
 }
 
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum TableFormat {
+    Md,
+    Csv,
+    Json,
+}
+
 fn load_scenario(path: &Option<PathBuf>) -> Result<Scenario> {
-    Ok(match path {
+    let s = match path {
         Some(p) => Scenario::from_path(&p.to_string_lossy())?,
         None => Scenario::embedded_default(),
-    })
+    };
+    print_notes(&s);
+    Ok(s)
+}
+
+/// Notes about the inputs (e.g. missing sounding values skipped) go to stderr.
+fn print_notes(s: &Scenario) {
+    for n in &s.notes {
+        eprintln!("note: {n}");
+    }
 }
 
 fn run(cli: Cli) -> Result<()> {
@@ -121,6 +149,7 @@ fn run(cli: Cli) -> Result<()> {
         }
         Command::Plan { mission, json, out, quiet } => {
             let mission = zpb::planner::mission::Mission::from_path(&mission.to_string_lossy())?;
+            print_notes(&mission.scenario);
             let result = zpb::planner::optimize::plan(&mission, zpb::planner::optimize::progress_wanted(quiet))?;
             if let Some(dir) = &out {
                 output::write_plan(dir, &mission, &result)?;
@@ -155,6 +184,20 @@ fn run(cli: Cli) -> Result<()> {
                 (0.05, 2.0),
             )?;
             println!("{}", serde_json::to_string_pretty(&c)?);
+            Ok(())
+        }
+        Command::Weather { file, time, format } => {
+            let path = file.to_string_lossy().to_string();
+            let profile = zpb::weather::profile::sounding_profile(&path, time.as_deref())?;
+            for n in &profile.notes {
+                eprintln!("note: {n}");
+            }
+            let text = match format {
+                TableFormat::Md => profile.markdown(),
+                TableFormat::Csv => profile.csv(),
+                TableFormat::Json => serde_json::to_string(&profile)? + "\n",
+            };
+            print!("{text}");
             Ok(())
         }
         Command::Bench { runs } => {

@@ -162,14 +162,14 @@ impl Mission {
             value,
             rule: rule.into(),
         };
-        let mut scen = match &file.scenario {
+        let (mut scen, scen_base) = match &file.scenario {
             ScenarioRef::Path(p) => {
                 let full = base.join(p);
-                let full = full.to_string_lossy();
-                let text = read_file(&full)?;
-                read_json::<ScenarioFile>(&full, &text, "scenario")?
+                let text = read_file(&full.to_string_lossy())?;
+                let parsed = read_json::<ScenarioFile>(&full.to_string_lossy(), &text, "scenario")?;
+                (parsed, full.parent().unwrap_or(base).to_path_buf())
             }
-            ScenarioRef::Inline(f) => (**f).clone(),
+            ScenarioRef::Inline(f) => ((**f).clone(), base.to_path_buf()),
         };
         let r = &file.requirements;
         let pos = |field: &str, v: f64, hi: f64, unit: &str| {
@@ -194,7 +194,7 @@ impl Mission {
         let airspace = Airspace::new(&r.airspace).map_err(|e| fail("requirements.airspace", "…".into(), &e))?;
         scen.payload.ballast_kg = r.ballast_kg;
         scen.time_limit_s = scen.time_limit_s.max(r.max_flight_time_s * 1.5);
-        let scenario = Scenario::from_file(path, scen)?;
+        let scenario = Scenario::from_file_in(path, scen, &scen_base)?;
 
         let d = &file.decisions;
         let check = |field: &str, dec: &Decision, lo: f64, hi: f64, unit: &str| -> Result<(), ZpbError> {

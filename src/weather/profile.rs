@@ -1,0 +1,155 @@
+//! The weather profile a flight will see, as a table for checking data before a flight
+//! (`zpb weather`).
+
+use crate::error::{read_file, ZpbError};
+use crate::time::UtcInstant;
+use crate::weather::sounding::{Sounding, SoundingFormat};
+use crate::wind::WindProfile;
+use serde::Serialize;
+use std::fmt::Write as _;
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProfileRow {
+    pub altitude_m: f64,
+    pub pressure_pa: Option<f64>,
+    #[serde(rename = "temperature_K")]
+    pub temperature_k: Option<f64>,
+    pub u_m_s: Option<f64>,
+    pub v_m_s: Option<f64>,
+    pub speed_m_s: Option<f64>,
+    /// Meteorological direction: where the wind blows from, degrees.
+    pub direction_from_deg: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Profile {
+    pub source: String,
+    pub station: String,
+    pub time_utc: Option<String>,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub rows: Vec<ProfileRow>,
+    pub notes: Vec<String>,
+}
+
+fn opt(v: Option<f64>, digits: usize) -> String {
+    v.map_or(String::new(), |x| format!("{x:.digits$}"))
+}
+
+impl Profile {
+    pub fn markdown(&self) -> String {
+        let mut o = String::new();
+        let _ = writeln!(
+            o,
+            "# {} — station {} at {:.4}°, {:.4}°, {}\n",
+            self.source,
+            self.station,
+            self.latitude_deg,
+            self.longitude_deg,
+            self.time_utc.as_deref().unwrap_or("time unknown")
+        );
+        let _ = writeln!(
+            o,
+            "| altitude (m) | pressure (Pa) | temperature (K) | u (m/s) | v (m/s) | speed (m/s) | from (°) |"
+        );
+        let _ = writeln!(o, "|---:|---:|---:|---:|---:|---:|---:|");
+        for r in &self.rows {
+            let _ = writeln!(
+                o,
+                "| {:.1} | {} | {} | {} | {} | {} | {} |",
+                r.altitude_m,
+                opt(r.pressure_pa, 1),
+                opt(r.temperature_k, 2),
+                opt(r.u_m_s, 2),
+                opt(r.v_m_s, 2),
+                opt(r.speed_m_s, 2),
+                opt(r.direction_from_deg, 1)
+            );
+        }
+        o
+    }
+
+    pub fn csv(&self) -> String {
+        let mut o = String::from("altitude_m,pressure_Pa,temperature_K,u_m_s,v_m_s,speed_m_s,direction_from_deg\n");
+        for r in &self.rows {
+            let _ = writeln!(
+                o,
+                "{:.1},{},{},{},{},{},{}",
+                r.altitude_m,
+                opt(r.pressure_pa, 1),
+                opt(r.temperature_k, 2),
+                opt(r.u_m_s, 3),
+                opt(r.v_m_s, 3),
+                opt(r.speed_m_s, 3),
+                opt(r.direction_from_deg, 1)
+            );
+        }
+        o
+    }
+}
+
+/// The profile of a sounding file as the simulator will use it: at every level with a height, the
+/// interpolated wind and (where the sounding has enough thermodynamic levels) pressure and
+/// temperature.
+pub fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
+    let text = read_file(path)?;
+    let invalid = |field: &str, value: &str, rule: String| ZpbError::Invalid {
+        path: path.into(),
+        field: field.into(),
+        value: value.into(),
+        rule,
+    };
+    let format = if path.to_lowercase().ends_with(".csv") {
+        SoundingFormat::WyomingCsv
+    } else if text.starts_with('#') {
+        SoundingFormat::Igra2
+    } else {
+        return Err(invalid("file", path, "not a sounding: expected a University of Wyoming CSV (.csv) or an IGRA2 data file (header lines starting with `#`); GRIB2 fields are not supported yet".into()));
+    };
+    let select = match time_utc {
+        Some(t) => Some(UtcInstant::parse(t).map_err(|e| invalid("--time", t, e.reason))?),
+        None => None,
+    };
+    let s = Sounding::parse(&text, format, path, select).map_err(|e| invalid("file", path, e.message))?;
+    let wind = s.wind_table().ok().map(WindProfile::Table);
+    let atm = s.atmosphere().ok();
+    let mut rows: Vec<ProfileRow> = s
+        .levels
+        .iter()
+        .filter_map(|l| l.altitude_m)
+        .map(|z| {
+            let w = wind.as_ref().map(|w| w.at(z));
+            let a = atm.as_ref().map(|a| a.at(z));
+            ProfileRow {
+                altitude_m: z,
+                pressure_pa: a.map(|a| a.pressure_pa),
+                temperature_k: a.map(|a| a.temperature_k),
+                u_m_s: w.map(|w| w.east_m_s),
+                v_m_s: w.map(|w| w.north_m_s),
+                speed_m_s: w.map(|w| w.east_m_s.hypot(w.north_m_s)),
+                direction_from_deg: w.map(|w| (-w.east_m_s).atan2(-w.north_m_s).to_degrees().rem_euclid(360.0)),
+            }
+        })
+        .collect();
+    rows.sort_by(|a, b| a.altitude_m.total_cmp(&b.altitude_m));
+    rows.dedup_by(|b, a| b.altitude_m <= a.altitude_m);
+    let k = s.skipped;
+    let notes = vec![format!(
+        "{} levels read; missing values skipped: {} pressure, {} height, {} temperature, {} wind; {} levels dropped from the atmosphere (pressure not falling with height)",
+        s.levels.len(),
+        k.pressure,
+        k.height,
+        k.temperature,
+        k.wind,
+        atm.as_ref().map_or(0, |a| a.dropped_levels)
+    )];
+    Ok(Profile {
+        source: path.to_string(),
+        station: s.station.clone(),
+        time_utc: s.time.map(|t| t.to_string()),
+        latitude_deg: s.latitude_deg,
+        longitude_deg: s.longitude_deg,
+        rows,
+        notes,
+    })
+}
