@@ -18,14 +18,18 @@ pub struct BenchReport {
 
 /// Flies the embedded paper baseline `runs` times (after one warm-up) on this thread.
 pub fn time_baseline(runs: usize) -> Result<BenchReport, ZpbError> {
-    let scenario = Scenario::embedded_default();
+    time_scenario(&Scenario::embedded_default(), runs)
+}
+
+/// Flies `scenario` uncontrolled `runs` times (after one warm-up) on this thread.
+pub fn time_scenario(scenario: &Scenario, runs: usize) -> Result<BenchReport, ZpbError> {
     let strategy = Strategy::None {};
     let opts = SimOptions::default();
-    let warm = simulate(&scenario, &strategy, &opts)?;
+    let warm = simulate(scenario, &strategy, &opts)?;
     let mut times = Vec::with_capacity(runs);
     for _ in 0..runs.max(1) {
         let t0 = Instant::now();
-        let f = simulate(&scenario, &strategy, &opts)?;
+        let f = simulate(scenario, &strategy, &opts)?;
         times.push(t0.elapsed().as_secs_f64() * 1e3);
         std::hint::black_box(f);
     }

@@ -7,8 +7,10 @@ use crate::earth;
 use crate::radiation;
 use crate::sun::{self, SunEphemeris};
 use crate::time::UtcInstant;
+use crate::weather::gfs::GfsField;
 use crate::weather::sounding::SoundingAtmosphere;
 use crate::wind::{WindProfile, WindVector};
+use std::sync::Arc;
 
 /// The ground under the flight.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -26,23 +28,23 @@ pub enum Atmosphere {
     Standard(Ussa1976),
     /// A radiosonde profile below its top, blended into USSA-1976 above it.
     Sounding(SoundingAtmosphere),
+    /// A GFS forecast field (shared with the wind when both come from it).
+    Gfs(Arc<GfsField>),
 }
 
-impl Atmosphere {
-    /// The air at geometric altitude `altitude_m`.
-    pub fn at(&self, altitude_m: f64) -> AirState {
-        match self {
-            Atmosphere::Standard(a) => a.at(altitude_m),
-            Atmosphere::Sounding(a) => a.at(altitude_m),
-        }
-    }
+/// The wind a flight drifts with.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Wind {
+    /// A profile in altitude only (paper fit, table, sounding).
+    Profile(WindProfile),
+    Gfs(Arc<GfsField>),
 }
 
 /// The environment a flight happens in.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Environment {
     pub atmosphere: Atmosphere,
-    pub wind: WindProfile,
+    pub wind: Wind,
     /// The Sun over the flight (tabulated from the launch time).
     pub sun: SunEphemeris,
     pub launch_time: UtcInstant,
@@ -59,9 +61,42 @@ pub struct Ambient {
 }
 
 impl Environment {
+    /// Air and wind `t_s` seconds after launch at latitude/longitude (rad) and altitude (m); a GFS
+    /// field that serves both is evaluated once.
+    pub fn air_and_wind(
+        &self,
+        t_s: f64,
+        latitude_rad: f64,
+        longitude_rad: f64,
+        altitude_m: f64,
+    ) -> (AirState, WindVector) {
+        let unix_s = self.launch_time.unix_seconds() + t_s;
+        let (lat, lon) = (latitude_rad.to_degrees(), longitude_rad.to_degrees());
+        if let (Atmosphere::Gfs(a), Wind::Gfs(w)) = (&self.atmosphere, &self.wind) {
+            if Arc::ptr_eq(a, w) {
+                return a.at(unix_s, lat, lon, altitude_m);
+            }
+        }
+        let air = match &self.atmosphere {
+            Atmosphere::Standard(a) => a.at(altitude_m),
+            Atmosphere::Sounding(a) => a.at(altitude_m),
+            Atmosphere::Gfs(f) => f.at(unix_s, lat, lon, altitude_m).0,
+        };
+        let wind = match &self.wind {
+            Wind::Profile(p) => p.at(altitude_m),
+            Wind::Gfs(f) => f.at(unix_s, lat, lon, altitude_m).1,
+        };
+        (air, wind)
+    }
+
+    /// The air `t_s` seconds after launch at a place and altitude.
+    pub fn air(&self, t_s: f64, latitude_rad: f64, longitude_rad: f64, altitude_m: f64) -> AirState {
+        self.air_and_wind(t_s, latitude_rad, longitude_rad, altitude_m).0
+    }
+
     /// Ambient conditions `t_s` seconds after launch at latitude/longitude (rad) and altitude (m).
     pub fn ambient(&self, t_s: f64, latitude_rad: f64, longitude_rad: f64, altitude_m: f64) -> Ambient {
-        let air = self.atmosphere.at(altitude_m);
+        let (air, wind) = self.air_and_wind(t_s, latitude_rad, longitude_rad, altitude_m);
         let (sun_pos, irradiance_w_m2) = self.sun.at(t_s, latitude_rad, longitude_rad);
         let elevation = sun_pos.elevation_rad;
         let p_ratio = air.pressure_pa / P0_PA;
@@ -69,7 +104,7 @@ impl Environment {
         Ambient {
             air,
             gravity_m_s2: earth::gravity_m_s2(latitude_rad, altitude_m),
-            wind: self.wind.at(altitude_m),
+            wind,
             radiative: RadiativeEnvironment {
                 irradiance_w_m2,
                 sun_visible: elevation > -sun::horizon_dip_rad(altitude_m),

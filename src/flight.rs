@@ -214,9 +214,9 @@ pub fn simulate(scenario: &Scenario, strategy: &Strategy, opts: &SimOptions) -> 
             // Slack → full when the free gas volume reaches the design volume.
             watches.push(Watch::Full);
             events.push(Event {
-                g: Box::new(move |_, y| {
+                g: Box::new(move |t, y| {
                     let s = FlightState::from_vector(y);
-                    let air = env.atmosphere.at(s.altitude_m);
+                    let air = env.air(t, s.latitude_rad, s.longitude_rad, s.altitude_m);
                     let g = earth::gravity_m_s2(s.latitude_rad, s.altitude_m);
                     GasBubble::solve(
                         s.helium_mass_kg,

@@ -4,17 +4,19 @@
 use crate::atmosphere::Ussa1976;
 use crate::balloon::dynamics::DragModel;
 use crate::balloon::heat::FilmOptics;
-use crate::environment::Atmosphere;
+use crate::environment::{Atmosphere, Wind};
 use crate::environment::{Environment, Ground};
 use crate::error::{read_file, read_json, Interval, Validator, ZpbError};
 use crate::model::BalloonSystem;
 use crate::state::FlightState;
 use crate::sun::{SunEphemeris, SunModel};
 use crate::time::UtcInstant;
+use crate::weather::gfs::{GfsField, OutsideTime};
 use crate::weather::sounding::{Sounding, SoundingFormat, BLEND_DEPTH_M};
 use crate::wind::{WindProfile, WindTable};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
+use std::sync::Arc;
 
 /// The paper's Table 1 scenario, built into the binary.
 pub const EMBEDDED_PAPER_TABLE1: &str = include_str!("../scenarios/paper-table1.json");
@@ -123,6 +125,18 @@ pub enum AtmosphereFile {
     },
     /// Temperature and pressure of a radiosonde sounding, blended into USSA-1976 above its top.
     Sounding(SoundingSource),
+    /// Temperature and pressure of a GFS forecast (GRIB2), blended into USSA-1976 above its top level.
+    Gfs(GfsSource),
+}
+
+/// GFS GRIB2 files named by a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GfsSource {
+    /// One or more files (one forecast time each), relative to the scenario file.
+    pub paths: Vec<String>,
+    /// `error`: refuse a flight that may outlast the forecast's valid times; `hold`: keep the nearest.
+    pub outside_time: OutsideTime,
 }
 
 /// A sounding file named by a scenario.
@@ -150,6 +164,65 @@ pub enum WindFile {
     Table { rows: Vec<[f64; 3]> },
     /// The winds of a radiosonde sounding (linear interpolation between its levels, ends held).
     Sounding(SoundingSource),
+    /// The winds of a GFS forecast, in 4-D.
+    Gfs(GfsSource),
+}
+
+/// The GFS field of a scenario, decoded once even when the atmosphere and the wind both name it.
+#[derive(Default)]
+struct GfsCache {
+    loaded: Option<(Vec<String>, Arc<GfsField>)>,
+}
+
+impl GfsCache {
+    fn load(
+        &mut self,
+        v: &Validator<'_>,
+        field: &str,
+        src: &GfsSource,
+        base: &Path,
+        f: &ScenarioFile,
+        notes: &mut Vec<String>,
+    ) -> Result<Arc<GfsField>, ZpbError> {
+        if let Some((paths, field)) = &self.loaded {
+            if *paths == src.paths {
+                return Ok(field.clone());
+            }
+        }
+        if src.paths.is_empty() {
+            return Err(v.fail(&format!("{field}.paths"), "[]", "name at least one GRIB2 file"));
+        }
+        let mut files = Vec::new();
+        for p in &src.paths {
+            let full = base.join(p).to_string_lossy().to_string();
+            let bytes = std::fs::read(&full).map_err(|cause| ZpbError::Io { path: full.clone(), cause })?;
+            files.push((full, bytes));
+        }
+        let gfs = GfsField::from_files(files)
+            .map_err(|e| v.fail(&format!("{field}.paths"), format!("{:?}", src.paths), e.to_string()))?;
+        if !gfs.covers(f.launch.latitude_deg, f.launch.longitude_deg) {
+            return Err(v.fail(
+                "launch",
+                format!("{}, {}", f.launch.latitude_deg, f.launch.longitude_deg),
+                format!("the launch point is outside the {field} field's grid"),
+            ));
+        }
+        let (t0, t1) = gfs.time_span_unix_s();
+        let launch = UtcInstant::parse(&f.launch.time_utc).map(|t| t.unix_seconds()).unwrap_or(t0);
+        let span = format!("{} to {}", UtcInstant::from_unix_seconds(t0), UtcInstant::from_unix_seconds(t1));
+        match src.outside_time {
+            OutsideTime::Error if launch < t0 - 1.0 || launch + f.time_limit_s > t1 + 1.0 => {
+                return Err(v.fail(&format!("{field}.outside_time"), "error", format!("the forecast is valid {span} but the flight may run from launch to launch + time_limit_s; shorten time_limit_s, add forecast files, or choose `hold`")));
+            }
+            OutsideTime::Hold => {
+                notes.push(format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held"))
+            }
+            OutsideTime::Error => notes.push(format!("{field} from GFS, valid {span}")),
+        }
+        let shared = Arc::new(gfs);
+        self.loaded = Some((src.paths.clone(), shared.clone()));
+        Ok(shared)
+    }
 }
 
 /// Reads the sounding a scenario names; errors name the field.
@@ -217,6 +290,7 @@ impl Scenario {
     pub fn from_file_in(path: &str, f: ScenarioFile, base: &Path) -> Result<Self, ZpbError> {
         let v = Validator { path };
         let mut notes = Vec::new();
+        let mut gfs = GfsCache::default();
         let b = &f.balloon;
         v.positive("balloon.design_volume_m3", b.design_volume_m3, 5.0e6, "m³")?;
         v.positive("balloon.film_mass_kg", b.film_mass_kg, 1.0e5, "kg")?;
@@ -293,6 +367,7 @@ impl Scenario {
                 v.range("atmosphere.temperature_offset_K", *temperature_offset_k, Interval::closed(-40.0, 40.0), "K")?;
                 Atmosphere::Standard(Ussa1976::with_offset(*temperature_offset_k))
             }
+            AtmosphereFile::Gfs(src) => Atmosphere::Gfs(gfs.load(&v, "atmosphere", src, base, &f, &mut notes)?),
             AtmosphereFile::Sounding(src) => {
                 let sounding = load_sounding(&v, "atmosphere", src, base)?;
                 let atm = sounding.atmosphere().map_err(|e| v.fail("atmosphere.path", &src.path, e))?;
@@ -307,7 +382,8 @@ impl Scenario {
             }
         };
         let wind = match &f.wind {
-            WindFile::PaperFit {} => WindProfile::PaperFit(Default::default()),
+            WindFile::Gfs(src) => Wind::Gfs(gfs.load(&v, "wind", src, base, &f, &mut notes)?),
+            WindFile::PaperFit {} => Wind::Profile(WindProfile::PaperFit(Default::default())),
             WindFile::Table { rows } => {
                 if rows.len() < 2 {
                     return Err(v.fail("wind.rows", rows.len(), "needs at least 2 rows of [altitude_m, u_m_s, v_m_s]"));
@@ -324,7 +400,7 @@ impl Scenario {
                         ));
                     }
                 }
-                WindProfile::Table(WindTable::new(rows))
+                Wind::Profile(WindProfile::Table(WindTable::new(rows)))
             }
             WindFile::Sounding(src) => {
                 let sounding = load_sounding(&v, "wind", src, base)?;
@@ -335,7 +411,7 @@ impl Scenario {
                     sounding.levels.len(),
                     sounding.levels.iter().filter(|l| l.wind_m_s.is_none() || l.altitude_m.is_none()).count()
                 ));
-                WindProfile::Table(table)
+                Wind::Profile(WindProfile::Table(table))
             }
         };
         if let DragModel::Constant { cd } = f.drag {

@@ -58,7 +58,7 @@ impl Summary {
         let (lat0, lon0) = scenario.launch_deg();
         let (lat0r, lon0r) = (lat0.to_radians(), lon0.to_radians());
         let fin = flight.final_state;
-        let atm = &scenario.environment.atmosphere;
+        let env = &scenario.environment;
         // All recorded points: the regular samples, the located events and the end.
         let points =
             flight.samples.iter().map(|s| (s.t_s, s.state)).chain(flight.events.iter().map(|e| (e.t_s, e.state)));
@@ -66,10 +66,10 @@ impl Summary {
         let mut max_up: f64 = 0.0;
         let (mut dmin, mut dmax) = (f64::MAX, f64::MIN);
         let (mut far_m, mut far_pt) = (-1.0, (lat0r, lon0r));
-        for (_, s) in points {
+        for (t, s) in points {
             max_alt = max_alt.max(s.altitude_m);
             max_up = max_up.max(s.vertical_speed_m_s);
-            let dt = s.gas_temperature_k - atm.at(s.altitude_m).temperature_k;
+            let dt = s.gas_temperature_k - env.air(t, s.latitude_rad, s.longitude_rad, s.altitude_m).temperature_k;
             dmin = dmin.min(dt);
             dmax = dmax.max(dt);
             let d = earth::haversine_m(lat0r, lon0r, s.latitude_rad, s.longitude_rad);

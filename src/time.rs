@@ -112,6 +112,11 @@ impl UtcInstant {
         Ok(Self { unix_s: local.unix_s - offset_s })
     }
 
+    /// The instant `unix_s` seconds after 1970-01-01T00:00:00Z.
+    pub fn from_unix_seconds(unix_s: f64) -> Self {
+        Self { unix_s }
+    }
+
     /// Seconds since 1970-01-01T00:00:00Z.
     pub fn unix_seconds(self) -> f64 {
         self.unix_s

@@ -138,9 +138,10 @@ fn adiabatic_gas_rate_is_the_isentropic_derivative() {
     s.vertical_speed_m_s = 5.0;
     let modes = Modes { full: false, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
     let ev = evaluate(&sc.system, &sc.environment, 0.0, &s, &modes);
-    let atm = &sc.environment.atmosphere;
+    let env = &sc.environment;
     let k = (GAMMA_HE - 1.0) / GAMMA_HE;
-    let t_of = |z: f64| s.gas_temperature_k * (atm.at(z).pressure_pa / atm.at(5000.0).pressure_pa).powf(k);
+    let p_at = |z: f64| env.air(0.0, s.latitude_rad, s.longitude_rad, z).pressure_pa;
+    let t_of = |z: f64| s.gas_temperature_k * (p_at(z) / p_at(5000.0)).powf(k);
     let fd = (t_of(5000.5) - t_of(4999.5)) / 1.0 * 5.0;
     assert!((ev.rates.gas_temperature_k - fd).abs() < 1e-6 * fd.abs(), "{} vs {fd}", ev.rates.gas_temperature_k);
 }

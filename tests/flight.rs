@@ -157,8 +157,13 @@ fn closed_adiabatic_ascent_follows_the_isentrope() {
     let fl = simulate(&sc, &Strategy::None {}, &SimOptions::default()).unwrap();
     assert!(fl.samples.iter().all(|s| !s.modes.full));
     let k = (GAMMA_HE - 1.0) / GAMMA_HE;
-    let inv =
-        |s: &Sample| s.state.gas_temperature_k * sc.environment.atmosphere.at(s.state.altitude_m).pressure_pa.powf(-k);
+    let inv = |s: &Sample| {
+        s.state.gas_temperature_k
+            * sc.environment
+                .air(s.t_s, s.state.latitude_rad, s.state.longitude_rad, s.state.altitude_m)
+                .pressure_pa
+                .powf(-k)
+    };
     let c0 = inv(&fl.samples[0]);
     let top = fl.samples.iter().map(|s| s.state.altitude_m).fold(0.0, f64::max);
     assert!(top > 10_000.0, "climbed only to {top} m");

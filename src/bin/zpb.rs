@@ -68,12 +68,18 @@ enum Command {
         float_min: f64,
         scenario: Option<PathBuf>,
     },
-    /// Show the weather profile the simulator will use from a sounding file (altitude, pressure,
-    /// temperature, u, v, speed, direction), so that the data can be checked before a flight.
+    /// Show the weather profile the simulator will use (altitude, pressure, temperature, u, v, speed,
+    /// direction) from a sounding or a GFS GRIB2 file, so that the data can be checked before a flight.
     Weather {
-        /// Sounding file: University of Wyoming CSV (.csv) or IGRA2 (starts with `#`).
+        /// University of Wyoming CSV (.csv), IGRA2 (starts with `#`) or GRIB2 (starts with `GRIB`).
         file: PathBuf,
-        /// For IGRA2 files with several soundings: the nominal time of the one to show.
+        /// GRIB2: latitude of the column, degrees.
+        #[arg(long, allow_hyphen_values = true)]
+        lat: Option<f64>,
+        /// GRIB2: longitude of the column, degrees.
+        #[arg(long, allow_hyphen_values = true)]
+        lon: Option<f64>,
+        /// IGRA2: the nominal time of the sounding to show; GRIB2: the valid time.
         #[arg(long)]
         time: Option<String>,
         /// Output layout.
@@ -186,9 +192,19 @@ fn run(cli: Cli) -> Result<()> {
             println!("{}", serde_json::to_string_pretty(&c)?);
             Ok(())
         }
-        Command::Weather { file, time, format } => {
+        Command::Weather { file, lat, lon, time, format } => {
             let path = file.to_string_lossy().to_string();
-            let profile = zpb::weather::profile::sounding_profile(&path, time.as_deref())?;
+            let profile = if zpb::weather::profile::is_grib(&path) {
+                match (lat, lon) {
+                    (Some(la), Some(lo)) => zpb::weather::profile::gfs_profile(&path, la, lo, time.as_deref())?,
+                    _ => anyhow::bail!("{path} is a GRIB2 file: give the column with --lat and --lon (degrees)"),
+                }
+            } else {
+                if lat.is_some() || lon.is_some() {
+                    eprintln!("note: a sounding is one column; --lat/--lon are ignored");
+                }
+                zpb::weather::profile::sounding_profile(&path, time.as_deref())?
+            };
             for n in &profile.notes {
                 eprintln!("note: {n}");
             }

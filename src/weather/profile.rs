@@ -3,6 +3,7 @@
 
 use crate::error::{read_file, ZpbError};
 use crate::time::UtcInstant;
+use crate::weather::gfs::GfsField;
 use crate::weather::sounding::{Sounding, SoundingFormat};
 use crate::wind::WindProfile;
 use serde::Serialize;
@@ -88,6 +89,75 @@ impl Profile {
     }
 }
 
+/// The profile of a GFS GRIB2 file at a point and time: one row per isobaric level, with the level's
+/// height at the point (bilinear between grid points) and its temperature and wind.
+pub fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
+    let invalid = |field: &str, value: String, rule: String| ZpbError::Invalid {
+        path: path.into(),
+        field: field.into(),
+        value,
+        rule,
+    };
+    if !(lat_deg.is_finite() && lat_deg.abs() <= 90.0 && lon_deg.is_finite()) {
+        return Err(invalid(
+            "--lat/--lon",
+            format!("{lat_deg}, {lon_deg}"),
+            "latitude must be in [-90, 90] and longitude finite".into(),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|cause| ZpbError::Io { path: path.into(), cause })?;
+    let field =
+        GfsField::from_files(vec![(path.to_string(), bytes)]).map_err(|e| invalid("file", path.into(), e.message))?;
+    if !field.covers(lat_deg, lon_deg) {
+        return Err(invalid("--lat/--lon", format!("{lat_deg}, {lon_deg}"), "outside the file's grid".into()));
+    }
+    let (t0, t1) = field.time_span_unix_s();
+    let t = match time_utc {
+        Some(s) => UtcInstant::parse(s).map_err(|e| invalid("--time", s.into(), e.reason))?.unix_seconds(),
+        None => t0,
+    };
+    let mut notes = Vec::new();
+    if t < t0 || t > t1 {
+        notes.push(format!(
+            "the file is valid {} to {}; the nearest forecast is shown",
+            UtcInstant::from_unix_seconds(t0),
+            UtcInstant::from_unix_seconds(t1)
+        ));
+    }
+    let rows = field
+        .levels_at(t, lat_deg, lon_deg)
+        .into_iter()
+        .map(|(p, z, tk, u, v)| ProfileRow {
+            altitude_m: z,
+            pressure_pa: Some(p),
+            temperature_k: Some(tk),
+            u_m_s: Some(u),
+            v_m_s: Some(v),
+            speed_m_s: Some(u.hypot(v)),
+            direction_from_deg: Some((-u).atan2(-v).to_degrees().rem_euclid(360.0)),
+        })
+        .collect();
+    Ok(Profile {
+        source: path.to_string(),
+        station: "GFS".into(),
+        time_utc: Some(UtcInstant::from_unix_seconds(t.clamp(t0, t1)).to_string()),
+        latitude_deg: lat_deg,
+        longitude_deg: lon_deg,
+        rows,
+        notes,
+    })
+}
+
+/// True when the file starts with the GRIB indicator.
+pub fn is_grib(path: &str) -> bool {
+    std::fs::File::open(path)
+        .and_then(|mut f| {
+            let mut magic = [0u8; 4];
+            std::io::Read::read_exact(&mut f, &mut magic).map(|_| &magic == b"GRIB")
+        })
+        .unwrap_or(false)
+}
+
 /// The profile of a sounding file as the simulator will use it: at every level with a height, the
 /// interpolated wind and (where the sounding has enough thermodynamic levels) pressure and
 /// temperature.
@@ -104,7 +174,7 @@ pub fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, Z
     } else if text.starts_with('#') {
         SoundingFormat::Igra2
     } else {
-        return Err(invalid("file", path, "not a sounding: expected a University of Wyoming CSV (.csv) or an IGRA2 data file (header lines starting with `#`); GRIB2 fields are not supported yet".into()));
+        return Err(invalid("file", path, "not a sounding: expected a University of Wyoming CSV (.csv) or an IGRA2 data file (header lines starting with `#`)".into()));
     };
     let select = match time_utc {
         Some(t) => Some(UtcInstant::parse(t).map_err(|e| invalid("--time", t, e.reason))?),

@@ -11,6 +11,7 @@
 
 use crate::atmosphere::{AirState, Ussa1976, R0_M, R_AIR_J_KG_K};
 use crate::time::UtcInstant;
+use crate::weather::blend_above_top;
 use crate::wind::WindTable;
 
 /// One level of a sounding; a missing value is `None`.
@@ -293,8 +294,7 @@ fn parse_igra2(text: &str, select: Option<UtcInstant>) -> Result<Sounding, Strin
     }
 }
 
-/// Height over which the sounding's atmosphere blends into USSA-1976 above its top level, m.
-pub const BLEND_DEPTH_M: f64 = 5000.0;
+pub use crate::weather::BLEND_DEPTH_M;
 
 /// The atmosphere of a sounding: temperature linear and ln P linear in altitude between levels (the
 /// pressure gradient is the derivative of that interpolant, so the gas equations see a consistent
@@ -333,13 +333,7 @@ impl SoundingAtmosphere {
             let slope = (b.2 - a.2) / (b.0 - a.0);
             (a.1 + w * (b.1 - a.1), a.2 + w * (b.2 - a.2), slope)
         } else {
-            let s_top = self.standard.at(top.0);
-            let s = self.standard.at(z);
-            let (dt, dlnp) = (top.1 - s_top.temperature_k, top.2 - s_top.pressure_pa.ln());
-            let w = (1.0 - (z - top.0) / BLEND_DEPTH_M).max(0.0);
-            let dw = if w > 0.0 { -1.0 / BLEND_DEPTH_M } else { 0.0 };
-            let std_slope = s.pressure_gradient_pa_m / s.pressure_pa;
-            (s.temperature_k + w * dt, s.pressure_pa.ln() + w * dlnp, std_slope + dw * dlnp)
+            return blend_above_top(&self.standard, top.0, top.1, top.2, z);
         };
         let pressure_pa = lnp.exp();
         AirState {
