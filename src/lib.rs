@@ -35,6 +35,7 @@ pub mod state;
 pub mod strategy;
 pub mod summary;
 pub mod sun;
+pub mod tables;
 pub mod time;
 pub mod weather;
 pub mod wind;

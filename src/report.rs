@@ -287,6 +287,28 @@ pub fn reproduce_missions(out: &Path, missions_dir: &Path, progress: bool) -> Re
     Ok(written)
 }
 
+/// Writes results/sweeps: the ballast table (6–12 km, 30 and 60 min), the launch-time and the
+/// helium-mass studies of the paper, as Markdown and CSV.
+pub fn reproduce_sweeps(out: &Path, progress: bool) -> Result<Vec<PathBuf>, ZpbError> {
+    let dir = out.join("sweeps");
+    let sc = Scenario::embedded_default();
+    let drops: Vec<f64> = (6..=12).map(|k| k as f64 * 1000.0).collect();
+    let times: Vec<String> =
+        ["2019-08-08T16:00Z", "2019-08-08T22:00Z", "2019-08-09T04:00Z"].iter().map(|s| s.to_string()).collect();
+    let tables = [
+        ("ballast", crate::tables::ballast(&sc, &drops, &[30.0, 60.0], progress)?),
+        ("launch-time", crate::tables::launch_time(&sc, &times, &Strategy::None {}, progress)?),
+        ("helium", crate::tables::helium(&sc, &[626.0, 676.0, 726.0], &Strategy::None {}, progress)?),
+    ];
+    let mut written = Vec::new();
+    for (name, t) in &tables {
+        write_file(&dir, &format!("{name}.md"), &t.markdown())?;
+        write_file(&dir, &format!("{name}.csv"), &t.csv())?;
+        written.push(dir.join(format!("{name}.md")));
+    }
+    Ok(written)
+}
+
 /// Runs the baseline and writes results/baseline: summary, trajectory and the comparison table.
 pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     let dir = out.join("baseline");

@@ -86,13 +86,18 @@ enum Command {
         #[arg(long, value_enum, default_value_t = TableFormat::Md)]
         format: TableFormat,
     },
+    /// Briefing tables: ballast rate by drop altitude and float time; launch-time and helium studies.
+    Table {
+        #[command(subcommand)]
+        kind: TableKind,
+    },
     /// Time the full baseline flight (release build: `cargo run --release -- bench`).
     Bench {
         /// Number of timed flights.
         #[arg(long, default_value_t = 200)]
         runs: usize,
     },
-    /// Regenerate the tables and files under results/ (baseline and missions). Run from the
+    /// Regenerate the tables and files under results/ (baseline, missions, sweeps). Run from the
     /// repository root: the mission files are read from strategies/.
     Reproduce {
         /// Output folder.
@@ -105,6 +110,65 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+}
+
+#[derive(Subcommand)]
+enum TableKind {
+    /// Softest-landing ballast rate, ballast used, landing speed, range, farthest distance and flight
+    /// time for each float time and drop altitude (the paper's strategy).
+    Ballast {
+        /// Drop altitudes, m: from:to:step or a,b,c.
+        #[arg(long, default_value = "6000:12000:1000")]
+        drop_altitudes: String,
+        /// Float times, minutes: a,b,c.
+        #[arg(long, default_value = "30,60")]
+        float_min: String,
+        scenario: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
+        format: TableFormat,
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// One flight per launch time (UTC, comma-separated).
+    LaunchTime {
+        #[arg(long, default_value = "2019-08-08T16:00Z,2019-08-08T22:00Z,2019-08-09T04:00Z")]
+        times: String,
+        #[arg(long)]
+        strategy: Option<PathBuf>,
+        scenario: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
+        format: TableFormat,
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// One flight per initial helium mass (kg, comma-separated or from:to:step).
+    Helium {
+        #[arg(long, default_value = "626,676,726")]
+        masses: String,
+        #[arg(long)]
+        strategy: Option<PathBuf>,
+        scenario: Option<PathBuf>,
+        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
+        format: TableFormat,
+        #[arg(long)]
+        quiet: bool,
+    },
+}
+
+fn print_table(t: &zpb::tables::Table, format: TableFormat) -> Result<()> {
+    match format {
+        TableFormat::Md => print!("{}", t.markdown()),
+        TableFormat::Csv => print!("{}", t.csv()),
+        TableFormat::Json => println!("{}", serde_json::to_string(&t.json())?),
+    }
+    Ok(())
+}
+
+fn load_strategy(path: &Option<PathBuf>) -> Result<Strategy> {
+    Ok(match path {
+        Some(p) => Strategy::from_path(&p.to_string_lossy())?,
+        None => Strategy::None {},
+    })
 }
 
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -134,10 +198,7 @@ fn run(cli: Cli) -> Result<()> {
     match cli.command {
         Command::Simulate { scenario, strategy, json, out } => {
             let scenario = load_scenario(&scenario)?;
-            let strategy = match &strategy {
-                Some(p) => Strategy::from_path(&p.to_string_lossy())?,
-                None => Strategy::None {},
-            };
+            let strategy = load_strategy(&strategy)?;
             let (flight, summary) = zpb::fly(&scenario, &strategy)?;
             if let Some(dir) = &out {
                 output::write_flight(dir, &scenario, &flight, &summary)
@@ -216,6 +277,46 @@ fn run(cli: Cli) -> Result<()> {
             print!("{text}");
             Ok(())
         }
+        Command::Table { kind } => {
+            use zpb::planner::optimize::progress_wanted;
+            use zpb::tables;
+            let (table, format) = match kind {
+                TableKind::Ballast { drop_altitudes, float_min, scenario, format, quiet } => {
+                    let z = tables::parse_values(&drop_altitudes, "--drop-altitudes")?;
+                    let f = tables::parse_values(&float_min, "--float-min")?;
+                    if let Some(bad) = z.iter().chain(&f).find(|v| **v < 0.0) {
+                        anyhow::bail!("--drop-altitudes and --float-min must be >= 0 (got {bad})");
+                    }
+                    (tables::ballast(&load_scenario(&scenario)?, &z, &f, progress_wanted(quiet))?, format)
+                }
+                TableKind::LaunchTime { times, strategy, scenario, format, quiet } => {
+                    let times: Vec<String> =
+                        times.split(',').map(|t| t.trim().to_string()).filter(|t| !t.is_empty()).collect();
+                    (
+                        tables::launch_time(
+                            &load_scenario(&scenario)?,
+                            &times,
+                            &load_strategy(&strategy)?,
+                            progress_wanted(quiet),
+                        )?,
+                        format,
+                    )
+                }
+                TableKind::Helium { masses, strategy, scenario, format, quiet } => {
+                    let m = tables::parse_values(&masses, "--masses")?;
+                    (
+                        tables::helium(
+                            &load_scenario(&scenario)?,
+                            &m,
+                            &load_strategy(&strategy)?,
+                            progress_wanted(quiet),
+                        )?,
+                        format,
+                    )
+                }
+            };
+            print_table(&table, format)
+        }
         Command::Bench { runs } => {
             let r = zpb::bench::time_baseline(runs)?;
             if cfg!(debug_assertions) {
@@ -234,6 +335,7 @@ fn run(cli: Cli) -> Result<()> {
                 &missions,
                 zpb::planner::optimize::progress_wanted(quiet),
             )?);
+            written.extend(report::reproduce_sweeps(&out, zpb::planner::optimize::progress_wanted(quiet))?);
             for w in written {
                 println!("wrote {}", w.display());
             }

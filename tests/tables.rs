@@ -1,0 +1,101 @@
+//! Briefing tables: the paper's Table 2 rows, the trends of its §4.2.1–4.2.2, formats, and the same
+//! numbers with one thread and with many.
+
+use zpb::tables::{self, Cell, Table};
+use zpb::{Scenario, Strategy};
+
+fn col(t: &Table, name: &str) -> Vec<f64> {
+    let i = t.columns.iter().position(|c| c.0 == name).unwrap_or_else(|| panic!("no column {name}"));
+    t.rows.iter().map(|r| if let Cell::Number(v) = r[i] { v } else { f64::NAN }).collect()
+}
+
+#[test]
+fn ballast_table_holds_the_papers_table2_rows() {
+    let sc = Scenario::embedded_default();
+    let t = tables::ballast(&sc, &[8000.0, 10_000.0], &[30.0, 60.0], false).unwrap();
+    assert_eq!(t.rows.len(), 4);
+    let rate = col(&t, "rate_kg_s");
+    let paper = col(&t, "paper_rate_kg_s");
+    // Rows: (30, 8 km) B, (30, 10 km) A, (60, 8 km) D, (60, 10 km) C; paper Table 2.
+    assert_eq!(paper, vec![1.671, 1.023, 1.672, 1.024]);
+    // The rate depends mainly on the drop altitude (paper: C ≈ A, D ≈ B, B/A ≈ 1.63).
+    assert!((rate[3] / rate[1] - 1.0).abs() < 0.01 && (rate[2] / rate[0] - 1.0).abs() < 0.01);
+    assert!((rate[0] / rate[1] - 1.633).abs() < 0.1);
+    // Within 3 % of the paper (A by calibration, B–D predictions).
+    for (r, p) in rate.iter().zip(&paper) {
+        assert!((r / p - 1.0).abs() < 0.03, "{r} vs {p}");
+    }
+    assert!(col(&t, "landing_speed_m_s").iter().all(|v| *v < 1.0));
+    assert!(col(&t, "flight_time_h").iter().all(|v| *v < 3.0));
+}
+
+#[test]
+fn launch_time_trends_follow_the_paper() {
+    // Paper §4.2.1: earlier launch → more helium vented, slower ascent, longer flight and distance,
+    // all under 24 h, the same float altitude and landing speed.
+    let sc = Scenario::embedded_default();
+    let times: Vec<String> =
+        ["2019-08-08T16:00Z", "2019-08-08T22:00Z", "2019-08-09T04:00Z"].iter().map(|s| s.to_string()).collect();
+    let t = tables::launch_time(&sc, &times, &Strategy::None {}, false).unwrap();
+    let (vented, ascent, hours, range) =
+        (col(&t, "helium_vented_kg"), col(&t, "max_ascent_speed_m_s"), col(&t, "flight_time_h"), col(&t, "range_km"));
+    // zpb reproduces the venting trend only weakly (0.08 kg over the three launches; the paper's
+    // Fig. 11a shows a clear spread): the total is set by the noon heating all three flights see.
+    assert!(vented[0] > vented[2], "{vented:?}");
+    assert!(ascent[0] < ascent[1] && ascent[1] < ascent[2], "{ascent:?}");
+    assert!(hours[0] > hours[1] && hours[1] > hours[2] && hours[0] < 24.0, "{hours:?}");
+    assert!(range[0] > range[1] && range[1] > range[2], "{range:?}");
+    let float = col(&t, "max_altitude_m");
+    assert!(float.iter().all(|z| (z / float[0] - 1.0).abs() < 0.01));
+    let land = col(&t, "landing_speed_m_s");
+    assert!(land.iter().all(|v| (v - land[0]).abs() < 0.1));
+}
+
+#[test]
+fn helium_trends_follow_the_paper() {
+    // Paper §4.2.2: more helium → faster ascent and more vented, the same helium at landing, the same
+    // float altitude.
+    let sc = Scenario::embedded_default();
+    let t = tables::helium(&sc, &[626.0, 676.0, 726.0], &Strategy::None {}, false).unwrap();
+    let (vented, fin, ascent, top) = (
+        col(&t, "helium_vented_kg"),
+        col(&t, "helium_final_kg"),
+        col(&t, "max_ascent_speed_m_s"),
+        col(&t, "max_altitude_m"),
+    );
+    assert!(ascent[0] < ascent[1] && ascent[1] < ascent[2]);
+    // The extra 50 kg is vented (conservation with the same helium at landing).
+    for k in 1..3 {
+        assert!((vented[k] - vented[k - 1] - 50.0).abs() < 1.0, "{vented:?}");
+        assert!((fin[k] - fin[0]).abs() < 1.0, "{fin:?}");
+        assert!((top[k] - top[0]).abs() < 50.0, "{top:?}");
+    }
+}
+
+#[test]
+fn same_numbers_with_one_thread_and_many() {
+    let sc = Scenario::embedded_default();
+    let run = || tables::helium(&sc, &[626.0, 700.0], &Strategy::None {}, false).unwrap().csv();
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
+    let many = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap().install(run);
+    assert_eq!(one, many);
+}
+
+#[test]
+fn formats_and_value_lists() {
+    assert_eq!(tables::parse_values("6000:8000:1000", "x").unwrap(), vec![6000.0, 7000.0, 8000.0]);
+    assert_eq!(tables::parse_values("30,60", "x").unwrap(), vec![30.0, 60.0]);
+    for bad in ["1:0:1", "1:5:0", "a,b", "1:2"] {
+        assert!(tables::parse_values(bad, "--x").unwrap_err().to_string().contains("--x"), "{bad}");
+    }
+    let sc = Scenario::embedded_default();
+    let t = tables::ballast(&sc, &[25_000.0], &[30.0], false).unwrap();
+    // A drop above the float altitude is a row that says so, not an error for the whole table.
+    assert!(matches!(&t.rows[0][9], Cell::Text(s) if s.starts_with("no drop")));
+    let csv = t.csv();
+    assert!(csv.starts_with("float_min,drop_altitude_m,rate_kg_s,"));
+    let md = t.markdown();
+    assert!(md.contains("|---:|") && !md.contains("||"));
+    let json = t.json();
+    assert!(json["rows"][0]["rate_kg_s"].is_null());
+}
