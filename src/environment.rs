@@ -48,7 +48,36 @@ pub struct Environment {
     /// The Sun over the flight (tabulated from the launch time).
     pub sun: SunEphemeris,
     pub launch_time: UtcInstant,
+    /// None as read from a scenario; Monte Carlo sets it.
+    pub wind_perturbation: Option<WindPerturbation>,
     pub ground: Ground,
+}
+
+/// A change to the wind for dispersion studies: every wind vector is scaled and rotated, by a factor
+/// and an angle for the whole flight times one per altitude band.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindPerturbation {
+    pub speed_scale: f64,
+    /// Rotation of the wind vector, rad, clockwise seen from above (a positive angle veers the wind).
+    pub rotation_rad: f64,
+    /// Height of the altitude bands, m; band k covers [k·band, (k+1)·band).
+    pub band_m: f64,
+    /// Per band (from the ground up): (speed scale, rotation rad); the last applies above.
+    pub bands: Vec<(f64, f64)>,
+}
+
+impl WindPerturbation {
+    fn apply(&self, w: WindVector, altitude_m: f64) -> WindVector {
+        let k = ((altitude_m.max(0.0) / self.band_m) as usize).min(self.bands.len().saturating_sub(1));
+        let (bs, br) = self.bands.get(k).copied().unwrap_or((1.0, 0.0));
+        let (scale, rot) = (self.speed_scale * bs, self.rotation_rad + br);
+        let (s, c) = rot.sin_cos();
+        // The direction the wind blows toward turns clockwise by `rot`.
+        WindVector {
+            east_m_s: scale * (w.east_m_s * c + w.north_m_s * s),
+            north_m_s: scale * (w.north_m_s * c - w.east_m_s * s),
+        }
+    }
 }
 
 /// Ambient conditions at one point.
@@ -72,9 +101,14 @@ impl Environment {
     ) -> (AirState, WindVector) {
         let unix_s = self.launch_time.unix_seconds() + t_s;
         let (lat, lon) = (latitude_rad.to_degrees(), longitude_rad.to_degrees());
+        let perturb = |w: WindVector| match &self.wind_perturbation {
+            Some(p) => p.apply(w, altitude_m),
+            None => w,
+        };
         if let (Atmosphere::Gfs(a), Wind::Gfs(w)) = (&self.atmosphere, &self.wind) {
             if Arc::ptr_eq(a, w) {
-                return a.at(unix_s, lat, lon, altitude_m);
+                let (air, wind) = a.at(unix_s, lat, lon, altitude_m);
+                return (air, perturb(wind));
             }
         }
         let air = match &self.atmosphere {
@@ -86,7 +120,7 @@ impl Environment {
             Wind::Profile(p) => p.at(altitude_m),
             Wind::Gfs(f) => f.at(unix_s, lat, lon, altitude_m).1,
         };
-        (air, wind)
+        (air, perturb(wind))
     }
 
     /// The air `t_s` seconds after launch at a place and altitude.

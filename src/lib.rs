@@ -26,6 +26,7 @@ pub mod error;
 pub mod flight;
 pub mod integrator;
 pub mod model;
+pub mod montecarlo;
 pub mod output;
 pub mod planner;
 pub mod radiation;

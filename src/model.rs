@@ -26,6 +26,8 @@ pub struct BalloonSystem {
     /// Suspended mass without the ballast, kg.
     pub payload_mass_kg: f64,
     pub drag: DragModel,
+    /// Multiplies the drag coefficient (1 as read from a scenario; Monte Carlo disperses it).
+    pub drag_scale: f64,
     /// Switches off the film-to-gas heat transfer (Q_int = 0), leaving the gas adiabatic. Not a
     /// scenario option: it exists for the adiabatic-relation check.
     pub adiabatic_gas: bool,
@@ -124,7 +126,7 @@ pub fn evaluate(system: &BalloonSystem, env: &Environment, t_s: f64, s: &FlightS
 
     // Vertical motion (eqs 42–44).
     let re = air.density_kg_m3 * speed.abs() * d / air_viscosity_pa_s(air.temperature_k);
-    let cd = drag_coefficient(system.drag, re);
+    let cd = drag_coefficient(system.drag, re) * system.drag_scale;
     let forces = VerticalForces {
         air_density: air.density_kg_m3,
         gas_density: gas.density_kg_m3,

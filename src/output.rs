@@ -130,3 +130,41 @@ pub fn write_plan(
     write_file(dir, "plan.json", &pretty(plan))?;
     Ok((flight, summary))
 }
+
+/// Writes a Monte Carlo report: `montecarlo.json`, `landings.csv` (one row per run) and
+/// `landings.geojson` (landing points and the mean point).
+pub fn write_montecarlo(dir: &Path, r: &crate::montecarlo::Report) -> Result<(), ZpbError> {
+    write_file(dir, "montecarlo.json", &pretty(r))?;
+    let mut csv = String::from("run,outcome,landing_lat_deg,landing_lon_deg,landing_speed_m_s,flight_time_s,ballast_left_kg,airspace_clearance_km,feasible\n");
+    let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
+    for x in &r.results {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{:.1},{:.3},{:.3},{}",
+            x.run,
+            x.outcome.as_str(),
+            o(x.landing_lat_deg),
+            o(x.landing_lon_deg),
+            o(x.landing_speed_m_s),
+            x.flight_time_s,
+            x.ballast_left_kg,
+            x.airspace_clearance_km,
+            x.feasible
+        );
+    }
+    write_file(dir, "landings.csv", &csv)?;
+    let mut features: Vec<serde_json::Value> = r
+        .results
+        .iter()
+        .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
+        .map(|(x, la, lo)| serde_json::json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
+        .collect();
+    if let Some(f) = &r.footprint {
+        features.push(serde_json::json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": f.radius95_km}, "geometry": {"type": "Point", "coordinates": [round(f.mean_lon_deg, 6), round(f.mean_lat_deg, 6)]}}));
+    }
+    write_file(
+        dir,
+        "landings.geojson",
+        &pretty(&serde_json::json!({"type": "FeatureCollection", "features": features})),
+    )
+}

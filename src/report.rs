@@ -68,6 +68,45 @@ pub fn readable_summary(scenario: &Scenario, s: &Summary) -> String {
     o
 }
 
+/// A Monte Carlo report as text.
+pub fn readable_montecarlo(r: &crate::montecarlo::Report) -> String {
+    let mut o = String::new();
+    let pct = |p: &Option<crate::montecarlo::Percentiles>, scale: f64, unit: &str| {
+        p.map_or("—".into(), |p| format!("{:.3} / {:.3} / {:.3} {unit}", p.p5 * scale, p.p50 * scale, p.p95 * scale))
+    };
+    let _ = writeln!(o, "mission     {} — {} runs, seed {}", r.mission, r.runs, r.seed);
+    let _ = writeln!(
+        o,
+        "outcomes    {}",
+        r.outcomes.iter().map(|(k, v)| format!("{k} {v}")).collect::<Vec<_>>().join(", ")
+    );
+    if let Some(f) = &r.footprint {
+        let _ = writeln!(o, "footprint   mean {:.4}°, {:.4}°; 1σ ellipse {:.2} × {:.2} km (major axis {:.0}°), 2σ {:.2} × {:.2} km; 95 % within {:.2} km", f.mean_lat_deg, f.mean_lon_deg, f.sigma1.semi_major_km, f.sigma1.semi_minor_km, f.sigma1.major_axis_azimuth_deg, f.sigma2.semi_major_km, f.sigma2.semi_minor_km, f.radius95_km);
+    }
+    let _ = writeln!(
+        o,
+        "airspace    {:.1} % of runs stay inside; {:.1} % meet every requirement",
+        100.0 * r.probability_inside_airspace,
+        100.0 * r.probability_feasible
+    );
+    let _ = writeln!(o, "landing     5/50/95 %: {}", pct(&r.landing_speed_m_s, 1.0, "m/s"));
+    let _ = writeln!(o, "flight      5/50/95 %: {}", pct(&r.flight_time_s, 1.0 / 3600.0, "h"));
+    let _ = writeln!(o, "ballast     left 5/50/95 %: {}", pct(&r.ballast_left_kg, 1.0, "kg"));
+    let _ = writeln!(o, "worst runs  (replay: zpb montecarlo MISSION --seed {} --replay RUN)", r.seed);
+    for w in &r.worst_runs {
+        let _ = writeln!(
+            o,
+            "  run {:>6}: {}, landing {}, clearance {:.2} km, cost {:.1}",
+            w.run,
+            w.outcome.as_str(),
+            w.landing_speed_m_s.map_or("—".into(), |v| format!("{v:.3} m/s")),
+            w.airspace_clearance_km,
+            w.cost
+        );
+    }
+    o
+}
+
 /// A plan as text.
 pub fn readable_plan(scenario: &Scenario, p: &crate::planner::optimize::PlanResult) -> String {
     let mut o = String::new();
@@ -285,6 +324,23 @@ pub fn reproduce_missions(out: &Path, missions_dir: &Path, progress: bool) -> Re
     write_file(&dir, "README.md", &md)?;
     written.push(dir.join("README.md"));
     Ok(written)
+}
+
+/// Writes results/montecarlo: 1000 dispersed runs (seed 1, default dispersions) of Mission A's
+/// planned strategy.
+pub fn reproduce_montecarlo(out: &Path, missions_dir: &Path, progress: bool) -> Result<Vec<PathBuf>, ZpbError> {
+    let dir = out.join("montecarlo");
+    let mission = crate::planner::mission::Mission::from_path(&missions_dir.join("mission-a.json").to_string_lossy())?;
+    let strategy = crate::planner::optimize::plan(&mission, false)?.strategy;
+    let d = mission.file.dispersions.clone().unwrap_or_default();
+    let r = crate::montecarlo::run(&mission, &strategy, &d, 1000, 1, progress)?;
+    crate::output::write_montecarlo(&dir, &r)?;
+    let md = format!(
+        "# Monte Carlo: Mission A, 1000 runs, seed 1\n\nRegenerate with `cargo run --release -- reproduce`; replay a run with `zpb montecarlo strategies/mission-a.json --seed 1 --replay RUN`. Dispersions: the defaults (`src/montecarlo.rs`). Strategy: the planner's Mission A plan (ballast at the soft-landing threshold).\n\n```\n{}```\n\nReading: the planned rate sits on the threshold above which the balloon climbs back, so small dispersions (±2 % ballast rate, ±3 kg helium, …) push many runs over it (they climb, float again and land hours later, far away) or under it (harder landings). A plan for a real flight needs margin from that threshold; the planner does not yet optimise for robustness.\n",
+        readable_montecarlo(&r)
+    );
+    write_file(&dir, "README.md", &md)?;
+    Ok(vec![dir.join("montecarlo.json"), dir.join("landings.csv"), dir.join("landings.geojson"), dir.join("README.md")])
 }
 
 /// Writes results/sweeps: the ballast table (6–12 km, 30 and 60 min), the launch-time and the

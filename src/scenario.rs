@@ -436,6 +436,7 @@ impl Scenario {
             valve_coefficient: valves.discharge_coefficient,
             payload_mass_kg: p.suspended_mass_kg - p.ballast_kg,
             drag: f.drag,
+            drag_scale: 1.0,
             adiabatic_gas: false,
         };
         let environment = Environment {
@@ -443,6 +444,7 @@ impl Scenario {
             wind,
             sun: SunEphemeris::new(f.sun, launch_time, f.time_limit_s),
             launch_time,
+            wind_perturbation: None,
             ground: Ground {
                 elevation_m: g.elevation_m,
                 temperature_k: g.temperature_k,

@@ -277,3 +277,58 @@ fn weather_shows_the_profile_in_three_formats() {
         &["2011-01-01"],
     );
 }
+
+#[test]
+fn montecarlo_reports_and_replays() {
+    let dir = temp_dir("mc");
+    let out = zpb(&[
+        "montecarlo",
+        "strategies/mission-a.json",
+        "--runs",
+        "20",
+        "--seed",
+        "3",
+        "--strategy",
+        "strategies/paper-mission-a.json",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(out.stderr.is_empty(), "no progress when piped");
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    for f in [
+        "footprint",
+        "probability_inside_airspace",
+        "landing_speed_m_s",
+        "flight_time_s",
+        "ballast_left_kg",
+        "worst_runs",
+        "outcomes",
+        "seed",
+    ] {
+        assert!(v.get(f).is_some(), "missing {f}");
+    }
+    assert_eq!(v["runs"], 20);
+    for f in ["montecarlo.json", "landings.csv", "landings.geojson"] {
+        assert!(dir.join(f).exists(), "{f} not written");
+    }
+    // The worst run replays alone with the same landing speed.
+    let worst = &v["worst_runs"][0];
+    let k = worst["run"].as_u64().unwrap().to_string();
+    let replay = zpb(&[
+        "montecarlo",
+        "strategies/mission-a.json",
+        "--seed",
+        "3",
+        "--strategy",
+        "strategies/paper-mission-a.json",
+        "--replay",
+        &k,
+        "--json",
+    ]);
+    let s: serde_json::Value = serde_json::from_slice(&replay.stdout).unwrap();
+    assert_eq!(s["landing_speed_m_s"], worst["landing_speed_m_s"]);
+    assert_clean_error(&zpb(&["montecarlo", "strategies/mission-a.json", "--runs", "0"]), &["--runs"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

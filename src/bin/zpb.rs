@@ -86,6 +86,29 @@ enum Command {
         #[arg(long, value_enum, default_value_t = TableFormat::Md)]
         format: TableFormat,
     },
+    /// Monte Carlo dispersion of a mission's plan: landing footprint, probability of staying inside
+    /// the airspace, percentiles, worst runs with their seeds.
+    Montecarlo {
+        /// Mission file; its `dispersions` (or the defaults) set the uncertainties.
+        mission: PathBuf,
+        #[arg(long, default_value_t = 1000)]
+        runs: usize,
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Strategy to disperse; without it the mission is planned first.
+        #[arg(long)]
+        strategy: Option<PathBuf>,
+        /// Fly run RUN of seed SEED alone and print its summary (replays a worst run).
+        #[arg(long, value_name = "RUN")]
+        replay: Option<u64>,
+        #[arg(long)]
+        json: bool,
+        /// Write montecarlo.json, landings.csv and landings.geojson (or, with --replay, the run's flight files) into DIR.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Briefing tables: ballast rate by drop altitude and float time; launch-time and helium studies.
     Table {
         #[command(subcommand)]
@@ -277,6 +300,44 @@ fn run(cli: Cli) -> Result<()> {
             print!("{text}");
             Ok(())
         }
+        Command::Montecarlo { mission, runs, seed, strategy, replay, json, out, quiet } => {
+            use zpb::montecarlo;
+            let mission = zpb::planner::mission::Mission::from_path(&mission.to_string_lossy())?;
+            print_notes(&mission.scenario);
+            let progress = zpb::planner::optimize::progress_wanted(quiet);
+            let strategy = match &strategy {
+                Some(p) => Strategy::from_path(&p.to_string_lossy())?,
+                None => zpb::planner::optimize::plan(&mission, progress)?.strategy,
+            };
+            let d = mission.file.dispersions.clone().unwrap_or_default();
+            if let Some(k) = replay {
+                let (sc, st) = montecarlo::perturbed(&mission.scenario, &strategy, &d, seed, k);
+                let (flight, summary) = zpb::fly(&sc, &st)?;
+                if let Some(dir) = &out {
+                    output::write_flight(dir, &sc, &flight, &summary)?;
+                }
+                if json {
+                    println!("{}", serde_json::to_string(&summary)?);
+                } else {
+                    println!("replay of run {k}, seed {seed}");
+                    print!("{}", report::readable_summary(&sc, &summary));
+                }
+                return Ok(());
+            }
+            if runs == 0 || runs > 1_000_000 {
+                anyhow::bail!("--runs = {runs}: must be in [1, 1000000]");
+            }
+            let r = montecarlo::run(&mission, &strategy, &d, runs, seed, progress)?;
+            if let Some(dir) = &out {
+                output::write_montecarlo(dir, &r)?;
+            }
+            if json {
+                println!("{}", serde_json::to_string(&r)?);
+            } else {
+                print!("{}", report::readable_montecarlo(&r));
+            }
+            Ok(())
+        }
         Command::Table { kind } => {
             use zpb::planner::optimize::progress_wanted;
             use zpb::tables;
@@ -336,6 +397,11 @@ fn run(cli: Cli) -> Result<()> {
                 zpb::planner::optimize::progress_wanted(quiet),
             )?);
             written.extend(report::reproduce_sweeps(&out, zpb::planner::optimize::progress_wanted(quiet))?);
+            written.extend(report::reproduce_montecarlo(
+                &out,
+                &missions,
+                zpb::planner::optimize::progress_wanted(quiet),
+            )?);
             for w in written {
                 println!("wrote {}", w.display());
             }

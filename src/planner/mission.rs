@@ -123,6 +123,9 @@ pub struct MissionFile {
     pub requirements: Requirements,
     pub decisions: Decisions,
     pub objective: Objective,
+    /// Dispersions for `zpb montecarlo` (optional; defaults in `montecarlo::Dispersions`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dispersions: Option<crate::montecarlo::Dispersions>,
     /// Paper values for comparison tables (optional, not used by the planner).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper: Option<PaperReference>,
@@ -292,6 +295,9 @@ impl Mission {
                     "latitude must be in [-89, 89], longitude in [-180, 360)",
                 ));
             }
+        }
+        if let Some(d) = &file.dispersions {
+            d.validate().map_err(|e| fail("dispersions", "…".into(), &e))?;
         }
         Ok(Self { file, scenario, airspace })
     }
