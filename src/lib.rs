@@ -29,6 +29,7 @@ pub mod model;
 pub mod montecarlo;
 pub mod output;
 pub mod planner;
+pub mod plots;
 pub mod radiation;
 pub mod report;
 pub mod scenario;

@@ -174,9 +174,20 @@ pub fn ballast(
     })
 }
 
-fn flight_row(lead: Cell, scenario: &Scenario, strategy: &Strategy) -> Result<Vec<Cell>, ZpbError> {
-    let (_, s) = crate::fly(scenario, strategy)?;
-    Ok(vec![
+/// One case of a sweep with its flight, for plots.
+pub struct SweepCase {
+    pub label: String,
+    pub scenario: Scenario,
+    pub flight: crate::flight::Flight,
+}
+
+fn flight_row(
+    lead: Cell,
+    scenario: &Scenario,
+    strategy: &Strategy,
+) -> Result<(Vec<Cell>, crate::flight::Flight), ZpbError> {
+    let (flight, s) = crate::fly(scenario, strategy)?;
+    let row = vec![
         lead,
         num(s.helium_vented_kg),
         num(s.helium_final_kg),
@@ -188,7 +199,8 @@ fn flight_row(lead: Cell, scenario: &Scenario, strategy: &Strategy) -> Result<Ve
         num(s.azimuth_deg),
         opt(s.landing_speed_m_s),
         Cell::Text(s.outcome.as_str().into()),
-    ])
+    ];
+    Ok((row, flight))
 }
 
 const FLIGHT_COLUMNS: [(&str, usize); 10] = [
@@ -210,7 +222,7 @@ pub fn launch_time(
     times_utc: &[String],
     strategy: &Strategy,
     progress: bool,
-) -> Result<Table, ZpbError> {
+) -> Result<(Table, Vec<SweepCase>), ZpbError> {
     let p =
         Progress { enabled: progress, done: AtomicUsize::new(0), total: times_utc.len(), what: "launch-time table" };
     let rows = times_utc
@@ -225,31 +237,67 @@ pub fn launch_time(
             let mut f = scenario.file.clone();
             f.launch.time_utc = parsed.to_string();
             let sc = Scenario::from_file(&format!("<launch at {parsed}>"), f)?;
-            let row = flight_row(Cell::Text(parsed.to_string()), &sc, strategy);
+            let (row, flight) = flight_row(Cell::Text(parsed.to_string()), &sc, strategy)?;
             p.tick();
-            row
+            Ok((row, SweepCase { label: format!("launch {parsed}"), scenario: sc, flight }))
         })
-        .collect::<Result<_, ZpbError>>()?;
+        .collect::<Result<Vec<_>, ZpbError>>()?;
     let mut columns = vec![("launch_utc", 0)];
     columns.extend(FLIGHT_COLUMNS);
-    Ok(Table { title: format!("Launch time — {}", scenario.file.name), columns, rows, notes: vec![] })
+    let (rows, cases) = rows.into_iter().unzip();
+    Ok((Table { title: format!("Launch time — {}", scenario.file.name), columns, rows, notes: vec![] }, cases))
 }
 
-/// The helium-mass study: one flight per initial helium mass.
-pub fn helium(scenario: &Scenario, masses_kg: &[f64], strategy: &Strategy, progress: bool) -> Result<Table, ZpbError> {
+/// The helium-mass study: one flight per initial helium mass (the table and each case's flight).
+pub fn helium(
+    scenario: &Scenario,
+    masses_kg: &[f64],
+    strategy: &Strategy,
+    progress: bool,
+) -> Result<(Table, Vec<SweepCase>), ZpbError> {
     let p = Progress { enabled: progress, done: AtomicUsize::new(0), total: masses_kg.len(), what: "helium table" };
     let rows = masses_kg
         .par_iter()
         .map(|&m| {
             let sc = scenario.with_helium_mass(m)?;
-            let row = flight_row(num(m), &sc, strategy);
+            let (row, flight) = flight_row(num(m), &sc, strategy)?;
             p.tick();
-            row
+            Ok((row, SweepCase { label: format!("helium {m:.0} kg"), scenario: sc, flight }))
         })
-        .collect::<Result<_, ZpbError>>()?;
+        .collect::<Result<Vec<_>, ZpbError>>()?;
     let mut columns = vec![("helium_initial_kg", 1)];
     columns.extend(FLIGHT_COLUMNS);
-    Ok(Table { title: format!("Initial helium mass — {}", scenario.file.name), columns, rows, notes: vec![] })
+    let (rows, cases) = rows.into_iter().unzip();
+    Ok((Table { title: format!("Initial helium mass — {}", scenario.file.name), columns, rows, notes: vec![] }, cases))
+}
+
+/// The ballast table's rate against drop altitude, one line per float time, as SVG.
+pub fn ballast_chart(t: &Table) -> Result<String, ZpbError> {
+    let col = |name: &str| t.columns.iter().position(|c| c.0 == name);
+    let (Some(fi), Some(zi), Some(ri)) = (col("float_min"), col("drop_altitude_m"), col("rate_kg_s")) else {
+        return Err(ZpbError::Invalid {
+            path: "table".into(),
+            field: "columns".into(),
+            value: "…".into(),
+            rule: "not a ballast table".into(),
+        });
+    };
+    let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for r in &t.rows {
+        if let (Cell::Number(f), Cell::Number(z), Cell::Number(k)) = (&r[fi], &r[zi], &r[ri]) {
+            let label = format!("float {f:.0} min");
+            match lines.iter_mut().find(|l| l.0 == label) {
+                Some(l) => l.1.push((z / 1000.0, *k)),
+                None => lines.push((label, vec![(z / 1000.0, *k)])),
+            }
+        }
+    }
+    crate::plots::chart(
+        "Softest-landing ballast rate",
+        "ballast drop altitude (km)",
+        "ballast flow rate (kg/s)",
+        &lines,
+    )
 }
 
 /// Parses `a:b:step` (inclusive) or `a,b,c` into numbers; `what` names the option in errors.

@@ -36,7 +36,8 @@ fn launch_time_trends_follow_the_paper() {
     let sc = Scenario::embedded_default();
     let times: Vec<String> =
         ["2019-08-08T16:00Z", "2019-08-08T22:00Z", "2019-08-09T04:00Z"].iter().map(|s| s.to_string()).collect();
-    let t = tables::launch_time(&sc, &times, &Strategy::None {}, false).unwrap();
+    let (t, cases) = tables::launch_time(&sc, &times, &Strategy::None {}, false).unwrap();
+    assert_eq!(cases.len(), 3);
     let (vented, ascent, hours, range) =
         (col(&t, "helium_vented_kg"), col(&t, "max_ascent_speed_m_s"), col(&t, "flight_time_h"), col(&t, "range_km"));
     // zpb reproduces the venting trend only weakly (0.08 kg over the three launches; the paper's
@@ -56,7 +57,7 @@ fn helium_trends_follow_the_paper() {
     // Paper §4.2.2: more helium → faster ascent and more vented, the same helium at landing, the same
     // float altitude.
     let sc = Scenario::embedded_default();
-    let t = tables::helium(&sc, &[626.0, 676.0, 726.0], &Strategy::None {}, false).unwrap();
+    let (t, _) = tables::helium(&sc, &[626.0, 676.0, 726.0], &Strategy::None {}, false).unwrap();
     let (vented, fin, ascent, top) = (
         col(&t, "helium_vented_kg"),
         col(&t, "helium_final_kg"),
@@ -75,7 +76,7 @@ fn helium_trends_follow_the_paper() {
 #[test]
 fn same_numbers_with_one_thread_and_many() {
     let sc = Scenario::embedded_default();
-    let run = || tables::helium(&sc, &[626.0, 700.0], &Strategy::None {}, false).unwrap().csv();
+    let run = || tables::helium(&sc, &[626.0, 700.0], &Strategy::None {}, false).unwrap().0.csv();
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
     let many = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap().install(run);
     assert_eq!(one, many);

@@ -151,6 +151,9 @@ enum TableKind {
         format: TableFormat,
         #[arg(long)]
         quiet: bool,
+        /// Also write table.md, table.csv and SVG plots (and KML for flights) into DIR.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// One flight per launch time (UTC, comma-separated).
     LaunchTime {
@@ -163,6 +166,9 @@ enum TableKind {
         format: TableFormat,
         #[arg(long)]
         quiet: bool,
+        /// Also write table.md, table.csv and SVG plots (and KML for flights) into DIR.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
     /// One flight per initial helium mass (kg, comma-separated or from:to:step).
     Helium {
@@ -175,6 +181,9 @@ enum TableKind {
         format: TableFormat,
         #[arg(long)]
         quiet: bool,
+        /// Also write table.md, table.csv and SVG plots (and KML for flights) into DIR.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
     },
 }
 
@@ -226,6 +235,9 @@ fn run(cli: Cli) -> Result<()> {
             if let Some(dir) = &out {
                 output::write_flight(dir, &scenario, &flight, &summary)
                     .with_context(|| format!("writing results into {}", dir.display()))?;
+                let series =
+                    [zpb::plots::Series { label: scenario.file.name.clone(), scenario: &scenario, flight: &flight }];
+                zpb::plots::write_pictures(dir, &scenario.file.name, &series, None)?;
             }
             if json {
                 println!("{}", serde_json::to_string(&summary)?);
@@ -242,7 +254,13 @@ fn run(cli: Cli) -> Result<()> {
             print_notes(&mission.scenario);
             let result = zpb::planner::optimize::plan(&mission, zpb::planner::optimize::progress_wanted(quiet))?;
             if let Some(dir) = &out {
-                output::write_plan(dir, &mission, &result)?;
+                let (flight, _) = output::write_plan(dir, &mission, &result)?;
+                let (free, _) = zpb::fly(&mission.scenario, &Strategy::None {})?;
+                let series = [
+                    zpb::plots::Series { label: "planned".into(), scenario: &mission.scenario, flight: &flight },
+                    zpb::plots::Series { label: "uncontrolled".into(), scenario: &mission.scenario, flight: &free },
+                ];
+                zpb::plots::write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
             }
             if json {
                 println!("{}", serde_json::to_string(&result)?);
@@ -315,6 +333,8 @@ fn run(cli: Cli) -> Result<()> {
                 let (flight, summary) = zpb::fly(&sc, &st)?;
                 if let Some(dir) = &out {
                     output::write_flight(dir, &sc, &flight, &summary)?;
+                    let series = [zpb::plots::Series { label: format!("run {k}"), scenario: &sc, flight: &flight }];
+                    zpb::plots::write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
                 }
                 if json {
                     println!("{}", serde_json::to_string(&summary)?);
@@ -330,6 +350,10 @@ fn run(cli: Cli) -> Result<()> {
             let r = montecarlo::run(&mission, &strategy, &d, runs, seed, progress)?;
             if let Some(dir) = &out {
                 output::write_montecarlo(dir, &r)?;
+                let (flight, _) = zpb::fly(&mission.scenario, &strategy)?;
+                let nominal =
+                    zpb::plots::Series { label: "nominal plan".into(), scenario: &mission.scenario, flight: &flight };
+                zpb::plots::write_montecarlo_pictures(dir, &r, &nominal, Some(&mission.airspace))?;
             }
             if json {
                 println!("{}", serde_json::to_string(&r)?);
@@ -341,41 +365,51 @@ fn run(cli: Cli) -> Result<()> {
         Command::Table { kind } => {
             use zpb::planner::optimize::progress_wanted;
             use zpb::tables;
-            let (table, format) = match kind {
-                TableKind::Ballast { drop_altitudes, float_min, scenario, format, quiet } => {
+            let (table, cases, format, out) = match kind {
+                TableKind::Ballast { drop_altitudes, float_min, scenario, format, quiet, out } => {
                     let z = tables::parse_values(&drop_altitudes, "--drop-altitudes")?;
                     let f = tables::parse_values(&float_min, "--float-min")?;
                     if let Some(bad) = z.iter().chain(&f).find(|v| **v < 0.0) {
                         anyhow::bail!("--drop-altitudes and --float-min must be >= 0 (got {bad})");
                     }
-                    (tables::ballast(&load_scenario(&scenario)?, &z, &f, progress_wanted(quiet))?, format)
+                    (
+                        tables::ballast(&load_scenario(&scenario)?, &z, &f, progress_wanted(quiet))?,
+                        Vec::new(),
+                        format,
+                        out,
+                    )
                 }
-                TableKind::LaunchTime { times, strategy, scenario, format, quiet } => {
+                TableKind::LaunchTime { times, strategy, scenario, format, quiet, out } => {
                     let times: Vec<String> =
                         times.split(',').map(|t| t.trim().to_string()).filter(|t| !t.is_empty()).collect();
-                    (
-                        tables::launch_time(
-                            &load_scenario(&scenario)?,
-                            &times,
-                            &load_strategy(&strategy)?,
-                            progress_wanted(quiet),
-                        )?,
-                        format,
-                    )
+                    let sc = load_scenario(&scenario)?;
+                    let (t, c) = tables::launch_time(&sc, &times, &load_strategy(&strategy)?, progress_wanted(quiet))?;
+                    (t, c, format, out)
                 }
-                TableKind::Helium { masses, strategy, scenario, format, quiet } => {
+                TableKind::Helium { masses, strategy, scenario, format, quiet, out } => {
                     let m = tables::parse_values(&masses, "--masses")?;
-                    (
-                        tables::helium(
-                            &load_scenario(&scenario)?,
-                            &m,
-                            &load_strategy(&strategy)?,
-                            progress_wanted(quiet),
-                        )?,
-                        format,
-                    )
+                    let sc = load_scenario(&scenario)?;
+                    let (t, c) = tables::helium(&sc, &m, &load_strategy(&strategy)?, progress_wanted(quiet))?;
+                    (t, c, format, out)
                 }
             };
+            if let Some(dir) = &out {
+                output::write_file(dir, "table.md", &table.markdown())?;
+                output::write_file(dir, "table.csv", &table.csv())?;
+                if cases.is_empty() {
+                    output::write_file(dir, "ballast_rate.svg", &tables::ballast_chart(&table)?)?;
+                } else {
+                    let series: Vec<zpb::plots::Series> = cases
+                        .iter()
+                        .map(|c| zpb::plots::Series {
+                            label: c.label.clone(),
+                            scenario: &c.scenario,
+                            flight: &c.flight,
+                        })
+                        .collect();
+                    zpb::plots::write_pictures(dir, &table.title, &series, None)?;
+                }
+            }
             print_table(&table, format)
         }
         Command::Bench { runs } => {
@@ -402,6 +436,7 @@ fn run(cli: Cli) -> Result<()> {
                 &missions,
                 zpb::planner::optimize::progress_wanted(quiet),
             )?);
+            written.push(report::reproduce_index(&out)?);
             for w in written {
                 println!("wrote {}", w.display());
             }

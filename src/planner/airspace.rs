@@ -31,6 +31,12 @@ impl LocalPlane {
     pub fn new(lat0_deg: f64, lon0_deg: f64) -> Self {
         Self { lat0_deg, lon0_deg, cos_lat0: lat0_deg.to_radians().cos() }
     }
+    /// The point (lat°, lon°) at (east km, north km): the inverse of [`LocalPlane::project`].
+    pub fn unproject(&self, east_km: f64, north_km: f64) -> (f64, f64) {
+        let k = MEAN_RADIUS_M / 1000.0;
+        (self.lat0_deg + (north_km / k).to_degrees(), self.lon0_deg + (east_km / (k * self.cos_lat0)).to_degrees())
+    }
+
     /// (east km, north km) of a point.
     pub fn project(&self, lat_deg: f64, lon_deg: f64) -> [f64; 2] {
         let k = MEAN_RADIUS_M / 1000.0;
@@ -131,6 +137,20 @@ impl Airspace {
                 }
                 Ok(Airspace::Polygon { vertices: vertices.clone(), plane, local })
             }
+        }
+    }
+
+    /// The boundary as a closed ring of (lat°, lon°) points (a circle as a 180-gon).
+    pub fn boundary(&self) -> Vec<(f64, f64)> {
+        match self {
+            Airspace::Circle { center_lat_deg, center_lon_deg, radius_km } => {
+                let plane = LocalPlane::new(*center_lat_deg, *center_lon_deg);
+                (0..=180)
+                    .map(|k| (k as f64 * 2.0 * std::f64::consts::PI / 180.0).sin_cos())
+                    .map(|(s, c)| plane.unproject(radius_km * s, radius_km * c))
+                    .collect()
+            }
+            Airspace::Polygon { vertices, .. } => vertices.iter().map(|v| (v[0], v[1])).collect(),
         }
     }
 

@@ -1,0 +1,439 @@
+//! Pictures and maps: SVG plots (plotters) of flights against time and of ground tracks, the Monte
+//! Carlo landing scatter, and KML for Google Earth.
+
+use crate::error::ZpbError;
+use crate::flight::Flight;
+use crate::montecarlo::{Ellipse, Report};
+use crate::output::write_file;
+use crate::planner::airspace::{Airspace, LocalPlane};
+use crate::scenario::Scenario;
+use plotters::prelude::*;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// A flight to draw, with its label and scenario.
+pub struct Series<'a> {
+    pub label: String,
+    pub scenario: &'a Scenario,
+    pub flight: &'a Flight,
+}
+
+const COLOURS: [RGBColor; 4] =
+    [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+const SIZE: (u32, u32) = (900, 520);
+
+fn plot_error(e: impl std::fmt::Display, name: &str) -> ZpbError {
+    ZpbError::Write { path: name.into(), cause: std::io::Error::other(e.to_string()) }
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-6);
+    (lo - pad, hi + pad)
+}
+
+/// A line chart of several named (x, y) series.
+fn line_chart(
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+    legend: SeriesLabelPosition,
+) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (x0, x1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
+        let (y0, y1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
+        let mut chart = ChartBuilder::on(&root)
+            .caption(title, ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc(x_desc)
+            .y_desc(y_desc)
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (i, (label, pts)) in lines.iter().enumerate() {
+            let c = COLOURS[i % COLOURS.len()];
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        chart
+            .configure_series_labels()
+            .position(legend)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
+
+/// A line chart of named (x, y) series with the legend at the upper right, as SVG.
+pub fn chart(title: &str, x_desc: &str, y_desc: &str, lines: &[(String, Vec<(f64, f64)>)]) -> Result<String, ZpbError> {
+    line_chart(title, x_desc, y_desc, lines, SeriesLabelPosition::UpperRight).map_err(|e| plot_error(e, title))
+}
+
+/// Time series of the flights: altitude, vertical speed, film/gas/air temperature of the first flight,
+/// helium vented; and the ground track with the airspace. Returns the files written.
+pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspace>) -> Result<Vec<PathBuf>, ZpbError> {
+    let hours = |t: f64| t / 3600.0;
+    let by = |f: &dyn Fn(&crate::flight::Sample) -> f64| -> Vec<(String, Vec<(f64, f64)>)> {
+        series
+            .iter()
+            .map(|s| (s.label.clone(), s.flight.samples.iter().map(|p| (hours(p.t_s), f(p))).collect()))
+            .collect()
+    };
+    let mut charts: Vec<(&str, Result<String, String>)> = vec![
+        (
+            "altitude.svg",
+            line_chart(
+                "Altitude",
+                "time since launch (h)",
+                "altitude (km)",
+                &by(&|p| p.state.altitude_m / 1000.0),
+                SeriesLabelPosition::MiddleMiddle,
+            ),
+        ),
+        (
+            "vertical_speed.svg",
+            line_chart(
+                "Vertical speed",
+                "time since launch (h)",
+                "vertical speed (m/s, up positive)",
+                &by(&|p| p.state.vertical_speed_m_s),
+                SeriesLabelPosition::LowerLeft,
+            ),
+        ),
+    ];
+    let helium: Vec<(String, Vec<(f64, f64)>)> = series
+        .iter()
+        .map(|s| {
+            (
+                s.label.clone(),
+                s.flight
+                    .samples
+                    .iter()
+                    .map(|p| (hours(p.t_s), s.flight.initial.helium_mass_kg - p.state.helium_mass_kg))
+                    .collect(),
+            )
+        })
+        .collect();
+    charts.push((
+        "helium_vented.svg",
+        line_chart(
+            "Helium vented (ducts and valve)",
+            "time since launch (h)",
+            "helium vented (kg)",
+            &helium,
+            SeriesLabelPosition::LowerRight,
+        ),
+    ));
+    if let Some(s) = series.first() {
+        let env = &s.scenario.environment;
+        let pick = |f: &dyn Fn(&crate::flight::Sample) -> f64| {
+            s.flight.samples.iter().map(|p| (hours(p.t_s), f(p))).collect::<Vec<_>>()
+        };
+        let temps = vec![
+            ("film".to_string(), pick(&|p| p.state.film_temperature_k)),
+            ("helium".to_string(), pick(&|p| p.state.gas_temperature_k)),
+            (
+                "air".to_string(),
+                pick(&|p| {
+                    env.air(p.t_s, p.state.latitude_rad, p.state.longitude_rad, p.state.altitude_m).temperature_k
+                }),
+            ),
+        ];
+        charts.push((
+            "temperatures.svg",
+            line_chart(
+                &format!("Film, helium and air temperature — {}", s.label),
+                "time since launch (h)",
+                "temperature (K)",
+                &temps,
+                SeriesLabelPosition::LowerRight,
+            ),
+        ));
+    }
+    let mut track: Vec<(String, Vec<(f64, f64)>)> = series
+        .iter()
+        .map(|s| {
+            (
+                s.label.clone(),
+                s.flight
+                    .samples
+                    .iter()
+                    .map(|p| (p.state.longitude_rad.to_degrees(), p.state.latitude_rad.to_degrees()))
+                    .collect(),
+            )
+        })
+        .collect();
+    if let Some(a) = airspace {
+        track.push(("airspace".into(), a.boundary().into_iter().map(|(la, lo)| (lo, la)).collect()));
+    }
+    charts.push(("ground_track.svg", ground_track(&track, series)));
+    let mut written = Vec::new();
+    for (name, chart) in charts {
+        let svg = chart.map_err(|e| plot_error(e, name))?;
+        write_file(dir, name, &svg)?;
+        written.push(dir.join(name));
+    }
+    Ok(written)
+}
+
+/// The ground track (longitude, latitude) with launch and end markers, on axes of equal ground scale.
+fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (mut x0, mut x1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
+        let (mut y0, mut y1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
+        // Equal ground scale: widen the narrower axis (a degree of longitude is cos φ of one of latitude).
+        let cos = ((y0 + y1) / 2.0).to_radians().cos().max(0.05);
+        let aspect = (SIZE.0 as f64 - 100.0) / (SIZE.1 as f64 - 80.0);
+        let (w_km, h_km) = ((x1 - x0) * cos, y1 - y0);
+        if w_km / h_km < aspect {
+            let extra = (h_km * aspect / cos - (x1 - x0)) / 2.0;
+            x0 -= extra;
+            x1 += extra;
+        } else {
+            let extra = (w_km / aspect - h_km) / 2.0;
+            y0 -= extra;
+            y1 += extra;
+        }
+        let mut chart = ChartBuilder::on(&root)
+            .caption("Ground track", ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d(x0..x1, y0..y1)
+            .map_err(|e| e.to_string())?;
+        chart
+            .configure_mesh()
+            .x_desc("longitude (° E)")
+            .y_desc("latitude (° N)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        for (i, (label, pts)) in lines.iter().enumerate() {
+            let c = if label == "airspace" { RGBColor(120, 120, 120) } else { COLOURS[i % COLOURS.len()] };
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        if let Some(s) = series.first() {
+            let (la, lo) = s.scenario.launch_deg();
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new((lo, la), 9, BLACK.filled())))
+                .map_err(|e| e.to_string())?
+                .label("launch")
+                .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, BLACK.filled()));
+        }
+        let ends: Vec<(f64, f64)> = series
+            .iter()
+            .map(|s| (s.flight.final_state.longitude_rad.to_degrees(), s.flight.final_state.latitude_rad.to_degrees()))
+            .collect();
+        chart
+            .draw_series(ends.into_iter().map(|p| Cross::new(p, 8, BLACK.stroke_width(2))))
+            .map_err(|e| e.to_string())?
+            .label("landing / end")
+            .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| e.to_string())?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
+
+fn ellipse_points(e: &Ellipse, cx: f64, cy: f64) -> Vec<(f64, f64)> {
+    let th = e.major_axis_azimuth_deg.to_radians();
+    // Major axis direction (east, north) = (sin az, cos az).
+    let (ux, uy) = (th.sin(), th.cos());
+    (0..=120)
+        .map(|k| (k as f64 * 2.0 * std::f64::consts::PI / 120.0).sin_cos())
+        .map(|(s, c)| {
+            (
+                cx + e.semi_major_km * c * ux - e.semi_minor_km * s * uy,
+                cy + e.semi_major_km * c * uy + e.semi_minor_km * s * ux,
+            )
+        })
+        .collect()
+}
+
+/// The Monte Carlo landing scatter (km east/north of the mean landing point) with its 1σ and 2σ
+/// ellipses.
+pub fn landing_scatter(dir: &Path, r: &Report) -> Result<PathBuf, ZpbError> {
+    let name = "landing_scatter.svg";
+    let Some(f) = &r.footprint else { return Err(plot_error("fewer than two landings", name)) };
+    let plane = LocalPlane::new(f.mean_lat_deg, f.mean_lon_deg);
+    let pts: Vec<(f64, f64)> = r
+        .results
+        .iter()
+        .filter_map(|x| Some(plane.project(x.landing_lat_deg?, x.landing_lon_deg?)))
+        .map(|p| (p[0], p[1]))
+        .collect();
+    let e1 = ellipse_points(&f.sigma1, 0.0, 0.0);
+    let e2 = ellipse_points(&f.sigma2, 0.0, 0.0);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (700, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(e, name))?;
+        let half = pts.iter().chain(&e2).map(|p| p.0.abs().max(p.1.abs())).fold(1.0, f64::max) * 1.08;
+        let mut chart = ChartBuilder::on(&root)
+            .caption(format!("Landing scatter — {} runs, seed {}", r.runs, r.seed), ("sans-serif", 22))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-half..half, -half..half)
+            .map_err(|e| plot_error(e, name))?;
+        chart
+            .configure_mesh()
+            .x_desc("east of mean landing point (km)")
+            .y_desc("north of mean landing point (km)")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(|e| plot_error(e, name))?;
+        chart
+            .draw_series(pts.iter().map(|p| Circle::new(*p, 2, COLOURS[0].mix(0.5).filled())))
+            .map_err(|e| plot_error(e, name))?
+            .label("landing")
+            .legend(|(x, y)| Circle::new((x + 10, y), 3, COLOURS[0].filled()));
+        chart
+            .draw_series(LineSeries::new(e1, COLOURS[1].stroke_width(2)))
+            .map_err(|e| plot_error(e, name))?
+            .label("1σ ellipse")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[1].stroke_width(2)));
+        chart
+            .draw_series(LineSeries::new(e2, COLOURS[2].stroke_width(2)))
+            .map_err(|e| plot_error(e, name))?
+            .label("2σ ellipse")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[2].stroke_width(2)));
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperRight)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(|e| plot_error(e, name))?;
+        root.present().map_err(|e| plot_error(e, name))?;
+    }
+    write_file(dir, name, &svg)?;
+    Ok(dir.join(name))
+}
+
+fn coords(points: impl Iterator<Item = (f64, f64, f64)>) -> String {
+    points.map(|(la, lo, z)| format!("{lo:.6},{la:.6},{z:.1}")).collect::<Vec<_>>().join(" ")
+}
+
+/// KML for Google Earth: each flight as a 3-D track (absolute altitude), launch and landing
+/// placemarks, the airspace polygon and the 2σ landing ellipse when given.
+pub fn kml(
+    name: &str,
+    series: &[Series<'_>],
+    airspace: Option<&Airspace>,
+    footprint: Option<&crate::montecarlo::Footprint>,
+) -> String {
+    let mut o = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n",
+    );
+    let _ = writeln!(o, "<name>{}</name>", xml_escape(name));
+    for (style, colour) in [("track", "ffb4771f"), ("airspace", "ff808080"), ("footprint", "ff2ca02c")] {
+        let _ = writeln!(o, "<Style id=\"{style}\"><LineStyle><color>{colour}</color><width>3</width></LineStyle><PolyStyle><fill>0</fill></PolyStyle></Style>");
+    }
+    for s in series {
+        let f = s.flight;
+        let pts = f
+            .samples
+            .iter()
+            .map(|p| p.state)
+            .chain(std::iter::once(f.final_state))
+            .map(|st| (st.latitude_rad.to_degrees(), st.longitude_rad.to_degrees(), st.altitude_m));
+        let _ = writeln!(o, "<Placemark><name>{} track</name><styleUrl>#track</styleUrl><LineString><altitudeMode>absolute</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>", xml_escape(&s.label), coords(pts));
+        let (la, lo) = s.scenario.launch_deg();
+        let _ = writeln!(
+            o,
+            "<Placemark><name>launch</name><Point><coordinates>{lo:.6},{la:.6},0</coordinates></Point></Placemark>"
+        );
+        let end = f.final_state;
+        let _ = writeln!(
+            o,
+            "<Placemark><name>{} {}</name><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>",
+            xml_escape(&s.label),
+            f.outcome.as_str(),
+            end.longitude_rad.to_degrees(),
+            end.latitude_rad.to_degrees()
+        );
+    }
+    let ring = |pts: Vec<(f64, f64)>| coords(pts.into_iter().map(|(la, lo)| (la, lo, 0.0)));
+    if let Some(a) = airspace {
+        let _ = writeln!(o, "<Placemark><name>airspace</name><styleUrl>#airspace</styleUrl><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>", ring(a.boundary()));
+    }
+    if let Some(fp) = footprint {
+        let plane = LocalPlane::new(fp.mean_lat_deg, fp.mean_lon_deg);
+        let pts: Vec<(f64, f64)> =
+            ellipse_points(&fp.sigma2, 0.0, 0.0).into_iter().map(|(e, n)| plane.unproject(e, n)).collect();
+        let _ = writeln!(o, "<Placemark><name>2σ landing ellipse</name><styleUrl>#footprint</styleUrl><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>", ring(pts));
+        let _ = writeln!(o, "<Placemark><name>mean landing point</name><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>", fp.mean_lon_deg, fp.mean_lat_deg);
+    }
+    o.push_str("</Document>\n</kml>\n");
+    o
+}
+
+fn xml_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
+}
+
+/// Writes the flight plots and `trajectory.kml` for `series` into `dir`.
+pub fn write_pictures(
+    dir: &Path,
+    name: &str,
+    series: &[Series<'_>],
+    airspace: Option<&Airspace>,
+) -> Result<Vec<PathBuf>, ZpbError> {
+    let mut files = flight_plots(dir, series, airspace)?;
+    write_file(dir, "trajectory.kml", &kml(name, series, airspace, None))?;
+    files.push(dir.join("trajectory.kml"));
+    Ok(files)
+}
+
+/// Writes the landing scatter and `footprint.kml` of a Monte Carlo report into `dir`.
+pub fn write_montecarlo_pictures(
+    dir: &Path,
+    r: &Report,
+    nominal: &Series<'_>,
+    airspace: Option<&Airspace>,
+) -> Result<Vec<PathBuf>, ZpbError> {
+    let mut files = vec![landing_scatter(dir, r)?];
+    write_file(
+        dir,
+        "footprint.kml",
+        &kml(&format!("{} Monte Carlo", r.mission), std::slice::from_ref(nominal), airspace, r.footprint.as_ref()),
+    )?;
+    files.push(dir.join("footprint.kml"));
+    Ok(files)
+}

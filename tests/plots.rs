@@ -1,0 +1,65 @@
+//! Pictures and maps: the SVG plots carry their axis labels, units and legends; KML lists
+//! coordinates as lon,lat,alt with the airspace and footprint.
+
+use zpb::planner::mission::Mission;
+use zpb::plots::{self, Series};
+use zpb::{fly, Strategy};
+
+#[test]
+fn flight_plots_have_labelled_axes_and_legends() {
+    let m = Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json")).unwrap();
+    let s = Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: 1.0 };
+    let (planned, _) = fly(&m.scenario, &s).unwrap();
+    let (free, _) = fly(&m.scenario, &Strategy::None {}).unwrap();
+    let series = [
+        Series { label: "planned".into(), scenario: &m.scenario, flight: &planned },
+        Series { label: "uncontrolled".into(), scenario: &m.scenario, flight: &free },
+    ];
+    let dir = std::env::temp_dir().join(format!("zpb-plots-{}", std::process::id()));
+    let files = plots::write_pictures(&dir, "mission-a", &series, Some(&m.airspace)).unwrap();
+    assert_eq!(files.len(), 6);
+    let read = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap();
+    for (name, labels) in [
+        ("altitude.svg", vec!["altitude (km)", "time since launch (h)", "planned", "uncontrolled"]),
+        ("vertical_speed.svg", vec!["vertical speed (m/s, up positive)"]),
+        ("temperatures.svg", vec!["temperature (K)", "film", "helium", "air"]),
+        ("helium_vented.svg", vec!["helium vented (kg)"]),
+        ("ground_track.svg", vec!["longitude (° E)", "latitude (° N)", "airspace", "launch", "landing / end"]),
+    ] {
+        let svg = read(name);
+        assert!(svg.starts_with("<svg"), "{name}");
+        for l in labels {
+            assert!(svg.contains(l), "{name} lacks `{l}`");
+        }
+    }
+    let kml = read("trajectory.kml");
+    assert!(
+        kml.starts_with("<?xml")
+            && kml.contains("<kml xmlns=\"http://www.opengis.net/kml/2.2\">")
+            && kml.trim_end().ends_with("</kml>")
+    );
+    // Launch placemark: lon,lat order.
+    assert!(kml.contains("<coordinates>105.000000,39.000000,0</coordinates>"));
+    assert!(kml.contains("<altitudeMode>absolute</altitudeMode>") && kml.contains("<name>airspace</name>"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn montecarlo_scatter_and_footprint_kml() {
+    let m = Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json")).unwrap();
+    let s = Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: 1.0 };
+    let r = zpb::montecarlo::run(&m, &s, &zpb::montecarlo::Dispersions::default(), 12, 5, false).unwrap();
+    let (f, _) = fly(&m.scenario, &s).unwrap();
+    let nominal = Series { label: "nominal".into(), scenario: &m.scenario, flight: &f };
+    let dir = std::env::temp_dir().join(format!("zpb-mcplots-{}", std::process::id()));
+    plots::write_montecarlo_pictures(&dir, &r, &nominal, Some(&m.airspace)).unwrap();
+    let svg = std::fs::read_to_string(dir.join("landing_scatter.svg")).unwrap();
+    for l in
+        ["east of mean landing point (km)", "north of mean landing point (km)", "1σ ellipse", "2σ ellipse", "landing"]
+    {
+        assert!(svg.contains(l), "scatter lacks `{l}`");
+    }
+    let kml = std::fs::read_to_string(dir.join("footprint.kml")).unwrap();
+    assert!(kml.contains("2σ landing ellipse") && kml.contains("mean landing point"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
