@@ -404,6 +404,51 @@ pub fn kml(
     o
 }
 
+/// The same content as [`kml`] as a GeoJSON FeatureCollection: tracks (LineString with altitude),
+/// launch and end points, the airspace and the 2σ landing ellipse (Polygons) and the mean point.
+pub fn geojson(
+    series: &[Series<'_>],
+    airspace: Option<&Airspace>,
+    footprint: Option<&crate::montecarlo::Footprint>,
+) -> String {
+    use serde_json::json;
+    let r6 = |v: f64| (v * 1e6).round() / 1e6;
+    let mut features = Vec::new();
+    for s in series {
+        let f = s.flight;
+        let line: Vec<serde_json::Value> = f
+            .samples
+            .iter()
+            .map(|p| p.state)
+            .chain(std::iter::once(f.final_state))
+            .map(|st| {
+                json!([
+                    r6(st.longitude_rad.to_degrees()),
+                    r6(st.latitude_rad.to_degrees()),
+                    (st.altitude_m * 10.0).round() / 10.0
+                ])
+            })
+            .collect();
+        features.push(json!({"type": "Feature", "properties": {"name": format!("{} track", s.label)}, "geometry": {"type": "LineString", "coordinates": line}}));
+        let (la, lo) = s.scenario.launch_deg();
+        features.push(json!({"type": "Feature", "properties": {"name": "launch"}, "geometry": {"type": "Point", "coordinates": [lo, la]}}));
+        let e = f.final_state;
+        features.push(json!({"type": "Feature", "properties": {"name": format!("{} {}", s.label, f.outcome.as_str())}, "geometry": {"type": "Point", "coordinates": [r6(e.longitude_rad.to_degrees()), r6(e.latitude_rad.to_degrees())]}}));
+    }
+    let ring = |pts: Vec<(f64, f64)>| pts.into_iter().map(|(la, lo)| json!([r6(lo), r6(la)])).collect::<Vec<_>>();
+    if let Some(a) = airspace {
+        features.push(json!({"type": "Feature", "properties": {"name": "airspace"}, "geometry": {"type": "Polygon", "coordinates": [ring(a.boundary())]}}));
+    }
+    if let Some(fp) = footprint {
+        let plane = LocalPlane::new(fp.mean_lat_deg, fp.mean_lon_deg);
+        let pts: Vec<(f64, f64)> =
+            ellipse_points(&fp.sigma2, 0.0, 0.0).into_iter().map(|(e, n)| plane.unproject(e, n)).collect();
+        features.push(json!({"type": "Feature", "properties": {"name": "2σ landing ellipse"}, "geometry": {"type": "Polygon", "coordinates": [ring(pts)]}}));
+        features.push(json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": fp.radius95_km}, "geometry": {"type": "Point", "coordinates": [r6(fp.mean_lon_deg), r6(fp.mean_lat_deg)]}}));
+    }
+    serde_json::to_string_pretty(&json!({"type": "FeatureCollection", "features": features})).unwrap_or_default() + "\n"
+}
+
 fn xml_escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;")
 }
@@ -417,7 +462,9 @@ pub fn write_pictures(
 ) -> Result<Vec<PathBuf>, ZpbError> {
     let mut files = flight_plots(dir, series, airspace)?;
     write_file(dir, "trajectory.kml", &kml(name, series, airspace, None))?;
+    write_file(dir, "map.geojson", &geojson(series, airspace, None))?;
     files.push(dir.join("trajectory.kml"));
+    files.push(dir.join("map.geojson"));
     Ok(files)
 }
 
