@@ -18,12 +18,12 @@ fn flight_plots_have_labelled_axes_and_legends() {
     let dir = std::env::temp_dir().join(format!("zpb-plots-{}", std::process::id()));
     let files = plots::write_pictures(&dir, "mission-a", &series, Some(&m.airspace)).unwrap();
     assert_eq!(files.len(), 7);
+    let read = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap();
     let map: serde_json::Value = serde_json::from_str(&read("map.geojson")).unwrap();
     let kinds: Vec<&str> =
         map["features"].as_array().unwrap().iter().map(|f| f["geometry"]["type"].as_str().unwrap()).collect();
     assert_eq!(kinds.iter().filter(|k| **k == "LineString").count(), 2);
     assert!(kinds.contains(&"Polygon"));
-    let read = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap();
     for (name, labels) in [
         ("altitude.svg", vec!["altitude (km)", "time since launch (h)", "planned", "uncontrolled"]),
         ("vertical_speed.svg", vec!["vertical speed (m/s, up positive)"]),
