@@ -468,7 +468,7 @@ pub fn write_pictures(
     Ok(files)
 }
 
-/// Writes the landing scatter and `footprint.kml` of a Monte Carlo report into `dir`.
+/// Writes the landing scatter, `footprint.kml` and `footprint.geojson` of a Monte Carlo report into `dir`.
 pub fn write_montecarlo_pictures(
     dir: &Path,
     r: &Report,
@@ -481,6 +481,8 @@ pub fn write_montecarlo_pictures(
         "footprint.kml",
         &kml(&format!("{} Monte Carlo", r.mission), std::slice::from_ref(nominal), airspace, r.footprint.as_ref()),
     )?;
+    write_file(dir, "footprint.geojson", &geojson(std::slice::from_ref(nominal), airspace, r.footprint.as_ref()))?;
     files.push(dir.join("footprint.kml"));
+    files.push(dir.join("footprint.geojson"));
     Ok(files)
 }
