@@ -7,6 +7,7 @@ use crate::montecarlo::{Ellipse, Report};
 use crate::output::write_file;
 use crate::planner::airspace::{Airspace, LocalPlane};
 use crate::scenario::Scenario;
+use plotters::coord::CoordTranslate;
 use plotters::prelude::*;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -24,6 +25,22 @@ const SIZE: (u32, u32) = (900, 520);
 
 fn plot_error(e: impl std::fmt::Display, name: &str) -> ZpbError {
     ZpbError::Write { path: name.into(), cause: std::io::Error::other(e.to_string()) }
+}
+
+/// The legend box every chart uses.
+fn draw_legend<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>, position: SeriesLabelPosition) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -71,14 +88,7 @@ fn line_chart(
                 .label(label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        chart
-            .configure_series_labels()
-            .position(legend)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut chart, legend)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
@@ -256,14 +266,7 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
             .map_err(|e| e.to_string())?
             .label("landing / end")
             .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
@@ -332,14 +335,7 @@ pub fn landing_scatter(dir: &Path, r: &Report) -> Result<PathBuf, ZpbError> {
             .map_err(|e| plot_error(e, name))?
             .label("2σ ellipse")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[2].stroke_width(2)));
-        chart
-            .configure_series_labels()
-            .position(SeriesLabelPosition::UpperRight)
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font(("sans-serif", 14))
-            .draw()
-            .map_err(|e| plot_error(e, name))?;
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| plot_error(e, name))?;
         root.present().map_err(|e| plot_error(e, name))?;
     }
     write_file(dir, name, &svg)?;

@@ -146,14 +146,8 @@ enum TableKind {
         /// Float times, minutes: a,b,c.
         #[arg(long, default_value = "30,60")]
         float_min: String,
-        scenario: Option<PathBuf>,
-        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
-        format: TableFormat,
-        #[arg(long)]
-        quiet: bool,
-        /// Also write table.md, table.csv and SVG plots (and KML for flights) into DIR.
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: TableOptions,
     },
     /// One flight per launch time (UTC, comma-separated).
     LaunchTime {
@@ -161,14 +155,8 @@ enum TableKind {
         times: String,
         #[arg(long)]
         strategy: Option<PathBuf>,
-        scenario: Option<PathBuf>,
-        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
-        format: TableFormat,
-        #[arg(long)]
-        quiet: bool,
-        /// Also write table.md, table.csv and SVG plots (and KML for flights) into DIR.
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: TableOptions,
     },
     /// One flight per initial helium mass (kg, comma-separated or from:to:step).
     Helium {
@@ -176,15 +164,24 @@ enum TableKind {
         masses: String,
         #[arg(long)]
         strategy: Option<PathBuf>,
-        scenario: Option<PathBuf>,
-        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
-        format: TableFormat,
-        #[arg(long)]
-        quiet: bool,
-        /// Also write table.md, table.csv and SVG plots (and KML for flights) into DIR.
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
+        #[command(flatten)]
+        common: TableOptions,
     },
+}
+
+/// Options every table takes.
+#[derive(clap::Args)]
+struct TableOptions {
+    /// Scenario file; the embedded paper-table1 scenario when left out.
+    scenario: Option<PathBuf>,
+    #[arg(long, value_enum, default_value_t = TableFormat::Md)]
+    format: TableFormat,
+    /// No progress on stderr.
+    #[arg(long)]
+    quiet: bool,
+    /// Also write table.md, table.csv and SVG plots (and KML/GeoJSON for flights) into DIR.
+    #[arg(long, value_name = "DIR")]
+    out: Option<PathBuf>,
 }
 
 fn print_table(t: &zpb::tables::Table, format: TableFormat) -> Result<()> {
@@ -365,35 +362,32 @@ fn run(cli: Cli) -> Result<()> {
         Command::Table { kind } => {
             use zpb::planner::optimize::progress_wanted;
             use zpb::tables;
-            let (table, cases, format, out) = match kind {
-                TableKind::Ballast { drop_altitudes, float_min, scenario, format, quiet, out } => {
+            let (table, cases, common) = match kind {
+                TableKind::Ballast { drop_altitudes, float_min, common } => {
                     let z = tables::parse_values(&drop_altitudes, "--drop-altitudes")?;
                     let f = tables::parse_values(&float_min, "--float-min")?;
                     if let Some(bad) = z.iter().chain(&f).find(|v| **v < 0.0) {
                         anyhow::bail!("--drop-altitudes and --float-min must be >= 0 (got {bad})");
                     }
-                    (
-                        tables::ballast(&load_scenario(&scenario)?, &z, &f, progress_wanted(quiet))?,
-                        Vec::new(),
-                        format,
-                        out,
-                    )
+                    let sc = load_scenario(&common.scenario)?;
+                    (tables::ballast(&sc, &z, &f, progress_wanted(common.quiet))?, Vec::new(), common)
                 }
-                TableKind::LaunchTime { times, strategy, scenario, format, quiet, out } => {
+                TableKind::LaunchTime { times, strategy, common } => {
                     let times: Vec<String> =
                         times.split(',').map(|t| t.trim().to_string()).filter(|t| !t.is_empty()).collect();
-                    let sc = load_scenario(&scenario)?;
-                    let (t, c) = tables::launch_time(&sc, &times, &load_strategy(&strategy)?, progress_wanted(quiet))?;
-                    (t, c, format, out)
+                    let sc = load_scenario(&common.scenario)?;
+                    let (t, c) =
+                        tables::launch_time(&sc, &times, &load_strategy(&strategy)?, progress_wanted(common.quiet))?;
+                    (t, c, common)
                 }
-                TableKind::Helium { masses, strategy, scenario, format, quiet, out } => {
+                TableKind::Helium { masses, strategy, common } => {
                     let m = tables::parse_values(&masses, "--masses")?;
-                    let sc = load_scenario(&scenario)?;
-                    let (t, c) = tables::helium(&sc, &m, &load_strategy(&strategy)?, progress_wanted(quiet))?;
-                    (t, c, format, out)
+                    let sc = load_scenario(&common.scenario)?;
+                    let (t, c) = tables::helium(&sc, &m, &load_strategy(&strategy)?, progress_wanted(common.quiet))?;
+                    (t, c, common)
                 }
             };
-            if let Some(dir) = &out {
+            if let Some(dir) = &common.out {
                 output::write_file(dir, "table.md", &table.markdown())?;
                 output::write_file(dir, "table.csv", &table.csv())?;
                 if cases.is_empty() {
@@ -410,7 +404,7 @@ fn run(cli: Cli) -> Result<()> {
                     zpb::plots::write_pictures(dir, &table.title, &series, None)?;
                 }
             }
-            print_table(&table, format)
+            print_table(&table, common.format)
         }
         Command::Bench { runs } => {
             let r = zpb::bench::time_baseline(runs)?;

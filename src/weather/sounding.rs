@@ -73,6 +73,15 @@ pub fn wind_components(from_deg: f64, speed_m_s: f64) -> (f64, f64) {
 }
 
 impl Sounding {
+    /// Appends a level, counting its missing values.
+    fn push(&mut self, l: Level) {
+        self.skipped.pressure += usize::from(l.pressure_pa.is_none());
+        self.skipped.height += usize::from(l.altitude_m.is_none());
+        self.skipped.temperature += usize::from(l.temperature_k.is_none());
+        self.skipped.wind += usize::from(l.wind_m_s.is_none());
+        self.levels.push(l);
+    }
+
     /// Reads a sounding of the given layout; `select` picks one sounding of a multi-sounding IGRA2 file
     /// by its nominal time (the first when `None`).
     pub fn parse(
@@ -199,11 +208,7 @@ fn parse_wyoming(text: &str) -> Result<Sounding, String> {
             (Some(d), Some(v)) => Some(wind_components(d, v)),
             _ => None,
         };
-        s.skipped.pressure += usize::from(pressure_pa.is_none());
-        s.skipped.height += usize::from(altitude_m.is_none());
-        s.skipped.temperature += usize::from(temperature_k.is_none());
-        s.skipped.wind += usize::from(wind_m_s.is_none());
-        s.levels.push(Level { pressure_pa, altitude_m, temperature_k, wind_m_s });
+        s.push(Level { pressure_pa, altitude_m, temperature_k, wind_m_s });
     }
     if s.levels.is_empty() {
         return Err("no data rows after the header".into());
@@ -282,11 +287,7 @@ fn parse_igra2(text: &str, select: Option<UtcInstant>) -> Result<Sounding, Strin
                 (Some(dir), Some(spd)) => Some(wind_components(dir as f64, spd as f64 / 10.0)),
                 _ => None,
             };
-            s.skipped.pressure += usize::from(pressure_pa.is_none());
-            s.skipped.height += usize::from(altitude_m.is_none());
-            s.skipped.temperature += usize::from(temperature_k.is_none());
-            s.skipped.wind += usize::from(wind_m_s.is_none());
-            s.levels.push(Level { pressure_pa, altitude_m, temperature_k, wind_m_s });
+            s.push(Level { pressure_pa, altitude_m, temperature_k, wind_m_s });
         }
         if wanted {
             return Ok(s);
