@@ -58,12 +58,16 @@ impl Controller {
             Strategy::Timed { valve, ballast } => {
                 for a in valve {
                     let open = push(When::At(a.open), Action::OpenValve, None);
+                    // A strategy file always has one of the two (validated); a strategy built in code
+                    // without either leaves the valve open until touchdown.
                     let close = match (a.close, a.duration_s) {
-                        (Some(t), _) => When::At(t),
-                        (None, Some(d)) => When::AfterArmed(d),
-                        (None, None) => unreachable!("validated: valve has close or duration"),
+                        (Some(t), _) => Some(When::At(t)),
+                        (None, Some(d)) => Some(When::AfterArmed(d)),
+                        (None, None) => None,
                     };
-                    push(close, Action::CloseValve, Some(open));
+                    if let Some(close) = close {
+                        push(close, Action::CloseValve, Some(open));
+                    }
                 }
                 for a in ballast {
                     let start = push(When::At(a.start), Action::SetBallastRate(a.rate_kg_s), None);
