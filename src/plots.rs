@@ -27,6 +27,35 @@ fn plot_error(e: impl std::fmt::Display, name: &str) -> ZpbError {
     ZpbError::Write { path: name.into(), cause: std::io::Error::other(e.to_string()) }
 }
 
+/// A titled chart with labelled axes on `root`: the frame every chart here uses.
+fn axes<'a, DB: DrawingBackend + 'a>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    desc: (&str, &str),
+    y_label_area: u32,
+) -> Result<
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    String,
+> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(y_label_area)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(desc.0)
+        .y_desc(desc.1)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
 /// The legend box every chart uses.
 fn draw_legend<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>, position: SeriesLabelPosition) -> Result<(), String>
 where
@@ -66,20 +95,7 @@ fn line_chart(
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (x0, x1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
         let (y0, y1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
-        let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc(x_desc)
-            .y_desc(y_desc)
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let mut chart = axes(&root, title, (x0, x1), (y0, y1), (x_desc, y_desc), 70)?;
         for (i, (label, pts)) in lines.iter().enumerate() {
             let c = COLOURS[i % COLOURS.len()];
             chart
@@ -227,20 +243,7 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
             y0 -= extra;
             y1 += extra;
         }
-        let mut chart = ChartBuilder::on(&root)
-            .caption("Ground track", ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(70)
-            .build_cartesian_2d(x0..x1, y0..y1)
-            .map_err(|e| e.to_string())?;
-        chart
-            .configure_mesh()
-            .x_desc("longitude (° E)")
-            .y_desc("latitude (° N)")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(|e| e.to_string())?;
+        let mut chart = axes(&root, "Ground track", (x0, x1), (y0, y1), ("longitude (° E)", "latitude (° N)"), 70)?;
         for (i, (label, pts)) in lines.iter().enumerate() {
             let c = if label == "airspace" { RGBColor(120, 120, 120) } else { COLOURS[i % COLOURS.len()] };
             chart
@@ -306,20 +309,16 @@ pub fn landing_scatter(dir: &Path, r: &Report) -> Result<PathBuf, ZpbError> {
         let root = SVGBackend::with_string(&mut svg, (700, 700)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_error(e, name))?;
         let half = pts.iter().chain(&e2).map(|p| p.0.abs().max(p.1.abs())).fold(1.0, f64::max) * 1.08;
-        let mut chart = ChartBuilder::on(&root)
-            .caption(format!("Landing scatter — {} runs, seed {}", r.runs, r.seed), ("sans-serif", 22))
-            .margin(15)
-            .x_label_area_size(45)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-half..half, -half..half)
-            .map_err(|e| plot_error(e, name))?;
-        chart
-            .configure_mesh()
-            .x_desc("east of mean landing point (km)")
-            .y_desc("north of mean landing point (km)")
-            .label_style(("sans-serif", 14))
-            .draw()
-            .map_err(|e| plot_error(e, name))?;
+        let title = format!("Landing scatter — {} runs, seed {}", r.runs, r.seed);
+        let mut chart = axes(
+            &root,
+            &title,
+            (-half, half),
+            (-half, half),
+            ("east of mean landing point (km)", "north of mean landing point (km)"),
+            60,
+        )
+        .map_err(|e| plot_error(e, name))?;
         chart
             .draw_series(pts.iter().map(|p| Circle::new(*p, 2, COLOURS[0].mix(0.5).filled())))
             .map_err(|e| plot_error(e, name))?
