@@ -119,12 +119,11 @@ pub fn chart(title: &str, x_desc: &str, y_desc: &str, lines: &[(String, Vec<(f64
 /// helium vented; and the ground track with the airspace. Returns the files written.
 pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspace>) -> Result<Vec<PathBuf>, ZpbError> {
     let hours = |t: f64| t / 3600.0;
-    let by = |f: &dyn Fn(&crate::flight::Sample) -> f64| -> Vec<(String, Vec<(f64, f64)>)> {
-        series
-            .iter()
-            .map(|s| (s.label.clone(), s.flight.samples.iter().map(|p| (hours(p.t_s), f(p))).collect()))
-            .collect()
+    // One line per flight, a point per sample.
+    let per_series = |f: &dyn Fn(&Series<'_>, &crate::flight::Sample) -> (f64, f64)| -> Vec<(String, Vec<(f64, f64)>)> {
+        series.iter().map(|s| (s.label.clone(), s.flight.samples.iter().map(|p| f(s, p)).collect())).collect()
     };
+    let by = |f: &dyn Fn(&crate::flight::Sample) -> f64| per_series(&|_, p| (hours(p.t_s), f(p)));
     let mut charts: Vec<(&str, Result<String, String>)> = vec![
         (
             "altitude.svg",
@@ -147,19 +146,7 @@ pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspac
             ),
         ),
     ];
-    let helium: Vec<(String, Vec<(f64, f64)>)> = series
-        .iter()
-        .map(|s| {
-            (
-                s.label.clone(),
-                s.flight
-                    .samples
-                    .iter()
-                    .map(|p| (hours(p.t_s), s.flight.initial.helium_mass_kg - p.state.helium_mass_kg))
-                    .collect(),
-            )
-        })
-        .collect();
+    let helium = per_series(&|s, p| (hours(p.t_s), s.flight.initial.helium_mass_kg - p.state.helium_mass_kg));
     charts.push((
         "helium_vented.svg",
         line_chart(
@@ -196,19 +183,7 @@ pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspac
             ),
         ));
     }
-    let mut track: Vec<(String, Vec<(f64, f64)>)> = series
-        .iter()
-        .map(|s| {
-            (
-                s.label.clone(),
-                s.flight
-                    .samples
-                    .iter()
-                    .map(|p| (p.state.longitude_rad.to_degrees(), p.state.latitude_rad.to_degrees()))
-                    .collect(),
-            )
-        })
-        .collect();
+    let mut track = per_series(&|_, p| (p.state.longitude_rad.to_degrees(), p.state.latitude_rad.to_degrees()));
     if let Some(a) = airspace {
         track.push(("airspace".into(), a.boundary().into_iter().map(|(la, lo)| (lo, la)).collect()));
     }

@@ -4,7 +4,7 @@
 use crate::error::{read_file, ZpbError};
 use crate::time::UtcInstant;
 use crate::weather::gfs::GfsField;
-use crate::weather::sounding::{Sounding, SoundingFormat};
+use crate::weather::sounding::{speed_and_direction_from, Sounding, SoundingFormat};
 use crate::wind::WindProfile;
 use serde::Serialize;
 use std::fmt::Write as _;
@@ -127,14 +127,17 @@ pub fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str
     let rows = field
         .levels_at(t, lat_deg, lon_deg)
         .into_iter()
-        .map(|(p, z, tk, u, v)| ProfileRow {
-            altitude_m: z,
-            pressure_pa: Some(p),
-            temperature_k: Some(tk),
-            u_m_s: Some(u),
-            v_m_s: Some(v),
-            speed_m_s: Some(u.hypot(v)),
-            direction_from_deg: Some((-u).atan2(-v).to_degrees().rem_euclid(360.0)),
+        .map(|(p, z, tk, u, v)| {
+            let (speed, from) = speed_and_direction_from(u, v);
+            ProfileRow {
+                altitude_m: z,
+                pressure_pa: Some(p),
+                temperature_k: Some(tk),
+                u_m_s: Some(u),
+                v_m_s: Some(v),
+                speed_m_s: Some(speed),
+                direction_from_deg: Some(from),
+            }
         })
         .collect();
     Ok(Profile {
@@ -190,14 +193,15 @@ pub fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, Z
         .map(|z| {
             let w = wind.as_ref().map(|w| w.at(z));
             let a = atm.as_ref().map(|a| a.at(z));
+            let sd = w.map(|w| speed_and_direction_from(w.east_m_s, w.north_m_s));
             ProfileRow {
                 altitude_m: z,
                 pressure_pa: a.map(|a| a.pressure_pa),
                 temperature_k: a.map(|a| a.temperature_k),
                 u_m_s: w.map(|w| w.east_m_s),
                 v_m_s: w.map(|w| w.north_m_s),
-                speed_m_s: w.map(|w| w.east_m_s.hypot(w.north_m_s)),
-                direction_from_deg: w.map(|w| (-w.east_m_s).atan2(-w.north_m_s).to_degrees().rem_euclid(360.0)),
+                speed_m_s: sd.map(|x| x.0),
+                direction_from_deg: sd.map(|x| x.1),
             }
         })
         .collect();

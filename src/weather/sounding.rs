@@ -72,6 +72,12 @@ pub fn wind_components(from_deg: f64, speed_m_s: f64) -> (f64, f64) {
     (-speed_m_s * t.sin(), -speed_m_s * t.cos())
 }
 
+/// Speed (m/s) and meteorological direction (degrees the wind blows *from*, 0–360) of (u, v): the
+/// inverse of [`wind_components`].
+pub fn speed_and_direction_from(u_m_s: f64, v_m_s: f64) -> (f64, f64) {
+    (u_m_s.hypot(v_m_s), (-u_m_s).atan2(-v_m_s).to_degrees().rem_euclid(360.0))
+}
+
 impl Sounding {
     /// Appends a level, counting its missing values.
     fn push(&mut self, l: Level) {
