@@ -4,7 +4,7 @@
 fn main() {
     let quick = !std::env::args().any(|a| a == "--bench");
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json");
-    let mission = match zpb::planner::mission::Mission::from_path(path) {
+    let mission = match zpb::config::mission::Mission::from_path(path) {
         Ok(m) => m,
         Err(e) => {
             eprintln!("error: {e}");
@@ -16,7 +16,7 @@ fn main() {
     let mut last = None;
     for _ in 0..runs {
         let t0 = std::time::Instant::now();
-        match zpb::planner::optimize::plan(&mission, false) {
+        match zpb::planner::optimize::plan(&mission, &zpb::progress::Quiet) {
             Ok(p) => last = Some(p),
             Err(e) => {
                 eprintln!("error: {e}");

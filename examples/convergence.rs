@@ -1,7 +1,8 @@
 //! Convergence study of the baseline flight: the landing point and speed as the integration
 //! tolerances are scaled. Run: `cargo run --release --example convergence`.
 
-use zpb::{earth, simulate, Scenario, SimOptions, Strategy, Summary};
+use zpb::environment::earth;
+use zpb::{simulate, Scenario, SimOptions, Strategy, Summary};
 
 fn main() -> Result<(), zpb::ZpbError> {
     let sc = Scenario::embedded_default();
@@ -13,8 +14,8 @@ fn main() -> Result<(), zpb::ZpbError> {
     println!("|---:|---:|---|---:|---:|---:|");
     for scale in [10.0, 1.0, 0.1, 0.01, 0.001] {
         let opts = SimOptions { tolerances: base.tolerances.scaled(scale), ..base };
-        let fl = simulate(&sc, &Strategy::None {}, &opts)?;
-        let s = Summary::new(&sc, &fl)?;
+        let fl = simulate(&sc.setup, &Strategy::None {}, &opts)?;
+        let s = Summary::new(&sc.setup, &fl)?;
         let moved = prev.as_ref().map_or("—".to_string(), |p| {
             format!(
                 "{:.1}",

@@ -1,9 +1,24 @@
 //! zpb — flight prediction and recovery planning for high-altitude zero-pressure balloons.
 //!
-//! The physical model is `MODEL.md` (Tang et al., Aerospace 2022, 9, 622, with repairs).
-//! Environment modules (`atmosphere`, `earth`, `sun`, `radiation`, `wind`, `environment`) know nothing
-//! of the balloon; `balloon` holds its physics as pure functions; `model` assembles the right-hand
-//! side; `integrator` is a generic ODE solver; `control` makes decisions; `flight` runs a flight.
+//! The physical model is `MODEL.md` (Tang et al., Aerospace 2022, 9, 622, with repairs). The folders
+//! are the layers, each importing only the ones listed before it:
+//!
+//! 1. [`environment`] — time, atmosphere, Earth, Sun and radiation, wind, real weather, airspace;
+//!    knows nothing of the balloon.
+//! 2. [`balloon`] — the balloon's physics as pure functions of state, ambient conditions and
+//!    parameters.
+//! 3. [`control`] — decisions: strategies and the controller that fires valve and ballast actions.
+//! 4. [`sim`] — the flight state, the model's right-hand side, a generic integrator, one flight and
+//!    its summary.
+//! 5. [`config`] — input files read and validated once (scenario, strategy, mission, dispersions).
+//! 6. [`planner`] — requirements, the recovery planner, ballast rates, the valve calibration.
+//! 7. [`analysis`] — Monte Carlo, briefing sweeps, weather profiles, benchmarks.
+//! 8. [`output`] — text, tables, files, plots, maps, progress lines.
+//! 9. [`reproduce`] — regenerates results/.
+//!
+//! Beside the layers: [`paper`] (the published numbers, each once), [`progress`] (the observer long
+//! work reports to) and [`error`] (the error of the layers from `config` up). The CLI (`src/bin/zpb.rs`)
+//! is a thin layer over this library.
 //!
 //! ```
 //! use zpb::{fly, FlightOutcome, Scenario, Strategy};
@@ -16,41 +31,28 @@
 //! assert!((summary.max_altitude_m - 20_200.0).abs() < 300.0);
 //! ```
 
-pub mod atmosphere;
+pub mod analysis;
 pub mod balloon;
-pub mod bench;
+pub mod config;
 pub mod control;
-pub mod earth;
 pub mod environment;
 pub mod error;
-pub mod flight;
-pub mod integrator;
-pub mod model;
-pub mod montecarlo;
 pub mod output;
+pub mod paper;
 pub mod planner;
-pub mod plots;
-pub mod radiation;
-pub mod report;
-pub mod scenario;
-pub mod state;
-pub mod strategy;
-pub mod summary;
-pub mod sun;
-pub mod tables;
-pub mod time;
-pub mod weather;
-pub mod wind;
+pub mod progress;
+pub mod reproduce;
+pub mod sim;
 
+pub use config::scenario::Scenario;
+pub use control::strategy::Strategy;
 pub use error::ZpbError;
-pub use flight::{simulate, Flight, FlightOutcome, SimOptions};
-pub use scenario::Scenario;
-pub use strategy::Strategy;
-pub use summary::Summary;
+pub use sim::flight::{simulate, Flight, FlightOutcome, SimOptions};
+pub use sim::summary::Summary;
 
 /// Flies a scenario under a strategy with the default numerical settings and summarises it.
 pub fn fly(scenario: &Scenario, strategy: &Strategy) -> Result<(Flight, Summary), ZpbError> {
-    let flight = simulate(scenario, strategy, &SimOptions::default())?;
-    let summary = Summary::new(scenario, &flight)?;
+    let flight = simulate(&scenario.setup, strategy, &SimOptions::default())?;
+    let summary = Summary::new(&scenario.setup, &flight)?;
     Ok((flight, summary))
 }

@@ -1,12 +1,12 @@
 //! Balloon physics against analytic results and the continuity the repairs claim.
 
-use zpb::atmosphere::Ussa1976;
 use zpb::balloon::dynamics::{drag_coefficient, DragModel, VerticalForces};
 use zpb::balloon::flows;
 use zpb::balloon::gas::{GasBubble, GAMMA_HE, R_HE_J_KG_K};
 use zpb::balloon::geometry;
 use zpb::balloon::heat::{self, FilmOptics};
-use zpb::model::{evaluate, Modes};
+use zpb::environment::atmosphere::Ussa1976;
+use zpb::sim::model::{evaluate, Modes};
 use zpb::Scenario;
 
 #[test]
@@ -71,7 +71,7 @@ fn forced_convection_branches_meet_at_5e5() {
     // [repair]: the laminar and turbulent sphere correlations meet at Re = 5e5; H is continuous there.
     let air = Ussa1976::default().at(0.0);
     let d = 20.0;
-    let mu = zpb::atmosphere::air_viscosity_pa_s(air.temperature_k);
+    let mu = zpb::environment::atmosphere::air_viscosity_pa_s(air.temperature_k);
     let speed_at = |re: f64| re * mu / (air.density_kg_m3 * d);
     let h = |re: f64| {
         heat::external_coefficient_w_m2_k(d, speed_at(re), air.temperature_k, air.temperature_k, air.density_kg_m3, 9.8)
@@ -132,13 +132,13 @@ fn adiabatic_gas_rate_is_the_isentropic_derivative() {
     // With Q_int = 0, dT/dt = ((γ−1)/γ) T Ṗ/P: compare with the derivative of the isentrope
     // T(z) = T0 (P(z)/P0)^((γ−1)/γ) by a finite difference in altitude, times v.
     let mut sc = Scenario::embedded_default();
-    sc.system.adiabatic_gas = true;
-    let mut s = sc.initial;
+    sc.setup.scales.internal_convection = 0.0;
+    let mut s = sc.setup.initial;
     s.altitude_m = 5000.0;
     s.vertical_speed_m_s = 5.0;
     let modes = Modes { full: false, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
-    let ev = evaluate(&sc.system, &sc.environment, 0.0, &s, &modes);
-    let env = &sc.environment;
+    let ev = evaluate(&sc.setup, 0.0, &s, &modes);
+    let env = &sc.setup.environment;
     let k = (GAMMA_HE - 1.0) / GAMMA_HE;
     let p_at = |z: f64| env.air(0.0, s.latitude_rad, s.longitude_rad, z).pressure_pa;
     let t_of = |z: f64| s.gas_temperature_k * (p_at(z) / p_at(5000.0)).powf(k);

@@ -128,7 +128,7 @@ fn assert_clean_error(out: &std::process::Output, needles: &[&str]) {
 fn bad_input_exits_non_zero_with_a_named_field() {
     let dir = temp_dir("bad");
     std::fs::create_dir_all(&dir).unwrap();
-    let base: serde_json::Value = serde_json::from_str(zpb::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let base: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
     let write = |name: &str, v: &serde_json::Value| {
         let p = dir.join(name);
         std::fs::write(&p, v.to_string()).unwrap();
@@ -169,7 +169,7 @@ fn bad_input_exits_non_zero_with_a_named_field() {
 fn no_lift_is_an_outcome_not_an_error() {
     let dir = temp_dir("nolift");
     std::fs::create_dir_all(&dir).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(zpb::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
     v["initial"]["helium_mass_kg"] = serde_json::json!(300.0);
     let p = dir.join("heavy.json");
     std::fs::write(&p, v.to_string()).unwrap();

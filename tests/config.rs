@@ -4,7 +4,7 @@
 use zpb::{Scenario, Strategy, ZpbError};
 
 fn base_json() -> serde_json::Value {
-    serde_json::from_str(zpb::scenario::EMBEDDED_PAPER_TABLE1).unwrap()
+    serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap()
 }
 
 fn set(v: &mut serde_json::Value, path: &str, new: serde_json::Value) {
@@ -28,12 +28,12 @@ fn error_for(path: &str, new: serde_json::Value) -> String {
 #[test]
 fn embedded_scenario_is_the_shipped_file_and_valid() {
     let shipped = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper-table1.json")).unwrap();
-    assert_eq!(shipped, zpb::scenario::EMBEDDED_PAPER_TABLE1);
+    assert_eq!(shipped, zpb::config::scenario::EMBEDDED_PAPER_TABLE1);
     let s = Scenario::from_json("paper-table1.json", &shipped).unwrap();
     // Table 1 values arrive where the model reads them.
-    assert_eq!(s.system.design_volume_m3, 44_930.5);
-    assert!((s.system.payload_mass_kg + s.initial.ballast_mass_kg - 2930.87).abs() < 1e-9);
-    assert_eq!(s.initial.helium_mass_kg, 626.5);
+    assert_eq!(s.setup.system.design_volume_m3, 44_930.5);
+    assert!((s.setup.system.payload_mass_kg + s.setup.initial.ballast_mass_kg - 2930.87).abs() < 1e-9);
+    assert_eq!(s.setup.initial.helium_mass_kg, 626.5);
 }
 
 #[test]

@@ -1,12 +1,12 @@
 //! Environment models against published reference values (tests/data/reference, copied from
 //! shared/reference; each file's first line names its source) and analytic limits.
 
-use zpb::atmosphere::{air_viscosity_pa_s, Ussa1976};
-use zpb::earth;
-use zpb::radiation;
-use zpb::sun::{self, SunModel};
-use zpb::time::UtcInstant;
-use zpb::wind::{self, WindProfile, WindTable};
+use zpb::environment::atmosphere::{air_viscosity_pa_s, Ussa1976};
+use zpb::environment::earth;
+use zpb::environment::radiation;
+use zpb::environment::sun::{self, SunModel};
+use zpb::environment::time::UtcInstant;
+use zpb::environment::wind::{self, WindProfile, WindTable};
 
 fn rows(name: &str) -> Vec<Vec<String>> {
     let path = format!("{}/tests/data/reference/{name}", env!("CARGO_MANIFEST_DIR"));

@@ -1,10 +1,10 @@
 //! Whole flights: conservation laws, analytic limits, convergence and named outcomes.
 
 use zpb::balloon::gas::GAMMA_HE;
-use zpb::flight::{simulate, EventKind, Sample, SimOptions};
-use zpb::model::evaluate;
-use zpb::scenario::{ScenarioFile, WindFile};
-use zpb::strategy::{Strategy, Trigger, ValveAction};
+use zpb::config::scenario_file::{ScenarioFile, WindFile};
+use zpb::control::strategy::{Strategy, Trigger, ValveAction};
+use zpb::sim::flight::{simulate, EventKind, Sample, SimOptions};
+use zpb::sim::model::evaluate;
 use zpb::{fly, Flight, FlightOutcome, Scenario};
 
 fn baseline_file() -> ScenarioFile {
@@ -20,11 +20,11 @@ fn paper_strategy() -> Strategy {
 }
 
 /// Trapezoid integral of a per-sample flow over the recorded samples.
-fn integrate_flow(sc: &Scenario, fl: &Flight, flow: impl Fn(&zpb::model::Diagnostics) -> f64) -> f64 {
+fn integrate_flow(sc: &Scenario, fl: &Flight, flow: impl Fn(&zpb::sim::model::Diagnostics) -> f64) -> f64 {
     let vals: Vec<(f64, f64)> = fl
         .samples
         .iter()
-        .map(|s: &Sample| (s.t_s, flow(&evaluate(&sc.system, &sc.environment, s.t_s, &s.state, &s.modes).diagnostics)))
+        .map(|s: &Sample| (s.t_s, flow(&evaluate(&sc.setup, s.t_s, &s.state, &s.modes).diagnostics)))
         .collect();
     vals.windows(2).map(|w| 0.5 * (w[0].1 + w[1].1) * (w[1].0 - w[0].0)).sum()
 }
@@ -47,7 +47,7 @@ fn baseline_lands_within_the_expected_envelope() {
 fn helium_is_conserved_and_never_increases() {
     let sc = Scenario::embedded_default();
     let strategy = paper_strategy();
-    let fl = simulate(&sc, &strategy, &SimOptions::default()).unwrap();
+    let fl = simulate(&sc.setup, &strategy, &SimOptions::default()).unwrap();
     let m: Vec<f64> = fl.samples.iter().map(|s| s.state.helium_mass_kg).collect();
     assert!(m.windows(2).all(|w| w[1] <= w[0] + 1e-9), "helium mass increased");
     // Initial − final equals the time integral of duct + valve flows (trapezoid over 10 s samples):
@@ -65,11 +65,11 @@ fn helium_is_conserved_and_never_increases() {
 #[test]
 fn ballast_dropped_is_rate_times_gate_time() {
     let sc = Scenario::embedded_default();
-    let fl = simulate(&sc, &paper_strategy(), &SimOptions::default()).unwrap();
+    let fl = simulate(&sc.setup, &paper_strategy(), &SimOptions::default()).unwrap();
     let start = fl
         .events
         .iter()
-        .find(|e| matches!(e.kind, EventKind::Control(zpb::control::Action::SetBallastRate(_))))
+        .find(|e| matches!(e.kind, EventKind::Control(zpb::control::controller::Action::SetBallastRate(_))))
         .expect("ballast started")
         .t_s;
     let end = fl.events.iter().find(|e| e.kind == EventKind::BallastEmpty).map_or(fl.final_time_s, |e| e.t_s);
@@ -81,7 +81,7 @@ fn ballast_dropped_is_rate_times_gate_time() {
 #[test]
 fn temperatures_stay_physical() {
     let sc = Scenario::embedded_default();
-    let fl = simulate(&sc, &paper_strategy(), &SimOptions::default()).unwrap();
+    let fl = simulate(&sc.setup, &paper_strategy(), &SimOptions::default()).unwrap();
     for s in &fl.samples {
         for t in [s.state.film_temperature_k, s.state.gas_temperature_k] {
             assert!((150.0..400.0).contains(&t), "temperature {t} K at {} s", s.t_s);
@@ -92,11 +92,13 @@ fn temperatures_stay_physical() {
 #[test]
 fn paper_strategy_fires_in_order_at_the_right_moments() {
     let sc = Scenario::embedded_default();
-    let fl = simulate(&sc, &paper_strategy(), &SimOptions::default()).unwrap();
+    let fl = simulate(&sc.setup, &paper_strategy(), &SimOptions::default()).unwrap();
     let tf = fl.float_reached_s.unwrap();
-    let open = fl.events.iter().find(|e| e.kind == EventKind::Control(zpb::control::Action::OpenValve)).unwrap();
+    let open =
+        fl.events.iter().find(|e| e.kind == EventKind::Control(zpb::control::controller::Action::OpenValve)).unwrap();
     assert!((open.t_s - (tf + 1800.0)).abs() < 1e-6);
-    let close = fl.events.iter().find(|e| e.kind == EventKind::Control(zpb::control::Action::CloseValve)).unwrap();
+    let close =
+        fl.events.iter().find(|e| e.kind == EventKind::Control(zpb::control::controller::Action::CloseValve)).unwrap();
     assert!((close.state.altitude_m - 10_000.0).abs() < 0.01, "closed at {} m", close.state.altitude_m);
     assert!(close.state.vertical_speed_m_s < 0.0);
     // Float reached is the first apogee: vertical speed zero there.
@@ -109,11 +111,11 @@ fn full_balloon_keeps_its_design_volume() {
     // While the ducts vent, the free gas volume must stay at the design volume (the venting law holds
     // V = V_d); drift here would be an error of the rate-form eq 49.
     let sc = Scenario::embedded_default();
-    let fl = simulate(&sc, &Strategy::None {}, &SimOptions::default()).unwrap();
-    let vd = sc.system.design_volume_m3;
+    let fl = simulate(&sc.setup, &Strategy::None {}, &SimOptions::default()).unwrap();
+    let vd = sc.setup.system.design_volume_m3;
     let mut worst: f64 = 0.0;
     for s in fl.samples.iter().filter(|s| s.modes.full) {
-        let d = evaluate(&sc.system, &sc.environment, s.t_s, &s.state, &s.modes).diagnostics;
+        let d = evaluate(&sc.setup, s.t_s, &s.state, &s.modes).diagnostics;
         if d.duct_flow_kg_s < 0.0 {
             worst = worst.max((d.gas.free_volume_m3 / vd - 1.0).abs());
         }
@@ -153,13 +155,14 @@ fn closed_adiabatic_ascent_follows_the_isentrope() {
     // An adiabatic gas supercools and loses lift fast; extra helium keeps it climbing for the check.
     f.initial.helium_mass_kg = 1200.0;
     let mut sc = scenario(f);
-    sc.system.adiabatic_gas = true;
-    let fl = simulate(&sc, &Strategy::None {}, &SimOptions::default()).unwrap();
+    sc.setup.scales.internal_convection = 0.0;
+    let fl = simulate(&sc.setup, &Strategy::None {}, &SimOptions::default()).unwrap();
     assert!(fl.samples.iter().all(|s| !s.modes.full));
     let k = (GAMMA_HE - 1.0) / GAMMA_HE;
     let inv = |s: &Sample| {
         s.state.gas_temperature_k
-            * sc.environment
+            * sc.setup
+                .environment
                 .air(s.t_s, s.state.latitude_rad, s.state.longitude_rad, s.state.altitude_m)
                 .pressure_pa
                 .powf(-k)
@@ -177,9 +180,10 @@ fn tightening_the_tolerance_tenfold_barely_moves_the_landing() {
     let sc = Scenario::embedded_default();
     let opts = SimOptions::default();
     let tight = SimOptions { tolerances: opts.tolerances.scaled(0.1), ..opts };
-    let a = zpb::Summary::new(&sc, &simulate(&sc, &Strategy::None {}, &opts).unwrap()).unwrap();
-    let b = zpb::Summary::new(&sc, &simulate(&sc, &Strategy::None {}, &tight).unwrap()).unwrap();
-    let (moved_m, _) = zpb::earth::geodesic_inverse(a.final_lat_deg, a.final_lon_deg, b.final_lat_deg, b.final_lon_deg);
+    let a = zpb::Summary::new(&sc.setup, &simulate(&sc.setup, &Strategy::None {}, &opts).unwrap()).unwrap();
+    let b = zpb::Summary::new(&sc.setup, &simulate(&sc.setup, &Strategy::None {}, &tight).unwrap()).unwrap();
+    let (moved_m, _) =
+        zpb::environment::earth::geodesic_inverse(a.final_lat_deg, a.final_lon_deg, b.final_lat_deg, b.final_lon_deg);
     assert!(moved_m < 200.0, "landing point moved {moved_m} m");
     assert!((a.landing_speed_m_s.unwrap() - b.landing_speed_m_s.unwrap()).abs() < 0.05);
 }
@@ -216,7 +220,7 @@ fn leaving_the_atmosphere_model_is_a_named_outcome() {
     let mut f = baseline_file();
     f.balloon.design_volume_m3 = 5.0e6;
     f.balloon.film_mass_kg = 1.0;
-    f.payload = zpb::scenario::PayloadFile { suspended_mass_kg: 1.0, ballast_kg: 0.0 };
+    f.payload = zpb::config::scenario_file::PayloadFile { suspended_mass_kg: 1.0, ballast_kg: 0.0 };
     f.initial.helium_mass_kg = 5.0;
     let (_, s) = fly(&scenario(f), &Strategy::None {}).unwrap();
     assert_eq!(s.outcome, FlightOutcome::Ceiling, "{}", s.message);
@@ -227,7 +231,8 @@ fn leaving_the_atmosphere_model_is_a_named_outcome() {
 fn emptying_the_envelope_is_a_named_outcome() {
     // Sixteen 3 m valves opened at float empty the balloon within seconds.
     let mut f = baseline_file();
-    f.balloon.valves = zpb::scenario::ValvesFile { count: 16, diameter_m: 3.0, discharge_coefficient: 0.6 };
+    f.balloon.valves =
+        zpb::config::scenario_file::ValvesFile { count: 16, diameter_m: 3.0, discharge_coefficient: 0.6 };
     let strategy = Strategy::Timed {
         valve: vec![ValveAction { open: Trigger::AfterFloat(0.0), close: None, duration_s: Some(3600.0) }],
         ballast: vec![],
@@ -240,7 +245,7 @@ fn emptying_the_envelope_is_a_named_outcome() {
 #[test]
 fn samples_are_ten_seconds_apart() {
     let sc = Scenario::embedded_default();
-    let fl = simulate(&sc, &Strategy::None {}, &SimOptions::default()).unwrap();
+    let fl = simulate(&sc.setup, &Strategy::None {}, &SimOptions::default()).unwrap();
     assert!(fl.samples.windows(2).all(|w| (w[1].t_s - w[0].t_s - 10.0).abs() < 1e-9));
     assert!(fl.samples.last().unwrap().t_s <= fl.final_time_s);
 }

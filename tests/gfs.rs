@@ -1,8 +1,8 @@
 //! GFS GRIB2: decoded values against independent ecCodes values, interpolation against analytic
 //! fields, time handling, and a flight through the forecast.
 
-use zpb::atmosphere::Ussa1976;
-use zpb::weather::gfs::GfsField;
+use zpb::environment::atmosphere::Ussa1976;
+use zpb::environment::weather::gfs::GfsField;
 use zpb::{fly, FlightOutcome, Scenario, Strategy};
 
 const GRIB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/data/gfs-2p5deg-2011011012-f120.grib2");
@@ -26,7 +26,7 @@ fn decoded_values_match_eccodes_at_40n_105e() {
     assert_eq!(f.levels_pa().len(), 26);
     let t = f.time_span_unix_s().0;
     // Valid time 2011-01-15 12 UTC (run 2011-01-10 12 UTC + 120 h).
-    assert_eq!(t, zpb::time::UtcInstant::parse("2011-01-15T12:00Z").unwrap().unix_seconds());
+    assert_eq!(t, zpb::environment::time::UtcInstant::parse("2011-01-15T12:00Z").unwrap().unix_seconds());
     let levels = f.levels_at(t, 40.0, 105.0);
     for (hpa, gpm, tk, u, v) in reference {
         let l =

@@ -1,8 +1,9 @@
 //! Monte Carlo: reproducibility across thread counts, replay, the zero-dispersion limit, and the
 //! footprint statistics against hand computations.
 
-use zpb::montecarlo::{self, Dispersions};
-use zpb::planner::mission::Mission;
+use zpb::analysis::montecarlo;
+use zpb::config::dispersions::Dispersions;
+use zpb::config::mission::Mission;
 use zpb::Strategy;
 
 fn mission_a() -> Mission {
@@ -17,12 +18,12 @@ fn paper_a() -> Strategy {
 fn same_seed_same_numbers_with_one_thread_and_many() {
     let m = mission_a();
     let d = Dispersions::default();
-    let run = || montecarlo::run(&m, &paper_a(), &d, 24, 42, false).unwrap();
+    let run = || montecarlo::run(&m, &paper_a(), &d, 24, 42, &zpb::progress::Quiet).unwrap();
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
     let many = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap().install(run);
     assert_eq!(one.results, many.results);
     assert_eq!(serde_json::to_string(&one).unwrap(), serde_json::to_string(&many).unwrap());
-    let other = montecarlo::run(&m, &paper_a(), &d, 24, 43, false).unwrap();
+    let other = montecarlo::run(&m, &paper_a(), &d, 24, 43, &zpb::progress::Quiet).unwrap();
     assert_ne!(other.results, one.results);
     // Any run replays alone.
     let (r7, _) = montecarlo::run_one(&m, &paper_a(), &d, 42, 7).unwrap();
@@ -32,7 +33,7 @@ fn same_seed_same_numbers_with_one_thread_and_many() {
 #[test]
 fn without_dispersion_every_run_is_the_nominal_flight() {
     let m = mission_a();
-    let r = montecarlo::run(&m, &paper_a(), &Dispersions::none(), 5, 1, false).unwrap();
+    let r = montecarlo::run(&m, &paper_a(), &Dispersions::none(), 5, 1, &zpb::progress::Quiet).unwrap();
     let (_, nominal) = zpb::fly(&m.scenario, &paper_a()).unwrap();
     for x in &r.results {
         assert_eq!(x.landing_lat_deg, nominal.landing_lat_deg);
@@ -47,7 +48,7 @@ fn footprint_matches_a_hand_computation() {
     // Four landings 3 km east/west and 1 km north/south of a centre: sample covariance
     // (n − 1 = 3) is diag(2·3²/3, 2·1²/3) = diag(6, 2/3) km², so the 1σ ellipse is √6 × √(2/3) km with its
     // major axis east–west (90°), the 2σ ellipse twice that, and every point lies within 3 km.
-    let k = zpb::earth::MEAN_RADIUS_M / 1000.0;
+    let k = zpb::environment::earth::MEAN_RADIUS_M / 1000.0;
     let (lat0, lon0) = (39.0f64, 105.0f64);
     let dlat = |km: f64| (km / k).to_degrees();
     let dlon = |km: f64| (km / (k * lat0.to_radians().cos())).to_degrees();
@@ -71,11 +72,11 @@ fn nearest_rank_percentiles() {
 #[test]
 fn dispersions_are_validated() {
     let d = Dispersions { wind_speed_scale_sd: -0.1, ..Dispersions::default() };
-    assert!(d.validate().unwrap_err().contains("dispersions.wind_speed_scale_sd"));
+    assert!(d.validate("m.json").unwrap_err().to_string().contains("dispersions.wind_speed_scale_sd"));
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json");
     let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
     v["dispersions"] = serde_json::json!({"helium_mass_sd_kg": 5.0, "gusts": 1});
-    assert!(serde_json::from_value::<zpb::planner::mission::MissionFile>(v)
+    assert!(serde_json::from_value::<zpb::config::mission::MissionFile>(v)
         .unwrap_err()
         .to_string()
         .contains("unknown field `gusts`"));

@@ -1,9 +1,9 @@
 //! The recovery planner: the convex step, the graded objective, known optima, infeasibility reports,
 //! and reproducibility of the written strategy.
 
-use zpb::planner::airspace::ConvexAirspace;
+use zpb::config::mission::{Mission, MissionFile};
+use zpb::environment::airspace::ConvexAirspace;
 use zpb::planner::assess::{assess, PENALTY_BASE};
-use zpb::planner::mission::{Mission, MissionFile};
 use zpb::planner::optimize::plan;
 use zpb::planner::subproblem::{solve, RateStep};
 use zpb::{simulate, SimOptions, Strategy, Summary};
@@ -128,8 +128,8 @@ fn objective_is_finite_and_penalises_infeasible_outcomes() {
     for rate in (0..=10).map(|k| 0.5 * k as f64).chain([1.0230]) {
         let s =
             Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: rate };
-        let f = simulate(&m.scenario, &s, &SimOptions::default()).unwrap();
-        let a = assess(&m, &f, Summary::new(&m.scenario, &f).unwrap());
+        let f = simulate(&m.scenario.setup, &s, &SimOptions::default()).unwrap();
+        let a = assess(&m, &f, Summary::new(&m.scenario.setup, &f).unwrap());
         assert!(a.cost().is_finite() && a.objective.is_finite(), "rate {rate}");
         if a.feasible {
             saw_feasible = true;
@@ -148,7 +148,7 @@ fn planner_agrees_with_the_independent_threshold_search() {
     // Mission A with only the rate free: the planner's rate must sit at the soft-landing threshold that
     // the ballast-rate bisection finds by a different method.
     let m = mission(&mission_json("mission-a")).unwrap();
-    let p = plan(&m, false).unwrap();
+    let p = plan(&m, &zpb::progress::Quiet).unwrap();
     assert!(p.feasible, "{:?}", p.binding);
     let rate = match &p.strategy {
         Strategy::Timed { ballast, .. } => ballast[0].rate_kg_s,
@@ -163,11 +163,11 @@ fn planner_agrees_with_the_independent_threshold_search() {
 #[test]
 fn written_strategy_reproduces_the_plan_exactly() {
     let m = mission(&mission_json("mission-b")).unwrap();
-    let p = plan(&m, false).unwrap();
+    let p = plan(&m, &zpb::progress::Quiet).unwrap();
     let text = serde_json::to_string_pretty(&p.strategy).unwrap();
     let again = Strategy::from_json("strategy.json", &text).unwrap();
-    let f = simulate(&m.scenario, &again, &SimOptions::default()).unwrap();
-    assert_eq!(Summary::new(&m.scenario, &f).unwrap(), p.summary);
+    let f = simulate(&m.scenario.setup, &again, &SimOptions::default()).unwrap();
+    assert_eq!(Summary::new(&m.scenario.setup, &f).unwrap(), p.summary);
 }
 
 #[test]
@@ -175,17 +175,17 @@ fn synthetic_mission_finds_the_known_optimum() {
     // Zero wind below 15 km and a steady 10 m/s easterly above it: drift is 10 m/s × time spent above
     // 15 km, so the best plan opens the valve as early as allowed (lower bound 1800 s).
     let mut v = mission_json("mission-a");
-    let mut sc: serde_json::Value = serde_json::from_str(zpb::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let mut sc: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
     sc["wind"] =
         serde_json::json!({"kind": "table", "rows": [[0, 0, 0], [15000, 0, 0], [15001, 10, 0], [40000, 10, 0]]});
     v["scenario"] = sc;
     v["decisions"]["valve_open_after_float_s"] = serde_json::json!({"free": [1800, 5400]});
     v["objective"]["drift_weight_per_km"] = serde_json::json!(1.0);
     let m = mission(&v).unwrap();
-    let p = plan(&m, false).unwrap();
+    let p = plan(&m, &zpb::progress::Quiet).unwrap();
     let open = match &p.strategy {
         Strategy::Timed { valve, .. } => match valve[0].open {
-            zpb::strategy::Trigger::AfterFloat(t) => t,
+            zpb::control::strategy::Trigger::AfterFloat(t) => t,
             other => panic!("{other:?}"),
         },
         other => panic!("{other:?}"),
@@ -198,7 +198,7 @@ fn synthetic_mission_finds_the_known_optimum() {
 fn infeasible_missions_say_which_limit_binds() {
     let mut v = mission_json("mission-a");
     v["requirements"]["airspace"]["radius_km"] = serde_json::json!(5.0);
-    let p = plan(&mission(&v).unwrap(), false).unwrap();
+    let p = plan(&mission(&v).unwrap(), &zpb::progress::Quiet).unwrap();
     assert!(!p.feasible);
     assert!(p.binding.iter().any(|b| b.starts_with("airspace_clearance_km")), "{:?}", p.binding);
 }

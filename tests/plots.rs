@@ -1,8 +1,9 @@
 //! Pictures and maps: the SVG plots carry their axis labels, units and legends; KML lists
 //! coordinates as lon,lat,alt with the airspace and footprint.
 
-use zpb::planner::mission::Mission;
-use zpb::plots::{self, Series};
+use zpb::config::mission::Mission;
+use zpb::output::files as plots;
+use zpb::output::Series;
 use zpb::{fly, Strategy};
 
 #[test]
@@ -53,7 +54,15 @@ fn flight_plots_have_labelled_axes_and_legends() {
 fn montecarlo_scatter_and_footprint_kml() {
     let m = Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json")).unwrap();
     let s = Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: 1.0 };
-    let r = zpb::montecarlo::run(&m, &s, &zpb::montecarlo::Dispersions::default(), 12, 5, false).unwrap();
+    let r = zpb::analysis::montecarlo::run(
+        &m,
+        &s,
+        &zpb::config::dispersions::Dispersions::default(),
+        12,
+        5,
+        &zpb::progress::Quiet,
+    )
+    .unwrap();
     let (f, _) = fly(&m.scenario, &s).unwrap();
     let nominal = Series { label: "nominal".into(), scenario: &m.scenario, flight: &f };
     let dir = std::env::temp_dir().join(format!("zpb-mcplots-{}", std::process::id()));

@@ -1,7 +1,7 @@
 //! Briefing tables: the paper's Table 2 rows, the trends of its §4.2.1–4.2.2, formats, and the same
 //! numbers with one thread and with many.
 
-use zpb::tables::{self, Cell, Table};
+use zpb::analysis::sweeps::{self, Cell, Table};
 use zpb::{Scenario, Strategy};
 
 fn col(t: &Table, name: &str) -> Vec<f64> {
@@ -12,7 +12,7 @@ fn col(t: &Table, name: &str) -> Vec<f64> {
 #[test]
 fn ballast_table_holds_the_papers_table2_rows() {
     let sc = Scenario::embedded_default();
-    let t = tables::ballast(&sc, &[8000.0, 10_000.0], &[30.0, 60.0], false).unwrap();
+    let t = sweeps::ballast(&sc, &[8000.0, 10_000.0], &[30.0, 60.0], &zpb::progress::Quiet).unwrap();
     assert_eq!(t.rows.len(), 4);
     let rate = col(&t, "rate_kg_s");
     let paper = col(&t, "paper_rate_kg_s");
@@ -36,7 +36,7 @@ fn launch_time_trends_follow_the_paper() {
     let sc = Scenario::embedded_default();
     let times: Vec<String> =
         ["2019-08-08T16:00Z", "2019-08-08T22:00Z", "2019-08-09T04:00Z"].iter().map(|s| s.to_string()).collect();
-    let (t, cases) = tables::launch_time(&sc, &times, &Strategy::None {}, false).unwrap();
+    let (t, cases) = sweeps::launch_time(&sc, &times, &Strategy::None {}, &zpb::progress::Quiet).unwrap();
     assert_eq!(cases.len(), 3);
     let (vented, ascent, hours, range) =
         (col(&t, "helium_vented_kg"), col(&t, "max_ascent_speed_m_s"), col(&t, "flight_time_h"), col(&t, "range_km"));
@@ -57,7 +57,7 @@ fn helium_trends_follow_the_paper() {
     // Paper §4.2.2: more helium → faster ascent and more vented, the same helium at landing, the same
     // float altitude.
     let sc = Scenario::embedded_default();
-    let (t, _) = tables::helium(&sc, &[626.0, 676.0, 726.0], &Strategy::None {}, false).unwrap();
+    let (t, _) = sweeps::helium(&sc, &[626.0, 676.0, 726.0], &Strategy::None {}, &zpb::progress::Quiet).unwrap();
     let (vented, fin, ascent, top) = (
         col(&t, "helium_vented_kg"),
         col(&t, "helium_final_kg"),
@@ -76,7 +76,7 @@ fn helium_trends_follow_the_paper() {
 #[test]
 fn same_numbers_with_one_thread_and_many() {
     let sc = Scenario::embedded_default();
-    let run = || tables::helium(&sc, &[626.0, 700.0], &Strategy::None {}, false).unwrap().0.csv();
+    let run = || sweeps::helium(&sc, &[626.0, 700.0], &Strategy::None {}, &zpb::progress::Quiet).unwrap().0.csv();
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
     let many = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap().install(run);
     assert_eq!(one, many);
@@ -84,13 +84,13 @@ fn same_numbers_with_one_thread_and_many() {
 
 #[test]
 fn formats_and_value_lists() {
-    assert_eq!(tables::parse_values("6000:8000:1000", "x").unwrap(), vec![6000.0, 7000.0, 8000.0]);
-    assert_eq!(tables::parse_values("30,60", "x").unwrap(), vec![30.0, 60.0]);
+    assert_eq!(sweeps::parse_values("6000:8000:1000", "x").unwrap(), vec![6000.0, 7000.0, 8000.0]);
+    assert_eq!(sweeps::parse_values("30,60", "x").unwrap(), vec![30.0, 60.0]);
     for bad in ["1:0:1", "1:5:0", "a,b", "1:2"] {
-        assert!(tables::parse_values(bad, "--x").unwrap_err().to_string().contains("--x"), "{bad}");
+        assert!(sweeps::parse_values(bad, "--x").unwrap_err().to_string().contains("--x"), "{bad}");
     }
     let sc = Scenario::embedded_default();
-    let t = tables::ballast(&sc, &[25_000.0], &[30.0], false).unwrap();
+    let t = sweeps::ballast(&sc, &[25_000.0], &[30.0], &zpb::progress::Quiet).unwrap();
     // A drop above the float altitude is a row that says so, not an error for the whole table.
     assert!(matches!(&t.rows[0][9], Cell::Text(s) if s.starts_with("no drop")));
     let csv = t.csv();

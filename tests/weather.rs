@@ -1,9 +1,9 @@
 //! Radiosonde soundings: parsing checked by hand against the files' own text, interpolation against
 //! analytic fields, the blend into USSA-1976, and a flight through a constant-wind sounding.
 
-use zpb::atmosphere::Ussa1976;
-use zpb::time::UtcInstant;
-use zpb::weather::sounding::{geometric_from_geopotential_m, Sounding, SoundingFormat};
+use zpb::environment::atmosphere::Ussa1976;
+use zpb::environment::time::UtcInstant;
+use zpb::environment::weather::sounding::{geometric_from_geopotential_m, Sounding, SoundingFormat};
 use zpb::{fly, FlightOutcome, Scenario, Strategy};
 
 fn data(name: &str) -> String {
@@ -153,7 +153,7 @@ fn constant_wind_sounding_drifts_wind_times_time() {
         );
     }
     std::fs::write(dir.join("const.csv"), csv).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(zpb::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
     v["wind"] = serde_json::json!({"kind": "sounding", "path": "const.csv"});
     v["atmosphere"] = serde_json::json!({"kind": "sounding", "path": "const.csv"});
     let path = dir.join("scenario.json");

@@ -1,7 +1,8 @@
 //! Heat balance of film and gas (paper eqs 4, 14–24, MODEL.md §4).
 
-use crate::atmosphere::{air_conductivity_w_m_k, air_viscosity_pa_s, PRANDTL_AIR};
 use crate::balloon::gas::{helium_conductivity_w_m_k, helium_viscosity_pa_s, PRANDTL_HE};
+use crate::environment::atmosphere::{air_conductivity_w_m_k, air_viscosity_pa_s, PRANDTL_AIR};
+use crate::environment::radiation::RadiativeEnvironment;
 
 /// Pr_air^(1/3) for the forced-convection correlation (0.71^(1/3)).
 const PRANDTL_AIR_CBRT: f64 = 0.892_112_140_445_634_7;
@@ -38,29 +39,6 @@ impl FilmOptics {
     pub fn ir_effective_reflectivity(&self) -> f64 {
         Self::effective_reflectivity(self.ir_absorptivity, self.ir_transmissivity)
     }
-}
-
-/// The radiative environment at the balloon, already reduced to the numbers the film sees.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct RadiativeEnvironment {
-    /// Extraterrestrial irradiance, W/m².
-    pub irradiance_w_m2: f64,
-    /// True when the Sun is above the dipped horizon.
-    pub sun_visible: bool,
-    /// Solar elevation, rad.
-    pub solar_elevation_rad: f64,
-    /// Air mass along the beam (pressure-scaled).
-    pub air_mass: f64,
-    /// Direct-beam transmittance.
-    pub direct_transmittance: f64,
-    /// Infrared transmittance of the air below.
-    pub ir_transmittance: f64,
-    /// View factor to the Earth.
-    pub view_factor: f64,
-    pub ground_albedo: f64,
-    pub ground_ir_emissivity: f64,
-    pub ground_temperature_k: f64,
-    pub air_temperature_k: f64,
 }
 
 /// Each heat flow onto (positive) or away from the film, W.

@@ -6,3 +6,4 @@ pub mod flows;
 pub mod gas;
 pub mod geometry;
 pub mod heat;
+pub mod system;

@@ -4,7 +4,15 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use zpb::{output, report, Scenario, Strategy};
+use zpb::analysis::{bench, montecarlo, sweeps, weather};
+use zpb::config::mission::Mission;
+use zpb::output::files::{
+    write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan,
+};
+use zpb::output::progress::wanted;
+use zpb::output::{text, Series};
+use zpb::planner::{ballast_rate, calibrate, optimize};
+use zpb::{Scenario, Strategy};
 
 #[derive(Parser)]
 #[command(name = "zpb", version, about = "Flight prediction and recovery planning for zero-pressure balloons")]
@@ -60,12 +68,16 @@ enum Command {
     /// Calibrate the apex-valve diameter (count and coefficient fixed) so that the softest ballast rate
     /// of a reference mission equals a target (default: the paper's Mission A, 1.023 kg/s).
     CalibrateValve {
-        #[arg(long, default_value_t = zpb::planner::calibrate::MISSION_A_RATE_KG_S)]
+        /// The softest-landing rate to reach, kg/s (default: the paper's Mission A).
+        #[arg(long, default_value_t = calibrate::CALIBRATION_MISSION.row().rate_kg_s)]
         target_rate: f64,
-        #[arg(long, default_value_t = zpb::planner::calibrate::MISSION_A_DROP_ALTITUDE_M)]
+        /// Ballast drop altitude of the reference mission, m.
+        #[arg(long, default_value_t = calibrate::CALIBRATION_MISSION.row().drop_altitude_m)]
         drop_altitude: f64,
-        #[arg(long, default_value_t = zpb::planner::calibrate::MISSION_A_FLOAT_S / 60.0)]
+        /// Float time of the reference mission, minutes.
+        #[arg(long, default_value_t = calibrate::CALIBRATION_MISSION.row().float_min)]
         float_min: f64,
+        /// Scenario file; the embedded paper-table1 scenario when left out.
         scenario: Option<PathBuf>,
     },
     /// Show the weather profile the simulator will use (altitude, pressure, temperature, u, v, speed,
@@ -184,7 +196,7 @@ struct TableOptions {
     out: Option<PathBuf>,
 }
 
-fn print_table(t: &zpb::tables::Table, format: TableFormat) -> Result<()> {
+fn print_table(t: &sweeps::Table, format: TableFormat) -> Result<()> {
     match format {
         TableFormat::Md => print!("{}", t.markdown()),
         TableFormat::Csv => print!("{}", t.csv()),
@@ -216,6 +228,12 @@ fn load_scenario(path: &Option<PathBuf>) -> Result<Scenario> {
     Ok(s)
 }
 
+fn load_mission(path: &std::path::Path) -> Result<Mission> {
+    let m = Mission::from_path(&path.to_string_lossy())?;
+    print_notes(&m.scenario);
+    Ok(m)
+}
+
 /// Notes about the inputs (e.g. missing sounding values skipped) go to stderr.
 fn print_notes(s: &Scenario) {
     for n in &s.notes {
@@ -223,219 +241,235 @@ fn print_notes(s: &Scenario) {
     }
 }
 
+fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, out: Option<PathBuf>) -> Result<()> {
+    let scenario = load_scenario(&scenario)?;
+    let strategy = load_strategy(&strategy)?;
+    let (flight, summary) = zpb::fly(&scenario, &strategy)?;
+    if let Some(dir) = &out {
+        write_flight(dir, &scenario, &flight, &summary)
+            .with_context(|| format!("writing results into {}", dir.display()))?;
+        let series = [Series { label: scenario.file.name.clone(), scenario: &scenario, flight: &flight }];
+        write_pictures(dir, &scenario.file.name, &series, None)?;
+    }
+    if json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        print!("{}", text::readable_summary(&scenario, &summary));
+        if let Some(dir) = &out {
+            println!("files written to {}", dir.display());
+        }
+    }
+    Ok(())
+}
+
+fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<()> {
+    let mission = load_mission(&mission)?;
+    let result = optimize::plan(&mission, wanted(quiet))?;
+    if let Some(dir) = &out {
+        let (flight, _) = zpb::fly(&mission.scenario, &result.strategy)?;
+        write_plan(dir, &mission, &result, &flight)?;
+        let (free, _) = zpb::fly(&mission.scenario, &Strategy::None {})?;
+        let series = [
+            Series { label: "planned".into(), scenario: &mission.scenario, flight: &flight },
+            Series { label: "uncontrolled".into(), scenario: &mission.scenario, flight: &free },
+        ];
+        write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+    }
+    if json {
+        println!("{}", serde_json::to_string(&result)?);
+    } else {
+        print!("{}", text::readable_plan(&mission.scenario, &result));
+    }
+    Ok(())
+}
+
+fn ballast_rate(drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>, json: bool) -> Result<()> {
+    let scenario = load_scenario(&scenario)?;
+    if !(float_min.is_finite() && float_min >= 0.0) {
+        anyhow::bail!("--float-min = {float_min}: must be a number of minutes >= 0");
+    }
+    let a = ballast_rate::softest_rate(&scenario, drop_altitude, float_min * 60.0)?;
+    if json {
+        println!("{}", serde_json::to_string(&a)?);
+    } else {
+        print!("{}", text::readable_ballast_rate(&a));
+    }
+    Ok(())
+}
+
+fn calibrate_valve(target_rate: f64, drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>) -> Result<()> {
+    let scenario = load_scenario(&scenario)?;
+    let c = calibrate::valve_diameter_for_rate(&scenario, target_rate, drop_altitude, float_min * 60.0, (0.05, 2.0))?;
+    println!("{}", serde_json::to_string_pretty(&c)?);
+    Ok(())
+}
+
+fn weather(file: PathBuf, lat: Option<f64>, lon: Option<f64>, time: Option<String>, format: TableFormat) -> Result<()> {
+    let path = file.to_string_lossy().to_string();
+    let profile = if weather::is_grib(&path) {
+        match (lat, lon) {
+            (Some(la), Some(lo)) => weather::gfs_profile(&path, la, lo, time.as_deref())?,
+            _ => anyhow::bail!("{path} is a GRIB2 file: give the column with --lat and --lon (degrees)"),
+        }
+    } else {
+        if lat.is_some() || lon.is_some() {
+            eprintln!("note: a sounding is one column; --lat/--lon are ignored");
+        }
+        weather::sounding_profile(&path, time.as_deref())?
+    };
+    for n in &profile.notes {
+        eprintln!("note: {n}");
+    }
+    let text = match format {
+        TableFormat::Md => profile.markdown(),
+        TableFormat::Csv => profile.csv(),
+        TableFormat::Json => serde_json::to_string(&profile)? + "\n",
+    };
+    print!("{text}");
+    Ok(())
+}
+
+/// The options of `zpb montecarlo`.
+struct MonteCarloArgs {
+    mission: PathBuf,
+    runs: usize,
+    seed: u64,
+    strategy: Option<PathBuf>,
+    replay: Option<u64>,
+    json: bool,
+    out: Option<PathBuf>,
+    quiet: bool,
+}
+
+fn montecarlo(a: MonteCarloArgs) -> Result<()> {
+    let mission = load_mission(&a.mission)?;
+    if a.replay.is_none() && (a.runs == 0 || a.runs > 1_000_000) {
+        anyhow::bail!("--runs = {}: must be in [1, 1000000]", a.runs);
+    }
+    let strategy = match &a.strategy {
+        Some(p) => Strategy::from_path(&p.to_string_lossy())?,
+        None => optimize::plan(&mission, wanted(a.quiet))?.strategy,
+    };
+    let d = mission.dispersions();
+    if let Some(k) = a.replay {
+        return replay(&mission, &strategy, &d, a.seed, k, a.json, a.out.as_deref());
+    }
+    let r = montecarlo::run(&mission, &strategy, &d, a.runs, a.seed, wanted(a.quiet))?;
+    if let Some(dir) = &a.out {
+        write_montecarlo(dir, &r)?;
+        let (flight, _) = zpb::fly(&mission.scenario, &strategy)?;
+        let nominal = Series { label: "nominal plan".into(), scenario: &mission.scenario, flight: &flight };
+        write_montecarlo_pictures(dir, &r, &nominal, Some(&mission.airspace))?;
+    }
+    if a.json {
+        println!("{}", serde_json::to_string(&r)?);
+    } else {
+        print!("{}", text::readable_montecarlo(&r));
+    }
+    Ok(())
+}
+
+fn replay(
+    mission: &Mission,
+    strategy: &Strategy,
+    d: &zpb::config::dispersions::Dispersions,
+    seed: u64,
+    k: u64,
+    json: bool,
+    out: Option<&std::path::Path>,
+) -> Result<()> {
+    let (sc, st) = montecarlo::perturbed(&mission.scenario, strategy, d, seed, k);
+    let (flight, summary) = zpb::fly(&sc, &st)?;
+    if let Some(dir) = out {
+        write_flight(dir, &sc, &flight, &summary)?;
+        let series = [Series { label: format!("run {k}"), scenario: &sc, flight: &flight }];
+        write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+    }
+    if json {
+        println!("{}", serde_json::to_string(&summary)?);
+    } else {
+        println!("replay of run {k}, seed {seed}");
+        print!("{}", text::readable_summary(&sc, &summary));
+    }
+    Ok(())
+}
+
+fn table(kind: TableKind) -> Result<()> {
+    let (table, cases, common) = match kind {
+        TableKind::Ballast { drop_altitudes, float_min, common } => {
+            let z = sweeps::parse_values(&drop_altitudes, "--drop-altitudes")?;
+            let f = sweeps::parse_values(&float_min, "--float-min")?;
+            if let Some(bad) = z.iter().chain(&f).find(|v| **v < 0.0) {
+                anyhow::bail!("--drop-altitudes and --float-min must be >= 0 (got {bad})");
+            }
+            let sc = load_scenario(&common.scenario)?;
+            (sweeps::ballast(&sc, &z, &f, wanted(common.quiet))?, Vec::new(), common)
+        }
+        TableKind::LaunchTime { times, strategy, common } => {
+            let times: Vec<String> = times.split(',').map(|t| t.trim().to_string()).filter(|t| !t.is_empty()).collect();
+            let sc = load_scenario(&common.scenario)?;
+            let (t, c) = sweeps::launch_time(&sc, &times, &load_strategy(&strategy)?, wanted(common.quiet))?;
+            (t, c, common)
+        }
+        TableKind::Helium { masses, strategy, common } => {
+            let m = sweeps::parse_values(&masses, "--masses")?;
+            let sc = load_scenario(&common.scenario)?;
+            let (t, c) = sweeps::helium(&sc, &m, &load_strategy(&strategy)?, wanted(common.quiet))?;
+            (t, c, common)
+        }
+    };
+    if let Some(dir) = &common.out {
+        write_file(dir, "table.md", &table.markdown())?;
+        write_file(dir, "table.csv", &table.csv())?;
+        if cases.is_empty() {
+            write_file(dir, "ballast_rate.svg", &zpb::output::plots::ballast_chart(&table)?)?;
+        } else {
+            let series: Vec<Series> = cases
+                .iter()
+                .map(|c| Series { label: c.label.clone(), scenario: &c.scenario, flight: &c.flight })
+                .collect();
+            write_pictures(dir, &table.title, &series, None)?;
+        }
+    }
+    print_table(&table, common.format)
+}
+
+fn bench(runs: usize) -> Result<()> {
+    let r = bench::time_baseline(runs)?;
+    if cfg!(debug_assertions) {
+        eprintln!("warning: debug build; time the release build with `cargo run --release -- bench`");
+    }
+    println!(
+        "baseline flight ({:.2} h simulated, {} steps, {} right-hand-side calls): median {:.3} ms, mean {:.3} ms, min {:.3} ms, max {:.3} ms over {} runs on one thread",
+        r.flight_time_h, r.accepted_steps, r.rhs_evaluations, r.median_ms, r.mean_ms, r.min_ms, r.max_ms, r.runs
+    );
+    Ok(())
+}
+
+fn reproduce(out: PathBuf, missions: PathBuf, quiet: bool) -> Result<()> {
+    for w in zpb::reproduce::all(&out, &missions, wanted(quiet))? {
+        println!("wrote {}", w.display());
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<()> {
     match cli.command {
-        Command::Simulate { scenario, strategy, json, out } => {
-            let scenario = load_scenario(&scenario)?;
-            let strategy = load_strategy(&strategy)?;
-            let (flight, summary) = zpb::fly(&scenario, &strategy)?;
-            if let Some(dir) = &out {
-                output::write_flight(dir, &scenario, &flight, &summary)
-                    .with_context(|| format!("writing results into {}", dir.display()))?;
-                let series =
-                    [zpb::plots::Series { label: scenario.file.name.clone(), scenario: &scenario, flight: &flight }];
-                zpb::plots::write_pictures(dir, &scenario.file.name, &series, None)?;
-            }
-            if json {
-                println!("{}", serde_json::to_string(&summary)?);
-            } else {
-                print!("{}", report::readable_summary(&scenario, &summary));
-                if let Some(dir) = &out {
-                    println!("files written to {}", dir.display());
-                }
-            }
-            Ok(())
-        }
-        Command::Plan { mission, json, out, quiet } => {
-            let mission = zpb::planner::mission::Mission::from_path(&mission.to_string_lossy())?;
-            print_notes(&mission.scenario);
-            let result = zpb::planner::optimize::plan(&mission, zpb::planner::optimize::progress_wanted(quiet))?;
-            if let Some(dir) = &out {
-                let (flight, _) = output::write_plan(dir, &mission, &result)?;
-                let (free, _) = zpb::fly(&mission.scenario, &Strategy::None {})?;
-                let series = [
-                    zpb::plots::Series { label: "planned".into(), scenario: &mission.scenario, flight: &flight },
-                    zpb::plots::Series { label: "uncontrolled".into(), scenario: &mission.scenario, flight: &free },
-                ];
-                zpb::plots::write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
-            }
-            if json {
-                println!("{}", serde_json::to_string(&result)?);
-            } else {
-                print!("{}", report::readable_plan(&mission.scenario, &result));
-            }
-            Ok(())
-        }
+        Command::Simulate { scenario, strategy, json, out } => simulate(scenario, strategy, json, out),
+        Command::Plan { mission, json, out, quiet } => plan(mission, json, out, quiet),
         Command::BallastRate { drop_altitude, float_min, scenario, json } => {
-            let scenario = load_scenario(&scenario)?;
-            if !(float_min.is_finite() && float_min >= 0.0) {
-                anyhow::bail!("--float-min = {float_min}: must be a number of minutes >= 0");
-            }
-            let a = zpb::planner::ballast_rate::softest_rate(&scenario, drop_altitude, float_min * 60.0)?;
-            if json {
-                println!("{}", serde_json::to_string(&a)?);
-            } else {
-                print!("{}", report::readable_ballast_rate(&a));
-            }
-            Ok(())
+            ballast_rate(drop_altitude, float_min, scenario, json)
         }
         Command::CalibrateValve { target_rate, drop_altitude, float_min, scenario } => {
-            let scenario = load_scenario(&scenario)?;
-            let c = zpb::planner::calibrate::valve_diameter_for_rate(
-                &scenario,
-                target_rate,
-                drop_altitude,
-                float_min * 60.0,
-                (0.05, 2.0),
-            )?;
-            println!("{}", serde_json::to_string_pretty(&c)?);
-            Ok(())
+            calibrate_valve(target_rate, drop_altitude, float_min, scenario)
         }
-        Command::Weather { file, lat, lon, time, format } => {
-            let path = file.to_string_lossy().to_string();
-            let profile = if zpb::weather::profile::is_grib(&path) {
-                match (lat, lon) {
-                    (Some(la), Some(lo)) => zpb::weather::profile::gfs_profile(&path, la, lo, time.as_deref())?,
-                    _ => anyhow::bail!("{path} is a GRIB2 file: give the column with --lat and --lon (degrees)"),
-                }
-            } else {
-                if lat.is_some() || lon.is_some() {
-                    eprintln!("note: a sounding is one column; --lat/--lon are ignored");
-                }
-                zpb::weather::profile::sounding_profile(&path, time.as_deref())?
-            };
-            for n in &profile.notes {
-                eprintln!("note: {n}");
-            }
-            let text = match format {
-                TableFormat::Md => profile.markdown(),
-                TableFormat::Csv => profile.csv(),
-                TableFormat::Json => serde_json::to_string(&profile)? + "\n",
-            };
-            print!("{text}");
-            Ok(())
-        }
+        Command::Weather { file, lat, lon, time, format } => weather(file, lat, lon, time, format),
         Command::Montecarlo { mission, runs, seed, strategy, replay, json, out, quiet } => {
-            use zpb::montecarlo;
-            let mission = zpb::planner::mission::Mission::from_path(&mission.to_string_lossy())?;
-            print_notes(&mission.scenario);
-            let progress = zpb::planner::optimize::progress_wanted(quiet);
-            let strategy = match &strategy {
-                Some(p) => Strategy::from_path(&p.to_string_lossy())?,
-                None => zpb::planner::optimize::plan(&mission, progress)?.strategy,
-            };
-            let d = mission.file.dispersions.clone().unwrap_or_default();
-            if let Some(k) = replay {
-                let (sc, st) = montecarlo::perturbed(&mission.scenario, &strategy, &d, seed, k);
-                let (flight, summary) = zpb::fly(&sc, &st)?;
-                if let Some(dir) = &out {
-                    output::write_flight(dir, &sc, &flight, &summary)?;
-                    let series = [zpb::plots::Series { label: format!("run {k}"), scenario: &sc, flight: &flight }];
-                    zpb::plots::write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
-                }
-                if json {
-                    println!("{}", serde_json::to_string(&summary)?);
-                } else {
-                    println!("replay of run {k}, seed {seed}");
-                    print!("{}", report::readable_summary(&sc, &summary));
-                }
-                return Ok(());
-            }
-            if runs == 0 || runs > 1_000_000 {
-                anyhow::bail!("--runs = {runs}: must be in [1, 1000000]");
-            }
-            let r = montecarlo::run(&mission, &strategy, &d, runs, seed, progress)?;
-            if let Some(dir) = &out {
-                output::write_montecarlo(dir, &r)?;
-                let (flight, _) = zpb::fly(&mission.scenario, &strategy)?;
-                let nominal =
-                    zpb::plots::Series { label: "nominal plan".into(), scenario: &mission.scenario, flight: &flight };
-                zpb::plots::write_montecarlo_pictures(dir, &r, &nominal, Some(&mission.airspace))?;
-            }
-            if json {
-                println!("{}", serde_json::to_string(&r)?);
-            } else {
-                print!("{}", report::readable_montecarlo(&r));
-            }
-            Ok(())
+            montecarlo(MonteCarloArgs { mission, runs, seed, strategy, replay, json, out, quiet })
         }
-        Command::Table { kind } => {
-            use zpb::planner::optimize::progress_wanted;
-            use zpb::tables;
-            let (table, cases, common) = match kind {
-                TableKind::Ballast { drop_altitudes, float_min, common } => {
-                    let z = tables::parse_values(&drop_altitudes, "--drop-altitudes")?;
-                    let f = tables::parse_values(&float_min, "--float-min")?;
-                    if let Some(bad) = z.iter().chain(&f).find(|v| **v < 0.0) {
-                        anyhow::bail!("--drop-altitudes and --float-min must be >= 0 (got {bad})");
-                    }
-                    let sc = load_scenario(&common.scenario)?;
-                    (tables::ballast(&sc, &z, &f, progress_wanted(common.quiet))?, Vec::new(), common)
-                }
-                TableKind::LaunchTime { times, strategy, common } => {
-                    let times: Vec<String> =
-                        times.split(',').map(|t| t.trim().to_string()).filter(|t| !t.is_empty()).collect();
-                    let sc = load_scenario(&common.scenario)?;
-                    let (t, c) =
-                        tables::launch_time(&sc, &times, &load_strategy(&strategy)?, progress_wanted(common.quiet))?;
-                    (t, c, common)
-                }
-                TableKind::Helium { masses, strategy, common } => {
-                    let m = tables::parse_values(&masses, "--masses")?;
-                    let sc = load_scenario(&common.scenario)?;
-                    let (t, c) = tables::helium(&sc, &m, &load_strategy(&strategy)?, progress_wanted(common.quiet))?;
-                    (t, c, common)
-                }
-            };
-            if let Some(dir) = &common.out {
-                output::write_file(dir, "table.md", &table.markdown())?;
-                output::write_file(dir, "table.csv", &table.csv())?;
-                if cases.is_empty() {
-                    output::write_file(dir, "ballast_rate.svg", &tables::ballast_chart(&table)?)?;
-                } else {
-                    let series: Vec<zpb::plots::Series> = cases
-                        .iter()
-                        .map(|c| zpb::plots::Series {
-                            label: c.label.clone(),
-                            scenario: &c.scenario,
-                            flight: &c.flight,
-                        })
-                        .collect();
-                    zpb::plots::write_pictures(dir, &table.title, &series, None)?;
-                }
-            }
-            print_table(&table, common.format)
-        }
-        Command::Bench { runs } => {
-            let r = zpb::bench::time_baseline(runs)?;
-            if cfg!(debug_assertions) {
-                eprintln!("warning: debug build; time the release build with `cargo run --release -- bench`");
-            }
-            println!(
-                "baseline flight ({:.2} h simulated, {} steps, {} right-hand-side calls): median {:.3} ms, mean {:.3} ms, min {:.3} ms, max {:.3} ms over {} runs on one thread",
-                r.flight_time_h, r.accepted_steps, r.rhs_evaluations, r.median_ms, r.mean_ms, r.min_ms, r.max_ms, r.runs
-            );
-            Ok(())
-        }
-        Command::Reproduce { out, missions, quiet } => {
-            let mut written = report::reproduce(&out)?;
-            written.extend(report::reproduce_missions(
-                &out,
-                &missions,
-                zpb::planner::optimize::progress_wanted(quiet),
-            )?);
-            written.extend(report::reproduce_sweeps(&out, zpb::planner::optimize::progress_wanted(quiet))?);
-            written.extend(report::reproduce_montecarlo(
-                &out,
-                &missions,
-                zpb::planner::optimize::progress_wanted(quiet),
-            )?);
-            written.push(report::reproduce_index(&out)?);
-            for w in written {
-                println!("wrote {}", w.display());
-            }
-            Ok(())
-        }
+        Command::Table { kind } => table(kind),
+        Command::Bench { runs } => bench(runs),
+        Command::Reproduce { out, missions, quiet } => reproduce(out, missions, quiet),
     }
 }
 

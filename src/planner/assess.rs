@@ -2,11 +2,10 @@
 //! a finite, graded penalty for every requirement missed, so that an optimiser can move back towards
 //! feasibility (never NaN, never an error for a physical outcome).
 
-use crate::control::Action;
-use crate::flight::{EventKind, Flight, FlightOutcome};
-use crate::planner::airspace::LocalPlane;
-use crate::planner::mission::Mission;
-use crate::summary::{Summary, FLOAT_BAND_M};
+use crate::config::mission::Mission;
+use crate::environment::airspace::LocalPlane;
+use crate::sim::flight::{EventKind, Flight, FlightOutcome};
+use crate::sim::summary::{Summary, FLOAT_BAND_M};
 use serde::{Deserialize, Serialize};
 
 /// Every missed requirement costs at least this much, more than any feasible objective.
@@ -16,10 +15,58 @@ pub const BALLAST_WEIGHT_PER_KG: f64 = 1.0e-3;
 /// Climb after the drop starts that counts as re-ascent, m.
 pub const REASCENT_TOLERANCE_M: f64 = 1.0;
 
+/// The requirements a flight is judged on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RequirementKind {
+    /// It touched down (not still aloft, out of gas or at the ceiling).
+    Landed,
+    /// Time at float, s.
+    MinFloatS,
+    /// Smallest clearance from the airspace boundary over the trajectory, km.
+    AirspaceClearanceKm,
+    #[serde(rename = "max_landing_speed_m_s")]
+    MaxLandingSpeedMS,
+    BallastUsedKg,
+    /// Seconds flown with the ballast gone before touchdown.
+    BallastLeftUntilTouchdownS,
+    MaxFlightTimeS,
+    /// Climb after the ballast drop started, m.
+    ClimbAfterDropM,
+}
+
+impl RequirementKind {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            RequirementKind::Landed => "landed",
+            RequirementKind::MinFloatS => "min_float_s",
+            RequirementKind::AirspaceClearanceKm => "airspace_clearance_km",
+            RequirementKind::MaxLandingSpeedMS => "max_landing_speed_m_s",
+            RequirementKind::BallastUsedKg => "ballast_used_kg",
+            RequirementKind::BallastLeftUntilTouchdownS => "ballast_left_until_touchdown_s",
+            RequirementKind::MaxFlightTimeS => "max_flight_time_s",
+            RequirementKind::ClimbAfterDropM => "climb_after_drop_m",
+        }
+    }
+
+    /// Penalty per unit of shortfall (on top of [`PENALTY_BASE`]).
+    fn penalty_scale(self) -> f64 {
+        match self {
+            RequirementKind::Landed => 0.0,
+            RequirementKind::MinFloatS
+            | RequirementKind::BallastLeftUntilTouchdownS
+            | RequirementKind::MaxFlightTimeS => 0.1,
+            RequirementKind::AirspaceClearanceKm | RequirementKind::MaxLandingSpeedMS => 100.0,
+            RequirementKind::BallastUsedKg | RequirementKind::ClimbAfterDropM => 1.0,
+        }
+    }
+}
+
 /// One requirement with its limit, the simulated value and the margin (positive = satisfied with room).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Requirement {
-    pub name: String,
+    #[serde(rename = "name")]
+    pub kind: RequirementKind,
     pub limit: f64,
     pub value: f64,
     pub margin: f64,
@@ -46,6 +93,10 @@ impl Assessment {
     pub fn cost(&self) -> f64 {
         self.objective + self.penalty
     }
+    /// The requirement of this kind (every assessment has each kind once).
+    pub fn requirement(&self, kind: RequirementKind) -> &Requirement {
+        self.requirements.iter().find(|r| r.kind == kind).expect("every requirement kind is assessed")
+    }
     /// Requirements missed, worst first (by margin relative to the limit).
     pub fn binding(&self) -> Vec<&Requirement> {
         let mut v: Vec<&Requirement> = self.requirements.iter().filter(|r| !r.satisfied).collect();
@@ -54,8 +105,14 @@ impl Assessment {
     }
 }
 
-fn req(name: &str, limit: f64, value: f64, margin: f64) -> Requirement {
-    Requirement { name: name.into(), limit, value, margin, satisfied: margin >= 0.0 }
+fn req(kind: RequirementKind, limit: f64, value: f64, margin: f64) -> Requirement {
+    Requirement { kind, limit, value, margin, satisfied: margin >= 0.0 }
+}
+
+/// Whether the balloon climbed back after the ballast drop started (more than
+/// [`REASCENT_TOLERANCE_M`]), or never landed: the one definition of "too much ballast".
+pub fn climbs_back(flight: &Flight) -> bool {
+    flight.outcome != FlightOutcome::Landed || flight.climb_after_ballast_start_m() > REASCENT_TOLERANCE_M
 }
 
 /// Judges `flight` (already summarised) against `mission`.
@@ -90,54 +147,43 @@ pub fn assess(mission: &Mission, flight: &Flight, summary: Summary) -> Assessmen
         .chain(std::iter::once(fin))
         .map(|s| mission.airspace.clearance_km(s.latitude_rad.to_degrees(), s.longitude_rad.to_degrees()))
         .fold(f64::INFINITY, f64::min);
-    // Climb after the ballast drop started.
-    let drop_t = flight
-        .events
-        .iter()
-        .find(|e| matches!(e.kind, EventKind::Control(Action::SetBallastRate(k)) if k > 0.0))
-        .map(|e| e.t_s);
-    let climb_after_drop_m = drop_t.map_or(0.0, |t0| {
-        let mut lowest = f64::INFINITY;
-        let mut climb: f64 = 0.0;
-        for s in flight.samples.iter().filter(|s| s.t_s >= t0) {
-            lowest = lowest.min(s.state.altitude_m);
-            climb = climb.max(s.state.altitude_m - lowest);
-        }
-        climb
-    });
+    let climb_after_drop_m = flight.climb_after_ballast_start_m();
     let empty_t = flight.events.iter().find(|e| e.kind == EventKind::BallastEmpty).map(|e| e.t_s);
     let ballast_used_kg = summary.ballast_dropped_kg;
     let left_at_touchdown =
         if empty_t.is_some() && landed { -(flight.final_time_s - empty_t.unwrap_or(0.0)) } else { 0.0 };
 
     let requirements = vec![
-        req("landed", 1.0, f64::from(u8::from(landed)), if landed { 0.0 } else { -1.0 }),
-        req("min_float_s", r.min_float_s, float_s, float_s - r.min_float_s),
-        req("airspace_clearance_km", 0.0, clearance_km, clearance_km),
+        req(RequirementKind::Landed, 1.0, f64::from(u8::from(landed)), if landed { 0.0 } else { -1.0 }),
+        req(RequirementKind::MinFloatS, r.min_float_s, float_s, float_s - r.min_float_s),
+        req(RequirementKind::AirspaceClearanceKm, 0.0, clearance_km, clearance_km),
         req(
-            "max_landing_speed_m_s",
+            RequirementKind::MaxLandingSpeedMS,
             r.max_landing_speed_m_s,
             landing_speed_m_s,
             if landed { r.max_landing_speed_m_s - landing_speed_m_s } else { -landing_speed_m_s.max(1.0) },
         ),
-        req("ballast_used_kg", r.ballast_kg, ballast_used_kg, r.ballast_kg - ballast_used_kg),
+        req(RequirementKind::BallastUsedKg, r.ballast_kg, ballast_used_kg, r.ballast_kg - ballast_used_kg),
         // Seconds flown with the ballast gone before touchdown (0 when some is left).
-        req("ballast_left_until_touchdown_s", 0.0, left_at_touchdown.abs(), left_at_touchdown),
-        req("max_flight_time_s", r.max_flight_time_s, flight.final_time_s, r.max_flight_time_s - flight.final_time_s),
-        req("climb_after_drop_m", REASCENT_TOLERANCE_M, climb_after_drop_m, REASCENT_TOLERANCE_M - climb_after_drop_m),
+        req(RequirementKind::BallastLeftUntilTouchdownS, 0.0, left_at_touchdown.abs(), left_at_touchdown),
+        req(
+            RequirementKind::MaxFlightTimeS,
+            r.max_flight_time_s,
+            flight.final_time_s,
+            r.max_flight_time_s - flight.final_time_s,
+        ),
+        req(
+            RequirementKind::ClimbAfterDropM,
+            REASCENT_TOLERANCE_M,
+            climb_after_drop_m,
+            REASCENT_TOLERANCE_M - climb_after_drop_m,
+        ),
     ];
     // Graded penalties: a base per missed requirement plus its shortfall on a scale of its own.
-    let scale = |name: &str| match name {
-        "landed" => 0.0,
-        "min_float_s" | "ballast_left_until_touchdown_s" | "max_flight_time_s" => 0.1,
-        "airspace_clearance_km" | "max_landing_speed_m_s" => 100.0,
-        "ballast_used_kg" | "climb_after_drop_m" => 1.0,
-        _ => 1.0,
-    };
     let mut penalty: f64 = requirements
         .iter()
         .filter(|q| !q.satisfied)
-        .map(|q| PENALTY_BASE + scale(&q.name) * (-q.margin).min(1e6))
+        .map(|q| PENALTY_BASE + q.kind.penalty_scale() * (-q.margin).min(1e6))
         .sum();
     if !landed {
         // Lower is closer to landing.

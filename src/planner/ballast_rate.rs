@@ -6,12 +6,12 @@
 //! threshold by doubling, bisects it, then scans the rates below it in parallel, because a rate that
 //! empties the ballast before touchdown can land harder than a slightly smaller one.
 
-use crate::control::Action;
+use crate::config::scenario::Scenario;
+use crate::control::strategy::Strategy;
 use crate::error::ZpbError;
-use crate::flight::{simulate, EventKind, Flight, FlightOutcome, SimOptions};
-use crate::scenario::Scenario;
-use crate::strategy::Strategy;
-use crate::summary::Summary;
+use crate::planner::assess::climbs_back;
+use crate::sim::flight::{simulate, EventKind, FlightOutcome, SimOptions};
+use crate::sim::summary::Summary;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -57,24 +57,14 @@ fn strategy(drop_altitude_m: f64, float_duration_s: f64, rate_kg_s: f64) -> Stra
     Strategy::Paper { float_duration_s, ballast_drop_altitude_m: drop_altitude_m, ballast_rate_kg_s: rate_kg_s }
 }
 
-/// Time the ballast gate opened, if it did.
-fn ballast_start_s(flight: &Flight) -> Option<f64> {
-    flight
-        .events
-        .iter()
-        .find(|e| matches!(e.kind, EventKind::Control(Action::SetBallastRate(k)) if k > 0.0))
-        .map(|e| e.t_s)
-}
-
 fn trial(scenario: &Scenario, drop_altitude_m: f64, float_duration_s: f64, rate_kg_s: f64) -> Result<Trial, ZpbError> {
-    let flight = simulate(scenario, &strategy(drop_altitude_m, float_duration_s, rate_kg_s), &SimOptions::default())?;
-    let start = ballast_start_s(&flight);
-    let climbed = start.is_some_and(|t0| flight.samples.iter().any(|s| s.t_s > t0 && s.state.vertical_speed_m_s > 0.0));
-    let summary = Summary::new(scenario, &flight)?;
+    let strategy = strategy(drop_altitude_m, float_duration_s, rate_kg_s);
+    let flight = simulate(&scenario.setup, &strategy, &SimOptions::default())?;
+    let summary = Summary::new(&scenario.setup, &flight)?;
     Ok(Trial {
         rate_kg_s,
-        reascends: climbed || flight.outcome != FlightOutcome::Landed,
-        ballast_started: start.is_some(),
+        reascends: climbs_back(&flight),
+        ballast_started: flight.ballast_start_s().is_some(),
         ballast_ran_out: flight.events.iter().any(|e| e.kind == EventKind::BallastEmpty),
         summary,
     })

@@ -2,15 +2,14 @@
 //! size; with c = 0.6 fixed, find the diameter for which the softest-landing ballast rate of Mission A
 //! (30 min float, drop at 10 km) is the paper's 1.023 kg/s. Missions B–D are then predictions.
 
+use crate::config::scenario::Scenario;
 use crate::error::ZpbError;
+use crate::paper::PaperMission;
 use crate::planner::ballast_rate::softest_rate;
-use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 
-/// Mission A of the paper's Table 2.
-pub const MISSION_A_RATE_KG_S: f64 = 1.023;
-pub const MISSION_A_DROP_ALTITUDE_M: f64 = 10_000.0;
-pub const MISSION_A_FLOAT_S: f64 = 1800.0;
+/// The case the valve is calibrated on: the paper's Mission A.
+pub const CALIBRATION_MISSION: PaperMission = PaperMission::A;
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct ValveCalibration {
@@ -24,9 +23,7 @@ pub struct ValveCalibration {
 }
 
 fn with_diameter(scenario: &Scenario, diameter_m: f64) -> Result<Scenario, ZpbError> {
-    let mut f = scenario.file.clone();
-    f.balloon.valves.diameter_m = diameter_m;
-    Scenario::from_file("<valve calibration>", f)
+    scenario.derive("valve calibration", |f| f.balloon.valves.diameter_m = diameter_m)
 }
 
 /// Bisects the valve diameter in [lo_m, hi_m] (the softest rate grows with the diameter: a larger

@@ -1,10 +1,9 @@
-//! Planning on top of the simulator: the ballast rate for the paper's strategy and the one-time
-//! valve calibration.
+//! Planning on top of the simulator: requirements and objective of a flight, the recovery planner
+//! (Nelder–Mead outer loop, Clarabel convex steps), the ballast rate for the paper's strategy and the
+//! one-time valve calibration.
 
-pub mod airspace;
 pub mod assess;
 pub mod ballast_rate;
 pub mod calibrate;
-pub mod mission;
 pub mod optimize;
 pub mod subproblem;

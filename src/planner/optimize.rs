@@ -6,20 +6,21 @@
 //! scale of the rates (the "soft start"), then improves the rates by linearised steps that are
 //! accepted only if the re-simulated cost falls, with a shrinking trust region.
 
+use crate::config::mission::{Decision, Mission, ValveClose};
+use crate::control::strategy::{BallastAction, Strategy, Trigger, ValveAction};
+use crate::environment::airspace::LocalPlane;
 use crate::error::ZpbError;
-use crate::flight::{simulate, SimOptions};
-use crate::planner::airspace::LocalPlane;
-use crate::planner::assess::{assess, Assessment, Requirement, BALLAST_WEIGHT_PER_KG, REASCENT_TOLERANCE_M};
-use crate::planner::mission::{Decision, Mission, ValveClose};
+use crate::planner::assess::{
+    assess, Assessment, Requirement, RequirementKind, BALLAST_WEIGHT_PER_KG, REASCENT_TOLERANCE_M,
+};
 use crate::planner::subproblem::{self, RateStep};
-use crate::strategy::{BallastAction, Strategy, Trigger, ValveAction};
-use crate::summary::Summary;
-use argmin::core::{CostFunction, Executor};
+use crate::progress::{Counter, Observer};
+use crate::sim::flight::{simulate, SimOptions};
+use crate::sim::summary::Summary;
+use argmin::core::{CostFunction, Executor, TerminationStatus};
 use argmin::solver::neldermead::NelderMead;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
-use std::io::IsTerminal;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// Finite-difference step for the rates, kg/s.
@@ -83,28 +84,25 @@ fn mid(d: &Decision) -> f64 {
 struct Planner<'a> {
     mission: &'a Mission,
     plane: LocalPlane,
-    simulations: AtomicUsize,
+    /// Flights simulated (reported every 10).
+    simulations: Counter<'a>,
     best: Mutex<Option<(Controls, Assessment)>>,
-    progress: bool,
-    outer_evaluations: AtomicUsize,
 }
 
 impl Planner<'_> {
     fn evaluate(&self, controls: &Controls) -> Result<Assessment, ZpbError> {
-        let n = self.simulations.fetch_add(1, Ordering::Relaxed) + 1;
         let strategy = controls.strategy(self.mission);
-        let flight = simulate(&self.mission.scenario, &strategy, &SimOptions::default())?;
-        let summary = Summary::new(&self.mission.scenario, &flight)?;
+        let setup = &self.mission.scenario.setup;
+        let flight = simulate(setup, &strategy, &SimOptions::default())?;
+        let summary = Summary::new(setup, &flight)?;
         let a = assess(self.mission, &flight, summary);
         let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
         if best.as_ref().is_none_or(|(_, b)| a.cost() < b.cost()) {
             *best = Some((controls.clone(), a.clone()));
         }
-        if self.progress && n % 10 == 0 {
-            let cost = best.as_ref().map_or(f64::NAN, |(_, b)| b.cost());
-            let timings = self.outer_evaluations.load(Ordering::Relaxed);
-            eprint!("\rplan: {n} flights simulated, {timings} timings tried, best cost {cost:.3}   ");
-        }
+        let cost = best.as_ref().map_or(f64::NAN, |(_, b)| b.cost());
+        drop(best);
+        self.simulations.tick(|| format!("flights simulated, best cost {cost:.3}"));
         Ok(a)
     }
 
@@ -130,7 +128,9 @@ impl Planner<'_> {
         // Soft start: rates = lower + s (upper − lower) with the largest s in [0, 1] that does not climb
         // back after the drop (bisection); fixed rates stay fixed.
         let at = |s: f64| -> Vec<f64> { lower.iter().zip(&upper).map(|(l, u)| l + s * (u - l)).collect() };
-        let climbs = |a: &Assessment| a.climb_after_drop_m > REASCENT_TOLERANCE_M || !a.requirements[0].satisfied;
+        let climbs = |a: &Assessment| {
+            a.climb_after_drop_m > REASCENT_TOLERANCE_M || !a.requirement(RequirementKind::Landed).satisfied
+        };
         let mut rates = at(0.0);
         let mut cur = self.evaluate(&self.controls(timing, rates.clone()))?;
         if !free.is_empty() {
@@ -259,17 +259,22 @@ impl CostFunction for OuterCost<'_> {
         // Outside [0, 1]: the clamped point's cost plus a distance penalty (bounds in the cost).
         let outside: f64 = x.iter().map(|v| (v - v.clamp(0.0, 1.0)).abs()).sum();
         let (_, a) = self.planner.optimise_rates(self.timing(x))?;
-        let n = self.planner.outer_evaluations.fetch_add(1, Ordering::Relaxed) + 1;
-        if self.planner.progress {
-            let best =
-                self.planner.best.lock().map(|b| b.as_ref().map_or(f64::NAN, |(_, a)| a.cost())).unwrap_or(f64::NAN);
-            eprint!(
-                "\rplan: {n} timings tried, {} flights simulated, best cost {best:.3}   ",
-                self.planner.simulations.load(Ordering::Relaxed)
-            );
-        }
         Ok(a.cost() + 1e5 * outside)
     }
+}
+
+/// Why the planner stopped.
+#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Termination {
+    /// No timing decision is free: only the rates were optimised.
+    RatesOnly,
+    /// Nelder–Mead's simplex shrank below its tolerance.
+    Converged,
+    /// Nelder–Mead used all its iterations.
+    MaxIterations,
+    /// Nelder–Mead stopped for another reason (argmin's words).
+    Other(String),
 }
 
 /// The planner's answer.
@@ -285,23 +290,23 @@ pub struct PlanResult {
     pub objective: f64,
     pub iterations: u64,
     pub evaluations: usize,
+    /// Why the outer loop stopped.
+    pub termination: Termination,
 }
 
-/// Plans a mission. `progress` prints a line on stderr as it goes (callers pass "stderr is a terminal
-/// and not --quiet").
-pub fn plan(mission: &Mission, progress: bool) -> Result<PlanResult, ZpbError> {
+/// Plans a mission, reporting the flights simulated to `progress`.
+pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, ZpbError> {
+    let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };
     let (olat, olon) = mission.drift_origin_deg();
     let planner = Planner {
         mission,
         plane: LocalPlane::new(olat, olon),
-        simulations: AtomicUsize::new(0),
+        simulations: Counter::new(progress, "plan", None, 10),
         best: Mutex::new(None),
-        progress,
-        outer_evaluations: AtomicUsize::new(0),
     };
     let dec = timing_decisions(mission);
     let free: Vec<usize> = (0..3).filter(|&i| dec[i].is_free()).collect();
-    let mut iterations = 0;
+    let (mut iterations, mut termination) = (0, Termination::RatesOnly);
     if free.is_empty() {
         planner.optimise_rates([mid(&dec[0]), mid(&dec[1]), mid(&dec[2])])?;
     } else {
@@ -314,54 +319,43 @@ pub fn plan(mission: &Mission, progress: bool) -> Result<PlanResult, ZpbError> {
             v[i] = 0.85;
             simplex.push(v);
         }
-        let solver = NelderMead::new(simplex).with_sd_tolerance(1e-3).map_err(|e| ZpbError::Invalid {
-            path: mission.file.name.clone(),
-            field: "decisions".into(),
-            value: "…".into(),
-            rule: format!("optimiser setup failed: {e}"),
-        })?;
+        let solver = NelderMead::new(simplex)
+            .with_sd_tolerance(1e-3)
+            .map_err(|e| fail(format!("optimiser setup failed: {e}")))?;
         let res =
             Executor::new(cost, solver).configure(|s| s.max_iters(MAX_OUTER_ITERS)).run().map_err(|e| match e
                 .downcast::<ZpbError>()
             {
                 Ok(z) => z,
-                Err(e) => ZpbError::Invalid {
-                    path: mission.file.name.clone(),
-                    field: "decisions".into(),
-                    value: "…".into(),
-                    rule: format!("optimiser failed: {e}"),
-                },
+                Err(e) => fail(format!("optimiser failed: {e}")),
             })?;
         iterations = res.state().iter;
+        termination = match &res.state().termination_status {
+            TerminationStatus::Terminated(argmin::core::TerminationReason::MaxItersReached) => {
+                Termination::MaxIterations
+            }
+            TerminationStatus::Terminated(argmin::core::TerminationReason::SolverConverged) => Termination::Converged,
+            other => Termination::Other(format!("{other:?}")),
+        };
     }
-    if progress {
-        eprintln!();
-    }
+    let evaluations = planner.simulations.count();
+    drop(planner.simulations);
     let best = planner.best.into_inner().unwrap_or_else(|e| e.into_inner());
-    let (controls, a) = best.ok_or_else(|| ZpbError::Invalid {
-        path: mission.file.name.clone(),
-        field: "decisions".into(),
-        value: "…".into(),
-        rule: "no flight was simulated".into(),
-    })?;
+    let (controls, a) = best.ok_or_else(|| fail("no flight was simulated".into()))?;
     Ok(PlanResult {
         mission: mission.file.name.clone(),
         strategy: controls.strategy(mission),
         binding: a
             .binding()
             .iter()
-            .map(|r| format!("{} (limit {}, value {:.3}, margin {:.3})", r.name, r.limit, r.value, r.margin))
+            .map(|r| format!("{} (limit {}, value {:.3}, margin {:.3})", r.kind.as_str(), r.limit, r.value, r.margin))
             .collect(),
         feasible: a.feasible,
         objective: a.objective,
         requirements: a.requirements,
         summary: a.summary,
         iterations,
-        evaluations: planner.simulations.into_inner(),
+        evaluations,
+        termination,
     })
-}
-
-/// True when progress lines should be printed: stderr is a terminal and the user did not ask for quiet.
-pub fn progress_wanted(quiet: bool) -> bool {
-    !quiet && std::io::stderr().is_terminal()
 }

@@ -7,7 +7,7 @@
 //! airspace (a second-order cone for a circle, half-planes for a polygon's convex hull). The drift
 //! norm is an epigraph variable t with (t, p0 + J_p Δ) in a second-order cone.
 
-use crate::planner::airspace::ConvexAirspace;
+use crate::environment::airspace::ConvexAirspace;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{DefaultSettingsBuilder, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 use nalgebra::{DMatrix, DVector};

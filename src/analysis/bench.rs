@@ -1,0 +1,49 @@
+//! Timing of the baseline flight, shared by `zpb bench` and `cargo bench`.
+
+use crate::{simulate, Scenario, SimOptions, Strategy, ZpbError};
+use std::time::Instant;
+
+/// Result of timing repeated baseline flights.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BenchReport {
+    pub runs: usize,
+    pub mean_ms: f64,
+    pub median_ms: f64,
+    pub min_ms: f64,
+    pub max_ms: f64,
+    pub flight_time_h: f64,
+    pub rhs_evaluations: usize,
+    pub accepted_steps: usize,
+}
+
+/// Flies the embedded paper baseline `runs` times (after one warm-up) on this thread.
+pub fn time_baseline(runs: usize) -> Result<BenchReport, ZpbError> {
+    time_scenario(&Scenario::embedded_default(), runs)
+}
+
+/// Flies `scenario` uncontrolled `runs` times (after one warm-up) on this thread.
+pub fn time_scenario(scenario: &Scenario, runs: usize) -> Result<BenchReport, ZpbError> {
+    let strategy = Strategy::None {};
+    let opts = SimOptions::default();
+    let warm = simulate(&scenario.setup, &strategy, &opts)?;
+    let mut times = Vec::with_capacity(runs);
+    for _ in 0..runs.max(1) {
+        let t0 = Instant::now();
+        let f = simulate(&scenario.setup, &strategy, &opts)?;
+        times.push(t0.elapsed().as_secs_f64() * 1e3);
+        std::hint::black_box(f);
+    }
+    let n = times.len() as f64;
+    let mut sorted = times.clone();
+    sorted.sort_by(f64::total_cmp);
+    Ok(BenchReport {
+        runs: times.len(),
+        mean_ms: times.iter().sum::<f64>() / n,
+        median_ms: sorted[sorted.len() / 2],
+        min_ms: times.iter().copied().fold(f64::MAX, f64::min),
+        max_ms: times.iter().copied().fold(f64::MIN, f64::max),
+        flight_time_h: warm.final_time_s / 3600.0,
+        rhs_evaluations: warm.rhs_evaluations,
+        accepted_steps: warm.accepted_steps,
+    })
+}

@@ -1,0 +1,10 @@
+//! Monte Carlo dispersion of a planned flight: what spread of landing points, speeds and times to
+//! expect when the inputs are uncertain.
+
+pub mod run;
+pub mod sample;
+pub mod stats;
+
+pub use run::{run, run_one, Report, RunResult};
+pub use sample::perturbed;
+pub use stats::{footprint, percentiles, Ellipse, Footprint, Percentiles};

@@ -1,0 +1,131 @@
+//! Flying the dispersed runs of a mission's strategy and reporting them.
+
+use crate::analysis::montecarlo::sample::perturbed;
+use crate::analysis::montecarlo::stats::{footprint, percentiles, Footprint, Percentiles};
+use crate::config::dispersions::Dispersions;
+use crate::config::mission::Mission;
+use crate::control::strategy::Strategy;
+use crate::error::ZpbError;
+use crate::planner::assess::{assess, RequirementKind};
+use crate::progress::{Counter, Observer};
+use crate::sim::flight::{simulate, FlightOutcome, SimOptions};
+use crate::sim::summary::Summary;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// One run's result.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunResult {
+    pub run: u64,
+    pub outcome: FlightOutcome,
+    pub landing_lat_deg: Option<f64>,
+    pub landing_lon_deg: Option<f64>,
+    pub landing_speed_m_s: Option<f64>,
+    pub flight_time_s: f64,
+    pub ballast_left_kg: f64,
+    /// Smallest airspace clearance over the trajectory, km (negative: it left the airspace).
+    pub airspace_clearance_km: f64,
+    pub feasible: bool,
+    pub cost: f64,
+}
+
+/// Flies run `run` and judges it against the mission.
+pub fn run_one(
+    mission: &Mission,
+    strategy: &Strategy,
+    d: &Dispersions,
+    seed: u64,
+    run: u64,
+) -> Result<(RunResult, Summary), ZpbError> {
+    let (sc, st) = perturbed(&mission.scenario, strategy, d, seed, run);
+    let flight = simulate(&sc.setup, &st, &SimOptions::default())?;
+    let summary = Summary::new(&sc.setup, &flight)?;
+    let a = assess(mission, &flight, summary.clone());
+    let clearance = a.requirement(RequirementKind::AirspaceClearanceKm).value;
+    Ok((
+        RunResult {
+            run,
+            outcome: summary.outcome,
+            landing_lat_deg: summary.landing_lat_deg,
+            landing_lon_deg: summary.landing_lon_deg,
+            landing_speed_m_s: summary.landing_speed_m_s,
+            flight_time_s: summary.flight_time_s,
+            ballast_left_kg: summary.ballast_final_kg,
+            airspace_clearance_km: clearance,
+            feasible: a.feasible,
+            cost: a.cost(),
+        },
+        summary,
+    ))
+}
+
+/// The Monte Carlo report.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Report {
+    pub mission: String,
+    pub runs: usize,
+    pub seed: u64,
+    pub dispersions: Dispersions,
+    pub strategy: Strategy,
+    pub outcomes: std::collections::BTreeMap<String, usize>,
+    pub footprint: Option<Footprint>,
+    /// Fraction of runs whose whole trajectory stayed inside the airspace.
+    pub probability_inside_airspace: f64,
+    /// Fraction of runs meeting every requirement.
+    pub probability_feasible: f64,
+    pub landing_speed_m_s: Option<Percentiles>,
+    pub flight_time_s: Option<Percentiles>,
+    pub ballast_left_kg: Option<Percentiles>,
+    /// The five runs with the highest mission cost; replay one with `--replay RUN --seed SEED`.
+    pub worst_runs: Vec<RunResult>,
+    #[serde(skip)]
+    pub results: Vec<RunResult>,
+}
+
+/// Flies `runs` dispersed runs of `strategy` for `mission`.
+pub fn run(
+    mission: &Mission,
+    strategy: &Strategy,
+    d: &Dispersions,
+    runs: usize,
+    seed: u64,
+    progress: &dyn Observer,
+) -> Result<Report, ZpbError> {
+    d.validate(&mission.path)?;
+    let done = Counter::new(progress, "montecarlo runs", Some(runs), 10);
+    let results: Vec<RunResult> = (0..runs as u64)
+        .into_par_iter()
+        .map(|k| {
+            let r = run_one(mission, strategy, d, seed, k).map(|(r, _)| r);
+            done.tick(String::new);
+            r
+        })
+        .collect::<Result<_, _>>()?;
+    drop(done);
+    let mut outcomes = std::collections::BTreeMap::new();
+    for r in &results {
+        *outcomes.entry(r.outcome.as_str().to_string()).or_insert(0) += 1;
+    }
+    let points: Vec<(f64, f64)> =
+        results.iter().filter_map(|r| Some((r.landing_lat_deg?, r.landing_lon_deg?))).collect();
+    let frac = |f: &dyn Fn(&RunResult) -> bool| results.iter().filter(|r| f(r)).count() as f64 / runs.max(1) as f64;
+    let mut worst = results.clone();
+    worst.sort_by(|a, b| b.cost.total_cmp(&a.cost).then(a.run.cmp(&b.run)));
+    worst.truncate(5);
+    Ok(Report {
+        mission: mission.file.name.clone(),
+        runs,
+        seed,
+        dispersions: d.clone(),
+        strategy: strategy.clone(),
+        outcomes,
+        footprint: footprint(&points),
+        probability_inside_airspace: frac(&|r| r.airspace_clearance_km >= 0.0),
+        probability_feasible: frac(&|r| r.feasible),
+        landing_speed_m_s: percentiles(results.iter().filter_map(|r| r.landing_speed_m_s)),
+        flight_time_s: percentiles(results.iter().map(|r| r.flight_time_s)),
+        ballast_left_kg: percentiles(results.iter().map(|r| r.ballast_left_kg)),
+        worst_runs: worst,
+        results,
+    })
+}

@@ -1,0 +1,66 @@
+//! The perturbed inputs of one Monte Carlo run.
+//!
+//! Run k draws its perturbations from ChaCha8 seeded with the run seed and stream k, in a fixed order,
+//! so each run depends only on (seed, k): the same numbers with one thread and with many, and any
+//! run can be replayed alone. Normal deviates come from the Box–Muller transform.
+
+use crate::config::dispersions::Dispersions;
+use crate::config::scenario::Scenario;
+use crate::control::strategy::Strategy;
+use crate::environment::sun::SunEphemeris;
+use crate::environment::WindPerturbation;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Normal deviates from a run's stream (Box–Muller).
+struct Normals(ChaCha8Rng);
+
+impl Normals {
+    fn for_run(seed: u64, run: u64) -> Self {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        rng.set_stream(run);
+        Self(rng)
+    }
+    fn next(&mut self) -> f64 {
+        let u1: f64 = 1.0 - self.0.random::<f64>(); // (0, 1]
+        let u2: f64 = self.0.random::<f64>();
+        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+    }
+}
+
+/// The scenario and strategy of run `run` (perturbations drawn in a fixed order).
+pub fn perturbed(
+    scenario: &Scenario,
+    strategy: &Strategy,
+    d: &Dispersions,
+    seed: u64,
+    run: u64,
+) -> (Scenario, Strategy) {
+    let mut n = Normals::for_run(seed, run);
+    let mut sc = scenario.clone();
+    let helium = sc.setup.initial.helium_mass_kg;
+    sc.setup.initial.helium_mass_kg = (helium + d.helium_mass_sd_kg * n.next()).max(0.01 * helium);
+    let delay = (d.launch_delay_sd_s * n.next()).abs();
+    let env = &mut sc.setup.environment;
+    if delay > 0.0 {
+        env.launch_time = env.launch_time.plus_seconds(delay);
+        env.sun = SunEphemeris::new(env.sun.model(), env.launch_time, sc.setup.time_limit_s);
+    }
+    let speed_scale = (1.0 + d.wind_speed_scale_sd * n.next()).max(0.0);
+    let rotation_rad = (d.wind_direction_sd_deg * n.next()).to_radians();
+    let nbands = (40_000.0 / d.wind_band_m).ceil() as usize;
+    let bands = (0..nbands)
+        .map(|_| {
+            ((1.0 + d.wind_band_speed_sd * n.next()).max(0.0), (d.wind_band_direction_sd_deg * n.next()).to_radians())
+        })
+        .collect();
+    env.wind_perturbation = Some(WindPerturbation { speed_scale, rotation_rad, band_m: d.wind_band_m, bands });
+    sc.setup.scales.drag = (1.0 + d.drag_scale_sd * n.next()).max(0.1);
+    let o = &mut sc.setup.system.optics;
+    o.solar_absorptivity =
+        (o.solar_absorptivity + d.solar_absorptivity_sd * n.next()).clamp(0.0, 1.0 - o.solar_transmissivity);
+    o.ir_emissivity = (o.ir_emissivity + d.ir_emissivity_sd * n.next()).clamp(0.01, 1.0);
+    sc.setup.system.valve_coefficient *= (1.0 + d.valve_coefficient_sd * n.next()).max(0.0);
+    let ballast = (1.0 + d.ballast_rate_sd * n.next()).max(0.0);
+    (sc, strategy.with_ballast_scaled(ballast))
+}

@@ -1,0 +1,174 @@
+//! The weather profile a flight will see, for checking data before a flight (`zpb weather`):
+//! the levels of a sounding or of a GFS column as the simulator interpolates them.
+
+use crate::config::validate::{read_bytes, read_text};
+use crate::config::weather_source::{MAX_GRIB_BYTES, MAX_SOUNDING_BYTES};
+use crate::environment::time::UtcInstant;
+use crate::environment::weather::gfs::GfsField;
+use crate::environment::weather::sounding::{speed_and_direction_from, Sounding, SoundingFormat};
+use crate::environment::wind::WindProfile;
+use crate::error::ZpbError;
+use serde::Serialize;
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ProfileRow {
+    pub altitude_m: f64,
+    pub pressure_pa: Option<f64>,
+    #[serde(rename = "temperature_K")]
+    pub temperature_k: Option<f64>,
+    pub u_m_s: Option<f64>,
+    pub v_m_s: Option<f64>,
+    pub speed_m_s: Option<f64>,
+    /// Meteorological direction: where the wind blows from, degrees.
+    pub direction_from_deg: Option<f64>,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Profile {
+    pub source: String,
+    pub station: String,
+    pub time_utc: Option<String>,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub rows: Vec<ProfileRow>,
+    pub notes: Vec<String>,
+}
+
+/// The profile of a GFS GRIB2 file at a point and time: one row per isobaric level, with the level's
+/// height at the point (bilinear between grid points) and its temperature and wind.
+pub fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
+    let invalid = |field: &str, value: String, rule: String| ZpbError::Invalid {
+        path: path.into(),
+        field: field.into(),
+        value,
+        rule,
+    };
+    if !(lat_deg.is_finite() && lat_deg.abs() <= 90.0 && lon_deg.is_finite()) {
+        return Err(invalid(
+            "--lat/--lon",
+            format!("{lat_deg}, {lon_deg}"),
+            "latitude must be in [-90, 90] and longitude finite".into(),
+        ));
+    }
+    let bytes = read_bytes(path, "GRIB2", MAX_GRIB_BYTES)?;
+    let field =
+        GfsField::from_files(vec![(path.to_string(), bytes)]).map_err(|e| invalid("file", path.into(), e.message))?;
+    if !field.covers(lat_deg, lon_deg) {
+        return Err(invalid("--lat/--lon", format!("{lat_deg}, {lon_deg}"), "outside the file's grid".into()));
+    }
+    let (t0, t1) = field.time_span_unix_s();
+    let t = match time_utc {
+        Some(s) => UtcInstant::parse(s).map_err(|e| invalid("--time", s.into(), e.reason))?.unix_seconds(),
+        None => t0,
+    };
+    let mut notes = Vec::new();
+    if t < t0 || t > t1 {
+        notes.push(format!(
+            "the file is valid {} to {}; the nearest forecast is shown",
+            UtcInstant::from_unix_seconds(t0),
+            UtcInstant::from_unix_seconds(t1)
+        ));
+    }
+    let rows = field
+        .levels_at(t, lat_deg, lon_deg)
+        .into_iter()
+        .map(|(p, z, tk, u, v)| {
+            let (speed, from) = speed_and_direction_from(u, v);
+            ProfileRow {
+                altitude_m: z,
+                pressure_pa: Some(p),
+                temperature_k: Some(tk),
+                u_m_s: Some(u),
+                v_m_s: Some(v),
+                speed_m_s: Some(speed),
+                direction_from_deg: Some(from),
+            }
+        })
+        .collect();
+    Ok(Profile {
+        source: path.to_string(),
+        station: "GFS".into(),
+        time_utc: Some(UtcInstant::from_unix_seconds(t.clamp(t0, t1)).to_string()),
+        latitude_deg: lat_deg,
+        longitude_deg: lon_deg,
+        rows,
+        notes,
+    })
+}
+
+/// True when the file starts with the GRIB indicator.
+pub fn is_grib(path: &str) -> bool {
+    std::fs::File::open(path)
+        .and_then(|mut f| {
+            let mut magic = [0u8; 4];
+            std::io::Read::read_exact(&mut f, &mut magic).map(|_| &magic == b"GRIB")
+        })
+        .unwrap_or(false)
+}
+
+/// The profile of a sounding file as the simulator will use it: at every level with a height, the
+/// interpolated wind and (where the sounding has enough thermodynamic levels) pressure and
+/// temperature.
+pub fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
+    let text = read_text(path, "sounding", MAX_SOUNDING_BYTES)?;
+    let invalid = |field: &str, value: &str, rule: String| ZpbError::Invalid {
+        path: path.into(),
+        field: field.into(),
+        value: value.into(),
+        rule,
+    };
+    let format = if path.to_lowercase().ends_with(".csv") {
+        SoundingFormat::WyomingCsv
+    } else if text.starts_with('#') {
+        SoundingFormat::Igra2
+    } else {
+        return Err(invalid("file", path, "not a sounding: expected a University of Wyoming CSV (.csv) or an IGRA2 data file (header lines starting with `#`)".into()));
+    };
+    let select = match time_utc {
+        Some(t) => Some(UtcInstant::parse(t).map_err(|e| invalid("--time", t, e.reason))?),
+        None => None,
+    };
+    let s = Sounding::parse(&text, format, path, select).map_err(|e| invalid("file", path, e.message))?;
+    let wind = s.wind_table().ok().map(WindProfile::Table);
+    let atm = s.atmosphere().ok();
+    let mut rows: Vec<ProfileRow> = s
+        .levels
+        .iter()
+        .filter_map(|l| l.altitude_m)
+        .map(|z| {
+            let w = wind.as_ref().map(|w| w.at(z));
+            let a = atm.as_ref().map(|a| a.at(z));
+            let sd = w.map(|w| speed_and_direction_from(w.east_m_s, w.north_m_s));
+            ProfileRow {
+                altitude_m: z,
+                pressure_pa: a.map(|a| a.pressure_pa),
+                temperature_k: a.map(|a| a.temperature_k),
+                u_m_s: w.map(|w| w.east_m_s),
+                v_m_s: w.map(|w| w.north_m_s),
+                speed_m_s: sd.map(|x| x.0),
+                direction_from_deg: sd.map(|x| x.1),
+            }
+        })
+        .collect();
+    rows.sort_by(|a, b| a.altitude_m.total_cmp(&b.altitude_m));
+    rows.dedup_by(|b, a| b.altitude_m <= a.altitude_m);
+    let k = s.skipped;
+    let notes = vec![format!(
+        "{} levels read; missing values skipped: {} pressure, {} height, {} temperature, {} wind; {} levels dropped from the atmosphere (pressure not falling with height)",
+        s.levels.len(),
+        k.pressure,
+        k.height,
+        k.temperature,
+        k.wind,
+        atm.as_ref().map_or(0, |a| a.dropped_levels)
+    )];
+    Ok(Profile {
+        source: path.to_string(),
+        station: s.station.clone(),
+        time_utc: s.time.map(|t| t.to_string()),
+        latitude_deg: s.latitude_deg,
+        longitude_deg: s.longitude_deg,
+        rows,
+        notes,
+    })
+}

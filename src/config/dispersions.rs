@@ -1,0 +1,93 @@
+//! Monte Carlo dispersions of a mission: one-sigma uncertainties of the inputs.
+
+use crate::config::validate::{Interval, Validator};
+use crate::error::ZpbError;
+use serde::{Deserialize, Serialize};
+
+/// One-sigma dispersions. Every field may be left out of a mission file; the defaults are listed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Dispersions {
+    /// Initial helium mass, kg (default 3 kg, about 0.5 % of the fill).
+    pub helium_mass_sd_kg: f64,
+    /// Launch delay, s: the delay is |N(0, sd)| (default 600 s).
+    pub launch_delay_sd_s: f64,
+    /// Wind speed scale for the whole flight, relative (default 0.10).
+    pub wind_speed_scale_sd: f64,
+    /// Wind direction offset for the whole flight, degrees (default 10°).
+    pub wind_direction_sd_deg: f64,
+    /// Height of the altitude bands with their own extra wind dispersion, m (default 2000 m).
+    pub wind_band_m: f64,
+    /// Extra wind speed scale per band, relative (default 0.05).
+    pub wind_band_speed_sd: f64,
+    /// Extra wind direction offset per band, degrees (default 5°).
+    pub wind_band_direction_sd_deg: f64,
+    /// Drag coefficient scale, relative (default 0.05).
+    pub drag_scale_sd: f64,
+    /// Film solar absorptivity, absolute (default 0.02).
+    pub solar_absorptivity_sd: f64,
+    /// Film infrared emissivity, absolute (default 0.02).
+    pub ir_emissivity_sd: f64,
+    /// Valve discharge coefficient, relative (default 0.05).
+    pub valve_coefficient_sd: f64,
+    /// Ballast flow rate error, relative (default 0.02).
+    pub ballast_rate_sd: f64,
+}
+
+impl Default for Dispersions {
+    fn default() -> Self {
+        Self {
+            helium_mass_sd_kg: 3.0,
+            launch_delay_sd_s: 600.0,
+            wind_speed_scale_sd: 0.10,
+            wind_direction_sd_deg: 10.0,
+            wind_band_m: 2000.0,
+            wind_band_speed_sd: 0.05,
+            wind_band_direction_sd_deg: 5.0,
+            drag_scale_sd: 0.05,
+            solar_absorptivity_sd: 0.02,
+            ir_emissivity_sd: 0.02,
+            valve_coefficient_sd: 0.05,
+            ballast_rate_sd: 0.02,
+        }
+    }
+}
+
+impl Dispersions {
+    /// No dispersion at all (every run is the nominal flight).
+    pub fn none() -> Self {
+        Self::default().scaled(0.0)
+    }
+
+    /// Every standard deviation multiplied by `factor` (the band height kept).
+    pub fn scaled(&self, factor: f64) -> Self {
+        Self {
+            helium_mass_sd_kg: self.helium_mass_sd_kg * factor,
+            launch_delay_sd_s: self.launch_delay_sd_s * factor,
+            wind_speed_scale_sd: self.wind_speed_scale_sd * factor,
+            wind_direction_sd_deg: self.wind_direction_sd_deg * factor,
+            wind_band_m: self.wind_band_m,
+            wind_band_speed_sd: self.wind_band_speed_sd * factor,
+            wind_band_direction_sd_deg: self.wind_band_direction_sd_deg * factor,
+            drag_scale_sd: self.drag_scale_sd * factor,
+            solar_absorptivity_sd: self.solar_absorptivity_sd * factor,
+            ir_emissivity_sd: self.ir_emissivity_sd * factor,
+            valve_coefficient_sd: self.valve_coefficient_sd * factor,
+            ballast_rate_sd: self.ballast_rate_sd * factor,
+        }
+    }
+
+    /// Checks every value (finite, ≥ 0; band height ≥ 100 m); the error names the file and field.
+    pub fn validate(&self, path: &str) -> Result<(), ZpbError> {
+        let v = Validator { path };
+        let fields = serde_json::to_value(self).unwrap_or_default();
+        for (k, x) in fields.as_object().into_iter().flatten() {
+            let x = x.as_f64().unwrap_or(f64::NAN);
+            if !(x.is_finite() && x >= 0.0) {
+                return Err(v.fail(&format!("dispersions.{k}"), x, "must be a finite standard deviation >= 0"));
+            }
+        }
+        v.range("dispersions.wind_band_m", self.wind_band_m, Interval::closed(100.0, 1.0e5), "m")?;
+        Ok(())
+    }
+}

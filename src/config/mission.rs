@@ -1,0 +1,313 @@
+//! Mission files: a scenario, the operators' requirements, and which control decisions are free.
+
+use crate::config::dispersions::Dispersions;
+use crate::config::scenario::Scenario;
+use crate::config::scenario_file::ScenarioFile;
+use crate::config::validate::{read_file, read_json, Interval, Validator};
+use crate::environment::airspace::{Airspace, AirspaceFile};
+use crate::error::ZpbError;
+use crate::paper::PaperMission;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// A decision variable: fixed, or free within bounds.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum Decision {
+    Fixed(f64),
+    /// [lower, upper]
+    Free([f64; 2]),
+}
+
+impl Decision {
+    pub fn bounds(&self) -> [f64; 2] {
+        match *self {
+            Decision::Fixed(v) => [v, v],
+            Decision::Free(b) => b,
+        }
+    }
+    pub fn is_free(&self) -> bool {
+        matches!(self, Decision::Free(_))
+    }
+}
+
+/// How the valve is closed.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum ValveClose {
+    /// When descending through this altitude (m).
+    AltitudeM(Decision),
+    /// After this many seconds open.
+    DurationS(Decision),
+}
+
+/// The ballast flow once the drop starts.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum BallastRate {
+    /// One rate (kg/s) from the drop altitude to the ground.
+    Constant(Decision),
+    /// Up to 8 bands: the first from the drop altitude down to `lower_edges_m[0]`, the next down to
+    /// `lower_edges_m[1]`, …, the last to the ground; one rate per band.
+    Bands { lower_edges_m: Vec<f64>, rates_kg_s: Vec<Decision> },
+}
+
+impl BallastRate {
+    pub fn rates(&self) -> Vec<Decision> {
+        match self {
+            BallastRate::Constant(d) => vec![*d],
+            BallastRate::Bands { rates_kg_s, .. } => rates_kg_s.clone(),
+        }
+    }
+    pub fn lower_edges_m(&self) -> &[f64] {
+        match self {
+            BallastRate::Constant(_) => &[],
+            BallastRate::Bands { lower_edges_m, .. } => lower_edges_m,
+        }
+    }
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Decisions {
+    /// Valve opening, seconds after float is reached.
+    pub valve_open_after_float_s: Decision,
+    pub valve_close: ValveClose,
+    /// Start of the ballast drop when descending through this altitude (m).
+    pub ballast_drop_altitude_m: Decision,
+    pub ballast_rate: BallastRate,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Requirements {
+    /// Minimum time at float altitude (from float reached until 500 m below it), s.
+    pub min_float_s: f64,
+    /// The whole trajectory must stay inside.
+    pub airspace: AirspaceFile,
+    pub max_landing_speed_m_s: f64,
+    /// Ballast carried (part of the suspended mass), kg; replaces the scenario's value.
+    pub ballast_kg: f64,
+    pub max_flight_time_s: f64,
+}
+
+/// Where drift is measured from.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case", deny_unknown_fields)]
+pub enum DriftFrom {
+    Launch,
+    Point { lat_deg: f64, lon_deg: f64 },
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Objective {
+    /// Weight on the landing distance from `drift_from`, per km.
+    pub drift_weight_per_km: f64,
+    /// Weight on the squared landing speed, per (m/s)².
+    pub landing_speed_weight: f64,
+    pub drift_from: DriftFrom,
+}
+
+/// The scenario: a path relative to the mission file, or the scenario itself.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum ScenarioRef {
+    Path(String),
+    Inline(Box<ScenarioFile>),
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MissionFile {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    pub scenario: ScenarioRef,
+    pub requirements: Requirements,
+    pub decisions: Decisions,
+    pub objective: Objective,
+    /// Dispersions for `zpb montecarlo` (optional; defaults in [`Dispersions`]).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dispersions: Option<Dispersions>,
+    /// The paper's Table 2 mission this file reproduces (for comparison tables; not used by the
+    /// planner).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub paper_mission: Option<PaperMission>,
+}
+
+/// A validated mission.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Mission {
+    pub file: MissionFile,
+    /// Where the file came from (for messages).
+    pub path: String,
+    /// The scenario with the mission's ballast.
+    pub scenario: Scenario,
+    pub airspace: Airspace,
+}
+
+impl Mission {
+    pub fn from_path(path: &str) -> Result<Self, ZpbError> {
+        let text = read_file(path)?;
+        let file: MissionFile = read_json(path, &text, "mission")?;
+        let base = Path::new(path).parent().unwrap_or(Path::new("."));
+        Self::from_file(path, file, base)
+    }
+
+    /// Validates a mission; a scenario path is resolved against `base`.
+    pub fn from_file(path: &str, file: MissionFile, base: &Path) -> Result<Self, ZpbError> {
+        let v = Validator { path };
+        let (mut scen, scen_base) = match &file.scenario {
+            ScenarioRef::Path(p) => {
+                let full = base.join(p);
+                let text = read_file(&full.to_string_lossy())?;
+                let parsed = read_json::<ScenarioFile>(&full.to_string_lossy(), &text, "scenario")?;
+                (parsed, full.parent().unwrap_or(base).to_path_buf())
+            }
+            ScenarioRef::Inline(f) => ((**f).clone(), base.to_path_buf()),
+        };
+        let r = &file.requirements;
+        check_requirements(&v, r, scen.payload.suspended_mass_kg)?;
+        let airspace = Airspace::new(&r.airspace).map_err(|e| v.fail("requirements.airspace", "…", e.to_string()))?;
+        scen.payload.ballast_kg = r.ballast_kg;
+        scen.time_limit_s = scen.time_limit_s.max(r.max_flight_time_s * 1.5);
+        let scenario = Scenario::from_file_in(path, scen, &scen_base)?;
+        check_decisions(&v, &file.decisions, r, scenario.file.ground.elevation_m)?;
+        check_objective(&v, &file.objective)?;
+        if let Some(d) = &file.dispersions {
+            d.validate(path)?;
+        }
+        Ok(Self { file, path: path.to_string(), scenario, airspace })
+    }
+
+    /// The point drift is measured from, degrees.
+    pub fn drift_origin_deg(&self) -> (f64, f64) {
+        match self.file.objective.drift_from {
+            DriftFrom::Launch => self.scenario.launch_deg(),
+            DriftFrom::Point { lat_deg, lon_deg } => (lat_deg, lon_deg),
+        }
+    }
+
+    /// The mission's dispersions (the documented defaults where the file gives none).
+    pub fn dispersions(&self) -> Dispersions {
+        self.file.dispersions.clone().unwrap_or_default()
+    }
+}
+
+fn check_requirements(v: &Validator<'_>, r: &Requirements, suspended_mass_kg: f64) -> Result<(), ZpbError> {
+    v.range("requirements.min_float_s", r.min_float_s, Interval::closed(0.0, 86_400.0), "s")?;
+    v.positive("requirements.max_landing_speed_m_s", r.max_landing_speed_m_s, 50.0, "m/s")?;
+    v.positive("requirements.max_flight_time_s", r.max_flight_time_s, 30.0 * 86_400.0, "s")?;
+    v.range(
+        "requirements.ballast_kg",
+        r.ballast_kg,
+        Interval::right_open(0.0, suspended_mass_kg),
+        "kg (part of the suspended mass)",
+    )?;
+    Ok(())
+}
+
+/// A decision's bounds must be ordered and inside [lo, hi]; a free one needs room.
+fn check_decision(
+    v: &Validator<'_>,
+    field: &str,
+    dec: &Decision,
+    lo: f64,
+    hi: f64,
+    unit: &str,
+) -> Result<(), ZpbError> {
+    let [a, b] = dec.bounds();
+    if !(a.is_finite() && b.is_finite() && a >= lo && b <= hi && a <= b) {
+        return Err(v.fail(
+            field,
+            format!("[{a}, {b}]"),
+            format!("bounds must be ordered and within [{lo}, {hi}] {unit}"),
+        ));
+    }
+    if dec.is_free() && a == b {
+        return Err(v.fail(
+            field,
+            format!("[{a}, {b}]"),
+            "a free variable needs lower < upper (use `fixed` for one value)",
+        ));
+    }
+    Ok(())
+}
+
+fn check_decisions(v: &Validator<'_>, d: &Decisions, r: &Requirements, ground_m: f64) -> Result<(), ZpbError> {
+    check_decision(v, "decisions.valve_open_after_float_s", &d.valve_open_after_float_s, 0.0, 86_400.0, "s")?;
+    if d.valve_open_after_float_s.bounds()[0] < r.min_float_s {
+        return Err(v.fail(
+            "decisions.valve_open_after_float_s",
+            format!("{:?}", d.valve_open_after_float_s.bounds()),
+            format!("must not open before the required float of {} s", r.min_float_s),
+        ));
+    }
+    match &d.valve_close {
+        ValveClose::AltitudeM(z) => check_decision(v, "decisions.valve_close.altitude_m", z, 0.0, 40_000.0, "m")?,
+        ValveClose::DurationS(s) => check_decision(v, "decisions.valve_close.duration_s", s, 1.0, 86_400.0, "s")?,
+    }
+    check_decision(v, "decisions.ballast_drop_altitude_m", &d.ballast_drop_altitude_m, 0.0, 40_000.0, "m")?;
+    let rates = d.ballast_rate.rates();
+    let edges = d.ballast_rate.lower_edges_m();
+    if rates.is_empty() || rates.len() > 8 {
+        return Err(v.fail("decisions.ballast_rate.rates_kg_s", rates.len(), "needs 1 to 8 bands"));
+    }
+    if rates.len() != edges.len() + 1 {
+        return Err(v.fail(
+            "decisions.ballast_rate.lower_edges_m",
+            edges.len(),
+            format!("{} rates need {} lower edges (the last band reaches the ground)", rates.len(), rates.len() - 1),
+        ));
+    }
+    let top = d.ballast_drop_altitude_m.bounds()[0];
+    for (k, w) in edges.windows(2).enumerate() {
+        if w[1] >= w[0] {
+            return Err(v.fail(
+                &format!("decisions.ballast_rate.lower_edges_m[{}]", k + 1),
+                w[1],
+                "edges must decrease downward",
+            ));
+        }
+    }
+    if let Some(&e) = edges.first() {
+        if e >= top {
+            return Err(v.fail(
+                "decisions.ballast_rate.lower_edges_m[0]",
+                e,
+                format!("must be below the lowest drop altitude {top} m"),
+            ));
+        }
+    }
+    if let Some(&e) = edges.last() {
+        if e <= ground_m {
+            return Err(v.fail("decisions.ballast_rate.lower_edges_m", e, "the lowest edge must be above the ground"));
+        }
+    }
+    for (k, rate) in rates.iter().enumerate() {
+        check_decision(v, &format!("decisions.ballast_rate[{k}]"), rate, 0.0, 50.0, "kg/s")?;
+    }
+    Ok(())
+}
+
+fn check_objective(v: &Validator<'_>, o: &Objective) -> Result<(), ZpbError> {
+    for (f, w) in [
+        ("objective.drift_weight_per_km", o.drift_weight_per_km),
+        ("objective.landing_speed_weight", o.landing_speed_weight),
+    ] {
+        if !(w.is_finite() && w >= 0.0) {
+            return Err(v.fail(f, w, "must be a finite weight >= 0"));
+        }
+    }
+    if let DriftFrom::Point { lat_deg, lon_deg } = o.drift_from {
+        if !(lat_deg.abs() <= 89.0 && (-180.0..360.0).contains(&lon_deg)) {
+            return Err(v.fail(
+                "objective.drift_from.point",
+                format!("[{lat_deg}, {lon_deg}]"),
+                "latitude must be in [-89, 89], longitude in [-180, 360)",
+            ));
+        }
+    }
+    Ok(())
+}

@@ -1,0 +1,310 @@
+//! Scenarios: a scenario file validated once into the flight problem the simulator trusts, with the
+//! folder its relative file names start from.
+
+use crate::balloon::dynamics::DragModel;
+use crate::balloon::heat::FilmOptics;
+use crate::balloon::system::{BalloonParameters, BalloonSystem};
+use crate::config::scenario_file::{AtmosphereFile, ScenarioFile, WindFile};
+use crate::config::validate::{read_file, read_json, Interval, Validator};
+use crate::config::weather_source::{load_sounding, GfsCache};
+use crate::environment::atmosphere::Ussa1976;
+use crate::environment::sun::SunEphemeris;
+use crate::environment::time::UtcInstant;
+use crate::environment::weather::sounding::BLEND_DEPTH_M;
+use crate::environment::wind::{WindProfile, WindTable};
+use crate::environment::{Atmosphere, Environment, Ground, Wind};
+use crate::error::ZpbError;
+use crate::sim::setup::{FlightSetup, TermScales};
+use crate::sim::state::FlightState;
+use std::path::{Path, PathBuf};
+
+/// The paper's Table 1 scenario, built into the binary.
+pub const EMBEDDED_PAPER_TABLE1: &str = include_str!("../../scenarios/paper-table1.json");
+
+/// Longest flight a scenario may ask for, s (30 days).
+pub const MAX_TIME_LIMIT_S: f64 = 30.0 * 86_400.0;
+
+/// A validated scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scenario {
+    pub file: ScenarioFile,
+    /// Where the file came from (for messages).
+    pub path: String,
+    /// The folder the file's relative paths (soundings, GRIB2) start from.
+    pub base_dir: PathBuf,
+    /// The flight problem: balloon, environment, initial state, time limit.
+    pub setup: FlightSetup,
+    /// Things worth telling the user about the inputs (missing sounding values skipped, …).
+    pub notes: Vec<String>,
+}
+
+impl Scenario {
+    /// Reads and validates a scenario file.
+    pub fn from_path(path: &str) -> Result<Self, ZpbError> {
+        Self::from_json(path, &read_file(path)?)
+    }
+
+    /// The paper's Table 1 scenario (embedded copy of `scenarios/paper-table1.json`).
+    pub fn embedded_default() -> Self {
+        Self::from_json("<embedded paper-table1.json>", EMBEDDED_PAPER_TABLE1)
+            .expect("the embedded scenario is valid (checked by a test)")
+    }
+
+    /// Parses and validates scenario JSON; `path` names the source in messages, and files the scenario
+    /// names (soundings) are looked up relative to its folder.
+    pub fn from_json(path: &str, text: &str) -> Result<Self, ZpbError> {
+        let file: ScenarioFile = read_json(path, text, "scenario")?;
+        Self::from_file_in(path, file, Path::new(path).parent().unwrap_or(Path::new(".")))
+    }
+
+    /// Validates a parsed scenario (relative file names from the working directory).
+    pub fn from_file(path: &str, f: ScenarioFile) -> Result<Self, ZpbError> {
+        Self::from_file_in(path, f, Path::new("."))
+    }
+
+    /// Validates a parsed scenario whose relative file names start at `base`.
+    pub fn from_file_in(path: &str, f: ScenarioFile, base: &Path) -> Result<Self, ZpbError> {
+        let v = Validator { path };
+        let mut notes = Vec::new();
+        let system = balloon_system(&v, &f)?;
+        let initial = initial_state(&v, &f)?;
+        let launch_time = launch_time(&v, &f)?;
+        let ground = ground(&v, &f)?;
+        v.positive("time_limit_s", f.time_limit_s, MAX_TIME_LIMIT_S, "s")?;
+        let mut gfs = GfsCache::default();
+        let atmosphere = atmosphere(&v, &f, base, &mut gfs, &mut notes)?;
+        let wind = wind(&v, &f, base, &mut gfs, &mut notes)?;
+        let environment = Environment {
+            atmosphere,
+            wind,
+            sun: SunEphemeris::new(f.sun, launch_time, f.time_limit_s),
+            launch_time,
+            wind_perturbation: None,
+            ground,
+        };
+        let setup = FlightSetup {
+            system,
+            environment,
+            initial,
+            launch_lat_deg: f.launch.latitude_deg,
+            launch_lon_deg: f.launch.longitude_deg,
+            time_limit_s: f.time_limit_s,
+            scales: TermScales::MODEL,
+        };
+        Ok(Self { file: f, path: path.to_string(), base_dir: base.to_path_buf(), setup, notes })
+    }
+
+    /// Launch latitude and longitude, degrees.
+    pub fn launch_deg(&self) -> (f64, f64) {
+        (self.setup.launch_lat_deg, self.setup.launch_lon_deg)
+    }
+
+    /// The one way to derive a modified scenario: `change` edits a copy of the file, which is then
+    /// validated like the original, with the same base folder. `what` says what was changed, for
+    /// messages.
+    pub fn derive(&self, what: &str, change: impl FnOnce(&mut ScenarioFile)) -> Result<Self, ZpbError> {
+        let mut f = self.file.clone();
+        change(&mut f);
+        Self::from_file_in(&format!("{} ({what})", self.path), f, &self.base_dir)
+    }
+
+    /// A copy with the initial helium mass replaced (validated like the file's value).
+    pub fn with_helium_mass(&self, helium_mass_kg: f64) -> Result<Self, ZpbError> {
+        self.derive("helium mass changed", |f| f.initial.helium_mass_kg = helium_mass_kg)
+    }
+}
+
+fn optics(v: &Validator<'_>, f: &ScenarioFile) -> Result<FilmOptics, ZpbError> {
+    let o = &f.balloon.optics;
+    for (name, val) in [
+        ("balloon.optics.solar_absorptivity", o.solar_absorptivity),
+        ("balloon.optics.solar_transmissivity", o.solar_transmissivity),
+        ("balloon.optics.ir_absorptivity", o.ir_absorptivity),
+        ("balloon.optics.ir_transmissivity", o.ir_transmissivity),
+    ] {
+        v.range(name, val, Interval::closed(0.0, 1.0), "")?;
+    }
+    v.range("balloon.optics.ir_emissivity", o.ir_emissivity, Interval::left_open(0.0, 1.0), "")?;
+    for (band, a, t) in
+        [("solar", o.solar_absorptivity, o.solar_transmissivity), ("ir", o.ir_absorptivity, o.ir_transmissivity)]
+    {
+        if a + t > 1.0 + 1e-12 {
+            return Err(v.fail(
+                &format!("balloon.optics.{band}_absorptivity + {band}_transmissivity"),
+                a + t,
+                "must be at most 1 (the rest is reflected)",
+            ));
+        }
+    }
+    Ok(FilmOptics {
+        solar_absorptivity: o.solar_absorptivity,
+        solar_transmissivity: o.solar_transmissivity,
+        ir_absorptivity: o.ir_absorptivity,
+        ir_transmissivity: o.ir_transmissivity,
+        ir_emissivity: o.ir_emissivity,
+    })
+}
+
+fn balloon_system(v: &Validator<'_>, f: &ScenarioFile) -> Result<BalloonSystem, ZpbError> {
+    let b = &f.balloon;
+    v.positive("balloon.design_volume_m3", b.design_volume_m3, 5.0e6, "m³")?;
+    v.positive("balloon.film_mass_kg", b.film_mass_kg, 1.0e5, "kg")?;
+    v.range(
+        "balloon.film_specific_heat_J_kg_K",
+        b.film_specific_heat_j_kg_k,
+        Interval::closed(100.0, 1.0e4),
+        "J/(kg K)",
+    )?;
+    let optics = optics(v, f)?;
+    let valves = &b.valves;
+    if valves.count > 16 {
+        return Err(v.fail("balloon.valves.count", valves.count, "must be in [0, 16]"));
+    }
+    v.positive("balloon.valves.diameter_m", valves.diameter_m, 5.0, "m")?;
+    v.positive("balloon.valves.discharge_coefficient", valves.discharge_coefficient, 1.0, "")?;
+    let p = &f.payload;
+    v.positive("payload.suspended_mass_kg", p.suspended_mass_kg, 1.0e5, "kg")?;
+    v.range(
+        "payload.ballast_kg",
+        p.ballast_kg,
+        Interval::right_open(0.0, p.suspended_mass_kg),
+        "kg (ballast is part of the suspended mass)",
+    )?;
+    if let DragModel::Constant { cd } = f.drag {
+        v.positive("drag.cd", cd, 10.0, "")?;
+    }
+    Ok(BalloonSystem::new(BalloonParameters {
+        design_volume_m3: b.design_volume_m3,
+        film_mass_kg: b.film_mass_kg,
+        film_specific_heat_j_kg_k: b.film_specific_heat_j_kg_k,
+        optics,
+        valve_count: valves.count,
+        valve_diameter_m: valves.diameter_m,
+        valve_coefficient: valves.discharge_coefficient,
+        payload_mass_kg: p.suspended_mass_kg - p.ballast_kg,
+        drag: f.drag,
+    }))
+}
+
+fn initial_state(v: &Validator<'_>, f: &ScenarioFile) -> Result<FlightState, ZpbError> {
+    let i = &f.initial;
+    v.positive("initial.helium_mass_kg", i.helium_mass_kg, 1.0e5, "kg")?;
+    v.range("initial.film_temperature_K", i.film_temperature_k, Interval::closed(150.0, 350.0), "K")?;
+    v.range("initial.gas_temperature_K", i.gas_temperature_k, Interval::closed(150.0, 350.0), "K")?;
+    let l = &f.launch;
+    v.range(
+        "launch.latitude_deg",
+        l.latitude_deg,
+        Interval::closed(-89.0, 89.0),
+        "degrees (the wind equations are singular at the poles)",
+    )?;
+    v.range("launch.longitude_deg", l.longitude_deg, Interval::right_open(-180.0, 360.0), "degrees")?;
+    Ok(FlightState {
+        altitude_m: f.ground.elevation_m,
+        vertical_speed_m_s: 0.0,
+        film_temperature_k: i.film_temperature_k,
+        gas_temperature_k: i.gas_temperature_k,
+        helium_mass_kg: i.helium_mass_kg,
+        ballast_mass_kg: f.payload.ballast_kg,
+        latitude_rad: l.latitude_deg.to_radians(),
+        longitude_rad: l.longitude_deg.to_radians(),
+        helium_valved_kg: 0.0,
+    })
+}
+
+fn launch_time(v: &Validator<'_>, f: &ScenarioFile) -> Result<UtcInstant, ZpbError> {
+    let l = &f.launch;
+    UtcInstant::parse(&l.time_utc).map_err(|e| {
+        v.fail(
+            "launch.time_utc",
+            format!("\"{}\"", l.time_utc),
+            format!("must be an RFC 3339 UTC timestamp like 2019-08-08T16:00:00Z ({})", e.reason),
+        )
+    })
+}
+
+fn ground(v: &Validator<'_>, f: &ScenarioFile) -> Result<Ground, ZpbError> {
+    let g = &f.ground;
+    v.range("ground.elevation_m", g.elevation_m, Interval::closed(-500.0, 6000.0), "m")?;
+    v.range("ground.temperature_K", g.temperature_k, Interval::closed(180.0, 340.0), "K")?;
+    v.range("ground.albedo", g.albedo, Interval::closed(0.0, 1.0), "")?;
+    v.range("ground.ir_emissivity", g.ir_emissivity, Interval::left_open(0.0, 1.0), "")?;
+    Ok(Ground {
+        elevation_m: g.elevation_m,
+        temperature_k: g.temperature_k,
+        albedo: g.albedo,
+        ir_emissivity: g.ir_emissivity,
+    })
+}
+
+fn atmosphere(
+    v: &Validator<'_>,
+    f: &ScenarioFile,
+    base: &Path,
+    gfs: &mut GfsCache,
+    notes: &mut Vec<String>,
+) -> Result<Atmosphere, ZpbError> {
+    Ok(match &f.atmosphere {
+        AtmosphereFile::Ussa1976 { temperature_offset_k } => {
+            v.range("atmosphere.temperature_offset_K", *temperature_offset_k, Interval::closed(-40.0, 40.0), "K")?;
+            Atmosphere::Standard(Ussa1976::with_offset(*temperature_offset_k))
+        }
+        AtmosphereFile::Gfs(src) => Atmosphere::Gfs(gfs.load(v, "atmosphere", src, base, f, notes)?),
+        AtmosphereFile::Sounding(src) => {
+            let sounding = load_sounding(v, "atmosphere", src, base)?;
+            let atm = sounding.atmosphere().map_err(|e| v.fail("atmosphere.path", &src.path, e))?;
+            notes.push(format!(
+                "atmosphere from {}: {} levels, {} without pressure, {} without height, {} without temperature skipped, {} dropped (pressure not falling with height); above {:.0} m it blends into USSA-1976 over {:.0} m",
+                src.path, sounding.levels.len(), sounding.skipped.pressure, sounding.skipped.height, sounding.skipped.temperature, atm.dropped_levels, atm.top_m(), BLEND_DEPTH_M
+            ));
+            if f.ground.elevation_m < atm.bottom_m() - 100.0 {
+                notes.push(format!("the ground ({:.0} m) is below the sounding's lowest level ({:.0} m): its lowest layer is extended down", f.ground.elevation_m, atm.bottom_m()));
+            }
+            Atmosphere::Sounding(atm)
+        }
+    })
+}
+
+fn wind_table(v: &Validator<'_>, rows: &[[f64; 3]]) -> Result<WindTable, ZpbError> {
+    if rows.len() < 2 {
+        return Err(v.fail("wind.rows", rows.len(), "needs at least 2 rows of [altitude_m, u_m_s, v_m_s]"));
+    }
+    for (k, r) in rows.iter().enumerate() {
+        v.range(&format!("wind.rows[{k}][0] (altitude)"), r[0], Interval::closed(-500.0, 86_000.0), "m")?;
+        v.range(&format!("wind.rows[{k}][1] (u)"), r[1], Interval::closed(-200.0, 200.0), "m/s")?;
+        v.range(&format!("wind.rows[{k}][2] (v)"), r[2], Interval::closed(-200.0, 200.0), "m/s")?;
+        if k > 0 && r[0] <= rows[k - 1][0] {
+            return Err(v.fail(
+                &format!("wind.rows[{k}][0] (altitude)"),
+                r[0],
+                format!("altitudes must increase strictly (previous row: {})", rows[k - 1][0]),
+            ));
+        }
+    }
+    Ok(WindTable::new(rows))
+}
+
+fn wind(
+    v: &Validator<'_>,
+    f: &ScenarioFile,
+    base: &Path,
+    gfs: &mut GfsCache,
+    notes: &mut Vec<String>,
+) -> Result<Wind, ZpbError> {
+    Ok(match &f.wind {
+        WindFile::Gfs(src) => Wind::Gfs(gfs.load(v, "wind", src, base, f, notes)?),
+        WindFile::PaperFit {} => Wind::Profile(WindProfile::PaperFit(Default::default())),
+        WindFile::Table { rows } => Wind::Profile(WindProfile::Table(wind_table(v, rows)?)),
+        WindFile::Sounding(src) => {
+            let sounding = load_sounding(v, "wind", src, base)?;
+            let table = sounding.wind_table().map_err(|e| v.fail("wind.path", &src.path, e))?;
+            notes.push(format!(
+                "wind from {}: {} levels, {} without wind or height skipped",
+                src.path,
+                sounding.levels.len(),
+                sounding.levels.iter().filter(|l| l.wind_m_s.is_none() || l.altitude_m.is_none()).count()
+            ));
+            Wind::Profile(WindProfile::Table(table))
+        }
+    })
+}

@@ -1,0 +1,155 @@
+//! The scenario file as written: serde types with unknown fields rejected. Validated into a
+//! [`Scenario`](crate::config::scenario::Scenario) before use.
+
+use crate::balloon::dynamics::DragModel;
+use crate::environment::sun::SunModel;
+use crate::environment::weather::gfs::OutsideTime;
+use crate::environment::weather::sounding::SoundingFormat;
+use serde::{Deserialize, Serialize};
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    pub name: String,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub description: Option<String>,
+    pub balloon: BalloonFile,
+    pub payload: PayloadFile,
+    pub initial: InitialFile,
+    pub launch: LaunchFile,
+    pub ground: GroundFile,
+    pub atmosphere: AtmosphereFile,
+    pub wind: WindFile,
+    /// Solar-position model; `noaa` when left out.
+    #[serde(default)]
+    pub sun: SunModel,
+    /// Drag model; the Reynolds-number law of eq 44 when left out.
+    #[serde(default = "default_drag")]
+    pub drag: DragModel,
+    /// The flight ends with outcome `time_limit` at this many seconds after launch.
+    pub time_limit_s: f64,
+}
+
+fn default_drag() -> DragModel {
+    DragModel::Reynolds {}
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BalloonFile {
+    pub design_volume_m3: f64,
+    pub film_mass_kg: f64,
+    #[serde(rename = "film_specific_heat_J_kg_K")]
+    pub film_specific_heat_j_kg_k: f64,
+    pub optics: OpticsFile,
+    pub valves: ValvesFile,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OpticsFile {
+    pub solar_absorptivity: f64,
+    pub solar_transmissivity: f64,
+    pub ir_absorptivity: f64,
+    pub ir_transmissivity: f64,
+    pub ir_emissivity: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValvesFile {
+    pub count: u32,
+    pub diameter_m: f64,
+    pub discharge_coefficient: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PayloadFile {
+    /// Everything hung under the balloon, ballast included, kg.
+    pub suspended_mass_kg: f64,
+    /// The part of the suspended mass that is droppable ballast, kg.
+    pub ballast_kg: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct InitialFile {
+    pub helium_mass_kg: f64,
+    #[serde(rename = "film_temperature_K")]
+    pub film_temperature_k: f64,
+    #[serde(rename = "gas_temperature_K")]
+    pub gas_temperature_k: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LaunchFile {
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    /// RFC 3339 instant, e.g. `2019-08-08T16:00:00Z`.
+    pub time_utc: String,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundFile {
+    pub elevation_m: f64,
+    #[serde(rename = "temperature_K")]
+    pub temperature_k: f64,
+    pub albedo: f64,
+    pub ir_emissivity: f64,
+}
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AtmosphereFile {
+    /// US Standard Atmosphere 1976, optionally with every temperature shifted.
+    Ussa1976 {
+        #[serde(rename = "temperature_offset_K")]
+        temperature_offset_k: f64,
+    },
+    /// Temperature and pressure of a radiosonde sounding, blended into USSA-1976 above its top.
+    Sounding(SoundingSource),
+    /// Temperature and pressure of a GFS forecast (GRIB2), blended into USSA-1976 above its top level.
+    Gfs(GfsSource),
+}
+
+/// GFS GRIB2 files named by a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GfsSource {
+    /// One or more files (one forecast time each), relative to the scenario file.
+    pub paths: Vec<String>,
+    /// `error`: refuse a flight that may outlast the forecast's valid times; `hold`: keep the nearest.
+    pub outside_time: OutsideTime,
+}
+
+/// A sounding file named by a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SoundingSource {
+    /// Path relative to the scenario file.
+    pub path: String,
+    /// `wyoming_csv` or `igra2`; detected from the file when left out (`.csv` → Wyoming, `#` header → IGRA2).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub format: Option<SoundingFormat>,
+    /// For IGRA2 files holding several soundings: the nominal time of the one to use (default: the first).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub time_utc: Option<String>,
+}
+
+/// (Field-less variants are written `Variant {}`: serde ignores unknown keys on unit variants of
+/// internally tagged enums, and `{}` makes `deny_unknown_fields` apply to them too.)
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum WindFile {
+    /// The paper's sum-of-sines fit (eqs 31–32), 0–32 km.
+    PaperFit {},
+    /// Rows of [altitude m, eastward u m/s, northward v m/s], linear interpolation.
+    Table { rows: Vec<[f64; 3]> },
+    /// The winds of a radiosonde sounding (linear interpolation between its levels, ends held).
+    Sounding(SoundingSource),
+    /// The winds of a GFS forecast, in 4-D.
+    Gfs(GfsSource),
+}

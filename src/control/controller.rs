@@ -1,0 +1,210 @@
+//! Decisions: turns a strategy into rules that fire on time or altitude triggers and set the valve
+//! and the ballast gate. The physics never decides; the simulator asks this module what to watch for
+//! and tells it what happened.
+
+use crate::control::strategy::{Strategy, Trigger};
+
+/// What a rule does when it fires.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Action {
+    OpenValve,
+    CloseValve,
+    /// Open the ballast gate at this rate (kg/s); 0 closes it.
+    SetBallastRate(f64),
+}
+
+/// When a rule fires.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum When {
+    At(Trigger),
+    /// This many seconds after the rule was armed (its predecessor fired).
+    AfterArmed(f64),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct Rule {
+    when: When,
+    action: Action,
+    /// The rule is armed when this rule has fired (root rules are armed at launch).
+    after: Option<usize>,
+    armed_at_s: Option<f64>,
+    fired_at_s: Option<f64>,
+}
+
+/// The control state machine of one flight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Controller {
+    rules: Vec<Rule>,
+    valve_open: bool,
+    ballast_rate_kg_s: f64,
+}
+
+impl Controller {
+    /// Compiles a (validated) strategy.
+    pub fn new(strategy: &Strategy) -> Self {
+        let mut rules = Vec::new();
+        let mut push = |when, action, after| {
+            rules.push(Rule { when, action, after, armed_at_s: None, fired_at_s: None });
+            rules.len() - 1
+        };
+        match strategy {
+            Strategy::None {} => {}
+            Strategy::Paper { float_duration_s, ballast_drop_altitude_m, ballast_rate_kg_s } => {
+                let open = push(When::At(Trigger::AfterFloat(*float_duration_s)), Action::OpenValve, None);
+                let z = Trigger::DescendingThrough(*ballast_drop_altitude_m);
+                push(When::At(z), Action::CloseValve, Some(open));
+                push(When::At(z), Action::SetBallastRate(*ballast_rate_kg_s), Some(open));
+            }
+            Strategy::Timed { valve, ballast } => {
+                for a in valve {
+                    let open = push(When::At(a.open), Action::OpenValve, None);
+                    // A strategy file always has one of the two (validated); a strategy built in code
+                    // without either leaves the valve open until touchdown.
+                    let close = match (a.close, a.duration_s) {
+                        (Some(t), _) => Some(When::At(t)),
+                        (None, Some(d)) => Some(When::AfterArmed(d)),
+                        (None, None) => None,
+                    };
+                    if let Some(close) = close {
+                        push(close, Action::CloseValve, Some(open));
+                    }
+                }
+                for a in ballast {
+                    let start = push(When::At(a.start), Action::SetBallastRate(a.rate_kg_s), None);
+                    if let Some(d) = a.duration_s {
+                        push(When::AfterArmed(d), Action::SetBallastRate(0.0), Some(start));
+                    }
+                }
+            }
+        }
+        for r in rules.iter_mut().filter(|r| r.after.is_none()) {
+            r.armed_at_s = Some(0.0);
+        }
+        Self { rules, valve_open: false, ballast_rate_kg_s: 0.0 }
+    }
+
+    pub fn valve_open(&self) -> bool {
+        self.valve_open
+    }
+
+    /// Ballast rate commanded now, kg/s (0 = gate closed).
+    pub fn ballast_rate_kg_s(&self) -> f64 {
+        self.ballast_rate_kg_s
+    }
+
+    fn pending(&self) -> impl Iterator<Item = (usize, &Rule)> {
+        self.rules.iter().enumerate().filter(|(_, r)| r.armed_at_s.is_some() && r.fired_at_s.is_none())
+    }
+
+    fn due_time(rule: &Rule, float_reached_s: Option<f64>) -> Option<f64> {
+        match rule.when {
+            When::At(Trigger::Time(t)) => Some(t),
+            When::At(Trigger::AfterFloat(d)) => float_reached_s.map(|f| f + d),
+            When::At(Trigger::DescendingThrough(_)) => None,
+            When::AfterArmed(d) => rule.armed_at_s.map(|a| a + d),
+        }
+    }
+
+    /// The earliest time at which a pending time rule fires.
+    pub fn next_time_s(&self, float_reached_s: Option<f64>) -> Option<f64> {
+        self.pending().filter_map(|(_, r)| Self::due_time(r, float_reached_s)).min_by(f64::total_cmp)
+    }
+
+    /// Armed altitude rules: (rule index, altitude m) to watch for a downward crossing.
+    pub fn altitude_triggers(&self) -> Vec<(usize, f64)> {
+        self.pending()
+            .filter_map(|(i, r)| match r.when {
+                When::At(Trigger::DescendingThrough(z)) => Some((i, z)),
+                _ => None,
+            })
+            .collect()
+    }
+
+    fn fire(&mut self, index: usize, t_s: f64) -> Action {
+        let action = self.rules[index].action;
+        self.rules[index].fired_at_s = Some(t_s);
+        match action {
+            Action::OpenValve => self.valve_open = true,
+            Action::CloseValve => self.valve_open = false,
+            Action::SetBallastRate(k) => self.ballast_rate_kg_s = k,
+        }
+        for r in self.rules.iter_mut().filter(|r| r.after == Some(index)) {
+            r.armed_at_s = Some(t_s);
+        }
+        action
+    }
+
+    /// Fires every time rule that is due at `t_s` (repeatedly, since firing can arm rules that are due
+    /// at once). Returns the actions taken, in order.
+    pub fn fire_due(&mut self, t_s: f64, float_reached_s: Option<f64>) -> Vec<Action> {
+        let mut done = Vec::new();
+        loop {
+            let due = self
+                .pending()
+                .filter_map(|(i, r)| Self::due_time(r, float_reached_s).map(|d| (i, d)))
+                .filter(|&(_, d)| d <= t_s + 1e-9)
+                .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+            match due {
+                Some((i, _)) => done.push(self.fire(i, t_s)),
+                None => return done,
+            }
+        }
+    }
+
+    /// Fires an altitude rule whose crossing was located, together with every other armed rule at the
+    /// same altitude (they are crossed at the same instant).
+    pub fn fire_altitude(&mut self, index: usize, t_s: f64) -> Vec<Action> {
+        let z = match self.rules[index].when {
+            When::At(Trigger::DescendingThrough(z)) => z,
+            _ => return Vec::new(),
+        };
+        let same: Vec<usize> =
+            self.altitude_triggers().into_iter().filter(|&(_, a)| (a - z).abs() < 1e-6).map(|(i, _)| i).collect();
+        same.into_iter().map(|i| self.fire(i, t_s)).collect()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paper_strategy_sequence() {
+        let s = Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: 1.0 };
+        let mut c = Controller::new(&s);
+        // Before float is reached nothing is due and no altitude rule is armed.
+        assert_eq!(c.next_time_s(None), None);
+        assert!(c.altitude_triggers().is_empty());
+        assert_eq!(c.next_time_s(Some(5000.0)), Some(6800.0));
+        assert!(c.fire_due(6799.0, Some(5000.0)).is_empty());
+        assert_eq!(c.fire_due(6800.0, Some(5000.0)), vec![Action::OpenValve]);
+        assert!(c.valve_open());
+        let alt = c.altitude_triggers();
+        assert_eq!(alt.len(), 2);
+        let acts = c.fire_altitude(alt[0].0, 9000.0);
+        assert_eq!(acts, vec![Action::CloseValve, Action::SetBallastRate(1.0)]);
+        assert!(!c.valve_open());
+        assert_eq!(c.ballast_rate_kg_s(), 1.0);
+        assert!(c.altitude_triggers().is_empty());
+    }
+
+    #[test]
+    fn timed_valve_with_duration() {
+        let s = Strategy::Timed {
+            valve: vec![crate::control::strategy::ValveAction {
+                open: Trigger::Time(100.0),
+                close: None,
+                duration_s: Some(50.0),
+            }],
+            ballast: vec![],
+        };
+        let mut c = Controller::new(&s);
+        assert_eq!(c.next_time_s(None), Some(100.0));
+        c.fire_due(100.0, None);
+        assert!(c.valve_open());
+        assert_eq!(c.next_time_s(None), Some(150.0));
+        c.fire_due(150.0, None);
+        assert!(!c.valve_open());
+        assert_eq!(c.next_time_s(None), None);
+    }
+}

@@ -1,0 +1,303 @@
+//! Airspace limits: a circle or a simple polygon on the ground, and the local plane used to linearise
+//! landing points.
+
+use crate::environment::earth::{self, MEAN_RADIUS_M};
+use serde::{Deserialize, Serialize};
+
+/// An airspace as written in a mission file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum AirspaceFile {
+    Circle {
+        center_lat_deg: f64,
+        center_lon_deg: f64,
+        radius_km: f64,
+    },
+    /// A closed ring of [lat_deg, lon_deg] vertices (the last equal to the first), not self-crossing.
+    Polygon {
+        vertices: Vec<[f64; 2]>,
+    },
+}
+
+/// A local east/north plane (km) around an origin: equirectangular, accurate to ~0.1 % within 200 km.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocalPlane {
+    lat0_deg: f64,
+    lon0_deg: f64,
+    cos_lat0: f64,
+}
+
+impl LocalPlane {
+    pub fn new(lat0_deg: f64, lon0_deg: f64) -> Self {
+        Self { lat0_deg, lon0_deg, cos_lat0: lat0_deg.to_radians().cos() }
+    }
+    /// The point (lat°, lon°) at (east km, north km): the inverse of [`LocalPlane::project`].
+    pub fn unproject(&self, east_km: f64, north_km: f64) -> (f64, f64) {
+        let k = MEAN_RADIUS_M / 1000.0;
+        (self.lat0_deg + (north_km / k).to_degrees(), self.lon0_deg + (east_km / (k * self.cos_lat0)).to_degrees())
+    }
+
+    /// (east km, north km) of a point.
+    pub fn project(&self, lat_deg: f64, lon_deg: f64) -> [f64; 2] {
+        let k = MEAN_RADIUS_M / 1000.0;
+        let dlon = (lon_deg - self.lon0_deg + 540.0).rem_euclid(360.0) - 180.0;
+        [dlon.to_radians() * self.cos_lat0 * k, (lat_deg - self.lat0_deg).to_radians() * k]
+    }
+}
+
+/// A validated airspace.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Airspace {
+    Circle {
+        center_lat_deg: f64,
+        center_lon_deg: f64,
+        radius_km: f64,
+    },
+    Polygon {
+        vertices: Vec<[f64; 2]>,
+        plane: LocalPlane,
+        /// Vertices in the plane (open ring).
+        local: Vec<[f64; 2]>,
+    },
+}
+
+fn cross(o: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0])
+}
+
+fn segments_cross(p1: [f64; 2], p2: [f64; 2], q1: [f64; 2], q2: [f64; 2]) -> bool {
+    let d1 = cross(q1, q2, p1);
+    let d2 = cross(q1, q2, p2);
+    let d3 = cross(p1, p2, q1);
+    let d4 = cross(p1, p2, q2);
+    (d1 > 0.0) != (d2 > 0.0) && (d3 > 0.0) != (d4 > 0.0) && d1 != 0.0 && d2 != 0.0 && d3 != 0.0 && d4 != 0.0
+}
+
+/// Distance (km) from a point to a segment in the plane.
+fn segment_distance(p: [f64; 2], a: [f64; 2], b: [f64; 2]) -> f64 {
+    let ab = [b[0] - a[0], b[1] - a[1]];
+    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+    let t = if len2 > 0.0 { (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0) } else { 0.0 };
+    let c = [a[0] + t * ab[0] - p[0], a[1] + t * ab[1] - p[1]];
+    (c[0] * c[0] + c[1] * c[1]).sqrt()
+}
+
+/// Why an airspace is not valid; the message names the field and the rule.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct AirspaceError(pub String);
+
+impl Airspace {
+    /// Validates an airspace; errors name the field and the rule.
+    pub fn new(file: &AirspaceFile) -> Result<Self, AirspaceError> {
+        Self::build(file).map_err(AirspaceError)
+    }
+
+    fn build(file: &AirspaceFile) -> Result<Self, String> {
+        match *file {
+            AirspaceFile::Circle { center_lat_deg, center_lon_deg, radius_km } => {
+                if !(center_lat_deg.is_finite() && center_lat_deg.abs() <= 89.0) {
+                    return Err(format!("airspace.center_lat_deg = {center_lat_deg}: must be in [-89, 89]"));
+                }
+                if !(center_lon_deg.is_finite() && (-180.0..360.0).contains(&center_lon_deg)) {
+                    return Err(format!("airspace.center_lon_deg = {center_lon_deg}: must be in [-180, 360)"));
+                }
+                if !(radius_km.is_finite() && radius_km > 0.0 && radius_km <= 5000.0) {
+                    return Err(format!("airspace.radius_km = {radius_km}: must be in (0, 5000]"));
+                }
+                Ok(Airspace::Circle { center_lat_deg, center_lon_deg, radius_km })
+            }
+            AirspaceFile::Polygon { ref vertices } => {
+                if vertices.len() < 4 {
+                    return Err(format!("airspace.vertices has {} points: a closed polygon needs at least 4 (3 corners and the first repeated)", vertices.len()));
+                }
+                for (k, v) in vertices.iter().enumerate() {
+                    if !(v[0].is_finite() && v[0].abs() <= 89.0 && v[1].is_finite() && (-180.0..360.0).contains(&v[1]))
+                    {
+                        return Err(format!("airspace.vertices[{k}] = [{}, {}]: latitude must be in [-89, 89], longitude in [-180, 360)", v[0], v[1]));
+                    }
+                }
+                if vertices.first() != vertices.last() {
+                    return Err(
+                        "airspace.vertices: the polygon is not closed (the last vertex must repeat the first)".into()
+                    );
+                }
+                let ring = &vertices[..vertices.len() - 1];
+                let n = ring.len();
+                let (clat, clon) = (
+                    ring.iter().map(|v| v[0]).sum::<f64>() / n as f64,
+                    ring.iter().map(|v| v[1]).sum::<f64>() / n as f64,
+                );
+                let plane = LocalPlane::new(clat, clon);
+                let local: Vec<[f64; 2]> = ring.iter().map(|v| plane.project(v[0], v[1])).collect();
+                for i in 0..n {
+                    for j in i + 1..n {
+                        let adjacent = j == i + 1 || (i == 0 && j == n - 1);
+                        if !adjacent && segments_cross(local[i], local[(i + 1) % n], local[j], local[(j + 1) % n]) {
+                            return Err(format!(
+                                "airspace.vertices: edges {i} and {j} cross; the polygon must be simple"
+                            ));
+                        }
+                    }
+                }
+                let area2: f64 = (0..n).map(|i| cross([0.0, 0.0], local[i], local[(i + 1) % n])).sum();
+                if area2.abs() < 1e-9 {
+                    return Err("airspace.vertices: the polygon has no area".into());
+                }
+                Ok(Airspace::Polygon { vertices: vertices.clone(), plane, local })
+            }
+        }
+    }
+
+    /// The boundary as a closed ring of (lat°, lon°) points (a circle as a 180-gon).
+    pub fn boundary(&self) -> Vec<(f64, f64)> {
+        match self {
+            Airspace::Circle { center_lat_deg, center_lon_deg, radius_km } => {
+                let plane = LocalPlane::new(*center_lat_deg, *center_lon_deg);
+                (0..=180)
+                    .map(|k| (k as f64 * 2.0 * std::f64::consts::PI / 180.0).sin_cos())
+                    .map(|(s, c)| plane.unproject(radius_km * s, radius_km * c))
+                    .collect()
+            }
+            Airspace::Polygon { vertices, .. } => vertices.iter().map(|v| (v[0], v[1])).collect(),
+        }
+    }
+
+    /// Signed clearance (km) of a point: positive inside, by how far it is from the boundary; negative
+    /// outside, by how far it lies beyond it.
+    pub fn clearance_km(&self, lat_deg: f64, lon_deg: f64) -> f64 {
+        match self {
+            Airspace::Circle { center_lat_deg, center_lon_deg, radius_km } => {
+                radius_km - earth::geodesic_inverse(*center_lat_deg, *center_lon_deg, lat_deg, lon_deg).0 / 1000.0
+            }
+            Airspace::Polygon { plane, local, .. } => {
+                let p = plane.project(lat_deg, lon_deg);
+                let n = local.len();
+                let mut inside = false;
+                let mut dist = f64::INFINITY;
+                for i in 0..n {
+                    let (a, b) = (local[i], local[(i + 1) % n]);
+                    if (a[1] > p[1]) != (b[1] > p[1]) && p[0] < a[0] + (p[1] - a[1]) * (b[0] - a[0]) / (b[1] - a[1]) {
+                        inside = !inside;
+                    }
+                    dist = dist.min(segment_distance(p, a, b));
+                }
+                if inside {
+                    dist
+                } else {
+                    -dist
+                }
+            }
+        }
+    }
+
+    /// The airspace as convex constraints in a local plane: for a circle its centre and radius; for a
+    /// polygon the half-planes n·x ≤ c of its convex hull (a non-convex polygon is checked exactly on
+    /// the simulated trajectory; only the linearised step uses the hull).
+    pub fn convex_form(&self, plane: &LocalPlane) -> ConvexAirspace {
+        match self {
+            Airspace::Circle { center_lat_deg, center_lon_deg, radius_km } => {
+                ConvexAirspace::Disc { center: plane.project(*center_lat_deg, *center_lon_deg), radius_km: *radius_km }
+            }
+            Airspace::Polygon { vertices, .. } => {
+                let pts: Vec<[f64; 2]> =
+                    vertices[..vertices.len() - 1].iter().map(|v| plane.project(v[0], v[1])).collect();
+                let hull = convex_hull(&pts);
+                let m = hull.len();
+                let halfplanes = (0..m)
+                    .map(|i| {
+                        let (a, b) = (hull[i], hull[(i + 1) % m]);
+                        // Counter-clockwise hull: the interior is on the left; outward normal (dy, −dx).
+                        let nrm = [b[1] - a[1], -(b[0] - a[0])];
+                        let len = (nrm[0] * nrm[0] + nrm[1] * nrm[1]).sqrt();
+                        let nrm = [nrm[0] / len, nrm[1] / len];
+                        (nrm, nrm[0] * a[0] + nrm[1] * a[1])
+                    })
+                    .collect();
+                ConvexAirspace::HalfPlanes(halfplanes)
+            }
+        }
+    }
+}
+
+/// Convex constraints on a landing point x (km, local plane).
+#[derive(Debug, Clone, PartialEq)]
+pub enum ConvexAirspace {
+    /// ‖x − center‖ ≤ radius.
+    Disc { center: [f64; 2], radius_km: f64 },
+    /// n·x ≤ c for each (n, c), n of unit length.
+    HalfPlanes(Vec<([f64; 2], f64)>),
+}
+
+/// Andrew's monotone chain, counter-clockwise.
+fn convex_hull(points: &[[f64; 2]]) -> Vec<[f64; 2]> {
+    let mut p = points.to_vec();
+    p.sort_by(|a, b| a[0].total_cmp(&b[0]).then(a[1].total_cmp(&b[1])));
+    let mut lower: Vec<[f64; 2]> = Vec::new();
+    for &q in &p {
+        while lower.len() >= 2 && cross(lower[lower.len() - 2], lower[lower.len() - 1], q) <= 0.0 {
+            lower.pop();
+        }
+        lower.push(q);
+    }
+    let mut upper: Vec<[f64; 2]> = Vec::new();
+    for &q in p.iter().rev() {
+        while upper.len() >= 2 && cross(upper[upper.len() - 2], upper[upper.len() - 1], q) <= 0.0 {
+            upper.pop();
+        }
+        upper.push(q);
+    }
+    lower.pop();
+    upper.pop();
+    lower.extend(upper);
+    lower
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn square() -> Airspace {
+        Airspace::new(&AirspaceFile::Polygon {
+            vertices: vec![[38.5, 104.5], [38.5, 105.5], [39.5, 105.5], [39.5, 104.5], [38.5, 104.5]],
+        })
+        .unwrap()
+    }
+
+    #[test]
+    fn polygon_clearance_sign_and_size() {
+        let sq = square();
+        // The centre is ~0.5° of latitude (55.6 km on the mean sphere) from the north/south edges and
+        // 0.5° of longitude × cos 39° (43.2 km) from the east/west edges: the nearer is 43.2 km.
+        let c = sq.clearance_km(39.0, 105.0);
+        assert!((c - 43.2).abs() < 0.3, "{c}");
+        assert!(sq.clearance_km(40.0, 105.0) < 0.0);
+    }
+
+    #[test]
+    fn invalid_polygons_are_rejected() {
+        let open = AirspaceFile::Polygon { vertices: vec![[38.5, 104.5], [38.5, 105.5], [39.5, 105.5], [39.5, 104.5]] };
+        assert!(Airspace::new(&open).unwrap_err().0.contains("not closed"));
+        let bow = AirspaceFile::Polygon {
+            vertices: vec![[38.5, 104.5], [39.5, 105.5], [38.5, 105.5], [39.5, 104.5], [38.5, 104.5]],
+        };
+        assert!(Airspace::new(&bow).unwrap_err().0.contains("cross"));
+        let circle = AirspaceFile::Circle { center_lat_deg: 39.0, center_lon_deg: 105.0, radius_km: 0.0 };
+        assert!(Airspace::new(&circle).unwrap_err().0.contains("radius_km"));
+    }
+
+    #[test]
+    fn hull_halfplanes_contain_the_vertices() {
+        let sq = square();
+        let plane = LocalPlane::new(39.0, 105.0);
+        if let ConvexAirspace::HalfPlanes(hp) = sq.convex_form(&plane) {
+            assert_eq!(hp.len(), 4);
+            let inside = plane.project(39.0, 105.0);
+            for (n, c) in &hp {
+                assert!(n[0] * inside[0] + n[1] * inside[1] < *c);
+            }
+        } else {
+            panic!("polygon gives half-planes");
+        }
+    }
+}

@@ -1,0 +1,156 @@
+//! Everything outside the balloon at one point in space and time: atmosphere, gravity, wind, Sun and
+//! the radiative environment. Built only from the environment modules; it never sees the balloon.
+
+use crate::environment::atmosphere::{AirState, Ussa1976, P0_PA};
+use crate::environment::earth;
+use crate::environment::radiation::{self, RadiativeEnvironment};
+use crate::environment::sun::{self, SunEphemeris};
+use crate::environment::time::UtcInstant;
+use crate::environment::weather::gfs::GfsField;
+use crate::environment::weather::sounding::SoundingAtmosphere;
+use crate::environment::wind::{WindProfile, WindVector};
+use std::sync::Arc;
+
+/// The ground under the flight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ground {
+    pub elevation_m: f64,
+    /// Surface temperature, also the Earth's infrared temperature T_earth, K.
+    pub temperature_k: f64,
+    pub albedo: f64,
+    pub ir_emissivity: f64,
+}
+
+/// The atmosphere a flight flies through.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Atmosphere {
+    Standard(Ussa1976),
+    /// A radiosonde profile below its top, blended into USSA-1976 above it.
+    Sounding(SoundingAtmosphere),
+    /// A GFS forecast field (shared with the wind when both come from it).
+    Gfs(Arc<GfsField>),
+}
+
+/// The wind a flight drifts with.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Wind {
+    /// A profile in altitude only (paper fit, table, sounding).
+    Profile(WindProfile),
+    Gfs(Arc<GfsField>),
+}
+
+/// The environment a flight happens in.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Environment {
+    pub atmosphere: Atmosphere,
+    pub wind: Wind,
+    /// The Sun over the flight (tabulated from the launch time).
+    pub sun: SunEphemeris,
+    pub launch_time: UtcInstant,
+    /// None as read from a scenario; Monte Carlo sets it.
+    pub wind_perturbation: Option<WindPerturbation>,
+    pub ground: Ground,
+}
+
+/// A change to the wind for dispersion studies: every wind vector is scaled and rotated, by a factor
+/// and an angle for the whole flight times one per altitude band.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindPerturbation {
+    pub speed_scale: f64,
+    /// Rotation of the wind vector, rad, clockwise seen from above (a positive angle veers the wind).
+    pub rotation_rad: f64,
+    /// Height of the altitude bands, m; band k covers [k·band, (k+1)·band).
+    pub band_m: f64,
+    /// Per band (from the ground up): (speed scale, rotation rad); the last applies above.
+    pub bands: Vec<(f64, f64)>,
+}
+
+impl WindPerturbation {
+    fn apply(&self, w: WindVector, altitude_m: f64) -> WindVector {
+        let k = ((altitude_m.max(0.0) / self.band_m) as usize).min(self.bands.len().saturating_sub(1));
+        let (bs, br) = self.bands.get(k).copied().unwrap_or((1.0, 0.0));
+        let (scale, rot) = (self.speed_scale * bs, self.rotation_rad + br);
+        let (s, c) = rot.sin_cos();
+        // The direction the wind blows toward turns clockwise by `rot`.
+        WindVector {
+            east_m_s: scale * (w.east_m_s * c + w.north_m_s * s),
+            north_m_s: scale * (w.north_m_s * c - w.east_m_s * s),
+        }
+    }
+}
+
+/// Ambient conditions at one point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ambient {
+    pub air: AirState,
+    pub gravity_m_s2: f64,
+    pub wind: WindVector,
+    pub radiative: RadiativeEnvironment,
+}
+
+impl Environment {
+    /// Air and wind `t_s` seconds after launch at latitude/longitude (rad) and altitude (m); a GFS
+    /// field that serves both is evaluated once.
+    pub fn air_and_wind(
+        &self,
+        t_s: f64,
+        latitude_rad: f64,
+        longitude_rad: f64,
+        altitude_m: f64,
+    ) -> (AirState, WindVector) {
+        let unix_s = self.launch_time.unix_seconds() + t_s;
+        let (lat, lon) = (latitude_rad.to_degrees(), longitude_rad.to_degrees());
+        let perturb = |w: WindVector| match &self.wind_perturbation {
+            Some(p) => p.apply(w, altitude_m),
+            None => w,
+        };
+        if let (Atmosphere::Gfs(a), Wind::Gfs(w)) = (&self.atmosphere, &self.wind) {
+            if Arc::ptr_eq(a, w) {
+                let (air, wind) = a.at(unix_s, lat, lon, altitude_m);
+                return (air, perturb(wind));
+            }
+        }
+        let air = match &self.atmosphere {
+            Atmosphere::Standard(a) => a.at(altitude_m),
+            Atmosphere::Sounding(a) => a.at(altitude_m),
+            Atmosphere::Gfs(f) => f.at(unix_s, lat, lon, altitude_m).0,
+        };
+        let wind = match &self.wind {
+            Wind::Profile(p) => p.at(altitude_m),
+            Wind::Gfs(f) => f.at(unix_s, lat, lon, altitude_m).1,
+        };
+        (air, perturb(wind))
+    }
+
+    /// The air `t_s` seconds after launch at a place and altitude.
+    pub fn air(&self, t_s: f64, latitude_rad: f64, longitude_rad: f64, altitude_m: f64) -> AirState {
+        self.air_and_wind(t_s, latitude_rad, longitude_rad, altitude_m).0
+    }
+
+    /// Ambient conditions `t_s` seconds after launch at latitude/longitude (rad) and altitude (m).
+    pub fn ambient(&self, t_s: f64, latitude_rad: f64, longitude_rad: f64, altitude_m: f64) -> Ambient {
+        let (air, wind) = self.air_and_wind(t_s, latitude_rad, longitude_rad, altitude_m);
+        let (sun_pos, irradiance_w_m2) = self.sun.at(t_s, latitude_rad, longitude_rad);
+        let elevation = sun_pos.elevation_rad;
+        let p_ratio = air.pressure_pa / P0_PA;
+        let air_mass = radiation::air_mass(elevation.to_degrees(), p_ratio);
+        Ambient {
+            air,
+            gravity_m_s2: earth::gravity_m_s2(latitude_rad, altitude_m),
+            wind,
+            radiative: RadiativeEnvironment {
+                irradiance_w_m2,
+                sun_visible: elevation > -sun::horizon_dip_rad(altitude_m),
+                solar_elevation_rad: elevation,
+                air_mass,
+                direct_transmittance: radiation::direct_transmittance(air_mass),
+                ir_transmittance: radiation::ir_transmittance(p_ratio),
+                view_factor: radiation::earth_view_factor(altitude_m),
+                ground_albedo: self.ground.albedo,
+                ground_ir_emissivity: self.ground.ir_emissivity,
+                ground_temperature_k: self.ground.temperature_k,
+                air_temperature_k: air.temperature_k,
+            },
+        }
+    }
+}

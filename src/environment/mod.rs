@@ -1,0 +1,14 @@
+//! Everything outside the balloon: time, atmosphere, gravity and geodesy, the Sun and the radiative
+//! environment, wind, real weather, and the airspace on the ground. Nothing here imports the balloon.
+
+pub mod airspace;
+pub mod ambient;
+pub mod atmosphere;
+pub mod earth;
+pub mod radiation;
+pub mod sun;
+pub mod time;
+pub mod weather;
+pub mod wind;
+
+pub use ambient::{Ambient, Atmosphere, Environment, Ground, Wind, WindPerturbation};

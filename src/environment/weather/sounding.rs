@@ -1,0 +1,353 @@
+//! Radiosonde soundings.
+//!
+//! Two layouts are read: the University of Wyoming CSV export (pressure hPa, geopotential height m,
+//! temperature °C, wind direction ° *from*, wind speed m/s) and NOAA IGRA2 data files (fixed-width;
+//! pressure Pa, geopotential height m, temperature 0.1 °C, wind direction °, speed 0.1 m/s; −9999
+//! missing, −8888 removed by quality control). Missing values are skipped, never read as numbers;
+//! the counts are kept in [`Sounding::skipped`].
+//!
+//! Geopotential height H becomes geometric altitude z = r0 H/(r0 − H) (the inverse of USSA-1976's
+//! H = r0 z/(r0 + z)); wind from direction θ at speed s becomes u = −s sin θ, v = −s cos θ.
+
+use crate::environment::atmosphere::{AirState, Ussa1976, R0_M, R_AIR_J_KG_K};
+use crate::environment::time::UtcInstant;
+use crate::environment::weather::blend_above_top;
+use crate::environment::wind::WindTable;
+
+/// One level of a sounding; a missing value is `None`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Level {
+    pub pressure_pa: Option<f64>,
+    /// Geometric altitude above mean sea level, m.
+    pub altitude_m: Option<f64>,
+    pub temperature_k: Option<f64>,
+    /// (u east, v north), m/s.
+    pub wind_m_s: Option<(f64, f64)>,
+}
+
+/// How many values were missing, per quantity.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Skipped {
+    pub pressure: usize,
+    pub height: usize,
+    pub temperature: usize,
+    pub wind: usize,
+}
+
+/// A parsed sounding.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sounding {
+    pub station: String,
+    pub time: Option<UtcInstant>,
+    pub latitude_deg: f64,
+    pub longitude_deg: f64,
+    pub levels: Vec<Level>,
+    pub skipped: Skipped,
+}
+
+/// Which file layout.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SoundingFormat {
+    WyomingCsv,
+    Igra2,
+}
+
+/// Why a sounding could not be read.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{source_name}: {message}")]
+pub struct SoundingError {
+    pub source_name: String,
+    pub message: String,
+}
+
+/// Geometric altitude of a geopotential height (m), USSA-1976 radius.
+pub fn geometric_from_geopotential_m(h_m: f64) -> f64 {
+    R0_M * h_m / (R0_M - h_m)
+}
+
+/// (u, v) from meteorological direction (degrees the wind blows *from*) and speed.
+pub fn wind_components(from_deg: f64, speed_m_s: f64) -> (f64, f64) {
+    let t = from_deg.to_radians();
+    (-speed_m_s * t.sin(), -speed_m_s * t.cos())
+}
+
+/// Speed (m/s) and meteorological direction (degrees the wind blows *from*, 0–360) of (u, v): the
+/// inverse of [`wind_components`].
+pub fn speed_and_direction_from(u_m_s: f64, v_m_s: f64) -> (f64, f64) {
+    (u_m_s.hypot(v_m_s), (-u_m_s).atan2(-v_m_s).to_degrees().rem_euclid(360.0))
+}
+
+impl Sounding {
+    /// Appends a level, counting its missing values.
+    fn push(&mut self, l: Level) {
+        self.skipped.pressure += usize::from(l.pressure_pa.is_none());
+        self.skipped.height += usize::from(l.altitude_m.is_none());
+        self.skipped.temperature += usize::from(l.temperature_k.is_none());
+        self.skipped.wind += usize::from(l.wind_m_s.is_none());
+        self.levels.push(l);
+    }
+
+    /// Reads a sounding of the given layout; `select` picks one sounding of a multi-sounding IGRA2 file
+    /// by its nominal time (the first when `None`).
+    pub fn parse(
+        text: &str,
+        format: SoundingFormat,
+        source_name: &str,
+        select: Option<UtcInstant>,
+    ) -> Result<Self, SoundingError> {
+        let fail = |message: String| SoundingError { source_name: source_name.to_string(), message };
+        let s = match format {
+            SoundingFormat::WyomingCsv => parse_wyoming(text).map_err(fail)?,
+            SoundingFormat::Igra2 => parse_igra2(text, select).map_err(fail)?,
+        };
+        let usable = s
+            .levels
+            .iter()
+            .filter(|l| l.altitude_m.is_some() && (l.wind_m_s.is_some() || l.temperature_k.is_some()))
+            .count();
+        if usable < 2 {
+            return Err(SoundingError {
+                source_name: source_name.into(),
+                message: format!("only {usable} usable levels (need 2 with a height and wind or temperature)"),
+            });
+        }
+        Ok(s)
+    }
+
+    /// The wind profile: levels with a height and a wind, sorted by altitude (repeated altitudes keep
+    /// the first).
+    pub fn wind_table(&self) -> Result<WindTable, String> {
+        let mut rows: Vec<[f64; 3]> = self
+            .levels
+            .iter()
+            .filter_map(|l| Some((l.altitude_m?, l.wind_m_s?)))
+            .map(|(z, (u, v))| [z, u, v])
+            .collect();
+        rows.sort_by(|a, b| a[0].total_cmp(&b[0]));
+        rows.dedup_by(|b, a| b[0] <= a[0]);
+        if rows.len() < 2 {
+            return Err(format!("the sounding has {} levels with height and wind; 2 are needed", rows.len()));
+        }
+        Ok(WindTable::new(&rows))
+    }
+
+    /// The atmosphere: levels with pressure, height and temperature (see [`SoundingAtmosphere`]).
+    pub fn atmosphere(&self) -> Result<SoundingAtmosphere, String> {
+        let mut pts: Vec<(f64, f64, f64)> =
+            self.levels.iter().filter_map(|l| Some((l.altitude_m?, l.temperature_k?, l.pressure_pa?.ln()))).collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        pts.dedup_by(|b, a| b.0 <= a.0);
+        // A level whose pressure does not fall below the last kept one (a repeated mandatory level,
+        // say) is dropped and counted.
+        let before = pts.len();
+        let mut kept: Vec<(f64, f64, f64)> = Vec::with_capacity(before);
+        for p in pts {
+            if kept.last().is_none_or(|k| p.2 < k.2) {
+                kept.push(p);
+            }
+        }
+        if kept.len() < 2 {
+            return Err(format!(
+                "the sounding has {} levels with pressure, height and temperature; 2 are needed",
+                kept.len()
+            ));
+        }
+        Ok(SoundingAtmosphere { dropped_levels: before - kept.len(), levels: kept, standard: Ussa1976::default() })
+    }
+}
+
+/// Splits a CSV line; a blank field is `None`.
+fn csv_fields(line: &str) -> Vec<Option<f64>> {
+    line.split(',').map(|f| f.trim()).map(|f| if f.is_empty() { None } else { f.parse().ok() }).collect()
+}
+
+fn parse_wyoming(text: &str) -> Result<Sounding, String> {
+    let mut lines = text.lines();
+    let header = lines.next().ok_or("the file is empty")?;
+    let cols: Vec<String> = header.split(',').map(|c| c.trim().to_lowercase()).collect();
+    let find = |name: &str| {
+        cols.iter()
+            .position(|c| c.starts_with(name))
+            .ok_or(format!("not a University of Wyoming CSV sounding: no `{name}` column in the header"))
+    };
+    let (ip, ih, it, idir, ispd) = (
+        find("pressure")?,
+        find("geopotential height")?,
+        find("temperature")?,
+        find("wind direction")?,
+        find("wind speed")?,
+    );
+    let (ilat, ilon, itime) = (find("latitude")?, find("longitude")?, find("time")?);
+    let mut s = Sounding {
+        station: String::new(),
+        time: None,
+        latitude_deg: f64::NAN,
+        longitude_deg: f64::NAN,
+        levels: Vec::new(),
+        skipped: Skipped::default(),
+    };
+    for (k, line) in lines.enumerate() {
+        if line.trim().is_empty() {
+            continue;
+        }
+        let raw: Vec<&str> = line.split(',').collect();
+        if raw.len() != cols.len() {
+            return Err(format!(
+                "row {} has {} fields, the header {} (truncated or not this layout)",
+                k + 2,
+                raw.len(),
+                cols.len()
+            ));
+        }
+        let f = csv_fields(line);
+        if s.time.is_none() {
+            let t = raw[itime].trim().replacen(' ', "T", 1) + "Z";
+            s.time = UtcInstant::parse(&t).ok();
+            s.latitude_deg = f[ilat].unwrap_or(f64::NAN);
+            s.longitude_deg = f[ilon].unwrap_or(f64::NAN);
+        }
+        let pressure_pa = f[ip].map(|p| p * 100.0);
+        let altitude_m = f[ih].map(geometric_from_geopotential_m);
+        let temperature_k = f[it].map(|c| c + 273.15);
+        let wind_m_s = match (f[idir], f[ispd]) {
+            (Some(d), Some(v)) => Some(wind_components(d, v)),
+            _ => None,
+        };
+        s.push(Level { pressure_pa, altitude_m, temperature_k, wind_m_s });
+    }
+    if s.levels.is_empty() {
+        return Err("no data rows after the header".into());
+    }
+    Ok(s)
+}
+
+/// An IGRA2 integer field; −9999 (missing) and −8888 (removed) are `None`.
+fn igra_field(line: &str, from: usize, to: usize) -> Result<Option<i64>, String> {
+    let f = line.get(from - 1..to).ok_or_else(|| format!("line too short for columns {from}-{to}"))?.trim();
+    match f.parse::<i64>() {
+        Ok(-9999) | Ok(-8888) => Ok(None),
+        Ok(v) => Ok(Some(v)),
+        Err(_) => Err(format!("columns {from}-{to} are not a number: `{f}`")),
+    }
+}
+
+fn parse_igra2(text: &str, select: Option<UtcInstant>) -> Result<Sounding, String> {
+    let mut lines = text.lines().enumerate().peekable();
+    loop {
+        let (hn, header) = lines.next().ok_or_else(|| match select {
+            Some(t) => format!("no sounding at {t} in the file"),
+            None => "no IGRA2 header line (starting with `#`) in the file".to_string(),
+        })?;
+        if !header.starts_with('#') {
+            return Err(format!(
+                "line {}: expected an IGRA2 header starting with `#`, found `{}`",
+                hn + 1,
+                header.chars().take(20).collect::<String>()
+            ));
+        }
+        let num = |a, b| igra_field(header, a, b).map_err(|e| format!("line {}: header {e}", hn + 1));
+        let (y, mo, d, h) = (num(14, 17)?, num(19, 20)?, num(22, 23)?, num(25, 26)?);
+        let numlev = num(33, 36)?.ok_or(format!("line {}: header without a level count", hn + 1))? as usize;
+        let time = match (y, mo, d, h) {
+            (Some(y), Some(mo), Some(d), Some(h)) => {
+                UtcInstant::parse(&format!("{y:04}-{mo:02}-{d:02}T{:02}:00Z", h.clamp(0, 23))).ok()
+            }
+            _ => None,
+        };
+        let wanted = select.is_none_or(|t| time.is_some_and(|x| (x.unix_seconds() - t.unix_seconds()).abs() < 1.0));
+        let mut s = Sounding {
+            station: header.get(1..12).unwrap_or("").trim().to_string(),
+            time,
+            latitude_deg: num(56, 62)?.map_or(f64::NAN, |v| v as f64 / 1e4),
+            longitude_deg: num(64, 71)?.map_or(f64::NAN, |v| v as f64 / 1e4),
+            levels: Vec::with_capacity(numlev),
+            skipped: Skipped::default(),
+        };
+        for k in 0..numlev {
+            let (ln, line) = lines.next().ok_or_else(|| {
+                let truncated =
+                    format!("the sounding announces {numlev} levels but the file ends after {k} (truncated)");
+                match (wanted, select) {
+                    (false, Some(t)) => {
+                        format!("no sounding at {t} in the file (it ends inside a later sounding: {truncated})")
+                    }
+                    _ => truncated,
+                }
+            })?;
+            if line.starts_with('#') {
+                return Err(format!(
+                    "line {}: a new header where level {} of {numlev} was expected (truncated sounding)",
+                    ln + 1,
+                    k + 1
+                ));
+            }
+            if !wanted {
+                continue;
+            }
+            let at = |a, b| igra_field(line, a, b).map_err(|e| format!("line {}: {e}", ln + 1));
+            let pressure_pa = at(10, 15)?.map(|p| p as f64);
+            let altitude_m = at(17, 21)?.map(|h| geometric_from_geopotential_m(h as f64));
+            let temperature_k = at(23, 27)?.map(|t| t as f64 / 10.0 + 273.15);
+            let wind_m_s = match (at(41, 45)?, at(47, 51)?) {
+                (Some(dir), Some(spd)) => Some(wind_components(dir as f64, spd as f64 / 10.0)),
+                _ => None,
+            };
+            s.push(Level { pressure_pa, altitude_m, temperature_k, wind_m_s });
+        }
+        if wanted {
+            return Ok(s);
+        }
+    }
+}
+
+pub use crate::environment::weather::BLEND_DEPTH_M;
+
+/// The atmosphere of a sounding: temperature linear and ln P linear in altitude between levels (the
+/// pressure gradient is the derivative of that interpolant, so the gas equations see a consistent
+/// P(z)); below the lowest level the lowest layer is extended. Above the top level the temperature
+/// offset and the log-pressure ratio to USSA-1976 at the top fade linearly to zero over
+/// [`BLEND_DEPTH_M`]: continuous at the top, the standard atmosphere from 5 km above it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SoundingAtmosphere {
+    /// (altitude m, temperature K, ln pressure), strictly increasing altitude, strictly falling pressure.
+    levels: Vec<(f64, f64, f64)>,
+    standard: Ussa1976,
+    /// Levels dropped because their pressure did not fall with height.
+    pub dropped_levels: usize,
+}
+
+impl SoundingAtmosphere {
+    /// Altitude of the top level, m.
+    pub fn top_m(&self) -> f64 {
+        self.levels.last().map_or(0.0, |l| l.0)
+    }
+
+    /// Altitude of the lowest level, m.
+    pub fn bottom_m(&self) -> f64 {
+        self.levels.first().map_or(0.0, |l| l.0)
+    }
+
+    /// The air at geometric altitude `altitude_m`.
+    pub fn at(&self, altitude_m: f64) -> AirState {
+        let z = altitude_m;
+        let top = *self.levels.last().expect("two levels at least");
+        let (t, lnp, dlnp_dz) = if z <= top.0 {
+            let n = self.levels.len();
+            let i = self.levels.partition_point(|l| l.0 <= z).clamp(1, n - 1);
+            let (a, b) = (self.levels[i - 1], self.levels[i]);
+            let w = (z - a.0) / (b.0 - a.0);
+            let slope = (b.2 - a.2) / (b.0 - a.0);
+            (a.1 + w * (b.1 - a.1), a.2 + w * (b.2 - a.2), slope)
+        } else {
+            return blend_above_top(&self.standard, top.0, top.1, top.2, z);
+        };
+        let pressure_pa = lnp.exp();
+        AirState {
+            temperature_k: t,
+            pressure_pa,
+            density_kg_m3: pressure_pa / (R_AIR_J_KG_K * t),
+            pressure_gradient_pa_m: pressure_pa * dlnp_dz,
+        }
+    }
+}

@@ -1,0 +1,187 @@
+//! Files written by `--out DIR`: flight files (`summary.json`, `trajectory.csv`, `trajectory.geojson`),
+//! plans, Monte Carlo reports, and the pictures and maps beside them. Every file is written atomically.
+
+use crate::analysis::montecarlo::Report;
+use crate::config::mission::Mission;
+use crate::config::scenario::Scenario;
+use crate::environment::airspace::Airspace;
+use crate::error::ZpbError;
+use crate::output::{maps, plots, Series};
+use crate::planner::optimize::PlanResult;
+use crate::sim::flight::Flight;
+use crate::sim::model::evaluate;
+use crate::sim::summary::Summary;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Column names of `trajectory.csv`, with units.
+pub const TRAJECTORY_COLUMNS: [&str; 18] = [
+    "time_s",
+    "altitude_m",
+    "vertical_speed_m_s",
+    "latitude_deg",
+    "longitude_deg",
+    "film_temperature_K",
+    "gas_temperature_K",
+    "air_temperature_K",
+    "helium_mass_kg",
+    "ballast_mass_kg",
+    "volume_m3",
+    "duct_flow_kg_s",
+    "valve_flow_kg_s",
+    "ballast_flow_kg_s",
+    "helium_valved_kg",
+    "solar_elevation_deg",
+    "drag_coefficient",
+    "valve_open",
+];
+
+/// The trajectory as CSV, one row per sample (every `sample_interval_s`) plus the final point.
+pub fn trajectory_csv(scenario: &Scenario, flight: &Flight) -> String {
+    let mut out = TRAJECTORY_COLUMNS.join(",");
+    out.push('\n');
+    let last = flight.events.last().map(|e| (e.t_s, e.state, flight.samples.last().map(|s| s.modes)));
+    let rows = flight
+        .samples
+        .iter()
+        .map(|s| (s.t_s, s.state, Some(s.modes)))
+        .chain(last.filter(|(t, _, _)| flight.samples.last().is_none_or(|s| *t > s.t_s)));
+    for (t, s, modes) in rows {
+        let Some(modes) = modes else { continue };
+        let ev = evaluate(&scenario.setup, t, &s, &modes);
+        let d = ev.diagnostics;
+        let _ =
+            writeln!(
+            out,
+            "{:.1},{:.2},{:.4},{:.6},{:.6},{:.3},{:.3},{:.3},{:.4},{:.3},{:.1},{:.6},{:.6},{:.4},{:.4},{:.3},{:.4},{}",
+            t, s.altitude_m, s.vertical_speed_m_s, s.latitude_rad.to_degrees(), s.longitude_rad.to_degrees(),
+            s.film_temperature_k, s.gas_temperature_k, d.ambient.air.temperature_k, s.helium_mass_kg, s.ballast_mass_kg,
+            d.gas.volume_m3, d.duct_flow_kg_s, d.valve_flow_kg_s, d.ballast_flow_kg_s, s.helium_valved_kg,
+            d.ambient.radiative.solar_elevation_rad.to_degrees(), d.drag_coefficient, u8::from(modes.valve_open)
+        );
+    }
+    out
+}
+
+/// `v` rounded to `digits` decimals.
+pub fn round(v: f64, digits: i32) -> f64 {
+    let p = 10f64.powi(digits);
+    (v * p).round() / p
+}
+
+/// Writes `text` to `dir/name`, creating `dir`: into a temporary file beside it first, renamed over
+/// the target only when complete, so a failed write never leaves a truncated file.
+pub fn write_file(dir: &Path, name: &str, text: &str) -> Result<(), ZpbError> {
+    let path = dir.join(name);
+    let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
+    let result = std::fs::create_dir_all(dir)
+        .and_then(|_| std::fs::write(&tmp, text))
+        .and_then(|_| std::fs::rename(&tmp, &path));
+    result.map_err(|cause| {
+        let _ = std::fs::remove_file(&tmp);
+        ZpbError::Write { path: path.display().to_string(), cause }
+    })
+}
+
+/// Writes `summary.json`, `trajectory.csv` and `trajectory.geojson` into `dir`.
+pub fn write_flight(dir: &Path, scenario: &Scenario, flight: &Flight, summary: &Summary) -> Result<(), ZpbError> {
+    write_file(dir, "summary.json", &pretty(summary))?;
+    write_file(dir, "trajectory.csv", &trajectory_csv(scenario, flight))?;
+    write_file(dir, "trajectory.geojson", &(maps::trajectory_geojson(scenario, flight, summary) + "\n"))
+}
+
+fn pretty<T: serde::Serialize>(value: &T) -> String {
+    serde_json::to_string_pretty(value).unwrap_or_default() + "\n"
+}
+
+/// Writes a plan into `dir`: the flight files of its planned `flight` (`summary.json`,
+/// `trajectory.csv`, `trajectory.geojson`), `strategy.json`, `scenario.json` (the mission's scenario,
+/// ballast included, so that `zpb simulate DIR/scenario.json --strategy DIR/strategy.json` reproduces
+/// the plan) and `plan.json`.
+pub fn write_plan(dir: &Path, mission: &Mission, plan: &PlanResult, flight: &Flight) -> Result<(), ZpbError> {
+    write_flight(dir, &mission.scenario, flight, &plan.summary)?;
+    write_file(dir, "strategy.json", &pretty(&plan.strategy))?;
+    write_file(dir, "scenario.json", &pretty(&mission.scenario.file))?;
+    write_file(dir, "plan.json", &pretty(plan))
+}
+
+/// Writes a Monte Carlo report: `montecarlo.json`, `landings.csv` (one row per run) and
+/// `landings.geojson` (landing points and the mean point).
+pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
+    write_file(dir, "montecarlo.json", &pretty(r))?;
+    let mut csv = String::from("run,outcome,landing_lat_deg,landing_lon_deg,landing_speed_m_s,flight_time_s,ballast_left_kg,airspace_clearance_km,feasible\n");
+    let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
+    for x in &r.results {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{:.1},{:.3},{:.3},{}",
+            x.run,
+            x.outcome.as_str(),
+            o(x.landing_lat_deg),
+            o(x.landing_lon_deg),
+            o(x.landing_speed_m_s),
+            x.flight_time_s,
+            x.ballast_left_kg,
+            x.airspace_clearance_km,
+            x.feasible
+        );
+    }
+    write_file(dir, "landings.csv", &csv)?;
+    let mut features: Vec<serde_json::Value> = r
+        .results
+        .iter()
+        .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
+        .map(|(x, la, lo)| serde_json::json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
+        .collect();
+    if let Some(f) = &r.footprint {
+        features.push(serde_json::json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": f.radius95_km}, "geometry": {"type": "Point", "coordinates": [round(f.mean_lon_deg, 6), round(f.mean_lat_deg, 6)]}}));
+    }
+    write_file(
+        dir,
+        "landings.geojson",
+        &pretty(&serde_json::json!({"type": "FeatureCollection", "features": features})),
+    )
+}
+
+/// Writes the flight plots and `trajectory.kml` for `series` into `dir`.
+pub fn write_pictures(
+    dir: &Path,
+    name: &str,
+    series: &[Series<'_>],
+    airspace: Option<&Airspace>,
+) -> Result<Vec<PathBuf>, ZpbError> {
+    let mut files = plots::flight_plots(dir, series, airspace)?;
+    write_file(dir, "trajectory.kml", &maps::kml(name, series, airspace, None))?;
+    write_file(dir, "map.geojson", &maps::geojson(series, airspace, None))?;
+    files.push(dir.join("trajectory.kml"));
+    files.push(dir.join("map.geojson"));
+    Ok(files)
+}
+
+/// Writes the landing scatter, `footprint.kml` and `footprint.geojson` of a Monte Carlo report into `dir`.
+pub fn write_montecarlo_pictures(
+    dir: &Path,
+    r: &Report,
+    nominal: &Series<'_>,
+    airspace: Option<&Airspace>,
+) -> Result<Vec<PathBuf>, ZpbError> {
+    let mut files = vec![plots::landing_scatter(dir, r)?];
+    write_file(
+        dir,
+        "footprint.kml",
+        &maps::kml(
+            &format!("{} Monte Carlo", r.mission),
+            std::slice::from_ref(nominal),
+            airspace,
+            r.footprint.as_ref(),
+        ),
+    )?;
+    write_file(
+        dir,
+        "footprint.geojson",
+        &maps::geojson(std::slice::from_ref(nominal), airspace, r.footprint.as_ref()),
+    )?;
+    files.push(dir.join("footprint.kml"));
+    files.push(dir.join("footprint.geojson"));
+    Ok(files)
+}

@@ -1,0 +1,319 @@
+//! SVG plots (plotters) of flights against time and of ground tracks, the Monte Carlo landing
+//! scatter and the ballast-rate chart.
+
+use crate::analysis::montecarlo::{Ellipse, Report};
+use crate::analysis::sweeps::{Cell, Table};
+use crate::environment::airspace::{Airspace, LocalPlane};
+use crate::error::ZpbError;
+use crate::output::files::write_file;
+use crate::output::Series;
+use plotters::coord::CoordTranslate;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+const COLOURS: [RGBColor; 4] =
+    [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
+const SIZE: (u32, u32) = (900, 520);
+
+fn plot_error(e: impl std::fmt::Display, name: &str) -> ZpbError {
+    ZpbError::Plot { path: name.into(), message: e.to_string() }
+}
+
+/// The points of an ellipse around (cx, cy), km east/north.
+fn points_of(e: &Ellipse, cx: f64, cy: f64) -> Vec<(f64, f64)> {
+    e.points(120).into_iter().map(|(x, y)| (cx + x, cy + y)).collect()
+}
+
+/// A titled chart with labelled axes on `root`: the frame every chart here uses.
+fn axes<'a, DB: DrawingBackend + 'a>(
+    root: &DrawingArea<DB, plotters::coord::Shift>,
+    title: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    desc: (&str, &str),
+    y_label_area: u32,
+) -> Result<
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
+    String,
+> {
+    let mut chart = ChartBuilder::on(root)
+        .caption(title, ("sans-serif", 22))
+        .margin(15)
+        .x_label_area_size(45)
+        .y_label_area_size(y_label_area)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(|e| e.to_string())?;
+    chart
+        .configure_mesh()
+        .x_desc(desc.0)
+        .y_desc(desc.1)
+        .label_style(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())?;
+    Ok(chart)
+}
+
+/// The legend box every chart uses.
+fn draw_legend<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>, position: SeriesLabelPosition) -> Result<(), String>
+where
+    DB: DrawingBackend + 'a,
+    CT: CoordTranslate,
+{
+    chart
+        .configure_series_labels()
+        .position(position)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(|e| e.to_string())
+}
+
+fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
+    let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+    if !lo.is_finite() {
+        return (0.0, 1.0);
+    }
+    let pad = ((hi - lo) * 0.05).max(1e-6);
+    (lo - pad, hi + pad)
+}
+
+/// A line chart of several named (x, y) series.
+fn line_chart(
+    title: &str,
+    x_desc: &str,
+    y_desc: &str,
+    lines: &[(String, Vec<(f64, f64)>)],
+    legend: SeriesLabelPosition,
+) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (x0, x1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
+        let (y0, y1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
+        let mut chart = axes(&root, title, (x0, x1), (y0, y1), (x_desc, y_desc), 70)?;
+        for (i, (label, pts)) in lines.iter().enumerate() {
+            let c = COLOURS[i % COLOURS.len()];
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        draw_legend(&mut chart, legend)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
+
+/// A line chart of named (x, y) series with the legend at the upper right, as SVG.
+pub fn chart(title: &str, x_desc: &str, y_desc: &str, lines: &[(String, Vec<(f64, f64)>)]) -> Result<String, ZpbError> {
+    line_chart(title, x_desc, y_desc, lines, SeriesLabelPosition::UpperRight).map_err(|e| plot_error(e, title))
+}
+
+/// Time series of the flights: altitude, vertical speed, film/gas/air temperature of the first flight,
+/// helium vented; and the ground track with the airspace. Returns the files written.
+pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspace>) -> Result<Vec<PathBuf>, ZpbError> {
+    let hours = |t: f64| t / 3600.0;
+    // One line per flight, a point per sample.
+    let per_series =
+        |f: &dyn Fn(&Series<'_>, &crate::sim::flight::Sample) -> (f64, f64)| -> Vec<(String, Vec<(f64, f64)>)> {
+            series.iter().map(|s| (s.label.clone(), s.flight.samples.iter().map(|p| f(s, p)).collect())).collect()
+        };
+    let by = |f: &dyn Fn(&crate::sim::flight::Sample) -> f64| per_series(&|_, p| (hours(p.t_s), f(p)));
+    let mut charts: Vec<(&str, Result<String, String>)> = vec![
+        (
+            "altitude.svg",
+            line_chart(
+                "Altitude",
+                "time since launch (h)",
+                "altitude (km)",
+                &by(&|p| p.state.altitude_m / 1000.0),
+                SeriesLabelPosition::MiddleMiddle,
+            ),
+        ),
+        (
+            "vertical_speed.svg",
+            line_chart(
+                "Vertical speed",
+                "time since launch (h)",
+                "vertical speed (m/s, up positive)",
+                &by(&|p| p.state.vertical_speed_m_s),
+                SeriesLabelPosition::LowerLeft,
+            ),
+        ),
+    ];
+    let helium = per_series(&|s, p| (hours(p.t_s), s.flight.initial.helium_mass_kg - p.state.helium_mass_kg));
+    charts.push((
+        "helium_vented.svg",
+        line_chart(
+            "Helium vented (ducts and valve)",
+            "time since launch (h)",
+            "helium vented (kg)",
+            &helium,
+            SeriesLabelPosition::LowerRight,
+        ),
+    ));
+    if let Some(s) = series.first() {
+        let env = &s.scenario.setup.environment;
+        let pick = |f: &dyn Fn(&crate::sim::flight::Sample) -> f64| {
+            s.flight.samples.iter().map(|p| (hours(p.t_s), f(p))).collect::<Vec<_>>()
+        };
+        let temps = vec![
+            ("film".to_string(), pick(&|p| p.state.film_temperature_k)),
+            ("helium".to_string(), pick(&|p| p.state.gas_temperature_k)),
+            (
+                "air".to_string(),
+                pick(&|p| {
+                    env.air(p.t_s, p.state.latitude_rad, p.state.longitude_rad, p.state.altitude_m).temperature_k
+                }),
+            ),
+        ];
+        charts.push((
+            "temperatures.svg",
+            line_chart(
+                &format!("Film, helium and air temperature — {}", s.label),
+                "time since launch (h)",
+                "temperature (K)",
+                &temps,
+                SeriesLabelPosition::LowerRight,
+            ),
+        ));
+    }
+    let mut track = per_series(&|_, p| (p.state.longitude_rad.to_degrees(), p.state.latitude_rad.to_degrees()));
+    if let Some(a) = airspace {
+        track.push(("airspace".into(), a.boundary().into_iter().map(|(la, lo)| (lo, la)).collect()));
+    }
+    charts.push(("ground_track.svg", ground_track(&track, series)));
+    let mut written = Vec::new();
+    for (name, chart) in charts {
+        let svg = chart.map_err(|e| plot_error(e, name))?;
+        write_file(dir, name, &svg)?;
+        written.push(dir.join(name));
+    }
+    Ok(written)
+}
+
+/// The ground track (longitude, latitude) with launch and end markers, on axes of equal ground scale.
+fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> Result<String, String> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let (mut x0, mut x1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
+        let (mut y0, mut y1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
+        // Equal ground scale: widen the narrower axis (a degree of longitude is cos φ of one of latitude).
+        let cos = ((y0 + y1) / 2.0).to_radians().cos().max(0.05);
+        let aspect = (SIZE.0 as f64 - 100.0) / (SIZE.1 as f64 - 80.0);
+        let (w_km, h_km) = ((x1 - x0) * cos, y1 - y0);
+        if w_km / h_km < aspect {
+            let extra = (h_km * aspect / cos - (x1 - x0)) / 2.0;
+            x0 -= extra;
+            x1 += extra;
+        } else {
+            let extra = (w_km / aspect - h_km) / 2.0;
+            y0 -= extra;
+            y1 += extra;
+        }
+        let mut chart = axes(&root, "Ground track", (x0, x1), (y0, y1), ("longitude (° E)", "latitude (° N)"), 70)?;
+        for (i, (label, pts)) in lines.iter().enumerate() {
+            let c = if label == "airspace" { RGBColor(120, 120, 120) } else { COLOURS[i % COLOURS.len()] };
+            chart
+                .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
+                .map_err(|e| e.to_string())?
+                .label(label.as_str())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
+        }
+        if let Some(s) = series.first() {
+            let (la, lo) = s.scenario.launch_deg();
+            chart
+                .draw_series(std::iter::once(TriangleMarker::new((lo, la), 9, BLACK.filled())))
+                .map_err(|e| e.to_string())?
+                .label("launch")
+                .legend(|(x, y)| TriangleMarker::new((x + 10, y), 6, BLACK.filled()));
+        }
+        let ends: Vec<(f64, f64)> = series
+            .iter()
+            .map(|s| (s.flight.final_state.longitude_rad.to_degrees(), s.flight.final_state.latitude_rad.to_degrees()))
+            .collect();
+        chart
+            .draw_series(ends.into_iter().map(|p| Cross::new(p, 8, BLACK.stroke_width(2))))
+            .map_err(|e| e.to_string())?
+            .label("landing / end")
+            .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(2)));
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        root.present().map_err(|e| e.to_string())?;
+    }
+    Ok(svg)
+}
+
+/// The Monte Carlo landing scatter (km east/north of the mean landing point) with its 1σ and 2σ
+/// ellipses.
+pub fn landing_scatter(dir: &Path, r: &Report) -> Result<PathBuf, ZpbError> {
+    let name = "landing_scatter.svg";
+    let Some(f) = &r.footprint else { return Err(plot_error("fewer than two landings", name)) };
+    let plane = LocalPlane::new(f.mean_lat_deg, f.mean_lon_deg);
+    let pts: Vec<(f64, f64)> = r
+        .results
+        .iter()
+        .filter_map(|x| Some(plane.project(x.landing_lat_deg?, x.landing_lon_deg?)))
+        .map(|p| (p[0], p[1]))
+        .collect();
+    let e1 = points_of(&f.sigma1, 0.0, 0.0);
+    let e2 = points_of(&f.sigma2, 0.0, 0.0);
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (700, 700)).into_drawing_area();
+        root.fill(&WHITE).map_err(|e| plot_error(e, name))?;
+        let half = pts.iter().chain(&e2).map(|p| p.0.abs().max(p.1.abs())).fold(1.0, f64::max) * 1.08;
+        let title = format!("Landing scatter — {} runs, seed {}", r.runs, r.seed);
+        let mut chart = axes(
+            &root,
+            &title,
+            (-half, half),
+            (-half, half),
+            ("east of mean landing point (km)", "north of mean landing point (km)"),
+            60,
+        )
+        .map_err(|e| plot_error(e, name))?;
+        chart
+            .draw_series(pts.iter().map(|p| Circle::new(*p, 2, COLOURS[0].mix(0.5).filled())))
+            .map_err(|e| plot_error(e, name))?
+            .label("landing")
+            .legend(|(x, y)| Circle::new((x + 10, y), 3, COLOURS[0].filled()));
+        chart
+            .draw_series(LineSeries::new(e1, COLOURS[1].stroke_width(2)))
+            .map_err(|e| plot_error(e, name))?
+            .label("1σ ellipse")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[1].stroke_width(2)));
+        chart
+            .draw_series(LineSeries::new(e2, COLOURS[2].stroke_width(2)))
+            .map_err(|e| plot_error(e, name))?
+            .label("2σ ellipse")
+            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[2].stroke_width(2)));
+        draw_legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| plot_error(e, name))?;
+        root.present().map_err(|e| plot_error(e, name))?;
+    }
+    write_file(dir, name, &svg)?;
+    Ok(dir.join(name))
+}
+
+/// The ballast table's rate against drop altitude, one line per float time, as SVG.
+pub fn ballast_chart(t: &Table) -> Result<String, ZpbError> {
+    let col = |name: &str| t.columns.iter().position(|c| c.0 == name);
+    let (Some(fi), Some(zi), Some(ri)) = (col("float_min"), col("drop_altitude_m"), col("rate_kg_s")) else {
+        return Err(ZpbError::Plot { path: "ballast_rate.svg".into(), message: "not a ballast table".into() });
+    };
+    let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
+    for r in &t.rows {
+        if let (Cell::Number(f), Cell::Number(z), Cell::Number(k)) = (&r[fi], &r[zi], &r[ri]) {
+            let label = format!("float {f:.0} min");
+            match lines.iter_mut().find(|l| l.0 == label) {
+                Some(l) => l.1.push((z / 1000.0, *k)),
+                None => lines.push((label, vec![(z / 1000.0, *k)])),
+            }
+        }
+    }
+    chart("Softest-landing ballast rate", "ballast drop altitude (km)", "ballast flow rate (kg/s)", &lines)
+}

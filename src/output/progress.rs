@@ -1,0 +1,29 @@
+//! Progress lines on stderr, when it is a terminal and the user did not ask for quiet.
+
+use crate::progress::{Observer, Quiet};
+use std::io::IsTerminal;
+
+/// Rewrites one line on stderr: `what: done/total detail`.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Terminal;
+
+impl Observer for Terminal {
+    fn progress(&self, what: &str, done: usize, total: Option<usize>, detail: &str) {
+        let of = total.map_or(String::new(), |t| format!("/{t}"));
+        let sep = if detail.is_empty() { "" } else { " " };
+        eprint!("\r{what}: {done}{of}{sep}{detail}   ");
+    }
+    fn finished(&self, _: &str) {
+        eprintln!();
+    }
+}
+
+/// The observer for a command: the terminal line when stderr is a terminal and not `--quiet`, else
+/// nothing.
+pub fn wanted(quiet: bool) -> &'static dyn Observer {
+    if !quiet && std::io::stderr().is_terminal() {
+        &Terminal
+    } else {
+        &Quiet
+    }
+}

@@ -1,0 +1,63 @@
+//! Tables as Markdown, CSV and JSON.
+
+use crate::analysis::sweeps::{Cell, Table};
+use serde_json::{Map, Value};
+use std::fmt::Write as _;
+
+impl Table {
+    fn cell_text(&self, c: &Cell, col: usize) -> String {
+        match c {
+            Cell::Number(v) => format!("{:.*}", self.columns[col].1, v),
+            Cell::Text(t) => t.clone(),
+            Cell::Empty => String::new(),
+        }
+    }
+
+    pub fn markdown(&self) -> String {
+        let mut o = format!(
+            "# {}\n\n| {} |\n|{}\n",
+            self.title,
+            self.columns.iter().map(|c| c.0).collect::<Vec<_>>().join(" | "),
+            "---:|".repeat(self.columns.len())
+        );
+        for r in &self.rows {
+            let cells: Vec<String> = r.iter().enumerate().map(|(i, c)| self.cell_text(c, i)).collect();
+            let _ = writeln!(o, "| {} |", cells.join(" | "));
+        }
+        for n in &self.notes {
+            let _ = writeln!(o, "\n{n}");
+        }
+        o
+    }
+
+    pub fn csv(&self) -> String {
+        let mut o = self.columns.iter().map(|c| c.0).collect::<Vec<_>>().join(",") + "\n";
+        for r in &self.rows {
+            let cells: Vec<String> = r.iter().enumerate().map(|(i, c)| self.cell_text(c, i)).collect();
+            o += &(cells.join(",") + "\n");
+        }
+        o
+    }
+
+    pub fn json(&self) -> Value {
+        let rows: Vec<Value> = self
+            .rows
+            .iter()
+            .map(|r| {
+                let mut m = Map::new();
+                for (c, cell) in self.columns.iter().zip(r) {
+                    m.insert(
+                        c.0.to_string(),
+                        match cell {
+                            Cell::Number(v) if v.is_finite() => Value::from(*v),
+                            Cell::Text(t) => Value::from(t.clone()),
+                            _ => Value::Null,
+                        },
+                    );
+                }
+                Value::Object(m)
+            })
+            .collect();
+        serde_json::json!({ "title": self.title, "rows": rows, "notes": self.notes })
+    }
+}

@@ -1,0 +1,37 @@
+//! results/sweeps: the ballast table and the paper's launch-time and helium studies.
+
+use crate::analysis::sweeps;
+use crate::config::scenario::Scenario;
+use crate::control::strategy::Strategy;
+use crate::error::ZpbError;
+use crate::output::files::{write_file, write_pictures};
+use crate::output::plots::ballast_chart;
+use crate::output::Series;
+use crate::paper;
+use crate::progress::Observer;
+use std::path::{Path, PathBuf};
+
+/// Writes results/sweeps: the ballast table (6–12 km, 30 and 60 min), the launch-time and the
+/// helium-mass studies of the paper, as Markdown and CSV.
+pub fn reproduce(out: &Path, progress: &dyn Observer) -> Result<Vec<PathBuf>, ZpbError> {
+    let dir = out.join("sweeps");
+    let sc = Scenario::embedded_default();
+    let drops: Vec<f64> = (6..=12).map(|k| k as f64 * 1000.0).collect();
+    let times: Vec<String> = paper::LAUNCH_TIMES_UTC.iter().map(|s| s.to_string()).collect();
+    let ballast = sweeps::ballast(&sc, &drops, &[30.0, 60.0], progress)?;
+    let (lt, lt_cases) = sweeps::launch_time(&sc, &times, &Strategy::None {}, progress)?;
+    let (he, he_cases) = sweeps::helium(&sc, &paper::HELIUM_MASSES_KG, &Strategy::None {}, progress)?;
+    let mut written = Vec::new();
+    for (name, t) in [("ballast", &ballast), ("launch-time", &lt), ("helium", &he)] {
+        write_file(&dir, &format!("{name}.md"), &t.markdown())?;
+        write_file(&dir, &format!("{name}.csv"), &t.csv())?;
+        written.push(dir.join(format!("{name}.md")));
+    }
+    write_file(&dir, "ballast_rate.svg", &ballast_chart(&ballast)?)?;
+    for (name, cases, title) in [("launch-time", &lt_cases, &lt.title), ("helium", &he_cases, &he.title)] {
+        let series: Vec<Series> =
+            cases.iter().map(|c| Series { label: c.label.clone(), scenario: &c.scenario, flight: &c.flight }).collect();
+        written.extend(write_pictures(&dir.join(name), title, &series, None)?);
+    }
+    Ok(written)
+}

@@ -1,0 +1,382 @@
+//! One flight from launch to its end: integrates the model segment by segment between discrete
+//! events (float reached, full/slack, valve, ballast, touchdown, limits) and records the trajectory.
+
+use crate::control::controller::{Action, Controller};
+use crate::control::strategy::Strategy;
+use crate::environment::atmosphere::CEILING_M;
+use crate::sim::integrator::{
+    integrate, Direction, Event, EventFn, IntegrationError, Settings, StepLimits, Stop, Tolerances,
+};
+use crate::sim::model::{evaluate, fullness, Modes};
+use crate::sim::setup::FlightSetup;
+use crate::sim::state::{FlightState, STATE_LEN};
+use serde::{Deserialize, Serialize};
+
+/// How a flight ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FlightOutcome {
+    /// Touched down on the ground after lift-off.
+    Landed,
+    /// Still aloft at the scenario's time limit.
+    TimeLimit,
+    /// Helium fell below 0.1 % of the initial mass.
+    GasExhausted,
+    /// Crossed the top of the atmosphere model (86 km).
+    Ceiling,
+    /// Too little lift to leave the ground.
+    NoLift,
+}
+
+impl FlightOutcome {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            FlightOutcome::Landed => "landed",
+            FlightOutcome::TimeLimit => "time_limit",
+            FlightOutcome::GasExhausted => "gas_exhausted",
+            FlightOutcome::Ceiling => "ceiling",
+            FlightOutcome::NoLift => "no_lift",
+        }
+    }
+}
+
+/// Helium below this fraction of the initial mass ends the flight as `gas_exhausted`.
+pub const GAS_EXHAUSTED_FRACTION: f64 = 1e-3;
+
+/// What happened at an event.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum EventKind {
+    FloatReached,
+    BecameFull,
+    BecameSlack,
+    Control(Action),
+    BallastEmpty,
+    Touchdown,
+    TimeLimit,
+    GasExhausted,
+    Ceiling,
+}
+
+/// A located event.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct EventRecord {
+    pub t_s: f64,
+    pub kind: EventKind,
+    pub state: FlightState,
+}
+
+/// One trajectory sample with the discrete modes in force.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sample {
+    pub t_s: f64,
+    pub state: FlightState,
+    pub modes: Modes,
+}
+
+/// Numerical settings of a flight.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimOptions {
+    pub tolerances: Tolerances<STATE_LEN>,
+    pub limits: StepLimits,
+    /// Spacing of the recorded trajectory samples, s.
+    pub sample_interval_s: f64,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        Self {
+            // Absolute tolerances per component: altitude 0.1 mm, speed 10 µm/s, temperatures 10 µK,
+            // masses 0.1 g, latitude/longitude 1e-11 rad (0.06 mm), valved helium 0.1 g. Chosen by
+            // the convergence study: at these settings the baseline landing point moves ~60 m when
+            // they are tightened tenfold (~240 m from rtol 1e-7, ~1 m from 1e-9 to 1e-10).
+            tolerances: Tolerances { rtol: 1e-8, atol: [1e-4, 1e-5, 1e-5, 1e-5, 1e-4, 1e-4, 1e-11, 1e-11, 1e-4] },
+            limits: StepLimits { initial_s: 1.0, max_s: 600.0, min_s: 1e-9, max_steps: 2_000_000 },
+            sample_interval_s: 10.0,
+        }
+    }
+}
+
+/// A simulated flight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flight {
+    pub outcome: FlightOutcome,
+    /// A sentence on how the flight ended, for people.
+    pub message: String,
+    /// Free lift at launch (buoyancy minus weight over g), kg.
+    pub launch_free_lift_kg: f64,
+    pub initial: FlightState,
+    pub final_state: FlightState,
+    pub final_time_s: f64,
+    pub float_reached_s: Option<f64>,
+    /// Samples every `sample_interval_s`, from launch to the last full interval.
+    pub samples: Vec<Sample>,
+    pub events: Vec<EventRecord>,
+    pub accepted_steps: usize,
+    pub rejected_steps: usize,
+    pub rhs_evaluations: usize,
+}
+
+impl Flight {
+    /// When the ballast gate was first opened at a positive rate, s after launch.
+    pub fn ballast_start_s(&self) -> Option<f64> {
+        self.events
+            .iter()
+            .find(|e| matches!(e.kind, EventKind::Control(Action::SetBallastRate(k)) if k > 0.0))
+            .map(|e| e.t_s)
+    }
+
+    /// Largest climb above the lowest altitude reached since the ballast drop started, m (0 without
+    /// a drop), on the recorded samples.
+    pub fn climb_after_ballast_start_m(&self) -> f64 {
+        self.ballast_start_s().map_or(0.0, |t0| {
+            let mut lowest = f64::INFINITY;
+            let mut climb: f64 = 0.0;
+            for s in self.samples.iter().filter(|s| s.t_s >= t0) {
+                lowest = lowest.min(s.state.altitude_m);
+                climb = climb.max(s.state.altitude_m - lowest);
+            }
+            climb
+        })
+    }
+}
+
+/// What an event function watches for.
+#[derive(Clone, Copy)]
+enum Watch {
+    Touchdown,
+    Ceiling,
+    Gas,
+    Float,
+    /// Slack → full: the free gas volume reaches the design volume.
+    Full,
+    /// Full → slack: the ducts would have to pass gas inward.
+    Slack,
+    BallastEmpty,
+    /// An armed altitude rule of the controller (rule index, altitude m).
+    Rule(usize, f64),
+}
+
+/// The fixed inputs of a segment's event functions.
+#[derive(Clone, Copy)]
+struct Segment<'a> {
+    setup: &'a FlightSetup,
+    modes: Modes,
+    gas_floor_kg: f64,
+}
+
+impl Watch {
+    /// The integrator event that watches for this.
+    fn event<'a>(self, seg: Segment<'a>) -> Event<'a, STATE_LEN, Watch> {
+        fn state(y: &[f64; STATE_LEN]) -> FlightState {
+            FlightState::from_vector(y)
+        }
+        let (g, direction): (EventFn<'a, STATE_LEN>, Direction) = match self {
+            Watch::Touchdown => {
+                let ground_m = seg.setup.environment.ground.elevation_m;
+                (Box::new(move |_, y| state(y).altitude_m - ground_m), Direction::Falling)
+            }
+            Watch::Ceiling => (Box::new(|_, y| state(y).altitude_m - CEILING_M), Direction::Rising),
+            Watch::Gas => (Box::new(move |_, y| state(y).helium_mass_kg - seg.gas_floor_kg), Direction::Falling),
+            Watch::Float => (Box::new(|_, y| state(y).vertical_speed_m_s), Direction::Falling),
+            Watch::Full => (Box::new(move |t, y| fullness(seg.setup, t, &state(y))), Direction::Rising),
+            Watch::Slack => (
+                Box::new(move |t, y| evaluate(seg.setup, t, &state(y), &seg.modes).diagnostics.duct_demand_kg_s),
+                Direction::Rising,
+            ),
+            Watch::BallastEmpty => (Box::new(|_, y| state(y).ballast_mass_kg), Direction::Falling),
+            Watch::Rule(_, z) => (Box::new(move |_, y| state(y).altitude_m - z), Direction::Falling),
+        };
+        Event { g, direction, tag: self }
+    }
+
+    /// What this segment watches for, in a fixed order (the first of simultaneous crossings wins).
+    fn for_segment(flight: &Flight, modes: &Modes, controller: &Controller) -> Vec<Watch> {
+        let mut w = vec![Watch::Touchdown, Watch::Ceiling, Watch::Gas];
+        if flight.float_reached_s.is_none() {
+            w.push(Watch::Float);
+        }
+        w.push(if modes.full { Watch::Slack } else { Watch::Full });
+        if modes.ballast_gate_open {
+            w.push(Watch::BallastEmpty);
+        }
+        w.extend(controller.altitude_triggers().into_iter().map(|(i, z)| Watch::Rule(i, z)));
+        w
+    }
+}
+
+/// How one integration segment ended.
+enum SegmentEnd {
+    /// The flight is over.
+    Over(FlightOutcome),
+    /// Go on with the next segment.
+    Continue,
+}
+
+/// Flies `setup` under `strategy`.
+pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> Result<Flight, IntegrationError> {
+    let mut state = setup.initial;
+    let mut modes = Modes { full: false, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
+    let first = evaluate(setup, 0.0, &state, &modes);
+    modes.full = first.diagnostics.gas.free_volume_m3 >= setup.system.design_volume_m3;
+    let launch_free_lift_kg = first.diagnostics.free_lift_n / first.diagnostics.ambient.gravity_m_s2;
+    let mut flight = Flight {
+        outcome: FlightOutcome::NoLift,
+        message: String::new(),
+        launch_free_lift_kg,
+        initial: state,
+        final_state: state,
+        final_time_s: 0.0,
+        float_reached_s: None,
+        samples: vec![Sample { t_s: 0.0, state, modes }],
+        events: Vec::new(),
+        accepted_steps: 0,
+        rejected_steps: 0,
+        rhs_evaluations: 1,
+    };
+    if first.rates.vertical_speed_m_s <= 0.0 {
+        flight.message = format!(
+            "no lift: free lift at launch is {launch_free_lift_kg:.1} kg (buoyancy minus weight); add helium or lighten the load"
+        );
+        return Ok(flight);
+    }
+    let gas_floor_kg = GAS_EXHAUSTED_FRACTION * state.helium_mass_kg;
+    let mut run = Run {
+        setup,
+        opts,
+        controller: Controller::new(strategy),
+        ballast_empty: state.ballast_mass_kg <= 0.0,
+        gas_floor_kg,
+        t: 0.0,
+        h: opts.limits.initial_s,
+        next_sample: opts.sample_interval_s,
+    };
+    let outcome = loop {
+        if let SegmentEnd::Over(outcome) = run.segment(&mut flight, &mut state, &mut modes)? {
+            break outcome;
+        }
+    };
+    let t = run.t;
+    flight.outcome = outcome;
+    flight.final_state = state;
+    flight.final_time_s = t;
+    flight.message = match outcome {
+        FlightOutcome::Landed => format!("landed after {:.2} h", t / 3600.0),
+        FlightOutcome::TimeLimit => format!(
+            "still aloft at {:.0} m when the time limit of {:.0} s was reached",
+            state.altitude_m, setup.time_limit_s
+        ),
+        FlightOutcome::GasExhausted => format!("helium fell below {:.1} kg at {:.0} m", gas_floor_kg, state.altitude_m),
+        FlightOutcome::Ceiling => format!("crossed the {CEILING_M:.0} m top of the atmosphere model"),
+        FlightOutcome::NoLift => unreachable!(),
+    };
+    Ok(flight)
+}
+
+/// The running state of the flight loop between segments.
+struct Run<'a> {
+    setup: &'a FlightSetup,
+    opts: &'a SimOptions,
+    controller: Controller,
+    ballast_empty: bool,
+    gas_floor_kg: f64,
+    t: f64,
+    /// Step size to start the next segment with, s.
+    h: f64,
+    next_sample: f64,
+}
+
+impl Run<'_> {
+    /// Applies the controller's due actions, integrates to the next event or control time, and
+    /// handles what stopped the integration.
+    fn segment(
+        &mut self,
+        flight: &mut Flight,
+        state: &mut FlightState,
+        modes: &mut Modes,
+    ) -> Result<SegmentEnd, IntegrationError> {
+        let (setup, opts) = (self.setup, self.opts);
+        for a in self.controller.fire_due(self.t, flight.float_reached_s) {
+            flight.events.push(EventRecord { t_s: self.t, kind: EventKind::Control(a), state: *state });
+        }
+        modes.valve_open = self.controller.valve_open();
+        modes.ballast_rate_kg_s = self.controller.ballast_rate_kg_s();
+        modes.ballast_gate_open = modes.ballast_rate_kg_s > 0.0 && !self.ballast_empty;
+        let t_end = self
+            .controller
+            .next_time_s(flight.float_reached_s)
+            .map_or(setup.time_limit_s, |n| n.min(setup.time_limit_s));
+
+        let m = *modes;
+        let seg = Segment { setup, modes: m, gas_floor_kg: self.gas_floor_kg };
+        let events: Vec<_> =
+            Watch::for_segment(flight, modes, &self.controller).into_iter().map(|w| w.event(seg)).collect();
+        let rhs = |t: f64, y: &[f64; STATE_LEN]| evaluate(setup, t, &FlightState::from_vector(y), &m).rates.to_vector();
+        let settings =
+            Settings { tolerances: opts.tolerances, limits: StepLimits { initial_s: self.h, ..opts.limits } };
+        let (interval, samples, next_sample) = (opts.sample_interval_s, &mut flight.samples, &mut self.next_sample);
+        let out = integrate(rhs, self.t, state.to_vector(), t_end, &events, &settings, |step, t_stop| {
+            while *next_sample <= t_stop {
+                samples.push(Sample {
+                    t_s: *next_sample,
+                    state: FlightState::from_vector(&step.eval(*next_sample)),
+                    modes: m,
+                });
+                *next_sample += interval;
+            }
+        })?;
+        flight.accepted_steps += out.accepted_steps;
+        flight.rejected_steps += out.rejected_steps;
+        flight.rhs_evaluations += out.rhs_evaluations;
+        self.t = out.t;
+        *state = FlightState::from_vector(&out.y);
+        self.h = out.next_step_s;
+        let t = self.t;
+        let watch = match out.stop {
+            Stop::EndTime if t >= setup.time_limit_s => {
+                flight.events.push(EventRecord { t_s: t, kind: EventKind::TimeLimit, state: *state });
+                return Ok(SegmentEnd::Over(FlightOutcome::TimeLimit));
+            }
+            Stop::EndTime => return Ok(SegmentEnd::Continue),
+            Stop::Event(j) => events[j].tag,
+        };
+        drop(events);
+        let mut record = |kind, state: &FlightState| flight.events.push(EventRecord { t_s: t, kind, state: *state });
+        match watch {
+            Watch::Touchdown => {
+                record(EventKind::Touchdown, state);
+                return Ok(SegmentEnd::Over(FlightOutcome::Landed));
+            }
+            Watch::Ceiling => {
+                record(EventKind::Ceiling, state);
+                return Ok(SegmentEnd::Over(FlightOutcome::Ceiling));
+            }
+            Watch::Gas => {
+                record(EventKind::GasExhausted, state);
+                return Ok(SegmentEnd::Over(FlightOutcome::GasExhausted));
+            }
+            Watch::Float => {
+                record(EventKind::FloatReached, state);
+                flight.float_reached_s = Some(t);
+            }
+            Watch::Full => {
+                record(EventKind::BecameFull, state);
+                modes.full = true;
+            }
+            Watch::Slack => {
+                record(EventKind::BecameSlack, state);
+                modes.full = false;
+            }
+            Watch::BallastEmpty => {
+                state.ballast_mass_kg = 0.0;
+                self.ballast_empty = true;
+                record(EventKind::BallastEmpty, state);
+            }
+            Watch::Rule(i, _) => {
+                for a in self.controller.fire_altitude(i, t) {
+                    record(EventKind::Control(a), state);
+                }
+            }
+        }
+        Ok(SegmentEnd::Continue)
+    }
+}

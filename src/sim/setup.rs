@@ -1,0 +1,43 @@
+//! What one flight needs: the balloon, its environment, the initial state, the time limit, and the
+//! multipliers that studies put on single model terms.
+
+use crate::balloon::system::BalloonSystem;
+use crate::environment::Environment;
+use crate::sim::state::FlightState;
+
+/// Multipliers on single terms of the model, for dispersion and verification studies. Not scenario
+/// options: [`TermScales::MODEL`] (every factor 1) is MODEL.md as written.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TermScales {
+    /// Multiplies the drag coefficient (Monte Carlo disperses it).
+    pub drag: f64,
+    /// Multiplies the film-to-gas convection Q_int (0 leaves the gas adiabatic, for the isentrope
+    /// check).
+    pub internal_convection: f64,
+}
+
+impl TermScales {
+    /// The model as written.
+    pub const MODEL: TermScales = TermScales { drag: 1.0, internal_convection: 1.0 };
+}
+
+impl Default for TermScales {
+    fn default() -> Self {
+        Self::MODEL
+    }
+}
+
+/// A flight problem, ready to integrate.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FlightSetup {
+    pub system: BalloonSystem,
+    pub environment: Environment,
+    pub initial: FlightState,
+    /// The launch point as given, degrees (the initial state holds it in radians); ranges and
+    /// azimuths are measured from here.
+    pub launch_lat_deg: f64,
+    pub launch_lon_deg: f64,
+    /// The flight ends with outcome `time_limit` this many seconds after launch.
+    pub time_limit_s: f64,
+    pub scales: TermScales,
+}

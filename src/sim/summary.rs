@@ -1,0 +1,172 @@
+//! The summary of a flight: the numbers an operator asks for first, as printed by
+//! `zpb simulate --json` and written to `summary.json`.
+
+use crate::environment::earth;
+use crate::sim::flight::{Flight, FlightOutcome};
+use crate::sim::setup::FlightSetup;
+use crate::sim::SimError;
+use serde::{Deserialize, Serialize};
+
+/// The float band used for the descent time: the balloon counts as at float while it is no more than
+/// this far below the altitude at which float was reached.
+pub const FLOAT_BAND_M: f64 = 500.0;
+
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub outcome: FlightOutcome,
+    pub message: String,
+    pub launch_free_lift_kg: f64,
+    pub flight_time_s: f64,
+    pub float_reached_s: Option<f64>,
+    pub float_altitude_m: Option<f64>,
+    pub max_altitude_m: f64,
+    pub max_ascent_speed_m_s: f64,
+    /// Speed at touchdown (magnitude); null unless the outcome is `landed`.
+    pub landing_speed_m_s: Option<f64>,
+    pub helium_initial_kg: f64,
+    /// Helium let out through ducts and valve together.
+    pub helium_vented_kg: f64,
+    pub helium_valved_kg: f64,
+    pub helium_final_kg: f64,
+    pub ballast_dropped_kg: f64,
+    pub ballast_final_kg: f64,
+    #[serde(rename = "min_gas_minus_air_K")]
+    pub min_gas_minus_air_k: f64,
+    #[serde(rename = "max_gas_minus_air_K")]
+    pub max_gas_minus_air_k: f64,
+    /// Lift-off (t = 0) to float reached; null if float was never reached.
+    pub ascent_time_s: Option<f64>,
+    /// Last time within the float band to touchdown; null unless landed after float.
+    pub descent_time_s: Option<f64>,
+    pub landing_lat_deg: Option<f64>,
+    pub landing_lon_deg: Option<f64>,
+    pub final_lat_deg: f64,
+    pub final_lon_deg: f64,
+    pub final_altitude_m: f64,
+    /// Geodesic distance launch → landing point (or the final point when not landed), km.
+    pub range_km: f64,
+    /// Azimuth of the landing (or final) point seen from the launch, degrees from north.
+    pub azimuth_deg: f64,
+    /// Farthest geodesic distance from the launch at any time, km.
+    pub max_distance_km: f64,
+}
+
+impl Summary {
+    /// Summarises a flight. Errors only if a number came out non-finite (a bug, never a physical
+    /// outcome).
+    pub fn new(setup: &FlightSetup, flight: &Flight) -> Result<Self, SimError> {
+        let (lat0, lon0) = (setup.launch_lat_deg, setup.launch_lon_deg);
+        let (lat0r, lon0r) = (lat0.to_radians(), lon0.to_radians());
+        let fin = flight.final_state;
+        let env = &setup.environment;
+        // All recorded points: the regular samples, the located events and the end.
+        let points =
+            flight.samples.iter().map(|s| (s.t_s, s.state)).chain(flight.events.iter().map(|e| (e.t_s, e.state)));
+        let mut max_alt = f64::MIN;
+        let mut max_up: f64 = 0.0;
+        let (mut dmin, mut dmax) = (f64::MAX, f64::MIN);
+        let (mut far_m, mut far_pt) = (-1.0, (lat0r, lon0r));
+        for (t, s) in points {
+            max_alt = max_alt.max(s.altitude_m);
+            max_up = max_up.max(s.vertical_speed_m_s);
+            let dt = s.gas_temperature_k - env.air(t, s.latitude_rad, s.longitude_rad, s.altitude_m).temperature_k;
+            dmin = dmin.min(dt);
+            dmax = dmax.max(dt);
+            let d = earth::haversine_m(lat0r, lon0r, s.latitude_rad, s.longitude_rad);
+            if d > far_m {
+                far_m = d;
+                far_pt = (s.latitude_rad, s.longitude_rad);
+            }
+        }
+        let (max_distance_m, _) = earth::geodesic_inverse(lat0, lon0, far_pt.0.to_degrees(), far_pt.1.to_degrees());
+        let (fin_lat, fin_lon) = (fin.latitude_rad.to_degrees(), fin.longitude_rad.to_degrees());
+        let (range_m, azimuth_deg) = earth::geodesic_inverse(lat0, lon0, fin_lat, fin_lon);
+        let landed = flight.outcome == FlightOutcome::Landed;
+        let float_altitude_m = flight
+            .float_reached_s
+            .and_then(|tf| flight.events.iter().find(|e| e.t_s == tf).map(|e| e.state.altitude_m));
+        let descent_time_s = match (landed, float_altitude_m) {
+            (true, Some(zf)) => {
+                let band = zf - FLOAT_BAND_M;
+                // Last sample at or above the band, then interpolate the crossing to the next sample.
+                let s = &flight.samples;
+                s.iter().rposition(|p| p.state.altitude_m >= band).map(|k| {
+                    let t_cross = match s.get(k + 1) {
+                        Some(n) => {
+                            let (z0, z1) = (s[k].state.altitude_m, n.state.altitude_m);
+                            s[k].t_s + (n.t_s - s[k].t_s) * (z0 - band) / (z0 - z1)
+                        }
+                        None => s[k].t_s,
+                    };
+                    flight.final_time_s - t_cross
+                })
+            }
+            _ => None,
+        };
+        let summary = Summary {
+            outcome: flight.outcome,
+            message: flight.message.clone(),
+            launch_free_lift_kg: flight.launch_free_lift_kg,
+            flight_time_s: flight.final_time_s,
+            float_reached_s: flight.float_reached_s,
+            float_altitude_m,
+            max_altitude_m: max_alt.max(flight.initial.altitude_m),
+            max_ascent_speed_m_s: max_up,
+            landing_speed_m_s: landed.then(|| fin.vertical_speed_m_s.abs()),
+            helium_initial_kg: flight.initial.helium_mass_kg,
+            helium_vented_kg: flight.initial.helium_mass_kg - fin.helium_mass_kg,
+            helium_valved_kg: fin.helium_valved_kg,
+            helium_final_kg: fin.helium_mass_kg,
+            ballast_dropped_kg: flight.initial.ballast_mass_kg - fin.ballast_mass_kg,
+            ballast_final_kg: fin.ballast_mass_kg,
+            min_gas_minus_air_k: dmin,
+            max_gas_minus_air_k: dmax,
+            ascent_time_s: flight.float_reached_s,
+            descent_time_s,
+            landing_lat_deg: landed.then_some(fin_lat),
+            landing_lon_deg: landed.then_some(fin_lon),
+            final_lat_deg: fin_lat,
+            final_lon_deg: fin_lon,
+            final_altitude_m: fin.altitude_m,
+            range_km: range_m / 1000.0,
+            azimuth_deg,
+            max_distance_km: max_distance_m.max(range_m) / 1000.0,
+        };
+        summary.check_finite()?;
+        Ok(summary)
+    }
+
+    fn check_finite(&self) -> Result<(), SimError> {
+        let opt = |v: Option<f64>| v.unwrap_or(0.0);
+        let fields: [(&'static str, f64); 24] = [
+            ("launch_free_lift_kg", self.launch_free_lift_kg),
+            ("flight_time_s", self.flight_time_s),
+            ("float_reached_s", opt(self.float_reached_s)),
+            ("float_altitude_m", opt(self.float_altitude_m)),
+            ("max_altitude_m", self.max_altitude_m),
+            ("max_ascent_speed_m_s", self.max_ascent_speed_m_s),
+            ("landing_speed_m_s", opt(self.landing_speed_m_s)),
+            ("helium_initial_kg", self.helium_initial_kg),
+            ("helium_vented_kg", self.helium_vented_kg),
+            ("helium_valved_kg", self.helium_valved_kg),
+            ("helium_final_kg", self.helium_final_kg),
+            ("ballast_dropped_kg", self.ballast_dropped_kg),
+            ("ballast_final_kg", self.ballast_final_kg),
+            ("min_gas_minus_air_K", self.min_gas_minus_air_k),
+            ("max_gas_minus_air_K", self.max_gas_minus_air_k),
+            ("descent_time_s", opt(self.descent_time_s)),
+            ("landing_lat_deg", opt(self.landing_lat_deg)),
+            ("landing_lon_deg", opt(self.landing_lon_deg)),
+            ("final_lat_deg", self.final_lat_deg),
+            ("final_lon_deg", self.final_lon_deg),
+            ("final_altitude_m", self.final_altitude_m),
+            ("range_km", self.range_km),
+            ("azimuth_deg", self.azimuth_deg),
+            ("max_distance_km", self.max_distance_km),
+        ];
+        match fields.iter().find(|(_, v)| !v.is_finite()) {
+            Some(&(field, value)) => Err(SimError::NonFinite { field, value }),
+            None => Ok(()),
+        }
+    }
+}
