@@ -3,7 +3,7 @@
 use zpb::balloon::dynamics::{drag_coefficient, DragModel, VerticalForces};
 use zpb::balloon::flows;
 use zpb::balloon::gas::{GasBubble, GAMMA_HE, R_HE_J_KG_K};
-use zpb::balloon::geometry;
+use zpb::balloon::geometry::{self, Size};
 use zpb::balloon::heat::{self, FilmOptics};
 use zpb::environment::atmosphere::Ussa1976;
 use zpb::sim::model::{evaluate, Modes};
@@ -31,13 +31,13 @@ fn gas_volume_obeys_the_ideal_gas_law() {
 #[test]
 fn full_balloon_crenellated_area_equals_its_surface() {
     // The [repair] of eq 37: a full balloon has A_surf1 = A_surf, so A_eff = A_surf.
-    let vd = 44_930.5;
-    assert!((geometry::crenellated_area_m2(vd, vd) - geometry::surface_area_m2(vd)).abs() < 1e-9);
-    assert!((geometry::effective_area_m2(vd, vd) - geometry::surface_area_m2(vd)).abs() < 1e-9);
+    let design = Size::of(44_930.5);
+    assert!((design.crenellated_area_m2(&design) - design.surface_area_m2()).abs() < 1e-9);
+    assert!((design.effective_area_m2(&design) - design.surface_area_m2()).abs() < 1e-9);
     // A nearly empty balloon exposes almost no crenellated gore.
-    assert!(geometry::crenellated_area_m2(1e-6 * vd, vd) < 1e-3 * geometry::surface_area_m2(vd));
+    assert!(Size::of(1e-6 * 44_930.5).crenellated_area_m2(&design) < 1e-3 * design.surface_area_m2());
     // Sun overhead lights the whole top view; on the horizon 0.825 of it (eq 35).
-    let top = geometry::top_area_m2(vd);
+    let top = design.top_area_m2();
     assert!((geometry::projected_area_m2(top, std::f64::consts::FRAC_PI_2) - top).abs() < 1e-9);
     assert!((geometry::projected_area_m2(top, 0.0) / top - 0.825).abs() < 1e-12);
 }

@@ -27,46 +27,23 @@ impl Size {
     pub fn surface_area_m2(&self) -> f64 {
         4.94 * self.cbrt_volume_m * self.cbrt_volume_m
     }
-    /// Effective convective area, m² (eq 38) with the crenellated area of the repaired eq 37, for an
-    /// envelope of design size `design`.
-    pub fn effective_area_m2(&self, design: &Size) -> f64 {
+    /// Crenellated (exposed gore) area, m², of an envelope of design size `design`.
+    ///
+    /// **[repair]** eq 37 as printed gives twice the design area when full; with the factor ½,
+    /// A_surf1 = 4.94 V_d^(2/3) (1 − cos(π L/L_d))/2 and L/L_d = min(1, (V/V_d)^(1/3)), a full balloon
+    /// has A_surf1 = A_surf.
+    pub fn crenellated_area_m2(&self, design: &Size) -> f64 {
         let l_ratio = (self.cbrt_volume_m / design.cbrt_volume_m).min(1.0);
-        let crenellated = design.surface_area_m2() * (1.0 - (PI * l_ratio).cos()) / 2.0;
-        0.65 * self.surface_area_m2() + 0.35 * crenellated
+        design.surface_area_m2() * (1.0 - (PI * l_ratio).cos()) / 2.0
     }
-}
-
-/// Top-view diameter, m: D = 1.383 V^(1/3) (eq 33).
-pub fn diameter_m(volume_m3: f64) -> f64 {
-    Size::of(volume_m3).diameter_m()
-}
-
-/// Top-view projected area, m²: π D²/4 (eq 34).
-pub fn top_area_m2(volume_m3: f64) -> f64 {
-    Size::of(volume_m3).top_area_m2()
+    /// Effective convective area, m²: 0.65 A_surf + 0.35 A_surf1 (eq 38), for an envelope of design
+    /// size `design`.
+    pub fn effective_area_m2(&self, design: &Size) -> f64 {
+        0.65 * self.surface_area_m2() + 0.35 * self.crenellated_area_m2(design)
+    }
 }
 
 /// Sunlit projected area, m²: A_top [0.9125 + 0.0875 cos(π − 2h)] (eq 35).
 pub fn projected_area_m2(top_area_m2: f64, solar_elevation_rad: f64) -> f64 {
     top_area_m2 * (0.9125 + 0.0875 * (PI - 2.0 * solar_elevation_rad).cos())
-}
-
-/// Surface of the gas bubble, m²: 4.94 V^(2/3) (eq 36).
-pub fn surface_area_m2(volume_m3: f64) -> f64 {
-    Size::of(volume_m3).surface_area_m2()
-}
-
-/// Crenellated (exposed gore) area, m².
-///
-/// **[repair]** eq 37 as printed gives twice the design area when full; with the factor ½,
-/// A_surf1 = 4.94 V_d^(2/3) (1 − cos(π L/L_d))/2 and L/L_d = min(1, (V/V_d)^(1/3)), a full balloon has
-/// A_surf1 = A_surf.
-pub fn crenellated_area_m2(volume_m3: f64, design_volume_m3: f64) -> f64 {
-    let l_ratio = (volume_m3 / design_volume_m3).cbrt().min(1.0);
-    surface_area_m2(design_volume_m3) * (1.0 - (PI * l_ratio).cos()) / 2.0
-}
-
-/// Effective convective area, m²: 0.65 A_surf + 0.35 A_surf1 (eq 38).
-pub fn effective_area_m2(volume_m3: f64, design_volume_m3: f64) -> f64 {
-    Size::of(volume_m3).effective_area_m2(&Size::of(design_volume_m3))
 }

@@ -1,10 +1,24 @@
 //! The `zpb weather` profile as Markdown and CSV.
 
-use crate::analysis::weather::Profile;
+use crate::analysis::weather::{Profile, ProfileRow};
 use std::fmt::Write as _;
 
 fn opt(v: Option<f64>, digits: usize) -> String {
     v.map_or(String::new(), |x| format!("{x:.digits$}"))
+}
+
+/// One row's cells: altitude, pressure, temperature, then u, v and speed with `wind_digits`
+/// decimals, and the direction.
+fn cells(r: &ProfileRow, wind_digits: usize) -> [String; 7] {
+    [
+        format!("{:.1}", r.altitude_m),
+        opt(r.pressure_pa, 1),
+        opt(r.temperature_k, 2),
+        opt(r.u_m_s, wind_digits),
+        opt(r.v_m_s, wind_digits),
+        opt(r.speed_m_s, wind_digits),
+        opt(r.direction_from_deg, 1),
+    ]
 }
 
 impl Profile {
@@ -25,17 +39,7 @@ impl Profile {
         );
         let _ = writeln!(o, "|---:|---:|---:|---:|---:|---:|---:|");
         for r in &self.rows {
-            let _ = writeln!(
-                o,
-                "| {:.1} | {} | {} | {} | {} | {} | {} |",
-                r.altitude_m,
-                opt(r.pressure_pa, 1),
-                opt(r.temperature_k, 2),
-                opt(r.u_m_s, 2),
-                opt(r.v_m_s, 2),
-                opt(r.speed_m_s, 2),
-                opt(r.direction_from_deg, 1)
-            );
+            let _ = writeln!(o, "| {} |", cells(r, 2).join(" | "));
         }
         o
     }
@@ -43,17 +47,7 @@ impl Profile {
     pub fn csv(&self) -> String {
         let mut o = String::from("altitude_m,pressure_Pa,temperature_K,u_m_s,v_m_s,speed_m_s,direction_from_deg\n");
         for r in &self.rows {
-            let _ = writeln!(
-                o,
-                "{:.1},{},{},{},{},{},{}",
-                r.altitude_m,
-                opt(r.pressure_pa, 1),
-                opt(r.temperature_k, 2),
-                opt(r.u_m_s, 3),
-                opt(r.v_m_s, 3),
-                opt(r.speed_m_s, 3),
-                opt(r.direction_from_deg, 1)
-            );
+            let _ = writeln!(o, "{}", cells(r, 3).join(","));
         }
         o
     }

@@ -340,19 +340,25 @@ impl Run<'_> {
             Stop::Event(j) => events[j].tag,
         };
         drop(events);
+        Ok(self.handle(watch, flight, state, modes))
+    }
+
+    /// Records the event that stopped a segment at `self.t` and applies its effect.
+    fn handle(&mut self, watch: Watch, flight: &mut Flight, state: &mut FlightState, modes: &mut Modes) -> SegmentEnd {
+        let t = self.t;
         let mut record = |kind, state: &FlightState| flight.events.push(EventRecord { t_s: t, kind, state: *state });
         match watch {
             Watch::Touchdown => {
                 record(EventKind::Touchdown, state);
-                return Ok(SegmentEnd::Over(FlightOutcome::Landed));
+                return SegmentEnd::Over(FlightOutcome::Landed);
             }
             Watch::Ceiling => {
                 record(EventKind::Ceiling, state);
-                return Ok(SegmentEnd::Over(FlightOutcome::Ceiling));
+                return SegmentEnd::Over(FlightOutcome::Ceiling);
             }
             Watch::Gas => {
                 record(EventKind::GasExhausted, state);
-                return Ok(SegmentEnd::Over(FlightOutcome::GasExhausted));
+                return SegmentEnd::Over(FlightOutcome::GasExhausted);
             }
             Watch::Float => {
                 record(EventKind::FloatReached, state);
@@ -377,6 +383,6 @@ impl Run<'_> {
                 }
             }
         }
-        Ok(SegmentEnd::Continue)
+        SegmentEnd::Continue
     }
 }
