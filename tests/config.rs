@@ -72,9 +72,9 @@ fn optics_that_sum_above_one_are_rejected() {
 
 #[test]
 fn latitude_outside_the_globe_is_rejected() {
-    for lat in [91.0, -95.0] {
+    for lat in [91.0, -95.0, 85.5] {
         let msg = error_for("launch.latitude_deg", serde_json::json!(lat));
-        assert!(msg.contains("launch.latitude_deg") && msg.contains("[-89, 89]"), "{msg}");
+        assert!(msg.contains("launch.latitude_deg") && msg.contains("[-85, 85]"), "{msg}");
     }
 }
 

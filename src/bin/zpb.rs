@@ -196,13 +196,14 @@ struct TableOptions {
     out: Option<PathBuf>,
 }
 
-fn print_table(t: &sweeps::Table, format: TableFormat) -> Result<()> {
+fn print_table(t: &sweeps::Table, format: TableFormat) -> Result<String> {
+    let mut shown = String::new();
     match format {
-        TableFormat::Md => print!("{}", t.markdown()),
-        TableFormat::Csv => print!("{}", t.csv()),
-        TableFormat::Json => println!("{}", serde_json::to_string(&t.json())?),
+        TableFormat::Md => shown.push_str(&t.markdown()),
+        TableFormat::Csv => shown.push_str(&t.csv()),
+        TableFormat::Json => shown.push_str(&(serde_json::to_string(&t.json())? + "\n")),
     }
-    Ok(())
+    Ok(shown)
 }
 
 fn load_strategy(path: &Option<PathBuf>) -> Result<Strategy> {
@@ -241,7 +242,8 @@ fn print_notes(s: &Scenario) {
     }
 }
 
-fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, out: Option<PathBuf>) -> Result<()> {
+fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, out: Option<PathBuf>) -> Result<String> {
+    let mut shown = String::new();
     let scenario = load_scenario(&scenario)?;
     let strategy = load_strategy(&strategy)?;
     let (flight, summary) = zpb::fly(&scenario, &strategy)?;
@@ -252,17 +254,18 @@ fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, ou
         write_pictures(dir, &scenario.file.name, &series, None)?;
     }
     if json {
-        println!("{}", serde_json::to_string(&summary)?);
+        shown.push_str(&(serde_json::to_string(&summary)? + "\n"));
     } else {
-        print!("{}", text::readable_summary(&scenario, &summary));
+        shown.push_str(&text::readable_summary(&scenario, &summary));
         if let Some(dir) = &out {
-            println!("files written to {}", dir.display());
+            shown.push_str(&(format!("files written to {}", dir.display()) + "\n"));
         }
     }
-    Ok(())
+    Ok(shown)
 }
 
-fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<()> {
+fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
+    let mut shown = String::new();
     let mission = load_mission(&mission)?;
     let result = optimize::plan(&mission, wanted(quiet))?;
     if let Some(dir) = &out {
@@ -276,35 +279,43 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
         write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
     }
     if json {
-        println!("{}", serde_json::to_string(&result)?);
+        shown.push_str(&(serde_json::to_string(&result)? + "\n"));
     } else {
-        print!("{}", text::readable_plan(&mission.scenario, &result));
+        shown.push_str(&text::readable_plan(&mission.scenario, &result));
     }
-    Ok(())
+    Ok(shown)
 }
 
-fn ballast_rate(drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>, json: bool) -> Result<()> {
+fn ballast_rate(drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>, json: bool) -> Result<String> {
+    let mut shown = String::new();
     let scenario = load_scenario(&scenario)?;
     if !(float_min.is_finite() && float_min >= 0.0) {
         anyhow::bail!("--float-min = {float_min}: must be a number of minutes >= 0");
     }
     let a = ballast_rate::softest_rate(&scenario, drop_altitude, float_min * 60.0)?;
     if json {
-        println!("{}", serde_json::to_string(&a)?);
+        shown.push_str(&(serde_json::to_string(&a)? + "\n"));
     } else {
-        print!("{}", text::readable_ballast_rate(&a));
+        shown.push_str(&text::readable_ballast_rate(&a));
     }
-    Ok(())
+    Ok(shown)
 }
 
-fn calibrate_valve(target_rate: f64, drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>) -> Result<()> {
+fn calibrate_valve(target_rate: f64, drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>) -> Result<String> {
+    let mut shown = String::new();
     let scenario = load_scenario(&scenario)?;
     let c = calibrate::valve_diameter_for_rate(&scenario, target_rate, drop_altitude, float_min * 60.0, (0.05, 2.0))?;
-    println!("{}", serde_json::to_string_pretty(&c)?);
-    Ok(())
+    shown.push_str(&(serde_json::to_string_pretty(&c)? + "\n"));
+    Ok(shown)
 }
 
-fn weather(file: PathBuf, lat: Option<f64>, lon: Option<f64>, time: Option<String>, format: TableFormat) -> Result<()> {
+fn weather(
+    file: PathBuf,
+    lat: Option<f64>,
+    lon: Option<f64>,
+    time: Option<String>,
+    format: TableFormat,
+) -> Result<String> {
     let path = file.to_string_lossy().to_string();
     let profile = if weather::is_grib(&path) {
         match (lat, lon) {
@@ -320,13 +331,11 @@ fn weather(file: PathBuf, lat: Option<f64>, lon: Option<f64>, time: Option<Strin
     for n in &profile.notes {
         eprintln!("note: {n}");
     }
-    let text = match format {
+    Ok(match format {
         TableFormat::Md => profile.markdown(),
         TableFormat::Csv => profile.csv(),
         TableFormat::Json => serde_json::to_string(&profile)? + "\n",
-    };
-    print!("{text}");
-    Ok(())
+    })
 }
 
 /// The options of `zpb montecarlo`.
@@ -341,7 +350,8 @@ struct MonteCarloArgs {
     quiet: bool,
 }
 
-fn montecarlo(a: MonteCarloArgs) -> Result<()> {
+fn montecarlo(a: MonteCarloArgs) -> Result<String> {
+    let mut shown = String::new();
     let mission = load_mission(&a.mission)?;
     if a.replay.is_none() && (a.runs == 0 || a.runs > 1_000_000) {
         anyhow::bail!("--runs = {}: must be in [1, 1000000]", a.runs);
@@ -362,11 +372,11 @@ fn montecarlo(a: MonteCarloArgs) -> Result<()> {
         write_montecarlo_pictures(dir, &r, &nominal, Some(&mission.airspace))?;
     }
     if a.json {
-        println!("{}", serde_json::to_string(&r)?);
+        shown.push_str(&(serde_json::to_string(&r)? + "\n"));
     } else {
-        print!("{}", text::readable_montecarlo(&r));
+        shown.push_str(&text::readable_montecarlo(&r));
     }
-    Ok(())
+    Ok(shown)
 }
 
 fn replay(
@@ -377,7 +387,8 @@ fn replay(
     k: u64,
     json: bool,
     out: Option<&std::path::Path>,
-) -> Result<()> {
+) -> Result<String> {
+    let mut shown = String::new();
     let (sc, st) = montecarlo::perturbed(&mission.scenario, strategy, d, seed, k);
     let (flight, summary) = zpb::fly(&sc, &st)?;
     if let Some(dir) = out {
@@ -386,15 +397,15 @@ fn replay(
         write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
     }
     if json {
-        println!("{}", serde_json::to_string(&summary)?);
+        shown.push_str(&(serde_json::to_string(&summary)? + "\n"));
     } else {
-        println!("replay of run {k}, seed {seed}");
-        print!("{}", text::readable_summary(&sc, &summary));
+        shown.push_str(&(format!("replay of run {k}, seed {seed}") + "\n"));
+        shown.push_str(&text::readable_summary(&sc, &summary));
     }
-    Ok(())
+    Ok(shown)
 }
 
-fn table(kind: TableKind) -> Result<()> {
+fn table(kind: TableKind) -> Result<String> {
     let (table, cases, common) = match kind {
         TableKind::Ballast { drop_altitudes, float_min, common } => {
             let z = sweeps::parse_values(&drop_altitudes, "--drop-altitudes")?;
@@ -434,26 +445,28 @@ fn table(kind: TableKind) -> Result<()> {
     print_table(&table, common.format)
 }
 
-fn bench(runs: usize) -> Result<()> {
+fn bench(runs: usize) -> Result<String> {
+    let mut shown = String::new();
     let r = bench::time_baseline(runs)?;
     if cfg!(debug_assertions) {
         eprintln!("warning: debug build; time the release build with `cargo run --release -- bench`");
     }
-    println!(
+    shown.push_str(&(format!(
         "baseline flight ({:.2} h simulated, {} steps, {} right-hand-side calls): median {:.3} ms, mean {:.3} ms, min {:.3} ms, max {:.3} ms over {} runs on one thread",
         r.flight_time_h, r.accepted_steps, r.rhs_evaluations, r.median_ms, r.mean_ms, r.min_ms, r.max_ms, r.runs
-    );
-    Ok(())
+    ) + "\n"));
+    Ok(shown)
 }
 
-fn reproduce(out: PathBuf, missions: PathBuf, quiet: bool) -> Result<()> {
+fn reproduce(out: PathBuf, missions: PathBuf, quiet: bool) -> Result<String> {
+    let mut shown = String::new();
     for w in zpb::reproduce::all(&out, &missions, wanted(quiet))? {
-        println!("wrote {}", w.display());
+        shown.push_str(&(format!("wrote {}", w.display()) + "\n"));
     }
-    Ok(())
+    Ok(shown)
 }
 
-fn run(cli: Cli) -> Result<()> {
+fn run(cli: Cli) -> Result<String> {
     match cli.command {
         Command::Simulate { scenario, strategy, json, out } => simulate(scenario, strategy, json, out),
         Command::Plan { mission, json, out, quiet } => plan(mission, json, out, quiet),
@@ -476,9 +489,26 @@ fn run(cli: Cli) -> Result<()> {
 fn main() -> ExitCode {
     let cli = Cli::parse();
     match run(cli) {
-        Ok(()) => ExitCode::SUCCESS,
+        Ok(shown) => emit(&shown),
         Err(e) => {
             eprintln!("error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// Writes a command's output to stdout once. A reader that closed the pipe early (`| head`) is not an
+/// error (as for other Unix tools); any other write failure (a full disk) is, with exit status 1. (A
+/// stdout closed by the shell, `>&-`, is reopened on /dev/null by the Rust runtime before `main`, so
+/// it cannot be told from `> /dev/null`.)
+fn emit(shown: &str) -> ExitCode {
+    use std::io::Write as _;
+    let mut stdout = std::io::stdout().lock();
+    match stdout.write_all(shown.as_bytes()).and_then(|_| stdout.flush()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: cannot write the output to stdout: {e}");
             ExitCode::FAILURE
         }
     }

@@ -2,18 +2,21 @@
 //! folder its relative file names start from.
 
 use crate::balloon::dynamics::DragModel;
+use crate::balloon::geometry::Size;
 use crate::balloon::heat::FilmOptics;
 use crate::balloon::system::{BalloonParameters, BalloonSystem};
 use crate::config::scenario_file::{AtmosphereFile, ScenarioFile, WindFile};
 use crate::config::validate::{read_file, read_json, Interval, Validator};
 use crate::config::weather_source::{load_sounding, GfsCache};
 use crate::environment::atmosphere::Ussa1976;
+use crate::environment::earth::{normalize_lon_deg, MAX_LATITUDE_DEG};
 use crate::environment::sun::SunEphemeris;
 use crate::environment::time::UtcInstant;
 use crate::environment::weather::sounding::BLEND_DEPTH_M;
 use crate::environment::wind::{WindProfile, WindTable};
 use crate::environment::{Atmosphere, Environment, Ground, Wind};
 use crate::error::ZpbError;
+use crate::sim::model::fullness;
 use crate::sim::setup::{FlightSetup, TermScales};
 use crate::sim::state::FlightState;
 use std::path::{Path, PathBuf};
@@ -23,6 +26,15 @@ pub const EMBEDDED_PAPER_TABLE1: &str = include_str!("../../scenarios/paper-tabl
 
 /// Longest flight a scenario may ask for, s (30 days).
 pub const MAX_TIME_LIMIT_S: f64 = 30.0 * 86_400.0;
+
+/// Smallest absorptivity + transmissivity of a film band: a perfect mirror (r = 1) makes the sum of
+/// inner reflections r/(1 − r) infinite; 1 % keeps it below 99.
+pub const MIN_ABSORBED_OR_TRANSMITTED: f64 = 0.01;
+
+/// Smallest film areal density, kg/m² of the design surface 4.94 V_d^(2/3) (about a 1 µm polyethylene
+/// film): a lighter film has a thermal time constant of milliseconds and makes the heat balance stiff
+/// beyond what a flight integration can afford.
+pub const MIN_FILM_AREAL_DENSITY_KG_M2: f64 = 1e-3;
 
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -87,10 +99,11 @@ impl Scenario {
             environment,
             initial,
             launch_lat_deg: f.launch.latitude_deg,
-            launch_lon_deg: f.launch.longitude_deg,
+            launch_lon_deg: normalize_lon_deg(f.launch.longitude_deg),
             time_limit_s: f.time_limit_s,
             scales: TermScales::MODEL,
         };
+        check_fill(&v, &setup)?;
         Ok(Self { file: f, path: path.to_string(), base_dir: base.to_path_buf(), setup, notes })
     }
 
@@ -149,6 +162,14 @@ fn balloon_system(v: &Validator<'_>, f: &ScenarioFile) -> Result<BalloonSystem, 
     let b = &f.balloon;
     v.positive("balloon.design_volume_m3", b.design_volume_m3, 5.0e6, "m³")?;
     v.positive("balloon.film_mass_kg", b.film_mass_kg, 1.0e5, "kg")?;
+    let min_film_kg = MIN_FILM_AREAL_DENSITY_KG_M2 * Size::of(b.design_volume_m3).surface_area_m2();
+    if b.film_mass_kg < min_film_kg {
+        return Err(v.fail(
+            "balloon.film_mass_kg",
+            b.film_mass_kg,
+            format!("must be at least {min_film_kg:.2} kg for this envelope ({MIN_FILM_AREAL_DENSITY_KG_M2} kg/m² of its design surface; thinner than any balloon film)"),
+        ));
+    }
     v.range(
         "balloon.film_specific_heat_J_kg_K",
         b.film_specific_heat_j_kg_k,
@@ -195,8 +216,8 @@ fn initial_state(v: &Validator<'_>, f: &ScenarioFile) -> Result<FlightState, Zpb
     v.range(
         "launch.latitude_deg",
         l.latitude_deg,
-        Interval::closed(-89.0, 89.0),
-        "degrees (the wind equations are singular at the poles)",
+        Interval::closed(-MAX_LATITUDE_DEG, MAX_LATITUDE_DEG),
+        "degrees (the wind equations are singular at the poles; flights end at this latitude)",
     )?;
     v.range("launch.longitude_deg", l.longitude_deg, Interval::right_open(-180.0, 360.0), "degrees")?;
     Ok(FlightState {
@@ -307,4 +328,35 @@ fn wind(
             Wind::Profile(WindProfile::Table(table))
         }
     })
+}
+
+/// Refuses a launch with more helium than the envelope holds at the launch pressure and gas
+/// temperature: the excess would spill from the ducts on the ground, and the model (which vents only
+/// in rate form, as the full balloon's volume is held) would otherwise carry it for the whole flight.
+fn check_fill(v: &Validator<'_>, setup: &FlightSetup) -> Result<(), ZpbError> {
+    let over = |helium_mass_kg: f64| {
+        let s = FlightState { helium_mass_kg, ..setup.initial };
+        fullness(setup, 0.0, &s)
+    };
+    let m = setup.initial.helium_mass_kg;
+    if over(m) <= 0.0 {
+        return Ok(());
+    }
+    // The largest mass that just fills the design volume (bisection; fullness grows with the mass).
+    let (mut lo, mut hi) = (0.0, m);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if over(mid) > 0.0 {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    Err(v.fail(
+        "initial.helium_mass_kg",
+        m,
+        format!(
+            "more than the design volume holds at launch: at most {lo:.1} kg at the launch pressure and gas temperature (the excess would vent on the ground)"
+        ),
+    ))
 }

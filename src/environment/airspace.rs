@@ -34,13 +34,14 @@ impl LocalPlane {
     /// The point (lat°, lon°) at (east km, north km): the inverse of [`LocalPlane::project`].
     pub fn unproject(&self, east_km: f64, north_km: f64) -> (f64, f64) {
         let k = MEAN_RADIUS_M / 1000.0;
-        (self.lat0_deg + (north_km / k).to_degrees(), self.lon0_deg + (east_km / (k * self.cos_lat0)).to_degrees())
+        let lon = self.lon0_deg + (east_km / (k * self.cos_lat0)).to_degrees();
+        (self.lat0_deg + (north_km / k).to_degrees(), earth::normalize_lon_deg(lon))
     }
 
     /// (east km, north km) of a point.
     pub fn project(&self, lat_deg: f64, lon_deg: f64) -> [f64; 2] {
         let k = MEAN_RADIUS_M / 1000.0;
-        let dlon = (lon_deg - self.lon0_deg + 540.0).rem_euclid(360.0) - 180.0;
+        let dlon = earth::lon_difference_deg(lon_deg, self.lon0_deg);
         [dlon.to_radians() * self.cos_lat0 * k, (lat_deg - self.lat0_deg).to_radians() * k]
     }
 }
@@ -124,9 +125,12 @@ impl Airspace {
                 }
                 let ring = &vertices[..vertices.len() - 1];
                 let n = ring.len();
+                // The centre: longitudes taken relative to the first vertex, so that a polygon across the
+                // antimeridian (170° E … 170° W) is centred on it, not on the far side of the Earth.
+                let lon_ref = ring[0][1];
                 let (clat, clon) = (
                     ring.iter().map(|v| v[0]).sum::<f64>() / n as f64,
-                    ring.iter().map(|v| v[1]).sum::<f64>() / n as f64,
+                    lon_ref + ring.iter().map(|v| earth::lon_difference_deg(v[1], lon_ref)).sum::<f64>() / n as f64,
                 );
                 let plane = LocalPlane::new(clat, clon);
                 let local: Vec<[f64; 2]> = ring.iter().map(|v| plane.project(v[0], v[1])).collect();

@@ -15,6 +15,26 @@ const M_RATIO: f64 = 0.003_449_786_506_84;
 /// Mean Earth radius used for view factors and the horizon dip, m (MODEL.md §2.3–2.4).
 pub const MEAN_RADIUS_M: f64 = 6_371_000.0;
 
+/// Largest |latitude| the model flies at, degrees. The wind equations (eqs 45–48) divide by
+/// cos(latitude); beyond this the longitude rate is more than 11× the eastward wind over the radius
+/// and a track near the pole is better integrated in another form, so a flight that reaches it ends
+/// with outcome `polar_limit` and a scenario may not launch beyond it.
+pub const MAX_LATITUDE_DEG: f64 = 85.0;
+
+/// A longitude in degrees brought into [−180, 180) (unchanged when it is already there).
+pub fn normalize_lon_deg(lon_deg: f64) -> f64 {
+    if (-180.0..180.0).contains(&lon_deg) {
+        lon_deg
+    } else {
+        lon_difference_deg(lon_deg, 0.0)
+    }
+}
+
+/// The longitude difference `lon_deg − from_deg` brought into [−180, 180), degrees.
+pub fn lon_difference_deg(lon_deg: f64, from_deg: f64) -> f64 {
+    (lon_deg - from_deg + 540.0).rem_euclid(360.0) - 180.0
+}
+
 /// Meridian radius of curvature R_M, m (paper eq 26).
 pub fn meridian_radius_m(latitude_rad: f64) -> f64 {
     let s = latitude_rad.sin();

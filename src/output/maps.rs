@@ -30,7 +30,7 @@ pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, footp
             .iter()
             .map(|p| p.state)
             .chain(std::iter::once(f.final_state))
-            .map(|st| (st.latitude_rad.to_degrees(), st.longitude_rad.to_degrees(), st.altitude_m));
+            .map(|st| (st.latitude_deg(), st.longitude_deg(), st.altitude_m));
         let _ = writeln!(o, "<Placemark><name>{} track</name><styleUrl>#track</styleUrl><LineString><altitudeMode>absolute</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>", xml_escape(&s.label), coords(pts));
         let (la, lo) = s.scenario.launch_deg();
         let _ = writeln!(
@@ -43,8 +43,8 @@ pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, footp
             "<Placemark><name>{} {}</name><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>",
             xml_escape(&s.label),
             f.outcome.as_str(),
-            end.longitude_rad.to_degrees(),
-            end.latitude_rad.to_degrees()
+            end.longitude_deg(),
+            end.latitude_deg()
         );
     }
     let ring = |pts: Vec<(f64, f64)>| coords(pts.into_iter().map(|(la, lo)| (la, lo, 0.0)));
@@ -74,19 +74,13 @@ pub fn geojson(series: &[Series<'_>], airspace: Option<&Airspace>, footprint: Op
             .iter()
             .map(|p| p.state)
             .chain(std::iter::once(f.final_state))
-            .map(|st| {
-                json!([
-                    r6(st.longitude_rad.to_degrees()),
-                    r6(st.latitude_rad.to_degrees()),
-                    (st.altitude_m * 10.0).round() / 10.0
-                ])
-            })
+            .map(|st| json!([r6(st.longitude_deg()), r6(st.latitude_deg()), (st.altitude_m * 10.0).round() / 10.0]))
             .collect();
         features.push(json!({"type": "Feature", "properties": {"name": format!("{} track", s.label)}, "geometry": {"type": "LineString", "coordinates": line}}));
         let (la, lo) = s.scenario.launch_deg();
         features.push(json!({"type": "Feature", "properties": {"name": "launch"}, "geometry": {"type": "Point", "coordinates": [lo, la]}}));
         let e = f.final_state;
-        features.push(json!({"type": "Feature", "properties": {"name": format!("{} {}", s.label, f.outcome.as_str())}, "geometry": {"type": "Point", "coordinates": [r6(e.longitude_rad.to_degrees()), r6(e.latitude_rad.to_degrees())]}}));
+        features.push(json!({"type": "Feature", "properties": {"name": format!("{} {}", s.label, f.outcome.as_str())}, "geometry": {"type": "Point", "coordinates": [r6(e.longitude_deg()), r6(e.latitude_deg())]}}));
     }
     let ring = |pts: Vec<(f64, f64)>| pts.into_iter().map(|(la, lo)| json!([r6(lo), r6(la)])).collect::<Vec<_>>();
     if let Some(a) = airspace {
@@ -113,13 +107,7 @@ pub fn trajectory_geojson(scenario: &Scenario, flight: &Flight, summary: &Summar
         .step_by(6)
         .map(|s| s.state)
         .chain(std::iter::once(flight.final_state))
-        .map(|s| {
-            serde_json::json!([
-                round(s.longitude_rad.to_degrees(), 6),
-                round(s.latitude_rad.to_degrees(), 6),
-                round(s.altitude_m, 1)
-            ])
-        })
+        .map(|s| serde_json::json!([round(s.longitude_deg(), 6), round(s.latitude_deg(), 6), round(s.altitude_m, 1)]))
         .collect();
     let (lat0, lon0) = scenario.launch_deg();
     let end_name = if summary.landing_lat_deg.is_some() { "landing" } else { "end of simulation" };

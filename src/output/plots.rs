@@ -181,7 +181,7 @@ pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspac
             ),
         ));
     }
-    let mut track = per_series(&|_, p| (p.state.longitude_rad.to_degrees(), p.state.latitude_rad.to_degrees()));
+    let mut track = per_series(&|_, p| (p.state.longitude_deg(), p.state.latitude_deg()));
     if let Some(a) = airspace {
         track.push(("airspace".into(), a.boundary().into_iter().map(|(la, lo)| (lo, la)).collect()));
     }
@@ -235,7 +235,7 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
         }
         let ends: Vec<(f64, f64)> = series
             .iter()
-            .map(|s| (s.flight.final_state.longitude_rad.to_degrees(), s.flight.final_state.latitude_rad.to_degrees()))
+            .map(|s| (s.flight.final_state.longitude_deg(), s.flight.final_state.latitude_deg()))
             .collect();
         chart
             .draw_series(ends.into_iter().map(|p| Cross::new(p, 8, BLACK.stroke_width(2))))

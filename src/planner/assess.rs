@@ -123,7 +123,7 @@ pub fn assess(mission: &Mission, flight: &Flight, summary: Summary) -> Assessmen
     let (olat, olon) = mission.drift_origin_deg();
     let plane = LocalPlane::new(olat, olon);
     let fin = flight.final_state;
-    let end_point_km = plane.project(fin.latitude_rad.to_degrees(), fin.longitude_rad.to_degrees());
+    let end_point_km = plane.project(fin.latitude_deg(), fin.longitude_deg());
     let drift_km = (end_point_km[0].powi(2) + end_point_km[1].powi(2)).sqrt();
     let landing_speed_m_s = fin.vertical_speed_m_s.abs();
 
@@ -145,7 +145,7 @@ pub fn assess(mission: &Mission, flight: &Flight, summary: Summary) -> Assessmen
         .iter()
         .map(|s| s.state)
         .chain(std::iter::once(fin))
-        .map(|s| mission.airspace.clearance_km(s.latitude_rad.to_degrees(), s.longitude_rad.to_degrees()))
+        .map(|s| mission.airspace.clearance_km(s.latitude_deg(), s.longitude_deg()))
         .fold(f64::INFINITY, f64::min);
     let climb_after_drop_m = flight.climb_after_ballast_start_m();
     let empty_t = flight.events.iter().find(|e| e.kind == EventKind::BallastEmpty).map(|e| e.t_s);

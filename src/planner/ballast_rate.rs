@@ -90,6 +90,14 @@ pub fn softest_rate(
     drop_altitude_m: f64,
     float_duration_s: f64,
 ) -> Result<BallastRateAnswer, ZpbError> {
+    if scenario.setup.initial.ballast_mass_kg <= 0.0 {
+        return Err(ZpbError::Invalid {
+            path: scenario.path.clone(),
+            field: "payload.ballast_kg".into(),
+            value: format!("{}", scenario.setup.initial.ballast_mass_kg),
+            rule: "there is no ballast to drop: give the droppable ballast carried (kg)".into(),
+        });
+    }
     let evaluations = std::cell::Cell::new(0usize);
     let run = |rate: f64| {
         evaluations.set(evaluations.get() + 1);

@@ -39,7 +39,20 @@ pub fn valve_diameter_for_rate(
     let rate_at = |d: f64| -> Result<f64, ZpbError> {
         Ok(softest_rate(&with_diameter(scenario, d)?, drop_altitude_m, float_s)?.rate_kg_s)
     };
-    let (r_lo, r_hi) = (rate_at(lo_m)?, rate_at(hi_m)?);
+    let r_lo = rate_at(lo_m)?;
+    // A valve too large empties the balloon before the drop altitude (no drop at all): shrink the upper
+    // end of the bracket toward the lower until the drop happens.
+    let mut r_hi = rate_at(hi_m);
+    let mut shrinks = 0;
+    while let Err(ZpbError::Invalid { .. }) = r_hi {
+        if shrinks == 30 {
+            break;
+        }
+        hi_m = lo_m + 0.5 * (hi_m - lo_m);
+        r_hi = rate_at(hi_m);
+        shrinks += 1;
+    }
+    let r_hi = r_hi?;
     if !(r_lo <= target_rate_kg_s && target_rate_kg_s <= r_hi) {
         return Err(ZpbError::Invalid {
             path: "valve calibration".into(),

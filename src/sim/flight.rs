@@ -4,6 +4,7 @@
 use crate::control::controller::{Action, Controller};
 use crate::control::strategy::Strategy;
 use crate::environment::atmosphere::CEILING_M;
+use crate::environment::earth::MAX_LATITUDE_DEG;
 use crate::sim::integrator::{
     integrate, Direction, Event, EventFn, IntegrationError, Settings, StepLimits, Stop, Tolerances,
 };
@@ -26,6 +27,8 @@ pub enum FlightOutcome {
     Ceiling,
     /// Too little lift to leave the ground.
     NoLift,
+    /// Reached the model's latitude limit (±85°, `environment::earth::MAX_LATITUDE_DEG`).
+    PolarLimit,
 }
 
 impl FlightOutcome {
@@ -36,6 +39,7 @@ impl FlightOutcome {
             FlightOutcome::GasExhausted => "gas_exhausted",
             FlightOutcome::Ceiling => "ceiling",
             FlightOutcome::NoLift => "no_lift",
+            FlightOutcome::PolarLimit => "polar_limit",
         }
     }
 }
@@ -55,6 +59,7 @@ pub enum EventKind {
     TimeLimit,
     GasExhausted,
     Ceiling,
+    PolarLimit,
 }
 
 /// A located event.
@@ -146,6 +151,8 @@ enum Watch {
     Touchdown,
     Ceiling,
     Gas,
+    /// |latitude| reaches the model's limit.
+    PolarLimit,
     Float,
     /// Slack → full: the free gas volume reaches the design volume.
     Full,
@@ -177,6 +184,10 @@ impl Watch {
             }
             Watch::Ceiling => (Box::new(|_, y| state(y).altitude_m - CEILING_M), Direction::Rising),
             Watch::Gas => (Box::new(move |_, y| state(y).helium_mass_kg - seg.gas_floor_kg), Direction::Falling),
+            Watch::PolarLimit => {
+                let limit_rad = MAX_LATITUDE_DEG.to_radians();
+                (Box::new(move |_, y| state(y).latitude_rad.abs() - limit_rad), Direction::Rising)
+            }
             Watch::Float => (Box::new(|_, y| state(y).vertical_speed_m_s), Direction::Falling),
             Watch::Full => (Box::new(move |t, y| fullness(seg.setup, t, &state(y))), Direction::Rising),
             Watch::Slack => (
@@ -191,7 +202,7 @@ impl Watch {
 
     /// What this segment watches for, in a fixed order (the first of simultaneous crossings wins).
     fn for_segment(flight: &Flight, modes: &Modes, controller: &Controller) -> Vec<Watch> {
-        let mut w = vec![Watch::Touchdown, Watch::Ceiling, Watch::Gas];
+        let mut w = vec![Watch::Touchdown, Watch::Ceiling, Watch::Gas, Watch::PolarLimit];
         if flight.float_reached_s.is_none() {
             w.push(Watch::Float);
         }
@@ -267,6 +278,11 @@ pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> 
         ),
         FlightOutcome::GasExhausted => format!("helium fell below {:.1} kg at {:.0} m", gas_floor_kg, state.altitude_m),
         FlightOutcome::Ceiling => format!("crossed the {CEILING_M:.0} m top of the atmosphere model"),
+        FlightOutcome::PolarLimit => format!(
+            "reached latitude {:.2}° at {:.0} m, the model's limit of ±{MAX_LATITUDE_DEG}° (the wind equations are singular at the poles)",
+            state.latitude_deg(),
+            state.altitude_m
+        ),
         FlightOutcome::NoLift => unreachable!(),
     };
     Ok(flight)
@@ -359,6 +375,10 @@ impl Run<'_> {
             Watch::Gas => {
                 record(EventKind::GasExhausted, state);
                 return SegmentEnd::Over(FlightOutcome::GasExhausted);
+            }
+            Watch::PolarLimit => {
+                record(EventKind::PolarLimit, state);
+                return SegmentEnd::Over(FlightOutcome::PolarLimit);
             }
             Watch::Float => {
                 record(EventKind::FloatReached, state);

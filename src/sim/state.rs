@@ -1,5 +1,7 @@
 //! The continuous flight state and its one mapping to the integrator's vector.
 
+use crate::environment::earth::normalize_lon_deg;
+
 /// Length of the integrator vector.
 pub const STATE_LEN: usize = 9;
 
@@ -22,6 +24,16 @@ pub struct FlightState {
 }
 
 impl FlightState {
+    /// Latitude, degrees.
+    pub fn latitude_deg(&self) -> f64 {
+        self.latitude_rad.to_degrees()
+    }
+
+    /// Longitude in [−180, 180), degrees (the integrated longitude may wind past ±180°).
+    pub fn longitude_deg(&self) -> f64 {
+        normalize_lon_deg(self.longitude_rad.to_degrees())
+    }
+
     /// The integrator vector. This and [`FlightState::from_vector`] are the only places that know the
     /// order of the components.
     pub fn to_vector(&self) -> [f64; STATE_LEN] {

@@ -79,7 +79,7 @@ impl Summary {
             }
         }
         let (max_distance_m, _) = earth::geodesic_inverse(lat0, lon0, far_pt.0.to_degrees(), far_pt.1.to_degrees());
-        let (fin_lat, fin_lon) = (fin.latitude_rad.to_degrees(), fin.longitude_rad.to_degrees());
+        let (fin_lat, fin_lon) = (fin.latitude_deg(), fin.longitude_deg());
         let (range_m, azimuth_deg) = earth::geodesic_inverse(lat0, lon0, fin_lat, fin_lon);
         let landed = flight.outcome == FlightOutcome::Landed;
         let float_altitude_m = flight

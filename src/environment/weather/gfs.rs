@@ -12,6 +12,7 @@
 //! change of pressure at a fixed point is left out of Ṗ (forecast steps are hours apart).
 
 use crate::environment::atmosphere::{AirState, Ussa1976, R_AIR_J_KG_K};
+use crate::environment::earth;
 use crate::environment::weather::blend_above_top;
 use crate::environment::weather::sounding::geometric_from_geopotential_m;
 use crate::environment::wind::WindVector;
@@ -276,7 +277,7 @@ impl GfsField {
     pub fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
         let on = |f: f64, n: usize| (-1e-9..=(n - 1) as f64 + 1e-9).contains(&f);
         on((lat_deg - self.lat0) / self.dlat, self.nlat)
-            && (self.periodic || on((lon_deg - self.lon0) / self.dlon, self.nlon))
+            && (self.periodic || on(earth::lon_difference_deg(lon_deg, self.lon0) / self.dlon, self.nlon))
     }
 
     /// Bilinear corner indices and weights at a point (clamped to the grid's edges).
@@ -289,7 +290,7 @@ impl GfsField {
             let i0 = (fi.floor() as usize).min(self.nlon - 1);
             (i0, (i0 + 1) % self.nlon, fi - i0 as f64)
         } else {
-            let fi = ((lon_deg - self.lon0) / self.dlon).clamp(0.0, (self.nlon - 1) as f64);
+            let fi = (earth::lon_difference_deg(lon_deg, self.lon0) / self.dlon).clamp(0.0, (self.nlon - 1) as f64);
             let i0 = (fi.floor() as usize).min(self.nlon - 2);
             (i0, i0 + 1, fi - i0 as f64)
         };
