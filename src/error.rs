@@ -13,7 +13,7 @@ pub enum ZpbError {
     #[error("`{path}` is {size} bytes, more than the {limit} bytes a {what} file may have")]
     TooLarge { path: String, what: &'static str, size: u64, limit: u64 },
     #[error("`{path}` is not a valid {what} file: {cause}")]
-    Json { path: String, what: &'static str, cause: serde_json::Error },
+    Json { path: String, what: &'static str, cause: String },
     #[error("`{path}`: field `{field}` = {value}: {rule}")]
     Invalid { path: String, field: String, value: String, rule: String },
     #[error(transparent)]

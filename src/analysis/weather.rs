@@ -36,7 +36,7 @@ pub struct Profile {
 
 /// The profile of a GFS GRIB2 file at a point and time: one row per isobaric level, with the level's
 /// height at the point (bilinear between grid points) and its temperature and wind.
-pub fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
+fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
     let invalid = |field: &str, value: String, rule: String| ZpbError::Invalid {
         path: path.into(),
         field: field.into(),
@@ -96,8 +96,47 @@ pub fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str
     })
 }
 
+/// The profile of a weather file: a GRIB2 file (it starts with `GRIB`) needs the column's `lat`/`lon`;
+/// a sounding is one column (the position, if given, is noted as ignored). `time` picks a sounding of
+/// an IGRA2 file or the valid time of a forecast.
+pub fn profile(
+    path: &str,
+    lat_deg: Option<f64>,
+    lon_deg: Option<f64>,
+    time_utc: Option<&str>,
+) -> Result<Profile, ZpbError> {
+    let invalid = |field: &str, rule: &str| ZpbError::Invalid {
+        path: path.into(),
+        field: field.into(),
+        value: format!("{lat_deg:?}, {lon_deg:?}"),
+        rule: rule.into(),
+    };
+    if is_grib(path) {
+        return match (lat_deg, lon_deg) {
+            (Some(la), Some(lo)) => gfs_profile(path, la, lo, time_utc),
+            _ => {
+                Err(invalid("--lat/--lon", "a GRIB2 file holds a grid: give the column with --lat and --lon (degrees)"))
+            }
+        };
+    }
+    let lower = path.to_lowercase();
+    if [".grib2", ".grb2", ".grib", ".grb"].iter().any(|e| lower.ends_with(e)) {
+        return Err(ZpbError::Invalid {
+            path: path.into(),
+            field: "file".into(),
+            value: path.into(),
+            rule: "named like a GRIB file but it does not start with `GRIB`: not a GRIB2 file (truncated or another format)".into(),
+        });
+    }
+    let mut p = sounding_profile(path, time_utc)?;
+    if lat_deg.is_some() || lon_deg.is_some() {
+        p.notes.push("a sounding is one column; --lat/--lon are ignored".into());
+    }
+    Ok(p)
+}
+
 /// True when the file starts with the GRIB indicator.
-pub fn is_grib(path: &str) -> bool {
+fn is_grib(path: &str) -> bool {
     std::fs::File::open(path)
         .and_then(|mut f| {
             let mut magic = [0u8; 4];
@@ -109,7 +148,7 @@ pub fn is_grib(path: &str) -> bool {
 /// The profile of a sounding file as the simulator will use it: at every level with a height, the
 /// interpolated wind and (where the sounding has enough thermodynamic levels) pressure and
 /// temperature.
-pub fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
+fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
     let text = read_text(path, "sounding", MAX_SOUNDING_BYTES)?;
     let invalid = |field: &str, value: &str, rule: String| ZpbError::Invalid {
         path: path.into(),

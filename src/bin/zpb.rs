@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use zpb::analysis::{bench, montecarlo, sweeps, weather};
 use zpb::config::mission::Mission;
 use zpb::output::files::{
-    write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan,
+    write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan, OutDir,
 };
 use zpb::output::progress::wanted;
 use zpb::output::{text, Series};
@@ -247,11 +247,17 @@ fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, ou
     let scenario = load_scenario(&scenario)?;
     let strategy = load_strategy(&strategy)?;
     let (flight, summary) = zpb::fly(&scenario, &strategy)?;
-    if let Some(dir) = &out {
+    for w in &flight.warnings {
+        eprintln!("warning: {w}");
+    }
+    if let Some(target) = &out {
+        let staged = OutDir::open(target)?;
+        let dir = staged.path();
         write_flight(dir, &scenario, &flight, &summary)
-            .with_context(|| format!("writing results into {}", dir.display()))?;
+            .with_context(|| format!("writing results into {}", target.display()))?;
         let series = [Series { label: scenario.file.name.clone(), scenario: &scenario, flight: &flight }];
         write_pictures(dir, &scenario.file.name, &series, None)?;
+        staged.commit()?;
     }
     if json {
         shown.push_str(&(serde_json::to_string(&summary)? + "\n"));
@@ -268,7 +274,9 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
     let mut shown = String::new();
     let mission = load_mission(&mission)?;
     let result = optimize::plan(&mission, wanted(quiet))?;
-    if let Some(dir) = &out {
+    if let Some(target) = &out {
+        let staged = OutDir::open(target)?;
+        let dir = staged.path();
         let (flight, _) = zpb::fly(&mission.scenario, &result.strategy)?;
         write_plan(dir, &mission, &result, &flight)?;
         let (free, _) = zpb::fly(&mission.scenario, &Strategy::None {})?;
@@ -277,6 +285,7 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
             Series { label: "uncontrolled".into(), scenario: &mission.scenario, flight: &free },
         ];
         write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+        staged.commit()?;
     }
     if json {
         shown.push_str(&(serde_json::to_string(&result)? + "\n"));
@@ -316,18 +325,7 @@ fn weather(
     time: Option<String>,
     format: TableFormat,
 ) -> Result<String> {
-    let path = file.to_string_lossy().to_string();
-    let profile = if weather::is_grib(&path) {
-        match (lat, lon) {
-            (Some(la), Some(lo)) => weather::gfs_profile(&path, la, lo, time.as_deref())?,
-            _ => anyhow::bail!("{path} is a GRIB2 file: give the column with --lat and --lon (degrees)"),
-        }
-    } else {
-        if lat.is_some() || lon.is_some() {
-            eprintln!("note: a sounding is one column; --lat/--lon are ignored");
-        }
-        weather::sounding_profile(&path, time.as_deref())?
-    };
+    let profile = weather::profile(&file.to_string_lossy(), lat, lon, time.as_deref())?;
     for n in &profile.notes {
         eprintln!("note: {n}");
     }
@@ -365,11 +363,14 @@ fn montecarlo(a: MonteCarloArgs) -> Result<String> {
         return replay(&mission, &strategy, &d, a.seed, k, a.json, a.out.as_deref());
     }
     let r = montecarlo::run(&mission, &strategy, &d, a.runs, a.seed, wanted(a.quiet))?;
-    if let Some(dir) = &a.out {
+    if let Some(target) = &a.out {
+        let staged = OutDir::open(target)?;
+        let dir = staged.path();
         write_montecarlo(dir, &r)?;
         let (flight, _) = zpb::fly(&mission.scenario, &strategy)?;
         let nominal = Series { label: "nominal plan".into(), scenario: &mission.scenario, flight: &flight };
         write_montecarlo_pictures(dir, &r, &nominal, Some(&mission.airspace))?;
+        staged.commit()?;
     }
     if a.json {
         shown.push_str(&(serde_json::to_string(&r)? + "\n"));
@@ -391,10 +392,13 @@ fn replay(
     let mut shown = String::new();
     let (sc, st) = montecarlo::perturbed(&mission.scenario, strategy, d, seed, k);
     let (flight, summary) = zpb::fly(&sc, &st)?;
-    if let Some(dir) = out {
+    if let Some(target) = out {
+        let staged = OutDir::open(target)?;
+        let dir = staged.path();
         write_flight(dir, &sc, &flight, &summary)?;
         let series = [Series { label: format!("run {k}"), scenario: &sc, flight: &flight }];
         write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+        staged.commit()?;
     }
     if json {
         shown.push_str(&(serde_json::to_string(&summary)? + "\n"));
@@ -429,7 +433,9 @@ fn table(kind: TableKind) -> Result<String> {
             (t, c, common)
         }
     };
-    if let Some(dir) = &common.out {
+    if let Some(target) = &common.out {
+        let staged = OutDir::open(target)?;
+        let dir = staged.path();
         write_file(dir, "table.md", &table.markdown())?;
         write_file(dir, "table.csv", &table.csv())?;
         if cases.is_empty() {
@@ -441,6 +447,7 @@ fn table(kind: TableKind) -> Result<String> {
                 .collect();
             write_pictures(dir, &table.title, &series, None)?;
         }
+        staged.commit()?;
     }
     print_table(&table, common.format)
 }

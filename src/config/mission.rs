@@ -110,11 +110,28 @@ pub struct Objective {
 }
 
 /// The scenario: a path relative to the mission file, or the scenario itself.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ScenarioRef {
     Path(String),
     Inline(Box<ScenarioFile>),
+}
+
+impl<'de> Deserialize<'de> for ScenarioRef {
+    /// A string is a path, an object an inline scenario (whose own field errors are kept); anything
+    /// else is named as such.
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error as _;
+        match serde_json::Value::deserialize(d)? {
+            serde_json::Value::String(p) => Ok(ScenarioRef::Path(p)),
+            v @ serde_json::Value::Object(_) => serde_json::from_value::<ScenarioFile>(v)
+                .map(|f| ScenarioRef::Inline(Box::new(f)))
+                .map_err(|e| D::Error::custom(format!("in the inline scenario: {e}"))),
+            other => Err(D::Error::custom(format!(
+                "`scenario` must be a path (a string) or a scenario object, not `{other}`"
+            ))),
+        }
+    }
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -171,8 +188,15 @@ impl Mission {
         check_requirements(&v, r, scen.payload.suspended_mass_kg)?;
         let airspace = Airspace::new(&r.airspace).map_err(|e| v.fail("requirements.airspace", "…", e.to_string()))?;
         scen.payload.ballast_kg = r.ballast_kg;
+        let given_limit_s = scen.time_limit_s;
         scen.time_limit_s = scen.time_limit_s.max(r.max_flight_time_s * 1.5);
-        let scenario = Scenario::from_file_in(path, scen, &scen_base)?;
+        let mut scenario = Scenario::from_file_in(path, scen, &scen_base)?;
+        if scenario.setup.time_limit_s > given_limit_s {
+            scenario.notes.push(format!(
+                "the scenario's time_limit_s is raised from {given_limit_s} s to {} s (1.5 × requirements.max_flight_time_s) so that a plan that overruns the limit can still be judged",
+                scenario.setup.time_limit_s
+            ));
+        }
         check_decisions(&v, &file.decisions, r, scenario.file.ground.elevation_m)?;
         check_objective(&v, &file.objective)?;
         if let Some(d) = &file.dispersions {

@@ -9,9 +9,10 @@ use crate::config::scenario_file::{AtmosphereFile, ScenarioFile, WindFile};
 use crate::config::validate::{read_file, read_json, Interval, Validator};
 use crate::config::weather_source::{load_sounding, GfsCache};
 use crate::environment::atmosphere::Ussa1976;
-use crate::environment::earth::{normalize_lon_deg, MAX_LATITUDE_DEG};
+use crate::environment::earth::{self, normalize_lon_deg, MAX_LATITUDE_DEG};
 use crate::environment::sun::SunEphemeris;
 use crate::environment::time::UtcInstant;
+use crate::environment::weather::sounding::Sounding;
 use crate::environment::weather::sounding::BLEND_DEPTH_M;
 use crate::environment::wind::{WindProfile, WindTable};
 use crate::environment::{Atmosphere, Environment, Ground, Wind};
@@ -31,10 +32,12 @@ pub const MAX_TIME_LIMIT_S: f64 = 30.0 * 86_400.0;
 /// inner reflections r/(1 − r) infinite; 1 % keeps it below 99.
 pub const MIN_ABSORBED_OR_TRANSMITTED: f64 = 0.01;
 
-/// Smallest film areal density, kg/m² of the design surface 4.94 V_d^(2/3) (about a 1 µm polyethylene
-/// film): a lighter film has a thermal time constant of milliseconds and makes the heat balance stiff
-/// beyond what a flight integration can afford.
-pub const MIN_FILM_AREAL_DENSITY_KG_M2: f64 = 1e-3;
+/// Smallest film areal density, kg/m² of the design surface 4.94 V_d^(2/3) (a thousandth of a 1 µm
+/// polyethylene film). The film's thermal time constant is about ρ_A c_f/(h + 4εσT³) ≈ 300 s per
+/// kg/m² (c_f 2092 J/(kg K), h ≈ 5 W/(m² K) at float): below this bound it is under 0.3 ms and the heat
+/// balance becomes too stiff to integrate in a reasonable number of steps (1 g on the paper's envelope
+/// took 2 million).
+pub const MIN_FILM_AREAL_DENSITY_KG_M2: f64 = 1e-6;
 
 /// A validated scenario.
 #[derive(Debug, Clone, PartialEq)]
@@ -121,6 +124,27 @@ impl Scenario {
         Self::from_file_in(&format!("{} ({what})", self.path), f, &self.base_dir)
     }
 
+    /// The scenario file with every file it names (soundings, GRIB2) as an absolute path, so that a
+    /// copy written into another folder (`plan --out`) still finds them.
+    pub fn portable_file(&self) -> ScenarioFile {
+        let mut f = self.file.clone();
+        let absolute = |p: &mut String| {
+            let full = self.base_dir.join(&*p);
+            *p = full.canonicalize().unwrap_or(full).to_string_lossy().to_string();
+        };
+        match &mut f.atmosphere {
+            AtmosphereFile::Sounding(s) => absolute(&mut s.path),
+            AtmosphereFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
+            AtmosphereFile::Ussa1976 { .. } => {}
+        }
+        match &mut f.wind {
+            WindFile::Sounding(s) => absolute(&mut s.path),
+            WindFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
+            WindFile::PaperFit {} | WindFile::Table { .. } => {}
+        }
+        f
+    }
+
     /// A copy with the initial helium mass replaced (validated like the file's value).
     pub fn with_helium_mass(&self, helium_mass_kg: f64) -> Result<Self, ZpbError> {
         self.derive("helium mass changed", |f| f.initial.helium_mass_kg = helium_mass_kg)
@@ -167,7 +191,7 @@ fn balloon_system(v: &Validator<'_>, f: &ScenarioFile) -> Result<BalloonSystem, 
         return Err(v.fail(
             "balloon.film_mass_kg",
             b.film_mass_kg,
-            format!("must be at least {min_film_kg:.2} kg for this envelope ({MIN_FILM_AREAL_DENSITY_KG_M2} kg/m² of its design surface; thinner than any balloon film)"),
+            format!("must be at least {min_film_kg:.4} kg for this envelope ({MIN_FILM_AREAL_DENSITY_KG_M2} kg/m² of its design surface: a lighter film's heat balance is too stiff to integrate)"),
         ));
     }
     v.range(
@@ -325,6 +349,7 @@ fn wind(
                 sounding.levels.len(),
                 sounding.levels.iter().filter(|l| l.wind_m_s.is_none() || l.altitude_m.is_none()).count()
             ));
+            sounding_warnings(f, &src.path, &sounding, table.top_m(), notes);
             Wind::Profile(WindProfile::Table(table))
         }
     })
@@ -359,4 +384,36 @@ fn check_fill(v: &Validator<'_>, setup: &FlightSetup) -> Result<(), ZpbError> {
             "more than the design volume holds at launch: at most {lo:.1} kg at the launch pressure and gas temperature (the excess would vent on the ground)"
         ),
     ))
+}
+
+/// A sounding more than this far from the launch (time) is worth a warning, s.
+pub const SOUNDING_TIME_WARNING_S: f64 = 12.0 * 3600.0;
+/// A sounding more than this far from the launch (place) is worth a warning, km.
+pub const SOUNDING_DISTANCE_WARNING_KM: f64 = 200.0;
+
+/// Warnings about a wind sounding: far in time or place from the launch, and the wind held above
+/// its highest level.
+fn sounding_warnings(f: &ScenarioFile, path: &str, s: &Sounding, top_m: f64, notes: &mut Vec<String>) {
+    if let (Some(t), Ok(launch)) = (s.time, UtcInstant::parse(&f.launch.time_utc)) {
+        let dt_h = (launch.unix_seconds() - t.unix_seconds()) / 3600.0;
+        if dt_h.abs() * 3600.0 > SOUNDING_TIME_WARNING_S {
+            notes.push(format!(
+                "warning: the sounding {path} was launched at {t}, {:.1} h from the flight's launch",
+                dt_h.abs()
+            ));
+        }
+    }
+    if s.latitude_deg.is_finite() && s.longitude_deg.is_finite() {
+        let rad = |d: f64| d.to_radians();
+        let d_km = earth::haversine_m(
+            rad(f.launch.latitude_deg),
+            rad(f.launch.longitude_deg),
+            rad(s.latitude_deg),
+            rad(s.longitude_deg),
+        ) / 1000.0;
+        if d_km > SOUNDING_DISTANCE_WARNING_KM {
+            notes.push(format!("warning: the sounding {path} was made {d_km:.0} km from the launch point"));
+        }
+    }
+    notes.push(format!("above {top_m:.0} m (the sounding's highest wind) the wind is held at its top value"));
 }

@@ -70,7 +70,13 @@ impl std::fmt::Display for Interval {
 }
 
 pub fn read_json<T: serde::de::DeserializeOwned>(path: &str, text: &str, what: &'static str) -> Result<T, ZpbError> {
-    serde_json::from_str(text).map_err(|cause| ZpbError::Json { path: path.to_string(), what, cause })
+    let fail = |cause: String| ZpbError::Json { path: path.to_string(), what, cause };
+    match text.trim_start().chars().next() {
+        Some('{') => {}
+        Some(c) => return Err(fail(format!("it must hold one JSON object `{{…}}`, but it starts with `{c}`"))),
+        None => return Err(fail("the file is empty".into())),
+    }
+    serde_json::from_str(text).map_err(|e| fail(plain_words(&e.to_string())))
 }
 
 /// Largest JSON input file (scenario, strategy, mission), bytes.
@@ -103,4 +109,49 @@ pub fn read_bytes(path: &str, what: &'static str, limit: u64) -> Result<Vec<u8>,
 /// Reads a JSON input file (scenario, strategy, mission).
 pub fn read_file(path: &str) -> Result<String, ZpbError> {
     read_text(path, "JSON", MAX_JSON_BYTES)
+}
+
+/// A serde message in the words of the file: Rust type names (`struct ScenarioFile`, `internally
+/// tagged enum WindFile`) become the JSON they stand for (`a scenario object`, `a wind object with
+/// a valid kind`).
+pub fn plain_words(message: &str) -> String {
+    let mut out = String::new();
+    let mut rest = message;
+    loop {
+        let hit = ["internally tagged enum ", "untagged enum ", "struct ", "enum "]
+            .iter()
+            .filter_map(|k| rest.find(k).map(|i| (i, *k)))
+            .min_by_key(|(i, k)| (*i, std::cmp::Reverse(k.len())));
+        let Some((i, key)) = hit else {
+            out.push_str(rest);
+            return out;
+        };
+        let after = &rest[i + key.len()..];
+        let name: String = after.chars().take_while(|c| c.is_ascii_alphanumeric()).collect();
+        if name.is_empty() || !name.starts_with(|c: char| c.is_ascii_uppercase()) {
+            out.push_str(&rest[..i + key.len()]);
+            rest = after;
+            continue;
+        }
+        out.push_str(&rest[..i]);
+        out.push_str(&describe(&name, key.contains("enum")));
+        rest = &after[name.len()..];
+    }
+}
+
+/// `ScenarioFile` → "a `scenario` object"; an enum adds "with a valid `kind`".
+fn describe(type_name: &str, is_enum: bool) -> String {
+    let base = type_name.strip_suffix("File").unwrap_or(type_name);
+    let mut words = String::new();
+    for (k, c) in base.chars().enumerate() {
+        if c.is_ascii_uppercase() && k > 0 {
+            words.push('_');
+        }
+        words.push(c.to_ascii_lowercase());
+    }
+    if is_enum {
+        format!("a `{words}` object with a valid `kind`")
+    } else {
+        format!("a `{words}` object")
+    }
 }

@@ -151,6 +151,14 @@ impl Controller {
         }
     }
 
+    /// Altitudes of the armed rules that never fired (m): triggers the flight never met.
+    pub fn unmet_altitude_triggers(&self) -> Vec<f64> {
+        let mut z: Vec<f64> = self.altitude_triggers().into_iter().map(|(_, z)| z).collect();
+        z.sort_by(f64::total_cmp);
+        z.dedup();
+        z
+    }
+
     /// Fires an altitude rule whose crossing was located, together with every other armed rule at the
     /// same altitude (they are crossed at the same instant).
     pub fn fire_altitude(&mut self, index: usize, t_s: f64) -> Vec<Action> {

@@ -127,6 +127,11 @@ impl WindTable {
         }
     }
 
+    /// The highest altitude of the table, m (above it the top row is held).
+    pub fn top_m(&self) -> f64 {
+        self.altitude_m.last().copied().unwrap_or(0.0)
+    }
+
     fn at(&self, z: f64) -> WindVector {
         let n = self.altitude_m.len();
         let i = self.altitude_m.partition_point(|&a| a <= z);

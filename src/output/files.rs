@@ -101,7 +101,7 @@ fn pretty<T: serde::Serialize>(value: &T) -> String {
 pub fn write_plan(dir: &Path, mission: &Mission, plan: &PlanResult, flight: &Flight) -> Result<(), ZpbError> {
     write_flight(dir, &mission.scenario, flight, &plan.summary)?;
     write_file(dir, "strategy.json", &pretty(&plan.strategy))?;
-    write_file(dir, "scenario.json", &pretty(&mission.scenario.file))?;
+    write_file(dir, "scenario.json", &pretty(&mission.scenario.portable_file()))?;
     write_file(dir, "plan.json", &pretty(plan))
 }
 
@@ -184,4 +184,88 @@ pub fn write_montecarlo_pictures(
     files.push(dir.join("footprint.kml"));
     files.push(dir.join("footprint.geojson"));
     Ok(files)
+}
+
+/// An output folder being written by one run: the files go into a staging folder inside it and are
+/// moved into place together by [`OutDir::commit`], so an interrupted or failed run leaves the folder
+/// as it was; a lock file keeps a second run from writing into the same folder at the same time.
+pub struct OutDir {
+    dir: PathBuf,
+    staging: PathBuf,
+    lock: PathBuf,
+    committed: bool,
+}
+
+/// Name of the lock file inside an output folder in use.
+pub const LOCK_FILE: &str = ".zpb-lock";
+
+impl OutDir {
+    /// Opens `dir` for writing (creating it), taking its lock.
+    pub fn open(dir: &Path) -> Result<Self, ZpbError> {
+        let fail = |path: &Path, cause| ZpbError::Write { path: path.display().to_string(), cause };
+        if dir.exists() && !dir.is_dir() {
+            return Err(fail(dir, std::io::Error::other("it exists and is not a folder; name a folder for --out")));
+        }
+        std::fs::create_dir_all(dir).map_err(|e| fail(dir, e))?;
+        let lock = dir.join(LOCK_FILE);
+        let taken = std::fs::OpenOptions::new().write(true).create_new(true).open(&lock);
+        match taken {
+            Ok(mut f) => {
+                use std::io::Write as _;
+                let _ = writeln!(f, "{}", std::process::id());
+            }
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return Err(fail(
+                dir,
+                std::io::Error::other(format!(
+                    "another zpb run is writing into this folder (its lock {} exists; remove it if no run is going on)",
+                    lock.display()
+                )),
+            )),
+            Err(e) => return Err(fail(&lock, e)),
+        }
+        let staging = dir.join(format!(".zpb-staging-{}", std::process::id()));
+        let out = Self { dir: dir.to_path_buf(), staging, lock, committed: false };
+        std::fs::create_dir_all(&out.staging).map_err(|e| fail(&out.staging, e))?;
+        Ok(out)
+    }
+
+    /// Where to write the files.
+    pub fn path(&self) -> &Path {
+        &self.staging
+    }
+
+    /// Moves every staged file into the folder (each by one rename, replacing an older file of the
+    /// same name), then releases the lock.
+    pub fn commit(mut self) -> Result<(), ZpbError> {
+        move_into(&self.staging, &self.dir)?;
+        self.committed = true;
+        let _ = std::fs::remove_dir_all(&self.staging);
+        let _ = std::fs::remove_file(&self.lock);
+        Ok(())
+    }
+}
+
+impl Drop for OutDir {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.staging);
+            let _ = std::fs::remove_file(&self.lock);
+        }
+    }
+}
+
+/// Moves the tree `from` into `to`, file by file (folders merged).
+fn move_into(from: &Path, to: &Path) -> Result<(), ZpbError> {
+    let fail = |path: &Path, cause| ZpbError::Write { path: path.display().to_string(), cause };
+    for entry in std::fs::read_dir(from).map_err(|e| fail(from, e))? {
+        let entry = entry.map_err(|e| fail(from, e))?;
+        let (src, dst) = (entry.path(), to.join(entry.file_name()));
+        if src.is_dir() {
+            std::fs::create_dir_all(&dst).map_err(|e| fail(&dst, e))?;
+            move_into(&src, &dst)?;
+        } else {
+            std::fs::rename(&src, &dst).map_err(|e| fail(&dst, e))?;
+        }
+    }
+    Ok(())
 }

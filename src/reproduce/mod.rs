@@ -8,16 +8,23 @@ pub mod montecarlo;
 pub mod sweeps;
 
 use crate::error::ZpbError;
+use crate::output::files::OutDir;
 use crate::progress::Observer;
 use std::path::{Path, PathBuf};
 
 /// Regenerates results/ under `out`, reading the mission files from `missions_dir`; returns the
 /// files and folders written.
+/// Everything is written into a staging folder first and moved into `out` only when every part has
+/// succeeded (a failed run leaves results/ as it was).
 pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<Vec<PathBuf>, ZpbError> {
-    let mut written = baseline::reproduce(out)?;
-    written.extend(missions::reproduce(out, missions_dir, progress)?);
-    written.extend(sweeps::reproduce(out, progress)?);
-    written.extend(montecarlo::reproduce(out, missions_dir, progress)?);
-    written.push(index::reproduce(out)?);
+    let staged = OutDir::open(out)?;
+    let dir = staged.path();
+    let mut written = baseline::reproduce(dir)?;
+    written.extend(missions::reproduce(dir, missions_dir, progress)?);
+    written.extend(sweeps::reproduce(dir, progress)?);
+    written.extend(montecarlo::reproduce(dir, missions_dir, progress)?);
+    written.push(index::reproduce(dir)?);
+    let written = written.iter().map(|w| out.join(w.strip_prefix(dir).unwrap_or(w))).collect();
+    staged.commit()?;
     Ok(written)
 }

@@ -119,6 +119,8 @@ pub struct Flight {
     pub accepted_steps: usize,
     pub rejected_steps: usize,
     pub rhs_evaluations: usize,
+    /// Things about the strategy worth telling the user (a trigger the flight never met, …).
+    pub warnings: Vec<String>,
 }
 
 impl Flight {
@@ -243,6 +245,7 @@ pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> 
         accepted_steps: 0,
         rejected_steps: 0,
         rhs_evaluations: 1,
+        warnings: Vec::new(),
     };
     if first.rates.vertical_speed_m_s <= 0.0 {
         flight.message = format!(
@@ -267,6 +270,12 @@ pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> 
         }
     };
     let t = run.t;
+    let highest_m = flight.samples.iter().map(|s| s.state.altitude_m).fold(state.altitude_m, f64::max);
+    for z in run.controller.unmet_altitude_triggers() {
+        flight.warnings.push(format!(
+            "the strategy's trigger `descending through {z} m` never happened (highest point {highest_m:.0} m), so its actions were not taken"
+        ));
+    }
     flight.outcome = outcome;
     flight.final_state = state;
     flight.final_time_s = t;

@@ -46,6 +46,9 @@ pub fn perturbed(
         env.launch_time = env.launch_time.plus_seconds(delay);
         env.sun = SunEphemeris::new(env.sun.model(), env.launch_time, sc.setup.time_limit_s);
     }
+    // The file copy says what this run flies (the files a replay writes show its helium and launch).
+    sc.file.initial.helium_mass_kg = sc.setup.initial.helium_mass_kg;
+    sc.file.launch.time_utc = env.launch_time.to_string();
     let speed_scale = (1.0 + d.wind_speed_scale_sd * n.next()).max(0.0);
     let rotation_rad = (d.wind_direction_sd_deg * n.next()).to_radians();
     let nbands = (40_000.0 / d.wind_band_m).ceil() as usize;

@@ -77,6 +77,23 @@ struct Grid {
     nlon: usize,
 }
 
+/// GRIB2 grid definition template 3.0: regular latitude/longitude (WMO Manual on Codes, GRIB2
+/// code table 3.1).
+const LATLON_GRID_TEMPLATE: u16 = 0;
+
+/// The names of the grid templates a user is likely to meet (code table 3.1), for messages.
+fn grid_template_name(template: u16) -> &'static str {
+    match template {
+        1 => "rotated latitude/longitude",
+        10 => "Mercator",
+        20 => "polar stereographic",
+        30 => "Lambert conformal, e.g. NAM, HRRR, WRF",
+        40 => "Gaussian latitude/longitude",
+        90 => "space view",
+        _ => "see WMO code table 3.1",
+    }
+}
+
 fn read_slice(bytes: Vec<u8>, name: &str) -> Result<(Slice, Vec<f64>, Grid), GribError> {
     let fail = |message: String| GribError { source_name: name.to_string(), message };
     let g = grib::from_bytes(bytes).map_err(|e| fail(format!("not a readable GRIB2 file: {e}")))?;
@@ -115,6 +132,13 @@ fn read_slice(bytes: Vec<u8>, name: &str) -> Result<(Slice, Vec<f64>, Grid), Gri
                 ))
             }
             _ => {}
+        }
+        let template = sub.grid_def().grid_tmpl_num();
+        if template != LATLON_GRID_TEMPLATE {
+            return Err(fail(format!(
+                "message {index:?} is on a grid of template 3.{template} ({}); only regular latitude/longitude grids (template 3.0, as GFS) are read",
+                grid_template_name(template)
+            )));
         }
         let (ni, nj) = sub.grid_shape().map_err(|e| fail(format!("message {index:?}: grid: {e}")))?;
         if grid.is_none() {

@@ -157,9 +157,53 @@ impl Sounding {
     }
 }
 
-/// Splits a CSV line; a blank field is `None`.
-fn csv_fields(line: &str) -> Vec<Option<f64>> {
-    line.split(',').map(|f| f.trim()).map(|f| if f.is_empty() { None } else { f.parse().ok() }).collect()
+/// A measured quantity of a sounding with the range a radiosonde can report, in the file's unit.
+struct Quantity {
+    name: &'static str,
+    unit: &'static str,
+    lo: f64,
+    hi: f64,
+}
+
+/// Pressure: above 0 (a zero pressure has no logarithm), at most 1100 hPa (below any surface
+/// pressure on record, 1084 hPa).
+const PRESSURE_HPA: Quantity = Quantity { name: "pressure", unit: "hPa", lo: 1e-3, hi: 1100.0 };
+/// Geopotential height: from the Dead Sea shore (−430 m) to above any balloon burst (60 km).
+const HEIGHT_GPM: Quantity = Quantity { name: "geopotential height", unit: "m", lo: -500.0, hi: 60_000.0 };
+/// Temperature: the coldest stratospheric (−110 °C) and hottest surface (+57 °C) records, with room.
+const TEMPERATURE_C: Quantity = Quantity { name: "temperature", unit: "°C", lo: -120.0, hi: 60.0 };
+/// Wind direction (from), degrees.
+const DIRECTION_DEG: Quantity = Quantity { name: "wind direction", unit: "°", lo: 0.0, hi: 360.0 };
+/// Wind speed: the strongest jet-stream winds measured are about 110 m/s.
+const SPEED_M_S: Quantity = Quantity { name: "wind speed", unit: "m/s", lo: 0.0, hi: 150.0 };
+
+/// Checks a value read from the file against its quantity's range; `at` says where it is.
+fn in_range(q: &Quantity, value: f64, at: &str) -> Result<f64, String> {
+    if value.is_finite() && value >= q.lo && value <= q.hi {
+        Ok(value)
+    } else {
+        Err(format!("{at}: {} = {value} {} is outside [{}, {}] {}", q.name, q.unit, q.lo, q.hi, q.unit))
+    }
+}
+
+/// Wyoming's missing-value codes (besides a blank field).
+const WYOMING_MISSING: [&str; 2] = ["-9999", "-8888"];
+
+/// One field of a Wyoming CSV row: `None` when blank or a missing-value code; an error for text that
+/// is not a finite number ("NaN", "inf", words) or a value outside the quantity's range.
+fn wyoming_field(raw: &str, q: &Quantity, row: usize) -> Result<Option<f64>, String> {
+    let f = raw.trim();
+    if f.is_empty() || WYOMING_MISSING.iter().any(|m| f.parse::<f64>().ok() == m.parse::<f64>().ok()) {
+        return Ok(None);
+    }
+    let at = format!("row {row}, column `{}`", q.name);
+    let v = f.parse::<f64>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("{at}: `{f}` is not a number"))?;
+    in_range(q, v, &at).map(Some)
+}
+
+/// A finite number or nothing (the position and time columns).
+fn csv_number(raw: &str) -> Option<f64> {
+    raw.trim().parse::<f64>().ok().filter(|v| v.is_finite())
 }
 
 fn parse_wyoming(text: &str) -> Result<Sounding, String> {
@@ -200,20 +244,21 @@ fn parse_wyoming(text: &str) -> Result<Sounding, String> {
                 cols.len()
             ));
         }
-        let f = csv_fields(line);
+        let row = k + 2;
         if s.time.is_none() {
             let t = raw[itime].trim().replacen(' ', "T", 1) + "Z";
             s.time = UtcInstant::parse(&t).ok();
-            s.latitude_deg = f[ilat].unwrap_or(f64::NAN);
-            s.longitude_deg = f[ilon].unwrap_or(f64::NAN);
+            s.latitude_deg = csv_number(raw[ilat]).unwrap_or(f64::NAN);
+            s.longitude_deg = csv_number(raw[ilon]).unwrap_or(f64::NAN);
         }
-        let pressure_pa = f[ip].map(|p| p * 100.0);
-        let altitude_m = f[ih].map(geometric_from_geopotential_m);
-        let temperature_k = f[it].map(|c| c + 273.15);
-        let wind_m_s = match (f[idir], f[ispd]) {
-            (Some(d), Some(v)) => Some(wind_components(d, v)),
-            _ => None,
-        };
+        let pressure_pa = wyoming_field(raw[ip], &PRESSURE_HPA, row)?.map(|p| p * 100.0);
+        let altitude_m = wyoming_field(raw[ih], &HEIGHT_GPM, row)?.map(geometric_from_geopotential_m);
+        let temperature_k = wyoming_field(raw[it], &TEMPERATURE_C, row)?.map(|c| c + 273.15);
+        let wind_m_s =
+            match (wyoming_field(raw[idir], &DIRECTION_DEG, row)?, wyoming_field(raw[ispd], &SPEED_M_S, row)?) {
+                (Some(d), Some(v)) => Some(wind_components(d, v)),
+                _ => None,
+            };
         s.push(Level { pressure_pa, altitude_m, temperature_k, wind_m_s });
     }
     if s.levels.is_empty() {
@@ -234,9 +279,18 @@ fn igra_field(line: &str, from: usize, to: usize) -> Result<Option<i64>, String>
 
 fn parse_igra2(text: &str, select: Option<UtcInstant>) -> Result<Sounding, String> {
     let mut lines = text.lines().enumerate().peekable();
+    // The nominal times of the soundings passed over, for the message when the wanted one is missing.
+    let mut seen: Vec<String> = Vec::new();
+    let listing = |seen: &[String]| {
+        if seen.is_empty() {
+            "it holds no complete sounding before that".to_string()
+        } else {
+            format!("it holds {}", seen.join(", "))
+        }
+    };
     loop {
         let (hn, header) = lines.next().ok_or_else(|| match select {
-            Some(t) => format!("no sounding at {t} in the file"),
+            Some(t) => format!("no sounding at {t} in the file ({})", listing(&seen)),
             None => "no IGRA2 header line (starting with `#`) in the file".to_string(),
         })?;
         if !header.starts_with('#') {
@@ -269,9 +323,10 @@ fn parse_igra2(text: &str, select: Option<UtcInstant>) -> Result<Sounding, Strin
                 let truncated =
                     format!("the sounding announces {numlev} levels but the file ends after {k} (truncated)");
                 match (wanted, select) {
-                    (false, Some(t)) => {
-                        format!("no sounding at {t} in the file (it ends inside a later sounding: {truncated})")
-                    }
+                    (false, Some(t)) => format!(
+                        "no sounding at {t} in the file ({}; it ends inside a later sounding: {truncated})",
+                        listing(&seen)
+                    ),
                     _ => truncated,
                 }
             })?;
@@ -285,12 +340,20 @@ fn parse_igra2(text: &str, select: Option<UtcInstant>) -> Result<Sounding, Strin
             if !wanted {
                 continue;
             }
-            let at = |a, b| igra_field(line, a, b).map_err(|e| format!("line {}: {e}", ln + 1));
-            let pressure_pa = at(10, 15)?.map(|p| p as f64);
-            let altitude_m = at(17, 21)?.map(|h| geometric_from_geopotential_m(h as f64));
-            let temperature_k = at(23, 27)?.map(|t| t as f64 / 10.0 + 273.15);
-            let wind_m_s = match (at(41, 45)?, at(47, 51)?) {
-                (Some(dir), Some(spd)) => Some(wind_components(dir as f64, spd as f64 / 10.0)),
+            // Each field in its file unit (Pa, m, 0.1 °C, °, 0.1 m/s), range-checked in the quantity's
+            // unit (the value × `scale`), returned as read.
+            let at = |a, b, q: &Quantity, scale: f64| -> Result<Option<f64>, String> {
+                let here = format!("line {}, columns {a}-{b}", ln + 1);
+                match igra_field(line, a, b).map_err(|e| format!("line {}: {e}", ln + 1))? {
+                    Some(v) => in_range(q, v as f64 * scale, &here).map(|_| Some(v as f64)),
+                    None => Ok(None),
+                }
+            };
+            let pressure_pa = at(10, 15, &PRESSURE_HPA, 0.01)?;
+            let altitude_m = at(17, 21, &HEIGHT_GPM, 1.0)?.map(geometric_from_geopotential_m);
+            let temperature_k = at(23, 27, &TEMPERATURE_C, 0.1)?.map(|t| t / 10.0 + 273.15);
+            let wind_m_s = match (at(41, 45, &DIRECTION_DEG, 1.0)?, at(47, 51, &SPEED_M_S, 0.1)?) {
+                (Some(dir), Some(spd)) => Some(wind_components(dir, spd / 10.0)),
                 _ => None,
             };
             s.push(Level { pressure_pa, altitude_m, temperature_k, wind_m_s });
@@ -298,6 +361,7 @@ fn parse_igra2(text: &str, select: Option<UtcInstant>) -> Result<Sounding, Strin
         if wanted {
             return Ok(s);
         }
+        seen.push(time.map_or("(no time)".to_string(), |t| t.to_string()));
     }
 }
 
