@@ -165,11 +165,15 @@ fn optics(v: &Validator<'_>, f: &ScenarioFile) -> Result<FilmOptics, ZpbError> {
     for (band, a, t) in
         [("solar", o.solar_absorptivity, o.solar_transmissivity), ("ir", o.ir_absorptivity, o.ir_transmissivity)]
     {
+        let field = format!("balloon.optics.{band}_absorptivity + {band}_transmissivity");
         if a + t > 1.0 + 1e-12 {
+            return Err(v.fail(&field, a + t, "must be at most 1 (the rest is reflected)"));
+        }
+        if a + t < MIN_ABSORBED_OR_TRANSMITTED {
             return Err(v.fail(
-                &format!("balloon.optics.{band}_absorptivity + {band}_transmissivity"),
+                &field,
                 a + t,
-                "must be at most 1 (the rest is reflected)",
+                format!("must be at least {MIN_ABSORBED_OR_TRANSMITTED}: a film that reflects everything makes the inner reflections r/(1 − r) of eq 14 infinite"),
             ));
         }
     }

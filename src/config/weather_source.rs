@@ -42,7 +42,8 @@ impl GfsCache {
         let mut files = Vec::new();
         for p in &src.paths {
             let full = base.join(p).to_string_lossy().to_string();
-            let bytes = read_bytes(&full, "GRIB2", MAX_GRIB_BYTES)?;
+            let bytes = read_bytes(&full, "GRIB2", MAX_GRIB_BYTES)
+                .map_err(|e| v.fail(&format!("{field}.paths"), p, e.to_string()))?;
             files.push((full, bytes));
         }
         let gfs = GfsField::from_files(files)
@@ -76,7 +77,8 @@ impl GfsCache {
 pub fn load_sounding(v: &Validator<'_>, field: &str, src: &SoundingSource, base: &Path) -> Result<Sounding, ZpbError> {
     let full = base.join(&src.path);
     let full_s = full.to_string_lossy().to_string();
-    let text = read_text(&full_s, "sounding", MAX_SOUNDING_BYTES)?;
+    let text = read_text(&full_s, "sounding", MAX_SOUNDING_BYTES)
+        .map_err(|e| v.fail(&format!("{field}.path"), &src.path, e.to_string()))?;
     let format = match src.format {
         Some(f) => f,
         None if src.path.to_lowercase().ends_with(".csv") => SoundingFormat::WyomingCsv,

@@ -214,13 +214,15 @@ impl OutDir {
                 use std::io::Write as _;
                 let _ = writeln!(f, "{}", std::process::id());
             }
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return Err(fail(
-                dir,
-                std::io::Error::other(format!(
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => {
+                return Err(fail(
+                    dir,
+                    std::io::Error::other(format!(
                     "another zpb run is writing into this folder (its lock {} exists; remove it if no run is going on)",
                     lock.display()
                 )),
-            )),
+                ))
+            }
             Err(e) => return Err(fail(&lock, e)),
         }
         let staging = dir.join(format!(".zpb-staging-{}", std::process::id()));
