@@ -5,7 +5,7 @@ use crate::control::strategy::Strategy;
 use crate::error::ZpbError;
 use crate::output::files::{write_file, write_pictures, write_plan};
 use crate::output::Series;
-use crate::paper;
+use crate::paper::{self, PaperMission};
 use crate::planner::{ballast_rate::softest_rate, optimize::plan};
 use crate::progress::Observer;
 use crate::sim::summary::Summary;
@@ -15,16 +15,29 @@ use std::path::{Path, PathBuf};
 /// Plans Missions A–D and the free mission (mission files under `strategies/`, read relative to the
 /// working directory) and writes results/missions: a table against the paper and, per mission, the
 /// strategy, scenario, summary and trajectory.
-pub fn reproduce(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<Vec<PathBuf>, ZpbError> {
+/// The numbers of the missions run that the index cites.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MissionFigures {
+    /// Per Table 2 mission: its softest-landing rate (kg/s) and the planned flight's summary.
+    pub missions: Vec<(PaperMission, f64, Summary)>,
+    /// The free optimiser's planned flight.
+    pub free: Summary,
+}
+
+pub fn reproduce(
+    out: &Path,
+    missions_dir: &Path,
+    progress: &dyn Observer,
+) -> Result<(Vec<PathBuf>, MissionFigures), ZpbError> {
     let dir = out.join("missions");
     let mut written = Vec::new();
     let mut md = String::new();
-    let _ = writeln!(md, "# Missions A–D: zpb against Tang et al. (2022), Table 2\n");
-    let _ = writeln!(md, "Regenerate with `cargo run --release -- reproduce`. Mission files: `strategies/mission-{{a,b,c,d,free}}.json`. The paper's strategy: float, open the apex valve, close it when descending through the drop altitude and drop ballast from there at a constant rate. The valve (2 valves, c = 0.6) was calibrated **once**, on Mission A: diameter 0.3374 m makes Mission A's softest-landing rate 1.023 kg/s (`zpb calibrate-valve`), so row A matches by construction and B–D are predictions.\n");
+    let mut intro = String::from("# Missions A–D: zpb against Tang et al. (2022), Table 2\n\n");
     let _ = writeln!(md, "| mission | float (min) | drop (km) | paper rate (kg/s) | zpb softest rate (kg/s) | difference | zpb planner rate (kg/s) | landing (m/s) | ballast used (kg) | flight (h) | paper range (km) | zpb range (km) |");
     let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut uncontrolled: Option<Summary> = None;
     let mut rates = Vec::new();
+    let mut figures = Vec::new();
     for name in ["mission-a", "mission-b", "mission-c", "mission-d"] {
         let path = missions_dir.join(format!("{name}.json"));
         let mission = Mission::from_path(&path.to_string_lossy())?;
@@ -51,6 +64,9 @@ pub fn reproduce(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Re
         let paper = mission.file.paper_mission.map(|m| m.row());
         let (pr, prange) = paper.map_or((f64::NAN, f64::NAN), |x| (x.rate_kg_s, x.range_km));
         rates.push(soft.rate_kg_s);
+        if let Some(m) = mission.file.paper_mission {
+            figures.push((m, soft.rate_kg_s, p.summary.clone()));
+        }
         let _ = writeln!(
             md,
             "| {} | {:.0} | {:.0} | {:.3} | {:.4} | {:+.1} % | {:.4} | {:.3} | {:.0} | {:.2} | {:.2} | {:.2} |",
@@ -81,11 +97,33 @@ pub fn reproduce(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Re
             u.range_km
         );
     }
-    let _ = writeln!(md, "\n\"zpb softest rate\" is `zpb ballast-rate` (the largest rate that does not make the balloon climb back after the drop starts, where the landing is softest); \"zpb planner rate\" is what `zpb plan` chooses with the mission's objective (0.01 per km of drift, 10 per (m/s)² of landing speed, 0.001 per kg of ballast), landing speed, ballast and range are of the planned flight. All flights stay within 3 h, land under 1 m/s and keep ballast in hand, as in the paper.\n");
+    let first = Mission::from_path(&missions_dir.join("mission-a.json").to_string_lossy())?;
+    let valves = &first.scenario.file.balloon.valves;
+    let calibrated = crate::planner::calibrate::CALIBRATION_MISSION;
+    let _ = writeln!(intro, "Regenerate with `cargo run --release -- reproduce`. Mission files: `strategies/mission-{{a,b,c,d,free}}.json`. The paper's strategy: float, open the apex valve, close it when descending through the drop altitude and drop ballast from there at a constant rate. The valve ({} valves, c = {}) was calibrated **once**, on Mission {calibrated:?}: diameter {} m makes its softest-landing rate {} kg/s (`zpb calibrate-valve`), so row {calibrated:?} matches by construction and the others are predictions.\n", valves.count, valves.discharge_coefficient, valves.diameter_m, calibrated.row().rate_kg_s);
+    let w = &first.file.objective;
+    let all_ok = figures.iter().all(|(m, _, s): &(PaperMission, f64, Summary)| {
+        s.flight_time_s / 3600.0 < m.row().max_flight_time_h
+            && s.landing_speed_m_s.is_some_and(|v| v < 1.0)
+            && s.ballast_final_kg > 0.0
+    });
+    let _ = writeln!(md, "\n\"zpb softest rate\" is `zpb ballast-rate` (the largest rate that does not make the balloon climb back after the drop starts, where the landing is softest); \"zpb planner rate\" is what `zpb plan` chooses with the mission's objective ({} per km of drift, {} per (m/s)² of landing speed, {} per kg of ballast), landing speed, ballast and range are of the planned flight. {}\n", w.drift_weight_per_km, w.landing_speed_weight, crate::planner::assess::BALLAST_WEIGHT_PER_KG, if all_ok { "All flights stay within the paper's 3 h, land under 1 m/s and keep ballast in hand, as in the paper." } else { "NOT every flight stays within 3 h, lands under 1 m/s and keeps ballast in hand (see the table)." });
     if rates.len() == 4 {
         let _ = writeln!(md, "Rate ratio B/A: zpb {:.3}, paper {:.3} (the rate depends mainly on the drop altitude; C ≈ A and D ≈ B in both).\n", rates[1] / rates[0], paper::PaperMission::B.row().rate_kg_s / paper::PaperMission::A.row().rate_kg_s);
     }
-    let _ = writeln!(md, "Causes of the differences: B–D rates are predictions within about 2 % of the paper. The ranges are 30–45 % shorter than the paper's and, unlike the paper's, shrink when the float is longer. The paper's printed wind fit blows toward 92–139° (east to south-east) from the ground to 18 km and toward 272° (west, 6 m/s) at the 20 km float (MODEL.md §9): the ascent carries the balloon south-east and a longer float carries it back toward the launch. The paper's ranges grow with float time, which its printed fit cannot produce; its raw winds are unpublished. Not tuned.\n");
+    let predicted = figures.iter().filter(|(m, _, _)| *m != calibrated);
+    let worst = predicted.map(|(m, r, _)| (r / m.row().rate_kg_s - 1.0).abs()).fold(0.0, f64::max);
+    let shorter: Vec<f64> = figures.iter().map(|(m, _, s)| 1.0 - s.range_km / m.row().range_km).collect();
+    let (lo, hi) = shorter.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    let fit = crate::environment::wind::WindProfile::PaperFit(Default::default());
+    let toward = |z: f64| {
+        let v = fit.at(z);
+        (v.east_m_s.atan2(v.north_m_s).to_degrees().rem_euclid(360.0), v.east_m_s.hypot(v.north_m_s))
+    };
+    let low: Vec<f64> = (0..=18).map(|k| toward(k as f64 * 1000.0).0).collect();
+    let (l0, l1) = low.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    let (d20, s20) = toward(20_000.0);
+    let _ = writeln!(md, "Causes of the differences: the predicted rates are within {:.1} % of the paper. The ranges are {:.0}–{:.0} % shorter than the paper's and, unlike the paper's, shrink when the float is longer. The paper's printed wind fit blows toward {l0:.0}–{l1:.0}° from the ground to 18 km and toward {d20:.0}° ({s20:.1} m/s) at the 20 km float (MODEL.md §9): the ascent carries the balloon one way and a longer float carries it back toward the launch. The paper's ranges grow with float time, which its printed fit cannot produce; its raw winds are unpublished. Not tuned.\n", worst * 100.0, lo * 100.0, hi * 100.0);
 
     // The optimiser free.
     let free = Mission::from_path(&missions_dir.join("mission-free.json").to_string_lossy())?;
@@ -98,7 +136,16 @@ pub fn reproduce(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Re
     write_pictures(&fdir, "mission-free", &series, Some(&free.airspace))?;
     written.push(fdir);
     let _ = writeln!(md, "## The optimiser free (`strategies/mission-free.json`)\n");
-    let _ = writeln!(md, "Valve timing, valve-close altitude, drop altitude and a three-band ballast schedule (bands from the drop altitude to 4 km, 4–2 km, 2 km–ground) free; 60 km circle around the launch; at least 30 min float; objective 1 per km of drift, 10 per (m/s)² of landing speed.\n");
+    let edges: Vec<String> =
+        free.file.decisions.ballast_rate.lower_edges_m().iter().map(|e| format!("{:.0} km", e / 1000.0)).collect();
+    let region = match &free.file.requirements.airspace {
+        crate::environment::airspace::AirspaceFile::Circle { radius_km, .. } => format!("{radius_km} km circle"),
+        crate::environment::airspace::AirspaceFile::Polygon { vertices } => {
+            format!("polygon of {} vertices", vertices.len() - 1)
+        }
+    };
+    let fw = &free.file.objective;
+    let _ = writeln!(md, "Valve timing, valve-close altitude, drop altitude and a {}-band ballast schedule (band edges at {}) free; {region}; at least {:.0} min float; objective {} per km of drift, {} per (m/s)² of landing speed.\n", edges.len() + 1, edges.join(", "), free.file.requirements.min_float_s / 60.0, fw.drift_weight_per_km, fw.landing_speed_weight);
     let _ = writeln!(
         md,
         "| plan | feasible | range (km) | farthest (km) | landing (m/s) | flight (h) | ballast used (kg) |"
@@ -130,7 +177,7 @@ pub fn reproduce(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Re
             .collect::<Vec<_>>()
             .join(", ")
     );
-    write_file(&dir, "README.md", &md)?;
+    write_file(&dir, "README.md", &(intro + &md))?;
     written.push(dir.join("README.md"));
-    Ok(written)
+    Ok((written, MissionFigures { missions: figures, free: p.summary.clone() }))
 }

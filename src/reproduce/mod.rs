@@ -20,10 +20,12 @@ pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<V
     let staged = OutDir::open(out)?;
     let dir = staged.path();
     let mut written = baseline::reproduce(dir)?;
-    written.extend(missions::reproduce(dir, missions_dir, progress)?);
-    written.extend(sweeps::reproduce(dir, progress)?);
+    let (files, missions) = missions::reproduce(dir, missions_dir, progress)?;
+    written.extend(files);
+    let (files, sweeps) = sweeps::reproduce(dir, progress)?;
+    written.extend(files);
     written.extend(montecarlo::reproduce(dir, missions_dir, progress)?);
-    written.push(index::reproduce(dir)?);
+    written.push(index::reproduce(dir, &missions, &sweeps)?);
     let written = written.iter().map(|w| out.join(w.strip_prefix(dir).unwrap_or(w))).collect();
     staged.commit()?;
     Ok(written)

@@ -9,11 +9,18 @@ use crate::output::plots::ballast_chart;
 use crate::output::Series;
 use crate::paper;
 use crate::progress::Observer;
+use crate::sim::summary::Summary;
 use std::path::{Path, PathBuf};
 
 /// Writes results/sweeps: the ballast table (6–12 km, 30 and 60 min), the launch-time and the
 /// helium-mass studies of the paper, as Markdown and CSV.
-pub fn reproduce(out: &Path, progress: &dyn Observer) -> Result<Vec<PathBuf>, ZpbError> {
+/// The launch-time and helium studies' flights (in launch order, in mass order) for the index.
+pub struct SweepFigures {
+    pub launch_time: Vec<Summary>,
+    pub helium: Vec<Summary>,
+}
+
+pub fn reproduce(out: &Path, progress: &dyn Observer) -> Result<(Vec<PathBuf>, SweepFigures), ZpbError> {
     let dir = out.join("sweeps");
     let sc = Scenario::embedded_default();
     let drops: Vec<f64> = (6..=12).map(|k| k as f64 * 1000.0).collect();
@@ -33,5 +40,8 @@ pub fn reproduce(out: &Path, progress: &dyn Observer) -> Result<Vec<PathBuf>, Zp
             cases.iter().map(|c| Series { label: c.label.clone(), scenario: &c.scenario, flight: &c.flight }).collect();
         written.extend(write_pictures(&dir.join(name), title, &series, None)?);
     }
-    Ok(written)
+    let summaries = |cases: &[sweeps::SweepCase]| {
+        cases.iter().map(|c| Summary::new(&c.scenario.setup, &c.flight)).collect::<Result<Vec<_>, _>>()
+    };
+    Ok((written, SweepFigures { launch_time: summaries(&lt_cases)?, helium: summaries(&he_cases)? }))
 }
