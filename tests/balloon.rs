@@ -106,7 +106,7 @@ fn terminal_speed_balances_drag_and_free_lift() {
         gross_mass_kg: 3400.0,
         helium_mass_kg: 680.0,
         drag_coefficient: 0.3,
-        top_area_m2: 400.0,
+        drag_area_m2: 400.0,
         vertical_speed_m_s: 0.0,
     };
     let lift = f.free_lift_n();

@@ -77,7 +77,8 @@ pub struct VerticalForces {
     pub gross_mass_kg: f64,
     pub helium_mass_kg: f64,
     pub drag_coefficient: f64,
-    pub top_area_m2: f64,
+    /// Reference area of the drag force, m² (A_top as printed; see `balloon::form::DragArea`).
+    pub drag_area_m2: f64,
     pub vertical_speed_m_s: f64,
 }
 
@@ -91,7 +92,7 @@ impl VerticalForces {
     /// dv/dt, m/s² (eq 42). **[repair]** drag acts against the motion: −½ C_d ρ A v|v|, not −v².
     pub fn acceleration_m_s2(&self) -> f64 {
         let v = self.vertical_speed_m_s;
-        let drag = 0.5 * self.drag_coefficient * self.air_density * self.top_area_m2 * v * v.abs();
+        let drag = 0.5 * self.drag_coefficient * self.air_density * self.drag_area_m2 * v * v.abs();
         let virtual_mass =
             self.gross_mass_kg + self.helium_mass_kg + VIRTUAL_MASS_COEFFICIENT * self.air_density * self.volume_m3;
         (self.free_lift_n() - drag) / virtual_mass

@@ -23,6 +23,12 @@ impl Size {
         let d = self.diameter_m();
         PI * d * d / 4.0
     }
+    /// Cross-section of the sphere of the same volume, m²: π d²/4 with d = (6V/π)^(1/3), i.e.
+    /// π/4 (6V/π)^(2/3) (the drag area of the `sphere` model variant, MODEL.md §9.1).
+    pub fn equal_volume_sphere_area_m2(&self) -> f64 {
+        let d = (6.0 / PI).cbrt() * self.cbrt_volume_m;
+        PI * d * d / 4.0
+    }
     /// Bubble surface, m² (eq 36).
     pub fn surface_area_m2(&self) -> f64 {
         4.94 * self.cbrt_volume_m * self.cbrt_volume_m

@@ -66,24 +66,38 @@ impl HeatFlows {
     }
 }
 
-/// Radiation absorbed by the film, W (eqs 4, 15, 16, 17, 18, 20). `surface_m2` is A_surf and
-/// `projected_m2` the sunlit projected area.
+/// The areas the radiation terms use, m², picked by the model form (`sim::model::evaluate`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RadiationAreas {
+    /// A_surf: diffuse, infrared and emission terms (eqs 16–18, 20).
+    pub surface_m2: f64,
+    /// Sunlit projected area A_proj (eq 35): the direct beam (eq 4).
+    pub projected_m2: f64,
+    /// Area of the albedo term (eq 15): A_surf as printed, or A_proj (a model variant).
+    pub albedo_m2: f64,
+}
+
+/// Radiation absorbed by the film, W (eqs 4, 15, 16, 17, 18, 20). `gains` are the inner-wall gains
+/// (solar F, infrared F_IR) of the model form — (`optics.solar_factor()`, `optics.ir_factor()`) as
+/// specified, 1 where a variant leaves the gain out — and `sky_coefficient` is c in eq 19,
+/// T_sky = c T_air^1.5 (0.052 as printed).
 pub fn radiation_w(
     optics: &FilmOptics,
     env: &RadiativeEnvironment,
-    surface_m2: f64,
-    projected_m2: f64,
+    areas: RadiationAreas,
+    gains: (f64, f64),
+    sky_coefficient: f64,
     film_temperature_k: f64,
 ) -> HeatFlows {
-    let f_sol = optics.solar_factor();
-    let f_ir = optics.ir_factor();
+    let (f_sol, f_ir) = gains;
+    let surface_m2 = areas.surface_m2;
     let sin_h = env.solar_elevation_rad.sin().max(0.0);
     let (direct_w, albedo_w, diffuse_w) = if env.sun_visible {
         let a = optics.solar_absorptivity;
         let i = env.irradiance_w_m2;
         let tau = env.direct_transmittance;
-        let direct = a * projected_m2 * i * tau * f_sol;
-        let albedo = a * env.ground_albedo * surface_m2 * i * sin_h * env.view_factor * f_sol;
+        let direct = a * areas.projected_m2 * i * tau * f_sol;
+        let albedo = a * env.ground_albedo * areas.albedo_m2 * i * sin_h * env.view_factor * f_sol;
         let am = env.air_mass;
         let diffuse =
             0.5 * a * surface_m2 * i * sin_h * env.view_factor * am * (1.0 - tau) / (am - 1.4 * tau.ln()) * f_sol;
@@ -101,7 +115,7 @@ pub fn radiation_w(
         * env.ir_transmittance
         * f_ir;
     // Eq 19: effective sky temperature, ε_sky = 1.
-    let t_sky = 0.052 * env.air_temperature_k * env.air_temperature_k.sqrt();
+    let t_sky = sky_coefficient * env.air_temperature_k * env.air_temperature_k.sqrt();
     let sky_ir_w = optics.ir_absorptivity * sigma * t_sky.powi(4) * surface_m2 * (1.0 - env.view_factor) * f_ir;
     let tf4 = film_temperature_k.powi(4);
     let eps = optics.ir_emissivity;

@@ -3,7 +3,9 @@
 
 pub mod dynamics;
 pub mod flows;
+pub mod form;
 pub mod gas;
 pub mod geometry;
 pub mod heat;
+pub mod statics;
 pub mod system;

@@ -1,6 +1,7 @@
 //! The balloon system's fixed parameters: envelope, film, valves, payload and drag law.
 
 use crate::balloon::dynamics::DragModel;
+use crate::balloon::form::ModelForm;
 use crate::balloon::geometry::Size;
 use crate::balloon::heat::FilmOptics;
 
@@ -20,6 +21,8 @@ pub struct BalloonSystem {
     /// Suspended mass without the ballast, kg.
     pub payload_mass_kg: f64,
     pub drag: DragModel,
+    /// Which reading of the paper's ambiguous equations (MODEL.md §9.1); the default is MODEL.md.
+    pub form: ModelForm,
 }
 
 /// The parameters [`BalloonSystem::new`] takes; the design size is derived from the design volume.
@@ -34,6 +37,7 @@ pub struct BalloonParameters {
     pub valve_coefficient: f64,
     pub payload_mass_kg: f64,
     pub drag: DragModel,
+    pub form: ModelForm,
 }
 
 impl BalloonSystem {
@@ -50,6 +54,7 @@ impl BalloonSystem {
             valve_coefficient: p.valve_coefficient,
             payload_mass_kg: p.payload_mass_kg,
             drag: p.drag,
+            form: p.form,
         }
     }
 }

@@ -183,6 +183,7 @@ fn balloon_system(v: &Validator<'_>, f: &ScenarioFile) -> Result<BalloonSystem, 
         valve_coefficient: valves.discharge_coefficient,
         payload_mass_kg: p.suspended_mass_kg - p.ballast_kg,
         drag: f.drag,
+        form: f.model,
     }))
 }
 

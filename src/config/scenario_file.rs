@@ -2,6 +2,7 @@
 //! [`Scenario`](crate::config::scenario::Scenario) before use.
 
 use crate::balloon::dynamics::DragModel;
+use crate::balloon::form::ModelForm;
 use crate::environment::sun::SunModel;
 use crate::environment::weather::gfs::OutsideTime;
 use crate::environment::weather::sounding::SoundingFormat;
@@ -26,6 +27,10 @@ pub struct ScenarioFile {
     /// Drag model; the Reynolds-number law of eq 44 when left out.
     #[serde(default = "default_drag")]
     pub drag: DragModel,
+    /// Model form: which reading of the paper's ambiguous equations (MODEL.md §9.1); every field
+    /// optional, MODEL.md as specified when left out (and then not written back).
+    #[serde(default, skip_serializing_if = "ModelForm::is_default")]
+    pub model: ModelForm,
     /// The flight ends with outcome `time_limit` at this many seconds after launch.
     pub time_limit_s: f64,
 }

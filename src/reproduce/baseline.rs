@@ -224,6 +224,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             v.range_km
         );
     }
+    let _ = writeln!(md, "\nThe paper's ambiguous readings of its printed equations (MODEL.md §9.1) as model variants, against every number above, with the float-statics check of which paper numbers can hold together: `variants.md`.");
     let readme = dir.join("README.md");
     write_file(&dir, "README.md", &md)?;
     Ok(vec![dir.join("summary.json"), dir.join("trajectory.csv"), dir.join("trajectory.geojson"), readme])

@@ -1,11 +1,12 @@
-//! `zpb reproduce`: regenerates everything under results/ from runs made now (baseline, missions,
-//! sweeps, Monte Carlo, and the point-by-point index).
+//! `zpb reproduce`: regenerates everything under results/ from runs made now (baseline and its model
+//! variants, missions, sweeps, Monte Carlo, and the point-by-point index).
 
 pub mod baseline;
 pub mod index;
 pub mod missions;
 pub mod montecarlo;
 pub mod sweeps;
+pub mod variants;
 
 use crate::error::ZpbError;
 use crate::progress::Observer;
@@ -15,6 +16,7 @@ use std::path::{Path, PathBuf};
 /// files and folders written.
 pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<Vec<PathBuf>, ZpbError> {
     let mut written = baseline::reproduce(out)?;
+    written.extend(variants::reproduce(out)?);
     written.extend(missions::reproduce(out, missions_dir, progress)?);
     written.extend(sweeps::reproduce(out, progress)?);
     written.extend(montecarlo::reproduce(out, missions_dir, progress)?);

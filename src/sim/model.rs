@@ -65,19 +65,30 @@ pub fn evaluate(setup: &FlightSetup, t_s: f64, s: &FlightState, modes: &Modes) -
     let v_m3 = gas.volume_m3;
     let size = Size { volume_m3: v_m3, cbrt_volume_m: gas.cbrt_volume_m };
     let d = size.diameter_m();
+    let form = &system.form;
     let top = size.top_area_m2();
     let surf = size.surface_area_m2();
-    let eff = size.effective_area_m2(&system.design_size);
+    // Convection area: A_eff (eq 38) as specified, or A_surf (eqs 21/23 as printed).
+    let conv = form.convection_area_m2(&size, &system.design_size);
     let proj = geometry::projected_area_m2(top, amb.radiative.solar_elevation_rad);
     let speed = s.vertical_speed_m_s;
 
-    // Heat balance (eqs 4–24).
-    let mut q = heat::radiation_w(&system.optics, &amb.radiative, surf, proj, s.film_temperature_k);
+    // Heat balance (eqs 4–24), with the areas, inner-wall gains and sky constant of the model form.
+    let areas =
+        heat::RadiationAreas { surface_m2: surf, projected_m2: proj, albedo_m2: form.albedo_area_m2(surf, proj) };
+    let mut q = heat::radiation_w(
+        &system.optics,
+        &amb.radiative,
+        areas,
+        form.wall_gains(&system.optics),
+        form.sky_constant.coefficient(),
+        s.film_temperature_k,
+    );
     let h_ext =
         heat::external_coefficient_w_m2_k(d, speed, s.film_temperature_k, air.temperature_k, air.density_kg_m3, g);
-    q.external_convection_w = h_ext * eff * (air.temperature_k - s.film_temperature_k);
+    q.external_convection_w = h_ext * conv * (air.temperature_k - s.film_temperature_k);
     let h_int = heat::internal_coefficient_w_m2_k(d, s.film_temperature_k, s.gas_temperature_k, gas.density_kg_m3, g);
-    q.internal_convection_w = scales.internal_convection * h_int * eff * (s.film_temperature_k - s.gas_temperature_k);
+    q.internal_convection_w = scales.internal_convection * h_int * conv * (s.film_temperature_k - s.gas_temperature_k);
     let film_rate = q.film_net_w() / (system.film_mass_kg * system.film_specific_heat_j_kg_k);
 
     // Gas temperature, closed form of eq 25. [repair] eq 25 as printed is an algebraic loop (V̇
@@ -114,7 +125,7 @@ pub fn evaluate(setup: &FlightSetup, t_s: f64, s: &FlightState, modes: &Modes) -
         gross_mass_kg: system.film_mass_kg + system.payload_mass_kg + s.ballast_mass_kg,
         helium_mass_kg: s.helium_mass_kg,
         drag_coefficient: cd,
-        top_area_m2: top,
+        drag_area_m2: form.drag_area_m2(&size),
         vertical_speed_m_s: speed,
     };
 

@@ -1,0 +1,302 @@
+//! Model variants (MODEL.md §9.1): each option changes exactly the term it names, by the factor a
+//! hand computation gives at stated conditions; the defaults are MODEL.md as specified; the scenario
+//! field is read and rejected like every other; the float statics against a hand computation.
+
+use std::f64::consts::PI;
+use zpb::balloon::form::{AlbedoArea, ConvectionArea, DragArea, ModelForm, SkyConstant, WallGain};
+use zpb::balloon::geometry::Size;
+use zpb::balloon::heat::HeatFlows;
+use zpb::balloon::statics::FloatStatics;
+use zpb::environment::atmosphere::AirState;
+use zpb::sim::model::{evaluate, Evaluation, Modes};
+use zpb::sim::state::FlightState;
+use zpb::Scenario;
+
+const SLACK: Modes = Modes { full: false, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
+
+/// The paper's Table 1 balloon under `form`, evaluated at time `t_s` in state `s`.
+fn eval(form: ModelForm, t_s: f64, s: &FlightState) -> Evaluation {
+    let mut sc = Scenario::embedded_default();
+    sc.setup.system.form = form;
+    evaluate(&sc.setup, t_s, s, &SLACK)
+}
+
+/// 13 h after the 16:00 UTC launch = 05:00 UTC at 105° E, local solar noon within minutes; 20 km,
+/// at rest, film 260 K, gas 280 K, 443.4 kg helium (full: m R T/P ≈ 46 600 m³ ≥ V_d).
+fn noon_float() -> (f64, FlightState) {
+    let mut s = Scenario::embedded_default().setup.initial;
+    s.altitude_m = 20_000.0;
+    s.film_temperature_k = 260.0;
+    s.gas_temperature_k = 280.0;
+    s.helium_mass_kg = 443.4;
+    (13.0 * 3600.0, s)
+}
+
+fn terms(q: &HeatFlows) -> [f64; 8] {
+    [
+        q.direct_w,
+        q.albedo_w,
+        q.diffuse_w,
+        q.earth_ir_w,
+        q.sky_ir_w,
+        q.emission_w,
+        q.external_convection_w,
+        q.internal_convection_w,
+    ]
+}
+
+/// Asserts that `variant` differs from `default` only in the terms listed (index into `terms`), each
+/// by the factor given (variant / default), to 1e-11 relative; every other term bit for bit.
+fn only_changed(default: &HeatFlows, variant: &HeatFlows, changed: &[(usize, f64)]) {
+    let (d, v) = (terms(default), terms(variant));
+    for k in 0..8 {
+        match changed.iter().find(|c| c.0 == k) {
+            Some(&(_, ratio)) => {
+                assert!(d[k].abs() > 1.0, "term {k} is {} W at the test state: not a test", d[k]);
+                assert!((v[k] / d[k] - ratio).abs() < 1e-11 * ratio, "term {k}: {} / {} ≠ {ratio}", v[k], d[k]);
+            }
+            None => assert_eq!(v[k], d[k], "term {k} changed"),
+        }
+    }
+}
+
+#[test]
+fn sphere_drag_area_is_the_equal_volume_sphere_cross_section() {
+    // A sphere of radius r has volume 4/3 π r³ and cross-section π r² (π/4 (6V/π)^(2/3) written out).
+    for r in [1.0, 10.0, 23.75] {
+        let size = Size::of(4.0 / 3.0 * PI * r * r * r);
+        assert!((size.equal_volume_sphere_area_m2() - PI * r * r).abs() < 1e-12 * PI * r * r);
+    }
+    // Against A_top = π (1.383 V^(1/3))²/4: (6/π)^(2/3) / 1.383² = 1.539339 / 1.912689 = 0.804804
+    // (MODEL.md §9.1: 0.805 × A_top).
+    let size = Size::of(44_930.5);
+    let sphere = ModelForm { drag_area: DragArea::Sphere, ..ModelForm::default() };
+    assert!((sphere.drag_area_m2(&size) / size.top_area_m2() - 0.804_803_565).abs() < 1e-9);
+    assert_eq!(ModelForm::default().drag_area_m2(&size), size.top_area_m2());
+}
+
+#[test]
+fn sphere_drag_scales_only_the_drag_force() {
+    // 1 km up, climbing at 5 m/s, launch state otherwise. The free lift L is the same in both forms,
+    // and m_virt dv/dt = L − D, so D = L − m_virt a with m_virt = m_gross + m_g + 0.5 ρ_air V (eq 43).
+    // D_sphere / D_top must be the area ratio 0.804804 (hand value above); the heat terms are
+    // untouched.
+    let mut s = Scenario::embedded_default().setup.initial;
+    s.altitude_m = 1000.0;
+    s.vertical_speed_m_s = 5.0;
+    let top = eval(ModelForm::default(), 0.0, &s);
+    let sph = eval(ModelForm { drag_area: DragArea::Sphere, ..ModelForm::default() }, 0.0, &s);
+    let sys = Scenario::embedded_default().setup.system;
+    let d = &top.diagnostics;
+    let m_virt = sys.film_mass_kg
+        + sys.payload_mass_kg
+        + s.ballast_mass_kg
+        + s.helium_mass_kg
+        + 0.5 * d.ambient.air.density_kg_m3 * d.gas.volume_m3;
+    let drag = |e: &Evaluation| e.diagnostics.free_lift_n - m_virt * e.rates.vertical_speed_m_s;
+    assert_eq!(top.diagnostics.free_lift_n, sph.diagnostics.free_lift_n);
+    assert!(drag(&top) > 1000.0);
+    assert!((drag(&sph) / drag(&top) - 0.804_803_565).abs() < 1e-8, "{}", drag(&sph) / drag(&top));
+    only_changed(&top.diagnostics.heat, &sph.diagnostics.heat, &[]);
+}
+
+#[test]
+fn wall_gain_options_remove_the_factor_from_exactly_their_terms() {
+    // Table 1 optics, by hand: solar r = 1 − 0.33 − 0.65 = 0.02, r_eff = 0.02/0.98 = 0.0204082,
+    // F = 1 + 0.65 · 1.0204082 = 1.6632653; IR r = 1 − 0.75 − 0.20 = 0.05, r_eff = 0.05/0.95 =
+    // 0.0526316, F_IR = 1 + 0.20 · 1.0526316 = 1.2105263.
+    let (f, f_ir) = (1.663_265_306_1, 1.210_526_315_8);
+    let optics = Scenario::embedded_default().setup.system.optics;
+    let gains = |w| ModelForm { wall_gain: w, ..ModelForm::default() }.wall_gains(&optics);
+    let (a, b) = gains(WallGain::All);
+    assert!((a - f).abs() < 1e-9 && (b - f_ir).abs() < 1e-9);
+    assert_eq!(gains(WallGain::IrOnly).0, 1.0);
+    assert!((gains(WallGain::IrOnly).1 - f_ir).abs() < 1e-9);
+    assert_eq!(gains(WallGain::Off), (1.0, 1.0));
+
+    // In the model at the noon float: `ir_only` divides the direct, albedo and diffuse terms by F,
+    // `off` also the Earth and sky IR terms by F_IR; emission (its own bracket) and convection stay.
+    let (t, s) = noon_float();
+    let base = eval(ModelForm::default(), t, &s);
+    assert!(base.diagnostics.ambient.radiative.sun_visible);
+    let ir_only = eval(ModelForm { wall_gain: WallGain::IrOnly, ..ModelForm::default() }, t, &s);
+    let off = eval(ModelForm { wall_gain: WallGain::Off, ..ModelForm::default() }, t, &s);
+    let exact_f = optics.solar_factor();
+    let exact_fir = optics.ir_factor();
+    only_changed(
+        &base.diagnostics.heat,
+        &ir_only.diagnostics.heat,
+        &[(0, 1.0 / exact_f), (1, 1.0 / exact_f), (2, 1.0 / exact_f)],
+    );
+    only_changed(
+        &base.diagnostics.heat,
+        &off.diagnostics.heat,
+        &[(0, 1.0 / exact_f), (1, 1.0 / exact_f), (2, 1.0 / exact_f), (3, 1.0 / exact_fir), (4, 1.0 / exact_fir)],
+    );
+}
+
+#[test]
+fn albedo_on_the_projected_area() {
+    // Eq 15 on A_proj instead of A_surf: for a full balloon (V = V_d), by eqs 33–36,
+    // A_proj/A_surf = (π/4 · 1.383² / 4.94) (0.9125 + 0.0875 cos(π − 2h)) = 0.3040936 (…), h the
+    // solar elevation at the test state. Only the albedo term changes.
+    let (t, s) = noon_float();
+    let base = eval(ModelForm::default(), t, &s);
+    let proj = eval(ModelForm { albedo_area: AlbedoArea::Projected, ..ModelForm::default() }, t, &s);
+    assert_eq!(base.diagnostics.gas.volume_m3, 44_930.5, "the test state must be full");
+    let h = base.diagnostics.ambient.radiative.solar_elevation_rad;
+    assert!(h.to_degrees() > 50.0, "noon sun at 39° N in August: h = {}°", h.to_degrees());
+    let ratio = 0.304_093_608_856_376_9 * (0.9125 + 0.0875 * (PI - 2.0 * h).cos());
+    only_changed(&base.diagnostics.heat, &proj.diagnostics.heat, &[(1, ratio)]);
+}
+
+#[test]
+fn swinbank_sky_constant_scales_only_the_sky_term() {
+    // T_sky = c T_air^1.5 enters eq 18 as T_sky⁴: (0.0552/0.052)⁴ = 1.0615385⁴ = 1.2698223.
+    assert_eq!(SkyConstant::Paper.coefficient(), 0.052);
+    assert_eq!(SkyConstant::Swinbank.coefficient(), 0.0552);
+    let (t, s) = noon_float();
+    let base = eval(ModelForm::default(), t, &s);
+    let sw = eval(ModelForm { sky_constant: SkyConstant::Swinbank, ..ModelForm::default() }, t, &s);
+    only_changed(&base.diagnostics.heat, &sw.diagnostics.heat, &[(4, 1.269_822_261_125_310_7)]);
+}
+
+#[test]
+fn surface_convection_uses_a_surf_for_both_convection_terms() {
+    // At an eighth of the design volume, by eqs 36–38 (with the repair of eq 37): L/L_d = 1/2,
+    // A_surf = 4.94 (V_d/8)^(2/3) = 4.94 V_d^(2/3)/4, A_surf1 = 4.94 V_d^(2/3)(1 − cos(π/2))/2
+    // = 2 A_surf, so A_eff = 0.65 A_surf + 0.35 · 2 A_surf = 1.35 A_surf.
+    let design = Size::of(44_930.5);
+    let eighth = Size::of(44_930.5 / 8.0);
+    let surface = ModelForm { convection_area: ConvectionArea::Surface, ..ModelForm::default() };
+    let a_surf = eighth.surface_area_m2();
+    assert!((ModelForm::default().convection_area_m2(&eighth, &design) / a_surf - 1.35).abs() < 1e-12);
+    assert_eq!(surface.convection_area_m2(&eighth, &design), a_surf);
+
+    // In the model on a slack descent (10 km, −5 m/s, 443.4 kg helium at 230 K: V ≈ 8 000 m³):
+    // both convection terms grow by A_surf/A_eff = 1/(0.65 + 0.35 (V_d/V)^(2/3)(1 − cos(π (V/V_d)^(1/3)))/2),
+    // the radiation terms stay.
+    let mut s = Scenario::embedded_default().setup.initial;
+    s.altitude_m = 10_000.0;
+    s.vertical_speed_m_s = -5.0;
+    s.film_temperature_k = 225.0;
+    s.gas_temperature_k = 230.0;
+    s.helium_mass_kg = 443.4;
+    let base = eval(ModelForm::default(), 0.0, &s);
+    let surf = eval(surface, 0.0, &s);
+    let x = base.diagnostics.gas.volume_m3 / 44_930.5;
+    assert!(x < 0.5, "slack test state: V/V_d = {x}");
+    let ratio = 1.0 / (0.65 + 0.35 * x.powf(-2.0 / 3.0) * (1.0 - (PI * x.cbrt()).cos()) / 2.0);
+    let changed = [(6, ratio), (7, ratio)];
+    only_changed(&base.diagnostics.heat, &surf.diagnostics.heat, &changed);
+}
+
+#[test]
+fn a_full_balloon_convects_on_a_surf_in_both_forms() {
+    // A_eff = A_surf when full (the eq 37 repair), so the option cannot matter at float.
+    let (t, s) = noon_float();
+    let base = eval(ModelForm::default(), t, &s);
+    let surf = eval(ModelForm { convection_area: ConvectionArea::Surface, ..ModelForm::default() }, t, &s);
+    let (a, b) = (terms(&base.diagnostics.heat), terms(&surf.diagnostics.heat));
+    for k in 6..8 {
+        assert!((a[k] - b[k]).abs() <= 1e-9 * a[k].abs(), "{} vs {}", a[k], b[k]);
+    }
+}
+
+#[test]
+fn scenario_model_field_defaults_and_errors() {
+    let base: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let with = |model: serde_json::Value| {
+        let mut v = base.clone();
+        v["model"] = model;
+        Scenario::from_json("test.json", &v.to_string())
+    };
+    // Left out, empty, or every default written out: the same flight problem as today.
+    let none = Scenario::embedded_default();
+    assert_eq!(none.setup.system.form, ModelForm::default());
+    assert_eq!(with(serde_json::json!({})).unwrap().setup, none.setup);
+    let all_defaults = serde_json::json!({"drag_area": "top", "wall_gain": "all", "convection_area": "effective", "albedo_area": "surface", "sky_constant": "paper"});
+    assert_eq!(with(all_defaults).unwrap().setup, none.setup);
+    // A default form is not written back (plan's scenario.json stays as it was).
+    assert!(serde_json::to_value(&none.file).unwrap().get("model").is_none());
+    // Every option reaches the balloon system.
+    let every = with(serde_json::json!({"drag_area": "sphere", "wall_gain": "off", "convection_area": "surface", "albedo_area": "projected", "sky_constant": "swinbank"})).unwrap();
+    assert_eq!(
+        every.setup.system.form,
+        ModelForm {
+            drag_area: DragArea::Sphere,
+            wall_gain: WallGain::Off,
+            convection_area: ConvectionArea::Surface,
+            albedo_area: AlbedoArea::Projected,
+            sky_constant: SkyConstant::Swinbank,
+        }
+    );
+    assert_eq!(serde_json::to_value(&every.file).unwrap()["model"]["wall_gain"], "off");
+    // Bad input: unknown value (the message lists the allowed ones), unknown field, wrong type.
+    let e = with(serde_json::json!({"drag_area": "cube"})).unwrap_err().to_string();
+    assert!(e.contains("test.json") && e.contains(r#"model.drag_area: "cube" is not one of "top", "sphere""#), "{e}");
+    let e = with(serde_json::json!({"wall_gain": "solar_only"})).unwrap_err().to_string();
+    assert!(e.contains("model.wall_gain") && e.contains(r#""all", "ir_only", "off""#), "{e}");
+    let e = with(serde_json::json!({"drag": "sphere"})).unwrap_err().to_string();
+    assert!(e.contains("unknown field `drag`"), "{e}");
+    let e = with(serde_json::json!({"sky_constant": 0.0552})).unwrap_err().to_string();
+    assert!(e.contains("test.json") && e.contains("0.0552") && e.contains("expected a string"), "{e}");
+}
+
+#[test]
+fn shipped_variant_files_are_the_baseline_with_one_choice_changed() {
+    let dir = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/variants");
+    let base = Scenario::embedded_default();
+    let strip = |sc: &Scenario| {
+        let mut f = sc.file.clone();
+        f.name.clear();
+        f.description = None;
+        f.model = ModelForm::default();
+        f
+    };
+    for (name, form) in ModelForm::single_changes() {
+        let sc = Scenario::from_path(&format!("{dir}/{name}.json")).unwrap();
+        assert_eq!(sc.setup.system.form, form, "{name}");
+        assert_eq!(strip(&sc), strip(&base), "{name} changes more than its model form");
+    }
+    let best = Scenario::from_path(&format!("{dir}/best-match.json")).unwrap();
+    assert_eq!(strip(&best), strip(&base));
+    assert!(!best.setup.system.form.is_default());
+}
+
+#[test]
+fn float_statics_match_a_hand_computation() {
+    // USSA-1976 at 20 km (tests/data/reference/ussa1976.csv): T = 216.65 K, P = 5529.30 Pa,
+    // ρ = 0.0889099 kg/m³, g = 9.74523 m/s². Table 1 balloon with its ballast: m_gross = 487 + 2930.87
+    // = 3417.87 kg. By hand: m_g = ρ V_d − m_gross = 0.0889099 · 44 930.5 − 3417.87 = 576.896 kg;
+    // ρ_g = 0.0128397; ΔP = 0.517 g (ρ − ρ_g) V_d^(1/3) = 0.517 · 9.74523 · 0.0760702 · 35.55061 =
+    // 13.625 Pa; T_g = (P + ΔP) V_d / (m_g R_He) = 5542.93 · 44 930.5 / (576.896 · 2077.1) = 207.838 K.
+    let air = |_z: f64| {
+        (
+            AirState {
+                temperature_k: 216.65,
+                pressure_pa: 5529.30,
+                density_kg_m3: 0.0889099,
+                pressure_gradient_pa_m: -0.0889099 * 9.74523,
+            },
+            9.74523,
+        )
+    };
+    let st = FloatStatics { design_volume_m3: 44_930.5, gross_mass_kg: 3417.87, air: &air };
+    let f = st.at_altitude(20_000.0).unwrap();
+    assert!((f.helium_kg - 576.896).abs() < 1e-3, "{f:?}");
+    assert!((f.gas_temperature_k - 207.838).abs() < 1e-3, "{f:?}");
+    assert!((f.superheat_k() - (207.838 - 216.65)).abs() < 1e-3);
+    // Too heavy for the air: no float state, not a NaN.
+    assert!(FloatStatics { design_volume_m3: 44_930.5, gross_mass_kg: 5000.0, air: &air }.at_altitude(0.0).is_none());
+
+    // In the real atmosphere the three entry points agree with one another (round trip).
+    let sc = Scenario::embedded_default();
+    let env = &sc.setup.environment;
+    let real = |z: f64| (env.air(0.0, 0.68, 1.83, z), zpb::environment::earth::gravity_m_s2(0.68, z));
+    let st = FloatStatics { design_volume_m3: 44_930.5, gross_mass_kg: 3417.87, air: &real };
+    let at = st.at_altitude(20_500.0).unwrap();
+    let by_helium = st.with_helium(at.helium_kg).unwrap();
+    let by_heat = st.with_superheat(at.superheat_k()).unwrap();
+    assert!((by_helium.altitude_m - 20_500.0).abs() < 0.01 && (by_heat.altitude_m - 20_500.0).abs() < 0.01);
+}
