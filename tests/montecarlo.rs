@@ -81,3 +81,126 @@ fn dispersions_are_validated() {
         .to_string()
         .contains("unknown field `gusts`"));
 }
+
+/// Dispersions with model-form uncertainty: the named variants `as-specified` and `sphere-drag`, and
+/// an inline combination.
+fn with_variants(d: Dispersions) -> Dispersions {
+    let v: serde_json::Value = serde_json::json!([
+        {"name": "as-specified", "probability": 0.5},
+        {"name": "sphere-drag", "probability": 0.25},
+        {"name": "paper-like", "probability": 0.25, "model": {"wall_gain": "ir_only", "convection_area": "surface"}}
+    ]);
+    Dispersions { model_variants: serde_json::from_value(v).unwrap(), ..d }
+}
+
+#[test]
+fn variant_draws_are_the_same_with_one_thread_and_many_and_replay() {
+    let m = mission_a();
+    let d = with_variants(Dispersions::default());
+    d.validate("test").unwrap();
+    let run = || montecarlo::run(&m, &paper_a(), &d, 24, 42, &zpb::progress::Quiet).unwrap();
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
+    let many = rayon::ThreadPoolBuilder::new().num_threads(2).build().unwrap().install(run);
+    assert_eq!(one.results, many.results);
+    assert_eq!(serde_json::to_string(&one).unwrap(), serde_json::to_string(&many).unwrap());
+    // Every run says which variant it flew, and the run replays alone with the same variant.
+    assert!(one.results.iter().all(|r| r.variant.is_some()));
+    let (r5, _) = montecarlo::run_one(&m, &paper_a(), &d, 42, 5).unwrap();
+    assert_eq!(r5, one.results[5]);
+    // The per-variant statistics partition the runs: run counts add up to the total, and the
+    // per-variant feasible fractions weighted by their runs give the overall fraction.
+    assert_eq!(one.by_variant.len(), 3);
+    assert_eq!(one.by_variant.iter().map(|v| v.runs).sum::<usize>(), 24);
+    let feasible: f64 = one.by_variant.iter().map(|v| v.probability_feasible * v.runs as f64).sum();
+    assert!((feasible / 24.0 - one.probability_feasible).abs() < 1e-12);
+    let inside: f64 = one.by_variant.iter().map(|v| v.probability_inside_airspace * v.runs as f64).sum();
+    assert!((inside / 24.0 - one.probability_inside_airspace).abs() < 1e-12);
+}
+
+#[test]
+fn the_variant_is_drawn_after_every_other_deviate() {
+    // One variant with probability 1 that is MODEL.md as specified: the runs must be bit for bit the
+    // runs without variants (the extra draw comes last), apart from the variant label.
+    let m = mission_a();
+    let d = Dispersions::default();
+    let only: Vec<zpb::config::dispersions::ModelVariant> =
+        serde_json::from_value(serde_json::json!([{"name": "as-specified", "probability": 1.0}])).unwrap();
+    let dv = Dispersions { model_variants: only, ..d.clone() };
+    let plain = montecarlo::run(&m, &paper_a(), &d, 6, 3, &zpb::progress::Quiet).unwrap();
+    let labelled = montecarlo::run(&m, &paper_a(), &dv, 6, 3, &zpb::progress::Quiet).unwrap();
+    for (a, b) in plain.results.iter().zip(&labelled.results) {
+        assert_eq!(b.variant.as_deref(), Some("as-specified"));
+        assert_eq!(*a, montecarlo::RunResult { variant: None, ..b.clone() });
+    }
+    // Without variants the report and its runs carry no variant fields (files unchanged).
+    let json = serde_json::to_string(&plain).unwrap();
+    assert!(!json.contains("variant"), "{json}");
+}
+
+#[test]
+fn variant_frequencies_follow_the_probabilities() {
+    // 20 000 draws with p = 0.5 / 0.25 / 0.25: each share is binomial with σ = √(p(1 − p)/n) ≤ 0.0036,
+    // so within 0.015 (more than 4σ). Draws only (no flights); no other dispersion.
+    let m = mission_a();
+    let d = with_variants(Dispersions::none());
+    let n = 20_000;
+    let mut counts = [0usize; 3];
+    for k in 0..n {
+        let p = montecarlo::perturbed_run(&m.scenario, &paper_a(), &d, 9, k);
+        let v = p.variant.unwrap();
+        counts[v] += 1;
+        assert_eq!(p.scenario.setup.system.form, d.model_variants[v].model);
+    }
+    for (c, p) in counts.iter().zip([0.5, 0.25, 0.25]) {
+        assert!((*c as f64 / n as f64 - p).abs() < 0.015, "{counts:?}");
+    }
+    // Cumulative selection at its edges.
+    assert_eq!(montecarlo::sample::select_variant([0.5, 0.25, 0.25].into_iter(), 0.0), 0);
+    assert_eq!(montecarlo::sample::select_variant([0.5, 0.25, 0.25].into_iter(), 0.5), 1);
+    assert_eq!(montecarlo::sample::select_variant([0.5, 0.25, 0.25].into_iter(), 0.999_999), 2);
+    assert_eq!(montecarlo::sample::select_variant([0.0, 1.0].into_iter(), 0.0), 1);
+}
+
+#[test]
+fn model_variants_are_validated() {
+    let parse = |v: serde_json::Value| serde_json::from_value::<Vec<zpb::config::dispersions::ModelVariant>>(v);
+    let check = |v: serde_json::Value| {
+        Dispersions { model_variants: parse(v).unwrap(), ..Dispersions::default() }.validate("m.json").map(|_| ())
+    };
+    let e = check(
+        serde_json::json!([{"name": "as-specified", "probability": 0.5}, {"name": "sphere-drag", "probability": 0.4}]),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("m.json") && e.contains("probability") && e.contains("sum to 1"), "{e}");
+    let e = check(
+        serde_json::json!([{"name": "as-specified", "probability": 1.5}, {"name": "sphere-drag", "probability": -0.5}]),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("dispersions.model_variants[0].probability") && e.contains("[0, 1]"), "{e}");
+    let e = check(
+        serde_json::json!([{"name": "sphere-drag", "probability": 0.5}, {"name": "sphere-drag", "probability": 0.5}]),
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("model_variants[1].name") && e.contains("unique"), "{e}");
+    assert!(check(serde_json::json!([{"name": "a", "probability": 0.3, "model": {}}, {"name": "no-wall-gain", "probability": 0.7}])).is_ok());
+    // Unknown names (without a model object), unknown fields and bad model values fail to parse.
+    let e = parse(serde_json::json!([{"name": "sphere", "probability": 1.0}])).unwrap_err().to_string();
+    assert!(e.contains(r#"name "sphere" is not one of "as-specified", "sphere-drag""#), "{e}");
+    let e = parse(serde_json::json!([{"name": "x", "probability": 1.0, "weight": 2}])).unwrap_err().to_string();
+    assert!(e.contains("unknown field `weight`"), "{e}");
+    let e = parse(serde_json::json!([{"name": "x", "probability": 1.0, "model": {"drag_area": "cube"}}]))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("model.drag_area"), "{e}");
+    // Through a mission file: the error names the file.
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v["dispersions"] = serde_json::json!({"model_variants": [{"name": "as-specified", "probability": 0.9}]});
+    let file: zpb::config::mission::MissionFile = serde_json::from_value(v).unwrap();
+    let dir = std::path::Path::new(path).parent().unwrap();
+    let e = Mission::from_file("mission-x.json", file, dir).unwrap_err().to_string();
+    assert!(e.contains("mission-x.json") && e.contains("sum to 1"), "{e}");
+}

@@ -378,7 +378,8 @@ fn replay(
     json: bool,
     out: Option<&std::path::Path>,
 ) -> Result<()> {
-    let (sc, st) = montecarlo::perturbed(&mission.scenario, strategy, d, seed, k);
+    let p = montecarlo::perturbed_run(&mission.scenario, strategy, d, seed, k);
+    let (sc, st) = (p.scenario, p.strategy);
     let (flight, summary) = zpb::fly(&sc, &st)?;
     if let Some(dir) = out {
         write_flight(dir, &sc, &flight, &summary)?;
@@ -388,7 +389,10 @@ fn replay(
     if json {
         println!("{}", serde_json::to_string(&summary)?);
     } else {
-        println!("replay of run {k}, seed {seed}");
+        match p.variant {
+            Some(v) => println!("replay of run {k}, seed {seed}, model variant {}", d.model_variants[v].name),
+            None => println!("replay of run {k}, seed {seed}"),
+        }
         print!("{}", text::readable_summary(&sc, &summary));
     }
     Ok(())

@@ -1,5 +1,6 @@
 //! Monte Carlo dispersions of a mission: one-sigma uncertainties of the inputs.
 
+use crate::balloon::form::ModelForm;
 use crate::config::validate::{Interval, Validator};
 use crate::error::ZpbError;
 use serde::{Deserialize, Serialize};
@@ -32,6 +33,66 @@ pub struct Dispersions {
     pub valve_coefficient_sd: f64,
     /// Ballast flow rate error, relative (default 0.02).
     pub ballast_rate_sd: f64,
+    /// Model-form uncertainty: model variants (MODEL.md §9.1) with their probabilities; each run
+    /// flies one, drawn after all the other deviates of its stream. Empty (the default): every run
+    /// flies the scenario's own model form.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub model_variants: Vec<ModelVariant>,
+}
+
+/// Most model variants a mission may list.
+pub const MAX_MODEL_VARIANTS: usize = 64;
+
+/// Tolerance on the sum of the variant probabilities (it must be 1).
+pub const PROBABILITY_SUM_TOLERANCE: f64 = 1e-9;
+
+/// One model variant of a Monte Carlo mission and its probability. In a file, `model` may be left out
+/// when `name` is one of [`ModelVariant::NAMED`]; a `model` object, when given, replaces the
+/// scenario's `model` for the runs that draw it (its own fields default to MODEL.md as specified).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "ModelVariantFile")]
+pub struct ModelVariant {
+    pub name: String,
+    pub probability: f64,
+    pub model: ModelForm,
+}
+
+/// A model variant as written in a mission file.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ModelVariantFile {
+    name: String,
+    probability: f64,
+    #[serde(default)]
+    model: Option<ModelForm>,
+}
+
+impl ModelVariant {
+    /// The variants a mission may name without a `model` object: MODEL.md as specified and the
+    /// single-choice variants shipped as `scenarios/variants/NAME.json`.
+    pub fn named() -> Vec<(&'static str, ModelForm)> {
+        let mut v = vec![("as-specified", ModelForm::default())];
+        v.extend(ModelForm::single_changes());
+        v
+    }
+}
+
+impl TryFrom<ModelVariantFile> for ModelVariant {
+    type Error = String;
+    fn try_from(f: ModelVariantFile) -> Result<Self, String> {
+        let model = match f.model {
+            Some(m) => m,
+            None => Self::named().into_iter().find(|(n, _)| *n == f.name).map(|(_, m)| m).ok_or_else(|| {
+                let names: Vec<String> = Self::named().iter().map(|(n, _)| format!("\"{n}\"")).collect();
+                format!(
+                    "dispersions.model_variants: name \"{}\" is not one of {} (or give a \"model\" object)",
+                    f.name,
+                    names.join(", ")
+                )
+            })?,
+        };
+        Ok(Self { name: f.name, probability: f.probability, model })
+    }
 }
 
 impl Default for Dispersions {
@@ -49,6 +110,7 @@ impl Default for Dispersions {
             ir_emissivity_sd: 0.02,
             valve_coefficient_sd: 0.05,
             ballast_rate_sd: 0.02,
+            model_variants: Vec::new(),
         }
     }
 }
@@ -59,7 +121,7 @@ impl Dispersions {
         Self::default().scaled(0.0)
     }
 
-    /// Every standard deviation multiplied by `factor` (the band height kept).
+    /// Every standard deviation multiplied by `factor` (the band height and the model variants kept).
     pub fn scaled(&self, factor: f64) -> Self {
         Self {
             helium_mass_sd_kg: self.helium_mass_sd_kg * factor,
@@ -74,20 +136,60 @@ impl Dispersions {
             ir_emissivity_sd: self.ir_emissivity_sd * factor,
             valve_coefficient_sd: self.valve_coefficient_sd * factor,
             ballast_rate_sd: self.ballast_rate_sd * factor,
+            model_variants: self.model_variants.clone(),
         }
     }
 
-    /// Checks every value (finite, ≥ 0; band height ≥ 100 m); the error names the file and field.
+    /// Checks every value (finite, ≥ 0; band height ≥ 100 m; variant probabilities in [0, 1] summing
+    /// to 1, names unique); the error names the file and field.
     pub fn validate(&self, path: &str) -> Result<(), ZpbError> {
         let v = Validator { path };
         let fields = serde_json::to_value(self).unwrap_or_default();
-        for (k, x) in fields.as_object().into_iter().flatten() {
+        for (k, x) in fields.as_object().into_iter().flatten().filter(|(k, _)| *k != "model_variants") {
             let x = x.as_f64().unwrap_or(f64::NAN);
             if !(x.is_finite() && x >= 0.0) {
                 return Err(v.fail(&format!("dispersions.{k}"), x, "must be a finite standard deviation >= 0"));
             }
         }
         v.range("dispersions.wind_band_m", self.wind_band_m, Interval::closed(100.0, 1.0e5), "m")?;
+        self.validate_variants(&v)
+    }
+
+    fn validate_variants(&self, v: &Validator<'_>) -> Result<(), ZpbError> {
+        let vs = &self.model_variants;
+        if vs.is_empty() {
+            return Ok(());
+        }
+        if vs.len() > MAX_MODEL_VARIANTS {
+            return Err(v.fail(
+                "dispersions.model_variants",
+                vs.len(),
+                format!("at most {MAX_MODEL_VARIANTS} variants"),
+            ));
+        }
+        for (k, m) in vs.iter().enumerate() {
+            if m.name.trim().is_empty() || vs[..k].iter().any(|o| o.name == m.name) {
+                return Err(v.fail(
+                    &format!("dispersions.model_variants[{k}].name"),
+                    format!("\"{}\"", m.name),
+                    "names must be non-empty and unique",
+                ));
+            }
+            v.range(
+                &format!("dispersions.model_variants[{k}].probability"),
+                m.probability,
+                Interval::closed(0.0, 1.0),
+                "",
+            )?;
+        }
+        let sum: f64 = vs.iter().map(|m| m.probability).sum();
+        if (sum - 1.0).abs() > PROBABILITY_SUM_TOLERANCE {
+            return Err(v.fail(
+                "dispersions.model_variants[*].probability",
+                format!("sum {sum}"),
+                format!("the probabilities must sum to 1 (within {PROBABILITY_SUM_TOLERANCE:e})"),
+            ));
+        }
         Ok(())
     }
 }

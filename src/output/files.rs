@@ -109,10 +109,13 @@ pub fn write_plan(dir: &Path, mission: &Mission, plan: &PlanResult, flight: &Fli
 /// `landings.geojson` (landing points and the mean point).
 pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
     write_file(dir, "montecarlo.json", &pretty(r))?;
-    let mut csv = String::from("run,outcome,landing_lat_deg,landing_lon_deg,landing_speed_m_s,flight_time_s,ballast_left_kg,airspace_clearance_km,feasible\n");
+    // The variant column only when the runs drew model variants (the file is unchanged otherwise).
+    let with_variant = !r.by_variant.is_empty();
+    let mut csv = String::from("run,outcome,landing_lat_deg,landing_lon_deg,landing_speed_m_s,flight_time_s,ballast_left_kg,airspace_clearance_km,feasible");
+    csv.push_str(if with_variant { ",variant\n" } else { "\n" });
     let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
     for x in &r.results {
-        let _ = writeln!(
+        let _ = write!(
             csv,
             "{},{},{},{},{},{:.1},{:.3},{:.3},{}",
             x.run,
@@ -125,6 +128,10 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
             x.airspace_clearance_km,
             x.feasible
         );
+        if with_variant {
+            let _ = write!(csv, ",\"{}\"", x.variant.as_deref().unwrap_or("").replace('"', "\"\""));
+        }
+        csv.push('\n');
     }
     write_file(dir, "landings.csv", &csv)?;
     let mut features: Vec<serde_json::Value> = r

@@ -87,16 +87,35 @@ pub fn readable_montecarlo(r: &Report) -> String {
     let _ = writeln!(o, "landing     5/50/95 %: {}", pct(&r.landing_speed_m_s, 1.0, "m/s"));
     let _ = writeln!(o, "flight      5/50/95 %: {}", pct(&r.flight_time_s, 1.0 / 3600.0, "h"));
     let _ = writeln!(o, "ballast     left 5/50/95 %: {}", pct(&r.ballast_left_kg, 1.0, "kg"));
+    if !r.by_variant.is_empty() {
+        let _ = writeln!(
+            o,
+            "model form  per variant (probability, runs; inside airspace, every requirement met; landing 5/50/95 %):"
+        );
+        for v in &r.by_variant {
+            let _ = writeln!(
+                o,
+                "  {}: p {:.3}, {} runs; {:.1} % inside, {:.1} % feasible; landing {}",
+                v.name,
+                v.probability,
+                v.runs,
+                100.0 * v.probability_inside_airspace,
+                100.0 * v.probability_feasible,
+                pct(&v.landing_speed_m_s, 1.0, "m/s")
+            );
+        }
+    }
     let _ = writeln!(o, "worst runs  (replay: zpb montecarlo MISSION --seed {} --replay RUN)", r.seed);
     for w in &r.worst_runs {
         let _ = writeln!(
             o,
-            "  run {:>6}: {}, landing {}, clearance {:.2} km, cost {:.1}",
+            "  run {:>6}: {}, landing {}, clearance {:.2} km, cost {:.1}{}",
             w.run,
             w.outcome.as_str(),
             w.landing_speed_m_s.map_or("—".into(), |v| format!("{v:.3} m/s")),
             w.airspace_clearance_km,
-            w.cost
+            w.cost,
+            w.variant.as_ref().map_or(String::new(), |v| format!(", variant {v}"))
         );
     }
     o

@@ -82,16 +82,27 @@ const METRICS: [Metric; 7] = [
 
 /// The criterion of the best match: the sum over the seven numbers of the squared difference
 /// relative to the paper's value, all weighted equally (infinite when a number is missing, e.g. the
-/// flight did not land).
-pub fn mismatch(s: &Summary) -> f64 {
-    METRICS.iter().map(|m| (m.of)(s).map_or(f64::INFINITY, |z| ((z - m.paper) / m.paper).powi(2))).sum()
+/// flight did not land). `leave_out` names one metric to leave out of the sum.
+pub fn mismatch(s: &Summary, leave_out: Option<&str>) -> f64 {
+    METRICS
+        .iter()
+        .filter(|m| Some(m.name) != leave_out)
+        .map(|m| (m.of)(s).map_or(f64::INFINITY, |z| ((z - m.paper) / m.paper).powi(2)))
+        .sum()
 }
+
+/// The metric the float statics single out (MODEL.md §9.1: 54.55 K contradicts the vented helium and
+/// the maximum altitude), left out of the second ranking.
+const ODD_ONE_OUT: &str = "superheat";
 
 /// One flown variant.
 pub struct VariantRun {
     pub form: ModelForm,
     pub summary: Summary,
+    /// Over all seven numbers.
     pub mismatch: f64,
+    /// Over the six without the superheat.
+    pub mismatch_without_superheat: f64,
 }
 
 /// Flies the paper's baseline under every model form (in parallel; the order of `ModelForm::all`).
@@ -101,14 +112,19 @@ pub fn fly_all(scenario: &Scenario) -> Result<Vec<VariantRun>, ZpbError> {
         .map(|form| {
             let sc = scenario.derive("model variant", |f| f.model = form)?;
             let (_, summary) = crate::fly(&sc, &Strategy::None {})?;
-            Ok(VariantRun { form, mismatch: mismatch(&summary), summary })
+            Ok(VariantRun {
+                form,
+                mismatch: mismatch(&summary, None),
+                mismatch_without_superheat: mismatch(&summary, Some(ODD_ONE_OUT)),
+                summary,
+            })
         })
         .collect()
 }
 
-/// The best-matching run: least mismatch, the first in `ModelForm::all` order on a tie.
-pub fn best(runs: &[VariantRun]) -> &VariantRun {
-    runs.iter().fold(&runs[0], |b, r| if r.mismatch < b.mismatch { r } else { b })
+/// The run with the least `key`, the first in `ModelForm::all` order on a tie.
+pub fn best_by(runs: &[VariantRun], key: impl Fn(&VariantRun) -> f64) -> &VariantRun {
+    runs.iter().fold(&runs[0], |b, r| if key(r) < key(b) { r } else { b })
 }
 
 fn cells(s: &Summary) -> String {
@@ -154,7 +170,8 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     let scenario = Scenario::embedded_default();
     let runs = fly_all(&scenario)?;
     let of = |form: ModelForm| runs.iter().find(|r| r.form == form).expect("every form is flown");
-    let best = best(&runs);
+    let best = best_by(&runs, |r| r.mismatch);
+    let best6 = best_by(&runs, |r| r.mismatch_without_superheat);
     let shipped: crate::config::scenario_file::ScenarioFile =
         serde_json::from_str(SHIPPED_BEST_MATCH).map_err(|cause| ZpbError::Json {
             path: "scenarios/variants/best-match.json".into(),
@@ -165,20 +182,27 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     let mut md = String::new();
     let _ = writeln!(md, "# Model variants: the paper's ambiguous readings against its baseline numbers\n");
     let _ = writeln!(md, "Regenerate with `cargo run --release -- reproduce`. MODEL.md §9.1 lists the readings of the printed equations that the paper's numbers leave open; zpb offers each as a scenario option (`\"model\": {{…}}`, README.md, Scenario files) with MODEL.md as specified the default. Each row below is the paper's Table 1 baseline (`scenarios/paper-table1.json`, uncontrolled) flown now with the named choices; the single-choice rows are shipped as `scenarios/variants/NAME.json`. No continuous constant is tuned: every variant is a discrete reading of a printed equation.\n");
-    let _ = writeln!(md, "**Criterion of the best match**: the smallest sum, over the seven numbers below, of the squared difference relative to the paper's value, all seven weighted equally (the `mismatch` column), searched over all {} combinations of the choices.\n", runs.len());
+    let _ = writeln!(md, "**Criterion of the best match**: the smallest sum, over the seven numbers below, of the squared difference relative to the paper's value, all seven weighted equally (the `mismatch` column), searched over all {} combinations of the choices. A second ranking leaves out the superheat, which the float statics below single out as inconsistent with the other float numbers (`mismatch without superheat`).\n", runs.len());
     let header: Vec<String> = METRICS.iter().map(|m| format!("{} ({})", m.name, m.unit)).collect();
-    let _ = writeln!(md, "| variant | file | {} | mismatch |", header.join(" | "));
-    let _ = writeln!(md, "|---|---|{}---:|", "---:|".repeat(METRICS.len()));
+    let _ = writeln!(md, "| variant | file | {} | mismatch | mismatch without superheat |", header.join(" | "));
+    let _ = writeln!(md, "|---|---|{}---:|---:|", "---:|".repeat(METRICS.len()));
     let paper_cells: Vec<String> = METRICS.iter().map(|m| format!("{:.*}", m.digits, m.paper)).collect();
-    let _ = writeln!(md, "| **paper** (Tang et al. 2022) | — | {} | 0 |", paper_cells.join(" | "));
+    let _ = writeln!(md, "| **paper** (Tang et al. 2022) | — | {} | 0 | 0 |", paper_cells.join(" | "));
     let mut rows: Vec<(String, String, &VariantRun)> =
         vec![("as specified (MODEL.md, default)".into(), "`paper-table1.json`".into(), of(ModelForm::default()))];
     for (file, form) in ModelForm::single_changes() {
         rows.push((form.label(), format!("`variants/{file}.json`"), of(form)));
     }
     rows.push((format!("**best match**: {}", best.form.label()), "`variants/best-match.json`".into(), best));
+    rows.push((format!("**best match without the superheat**: {}", best6.form.label()), "—".into(), best6));
     for (label, file, r) in &rows {
-        let _ = writeln!(md, "| {label} | {file} | {} | {:.4} |", cells(&r.summary), r.mismatch);
+        let _ = writeln!(
+            md,
+            "| {label} | {file} | {} | {:.4} | {:.4} |",
+            cells(&r.summary),
+            r.mismatch,
+            r.mismatch_without_superheat
+        );
     }
     let _ = writeln!(
         md,
@@ -232,12 +256,20 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
 
     // Every combination, best first.
     let _ = writeln!(md, "\n## All {} combinations, best match first\n", runs.len());
-    let _ = writeln!(md, "| rank | variant | {} | mismatch |", header.join(" | "));
-    let _ = writeln!(md, "|---:|---|{}---:|", "---:|".repeat(METRICS.len()));
+    let _ = writeln!(md, "| rank | variant | {} | mismatch | mismatch without superheat |", header.join(" | "));
+    let _ = writeln!(md, "|---:|---|{}---:|---:|", "---:|".repeat(METRICS.len()));
     let mut ranked: Vec<&VariantRun> = runs.iter().collect();
     ranked.sort_by(|a, b| a.mismatch.total_cmp(&b.mismatch));
     for (k, r) in ranked.iter().enumerate() {
-        let _ = writeln!(md, "| {} | {} | {} | {:.4} |", k + 1, r.form.label(), cells(&r.summary), r.mismatch);
+        let _ = writeln!(
+            md,
+            "| {} | {} | {} | {:.4} | {:.4} |",
+            k + 1,
+            r.form.label(),
+            cells(&r.summary),
+            r.mismatch,
+            r.mismatch_without_superheat
+        );
     }
     write_file(&dir, "variants.md", &md)?;
     Ok(vec![dir.join("variants.md")])

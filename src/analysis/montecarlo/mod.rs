@@ -5,6 +5,6 @@ pub mod run;
 pub mod sample;
 pub mod stats;
 
-pub use run::{run, run_one, Report, RunResult};
-pub use sample::perturbed;
+pub use run::{run, run_one, Report, RunResult, VariantStats};
+pub use sample::{perturbed, perturbed_run, PerturbedRun};
 pub use stats::{footprint, percentiles, Ellipse, Footprint, Percentiles};

@@ -1,6 +1,6 @@
 //! Flying the dispersed runs of a mission's strategy and reporting them.
 
-use crate::analysis::montecarlo::sample::perturbed;
+use crate::analysis::montecarlo::sample::perturbed_run;
 use crate::analysis::montecarlo::stats::{footprint, percentiles, Footprint, Percentiles};
 use crate::config::dispersions::Dispersions;
 use crate::config::mission::Mission;
@@ -27,6 +27,24 @@ pub struct RunResult {
     pub airspace_clearance_km: f64,
     pub feasible: bool,
     pub cost: f64,
+    /// The model variant this run flew (only when the dispersions list variants).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub variant: Option<String>,
+}
+
+/// The statistics of the runs that flew one model variant.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct VariantStats {
+    pub name: String,
+    /// The probability the mission gives the variant.
+    pub probability: f64,
+    /// Runs that drew it.
+    pub runs: usize,
+    /// Fraction of its runs meeting every requirement (NaN-free: 0 when it drew no runs).
+    pub probability_feasible: f64,
+    /// Fraction of its runs whose whole trajectory stayed inside the airspace.
+    pub probability_inside_airspace: f64,
+    pub landing_speed_m_s: Option<Percentiles>,
 }
 
 /// Flies run `run` and judges it against the mission.
@@ -37,7 +55,8 @@ pub fn run_one(
     seed: u64,
     run: u64,
 ) -> Result<(RunResult, Summary), ZpbError> {
-    let (sc, st) = perturbed(&mission.scenario, strategy, d, seed, run);
+    let p = perturbed_run(&mission.scenario, strategy, d, seed, run);
+    let (sc, st) = (p.scenario, p.strategy);
     let flight = simulate(&sc.setup, &st, &SimOptions::default())?;
     let summary = Summary::new(&sc.setup, &flight)?;
     let a = assess(mission, &flight, summary.clone());
@@ -54,6 +73,7 @@ pub fn run_one(
             airspace_clearance_km: clearance,
             feasible: a.feasible,
             cost: a.cost(),
+            variant: p.variant.map(|k| d.model_variants[k].name.clone()),
         },
         summary,
     ))
@@ -76,6 +96,9 @@ pub struct Report {
     pub landing_speed_m_s: Option<Percentiles>,
     pub flight_time_s: Option<Percentiles>,
     pub ballast_left_kg: Option<Percentiles>,
+    /// Per model variant (only when the dispersions list variants), in the mission's order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub by_variant: Vec<VariantStats>,
     /// The five runs with the highest mission cost; replay one with `--replay RUN --seed SEED`.
     pub worst_runs: Vec<RunResult>,
     #[serde(skip)]
@@ -109,6 +132,24 @@ pub fn run(
     let points: Vec<(f64, f64)> =
         results.iter().filter_map(|r| Some((r.landing_lat_deg?, r.landing_lon_deg?))).collect();
     let frac = |f: &dyn Fn(&RunResult) -> bool| results.iter().filter(|r| f(r)).count() as f64 / runs.max(1) as f64;
+    let by_variant = d
+        .model_variants
+        .iter()
+        .map(|m| {
+            let mine: Vec<&RunResult> =
+                results.iter().filter(|r| r.variant.as_deref() == Some(m.name.as_str())).collect();
+            let share =
+                |f: &dyn Fn(&RunResult) -> bool| mine.iter().filter(|r| f(r)).count() as f64 / mine.len().max(1) as f64;
+            VariantStats {
+                name: m.name.clone(),
+                probability: m.probability,
+                runs: mine.len(),
+                probability_feasible: share(&|r| r.feasible),
+                probability_inside_airspace: share(&|r| r.airspace_clearance_km >= 0.0),
+                landing_speed_m_s: percentiles(mine.iter().filter_map(|r| r.landing_speed_m_s)),
+            }
+        })
+        .collect();
     let mut worst = results.clone();
     worst.sort_by(|a, b| b.cost.total_cmp(&a.cost).then(a.run.cmp(&b.run)));
     worst.truncate(5);
@@ -125,6 +166,7 @@ pub fn run(
         landing_speed_m_s: percentiles(results.iter().filter_map(|r| r.landing_speed_m_s)),
         flight_time_s: percentiles(results.iter().map(|r| r.flight_time_s)),
         ballast_left_kg: percentiles(results.iter().map(|r| r.ballast_left_kg)),
+        by_variant,
         worst_runs: worst,
         results,
     })

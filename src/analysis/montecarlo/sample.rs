@@ -2,7 +2,9 @@
 //!
 //! Run k draws its perturbations from ChaCha8 seeded with the run seed and stream k, in a fixed order,
 //! so each run depends only on (seed, k): the same numbers with one thread and with many, and any
-//! run can be replayed alone. Normal deviates come from the Box–Muller transform.
+//! run can be replayed alone. Normal deviates come from the Box–Muller transform. When the
+//! dispersions list model variants, the run's variant is drawn last, from one more uniform deviate of
+//! the same stream, so every other deviate is the same with or without them.
 
 use crate::config::dispersions::Dispersions;
 use crate::config::scenario::Scenario;
@@ -28,7 +30,18 @@ impl Normals {
     }
 }
 
-/// The scenario and strategy of run `run` (perturbations drawn in a fixed order).
+/// The inputs of one run.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PerturbedRun {
+    pub scenario: Scenario,
+    pub strategy: Strategy,
+    /// Index into `Dispersions::model_variants` of the variant this run flies (None without variants).
+    pub variant: Option<usize>,
+}
+
+/// The scenario and strategy of run `run` (perturbations drawn in a fixed order, the model variant,
+/// if any, last). Everything that samples runs (Monte Carlo, planners) goes through this function,
+/// so model-form uncertainty reaches all of them.
 pub fn perturbed(
     scenario: &Scenario,
     strategy: &Strategy,
@@ -36,6 +49,27 @@ pub fn perturbed(
     seed: u64,
     run: u64,
 ) -> (Scenario, Strategy) {
+    let p = perturbed_run(scenario, strategy, d, seed, run);
+    (p.scenario, p.strategy)
+}
+
+/// Index of the variant a uniform deviate `u` in [0, 1) selects: the first whose cumulative
+/// probability exceeds `u` (the last one if rounding leaves the sum just below `u`).
+pub fn select_variant(probabilities: impl Iterator<Item = f64>, u: f64) -> usize {
+    let mut cum = 0.0;
+    let mut last = 0;
+    for (k, p) in probabilities.enumerate() {
+        cum += p;
+        last = k;
+        if u < cum {
+            return k;
+        }
+    }
+    last
+}
+
+/// [`perturbed`], also saying which model variant the run flies.
+pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, seed: u64, run: u64) -> PerturbedRun {
     let mut n = Normals::for_run(seed, run);
     let mut sc = scenario.clone();
     let helium = sc.setup.initial.helium_mass_kg;
@@ -62,5 +96,13 @@ pub fn perturbed(
     o.ir_emissivity = (o.ir_emissivity + d.ir_emissivity_sd * n.next()).clamp(0.01, 1.0);
     sc.setup.system.valve_coefficient *= (1.0 + d.valve_coefficient_sd * n.next()).max(0.0);
     let ballast = (1.0 + d.ballast_rate_sd * n.next()).max(0.0);
-    (sc, strategy.with_ballast_scaled(ballast))
+    // Model-form uncertainty: drawn after every other deviate, so they do not depend on it.
+    let variant = (!d.model_variants.is_empty()).then(|| {
+        let u: f64 = n.0.random::<f64>();
+        let k = select_variant(d.model_variants.iter().map(|m| m.probability), u);
+        sc.setup.system.form = d.model_variants[k].model;
+        sc.file.model = d.model_variants[k].model;
+        k
+    });
+    PerturbedRun { scenario: sc, strategy: strategy.with_ballast_scaled(ballast), variant }
 }
