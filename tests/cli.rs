@@ -332,3 +332,51 @@ fn montecarlo_reports_and_replays() {
     assert_clean_error(&zpb(&["montecarlo", "strategies/mission-a.json", "--runs", "0"]), &["--runs"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn model_variants_through_the_cli() {
+    // A shipped variant flies; a bad model value names the field and the allowed values.
+    let out = zpb(&["simulate", "scenarios/variants/sphere-drag.json", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let dir = temp_dir("badmodel");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    v["model"] = serde_json::json!({"convection_area": "inside"});
+    let p = dir.join("model.json");
+    std::fs::write(&p, v.to_string()).unwrap();
+    assert_clean_error(
+        &zpb(&["simulate", p.to_str().unwrap()]),
+        &["model.json", "model.convection_area", "\"effective\", \"surface\""],
+    );
+    // Monte Carlo with variants: per-variant statistics, the variant column, and the replay names it.
+    let out = zpb(&[
+        "montecarlo",
+        "strategies/mission-a-model-form.json",
+        "--runs",
+        "8",
+        "--strategy",
+        "strategies/paper-mission-a.json",
+        "--json",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let by = r["by_variant"].as_array().unwrap();
+    assert_eq!(by.len(), 4);
+    assert_eq!(by.iter().map(|b| b["runs"].as_u64().unwrap()).sum::<u64>(), 8);
+    let csv = std::fs::read_to_string(dir.join("landings.csv")).unwrap();
+    assert!(csv.lines().next().unwrap().ends_with(",variant"), "{csv}");
+    let w = &r["worst_runs"][0];
+    let replay = zpb(&[
+        "montecarlo",
+        "strategies/mission-a-model-form.json",
+        "--strategy",
+        "strategies/paper-mission-a.json",
+        "--replay",
+        &w["run"].to_string(),
+    ]);
+    let text = String::from_utf8_lossy(&replay.stdout);
+    assert!(text.contains(&format!("model variant {}", w["variant"].as_str().unwrap())), "{text}");
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -300,3 +300,52 @@ fn float_statics_match_a_hand_computation() {
     let by_heat = st.with_superheat(at.superheat_k()).unwrap();
     assert!((by_helium.altitude_m - 20_500.0).abs() < 0.01 && (by_heat.altitude_m - 20_500.0).abs() < 0.01);
 }
+
+#[test]
+fn mismatch_is_the_sum_of_squared_relative_differences() {
+    // A summary holding exactly the paper's seven numbers scores 0; moving the maximum altitude 10 %
+    // above the paper adds 0.1² = 0.01, and the landing speed 20 % below adds 0.2² = 0.04. Leaving
+    // out the superheat ignores a superheat of twice the paper's (which alone adds 1.0).
+    use zpb::paper::baseline as p;
+    use zpb::reproduce::variants::mismatch;
+    let (_, mut s) = zpb::fly(&Scenario::embedded_default(), &zpb::Strategy::None {}).unwrap();
+    s.max_ascent_speed_m_s = p::PEAK_ASCENT_SPEED_M_S;
+    s.max_altitude_m = p::MAX_ALTITUDE_M;
+    s.min_gas_minus_air_k = p::SUPERCOOLING_K;
+    s.max_gas_minus_air_k = p::SUPERHEAT_K;
+    s.helium_vented_kg = p::HELIUM_VENTED_KG;
+    s.flight_time_s = p::FLIGHT_TIME_H * 3600.0;
+    s.landing_speed_m_s = Some(p::LANDING_SPEED_M_S);
+    assert!(mismatch(&s, None).abs() < 1e-24);
+    s.max_altitude_m = 1.1 * p::MAX_ALTITUDE_M;
+    s.landing_speed_m_s = Some(0.8 * p::LANDING_SPEED_M_S);
+    assert!((mismatch(&s, None) - 0.05).abs() < 1e-12);
+    s.max_gas_minus_air_k = 2.0 * p::SUPERHEAT_K;
+    assert!((mismatch(&s, None) - 1.05).abs() < 1e-12);
+    assert!((mismatch(&s, Some("superheat")) - 0.05).abs() < 1e-12);
+    // A flight that did not land cannot be the best match.
+    s.landing_speed_m_s = None;
+    assert_eq!(mismatch(&s, None), f64::INFINITY);
+}
+
+#[test]
+fn shipped_best_match_is_the_best_combination_with_one_thread_and_two() {
+    // The 48 combinations flown now (about 1 s): the same numbers with 1 and 2 threads, and the shipped
+    // scenarios/variants/best-match.json holds the least-mismatch combination.
+    use zpb::reproduce::variants::{best_by, fly_all};
+    let sc = Scenario::embedded_default();
+    let pool = |n| rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap();
+    let one = pool(1).install(|| fly_all(&sc)).unwrap();
+    let two = pool(2).install(|| fly_all(&sc)).unwrap();
+    assert_eq!(one.len(), 48);
+    for (a, b) in one.iter().zip(&two) {
+        assert_eq!((a.form, &a.summary), (b.form, &b.summary));
+    }
+    let best = best_by(&one, |r| r.mismatch);
+    let shipped =
+        Scenario::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/variants/best-match.json")).unwrap();
+    assert_eq!(shipped.setup.system.form, best.form, "update scenarios/variants/best-match.json");
+    // The default form's run is today's baseline flight.
+    let (_, default) = zpb::fly(&sc, &zpb::Strategy::None {}).unwrap();
+    assert_eq!(one[0].summary, default);
+}
