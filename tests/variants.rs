@@ -349,3 +349,15 @@ fn shipped_best_match_is_the_best_combination_with_one_thread_and_two() {
     let (_, default) = zpb::fly(&sc, &zpb::Strategy::None {}).unwrap();
     assert_eq!(one[0].summary, default);
 }
+
+/// `zpb simulate --json` of the embedded baseline at commit 5cd431f, before the model variants were
+/// added (release build, saved before the change).
+const BASELINE_BEFORE_VARIANTS: &str = r#"{"outcome":"landed","message":"landed after 16.70 h","launch_free_lift_kg":466.3956606600283,"flight_time_s":60106.016362842274,"float_reached_s":3296.5808750073475,"float_altitude_m":20059.396142575777,"max_altitude_m":20291.7263734823,"max_ascent_speed_m_s":8.141330517260943,"landing_speed_m_s":11.525337065295398,"helium_initial_kg":626.5,"helium_vented_kg":231.6838207219655,"helium_valved_kg":0.0,"helium_final_kg":394.8161792780345,"ballast_dropped_kg":0.0,"ballast_final_kg":1500.0,"min_gas_minus_air_K":-18.822767690878408,"max_gas_minus_air_K":73.32921595505556,"ascent_time_s":3296.5808750073475,"descent_time_s":5635.077940783878,"landing_lat_deg":38.91110089958541,"landing_lon_deg":102.4487759903926,"final_lat_deg":38.91110089958541,"final_lon_deg":102.4487759903926,"final_altitude_m":-3.299049922134145e-11,"range_km":221.354400083686,"azimuth_deg":268.24720375681176,"max_distance_km":267.5546173289368}"#;
+
+#[test]
+fn the_default_form_reproduces_the_baseline_from_before_the_variants_bit_for_bit() {
+    // If the physics is changed on purpose elsewhere, this golden line is to be replaced; the model
+    // variants alone must never change it.
+    let (_, s) = zpb::fly(&Scenario::embedded_default(), &zpb::Strategy::None {}).unwrap();
+    assert_eq!(serde_json::to_string(&s).unwrap(), BASELINE_BEFORE_VARIANTS);
+}
