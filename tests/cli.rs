@@ -338,6 +338,8 @@ fn model_variants_through_the_cli() {
     // A shipped variant flies; a bad model value names the field and the allowed values.
     let out = zpb(&["simulate", "scenarios/variants/sphere-drag.json", "--json"]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = zpb(&["simulate", "scenarios/variants/sphere-drag.json"]);
+    assert!(String::from_utf8_lossy(&text.stdout).contains("model form  drag on the equal-volume sphere"));
     let dir = temp_dir("badmodel");
     std::fs::create_dir_all(&dir).unwrap();
     let mut v: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();

@@ -47,7 +47,7 @@ pub const MAX_MODEL_VARIANTS: usize = 64;
 pub const PROBABILITY_SUM_TOLERANCE: f64 = 1e-9;
 
 /// One model variant of a Monte Carlo mission and its probability. In a file, `model` may be left out
-/// when `name` is one of [`ModelVariant::NAMED`]; a `model` object, when given, replaces the
+/// when `name` is one of [`ModelVariant::named`]; a `model` object, when given, replaces the
 /// scenario's `model` for the runs that draw it (its own fields default to MODEL.md as specified).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ModelVariantFile")]
