@@ -361,3 +361,14 @@ fn the_default_form_reproduces_the_baseline_from_before_the_variants_bit_for_bit
     let (_, s) = zpb::fly(&Scenario::embedded_default(), &zpb::Strategy::None {}).unwrap();
     assert_eq!(serde_json::to_string(&s).unwrap(), BASELINE_BEFORE_VARIANTS);
 }
+
+#[test]
+fn every_model_form_round_trips_through_json() {
+    // The names written (serde's snake_case) and the names read (the choice tables) must agree.
+    for form in ModelForm::all() {
+        let text = serde_json::to_string(&form).unwrap();
+        assert_eq!(serde_json::from_str::<ModelForm>(&text).unwrap(), form, "{text}");
+    }
+    assert_eq!(ModelForm::all().len(), 2 * 3 * 2 * 2 * 2);
+    assert_eq!(ModelForm::all()[0], ModelForm::default());
+}
