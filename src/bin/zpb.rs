@@ -390,7 +390,8 @@ fn replay(
     out: Option<&std::path::Path>,
 ) -> Result<String> {
     let mut shown = String::new();
-    let (sc, st) = montecarlo::perturbed(&mission.scenario, strategy, d, seed, k);
+    let p = montecarlo::perturbed_run(&mission.scenario, strategy, d, seed, k);
+    let (sc, st) = (p.scenario, p.strategy);
     let (flight, summary) = zpb::fly(&sc, &st)?;
     if let Some(target) = out {
         let staged = OutDir::open(target)?;
@@ -403,7 +404,12 @@ fn replay(
     if json {
         shown.push_str(&(serde_json::to_string(&summary)? + "\n"));
     } else {
-        shown.push_str(&(format!("replay of run {k}, seed {seed}") + "\n"));
+        match p.variant {
+            Some(v) => {
+                shown.push_str(&format!("replay of run {k}, seed {seed}, model variant {}\n", d.model_variants[v].name))
+            }
+            None => shown.push_str(&format!("replay of run {k}, seed {seed}\n")),
+        }
         shown.push_str(&text::readable_summary(&sc, &summary));
     }
     Ok(shown)

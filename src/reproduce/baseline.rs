@@ -60,7 +60,7 @@ struct Row {
 
 /// Causes of the differences from the paper's baseline, established with the sensitivity runs
 /// reported next to the table (see results/baseline/README.md).
-const CAUSE_SUPERHEAT: &str = "Not isolated. The sensitivity runs below show it is neither the sun model (paper's formulas: +73.3 K) nor the film specific heat the paper leaves out (1000–4000 J/(kg K): +73.3 K). The remaining candidates are the radiative terms the paper prints garbled (air mass eqs 6–7, transmittance eq 5), for which zpb uses MODEL.md's repaired forms; the paper's code for them is unpublished. Not tuned.";
+const CAUSE_SUPERHEAT: &str = "Not isolated. The sensitivity runs below show it is neither the sun model (paper's formulas: +73.3 K) nor the film specific heat the paper leaves out (1000–4000 J/(kg K): +73.3 K). The remaining candidates are the readings of the heat balance the paper leaves open (inner-wall gain, albedo area: `variants.md` flies each) and the radiative terms it prints garbled (air mass eqs 6–7, transmittance eq 5); `variants.md` also shows by float statics that the paper's own superheat, vented helium and maximum altitude cannot all hold. Not tuned.";
 const CAUSE_HEAT: &str = "Follows from the stronger noon superheat (see that row): more heating at float expands the gas and vents more helium, so the balloon descends with less lift, faster, and lands harder.";
 const CAUSE_WIND: &str = "The paper's printed wind fit (eqs 31–32) does not carry a 20 km float 438 km at 245.6°: at float it blows ~6 m/s toward the west, and the raw soundings behind the paper's own run are unpublished (MODEL.md §9). Not tuned.";
 const CAUSE_ASCENT: &str = "The peak comes 300 m above the ground, where Re > 1e6 and eq 44 gives C_d = 0.3. The drag law is the lever (constant C_d = 0.45 gives 6.70 m/s, below); terminal speed scales as C_d^(-1/2), so 9.285 m/s would need C_d ≈ 0.23, or more free lift than Table 1's masses give (466 kg). The paper's own Fig. 6 shows differences of this size between models.";
@@ -224,6 +224,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             v.range_km
         );
     }
+    let _ = writeln!(md, "\nThe paper's ambiguous readings of its printed equations (MODEL.md §9.1) as model variants, against every number above, with the float-statics check of which paper numbers can hold together: `variants.md`.");
     let readme = dir.join("README.md");
     write_file(&dir, "README.md", &md)?;
     Ok(vec![dir.join("summary.json"), dir.join("trajectory.csv"), dir.join("trajectory.geojson"), readme])

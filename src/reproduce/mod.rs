@@ -1,11 +1,12 @@
-//! `zpb reproduce`: regenerates everything under results/ from runs made now (baseline, missions,
-//! sweeps, Monte Carlo, and the point-by-point index).
+//! `zpb reproduce`: regenerates everything under results/ from runs made now (baseline and its model
+//! variants, missions, sweeps, Monte Carlo, and the point-by-point index).
 
 pub mod baseline;
 pub mod index;
 pub mod missions;
 pub mod montecarlo;
 pub mod sweeps;
+pub mod variants;
 
 use crate::error::ZpbError;
 use crate::output::files::OutDir;
@@ -20,6 +21,7 @@ pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<V
     let staged = OutDir::open(out)?;
     let dir = staged.path();
     let mut written = baseline::reproduce(dir)?;
+    written.extend(variants::reproduce(dir)?);
     let (files, missions) = missions::reproduce(dir, missions_dir, progress)?;
     written.extend(files);
     let (files, sweeps) = sweeps::reproduce(dir, progress)?;
