@@ -16,8 +16,8 @@
 //! 8. [`output`] — text, tables, files, plots, maps, progress lines.
 //! 9. [`reproduce`] — regenerates results/.
 //!
-//! Beside the layers: [`paper`] (the published numbers, each once), [`progress`] (the observer long
-//! work reports to) and [`error`] (the error of the layers from `config` up). The CLI (`src/bin/zpb.rs`)
+//! Beside the layers: [`paper`] (the published numbers, each once), [`numerics`] (tabulated power
+//! laws), [`progress`] (the observer long work reports to) and [`error`] (the error of the layers from `config` up). The CLI (`src/bin/zpb.rs`)
 //! is a thin layer over this library.
 //!
 //! ```
@@ -37,6 +37,7 @@ pub mod config;
 pub mod control;
 pub mod environment;
 pub mod error;
+pub mod numerics;
 pub mod output;
 pub mod paper;
 pub mod planner;

@@ -355,11 +355,29 @@ fn shipped_best_match_is_the_best_combination_with_one_thread_and_two() {
 const BASELINE_BEFORE_VARIANTS: &str = r#"{"outcome":"landed","message":"landed after 16.70 h","launch_free_lift_kg":466.3956606600283,"flight_time_s":60106.016362842274,"float_reached_s":3296.5808750073475,"float_altitude_m":20059.396142575777,"max_altitude_m":20291.7263734823,"max_ascent_speed_m_s":8.141330517260943,"landing_speed_m_s":11.525337065295398,"helium_initial_kg":626.5,"helium_vented_kg":231.6838207219655,"helium_valved_kg":0.0,"helium_final_kg":394.8161792780345,"ballast_dropped_kg":0.0,"ballast_final_kg":1500.0,"min_gas_minus_air_K":-18.822767690878408,"max_gas_minus_air_K":73.32921595505556,"ascent_time_s":3296.5808750073475,"descent_time_s":5635.077940783878,"landing_lat_deg":38.91110089958541,"landing_lon_deg":102.4487759903926,"final_lat_deg":38.91110089958541,"final_lon_deg":102.4487759903926,"final_altitude_m":-3.299049922134145e-11,"range_km":221.354400083686,"azimuth_deg":268.24720375681176,"max_distance_km":267.5546173289368}"#;
 
 #[test]
-fn the_default_form_reproduces_the_baseline_from_before_the_variants_bit_for_bit() {
-    // If the physics is changed on purpose elsewhere, this golden line is to be replaced; the model
-    // variants alone must never change it.
+fn the_default_form_reproduces_the_baseline_from_before_the_variants() {
+    // The model variants alone must never change the default flight. Since that line was saved, the
+    // performance work of issue 11 changed the arithmetic on purpose (transport properties tabulated to
+    // 1.3e-8, one cube root per gas solve with Newton updates to 1e-12), so the comparison is no longer
+    // bit for bit but within a small fraction of the convergence study's resolution
+    // (examples/convergence.rs: the landing moves 58 m when every tolerance is tightened tenfold).
     let (_, s) = zpb::fly(&Scenario::embedded_default(), &zpb::Strategy::None {}).unwrap();
-    assert_eq!(serde_json::to_string(&s).unwrap(), BASELINE_BEFORE_VARIANTS);
+    let then: serde_json::Value = serde_json::from_str(BASELINE_BEFORE_VARIANTS).unwrap();
+    let now = serde_json::to_value(&s).unwrap();
+    let close = |field: &str, tol: f64| {
+        let (a, b) = (then[field].as_f64().unwrap(), now[field].as_f64().unwrap());
+        assert!((a - b).abs() <= tol, "{field}: then {a}, now {b} (allowed {tol})");
+    };
+    assert_eq!(then["outcome"], now["outcome"]);
+    // Allowed: 2 m on the ground (3 % of the 58 m), 1e-4 m/s, 1 g of helium, 1 cm, 1 mK, 1 s.
+    close("range_km", 2e-3);
+    close("landing_lat_deg", 2e-5);
+    close("landing_lon_deg", 2e-5);
+    close("landing_speed_m_s", 1e-4);
+    close("helium_vented_kg", 1e-3);
+    close("max_altitude_m", 0.01);
+    close("max_gas_minus_air_K", 1e-3);
+    close("flight_time_s", 1.0);
 }
 
 #[test]

@@ -1,5 +1,8 @@
 //! The lifting gas: helium properties, superpressure and the balloon's volume (eqs 39–41).
 
+use crate::balloon::geometry::Size;
+use crate::numerics::{power_law, LazyPowerLaw};
+
 /// Specific gas constant of helium, J/(kg K) (MODEL.md §3).
 pub const R_HE_J_KG_K: f64 = 2077.1;
 /// Specific heat of helium at constant pressure, J/(kg K).
@@ -11,14 +14,19 @@ pub const GAMMA_HE: f64 = 5.0 / 3.0;
 /// Prandtl number of helium (MODEL.md §3).
 pub const PRANDTL_HE: f64 = 0.68;
 
+/// Viscosity of helium, Pa s: 1.865e-5 (T/273.15)^0.66 (tabulated, `numerics`).
+pub static HELIUM_VISCOSITY: LazyPowerLaw = LazyPowerLaw::new(|| power_law(1.865e-5, 273.15, 0.66));
+/// Thermal conductivity of helium, W/(m K): 0.1417 (T/273.15)^0.7 (tabulated, `numerics`).
+pub static HELIUM_CONDUCTIVITY: LazyPowerLaw = LazyPowerLaw::new(|| power_law(0.1417, 273.15, 0.7));
+
 /// Viscosity of helium, Pa s: 1.865e-5 (T/273.15)^0.66.
 pub fn helium_viscosity_pa_s(temperature_k: f64) -> f64 {
-    1.865e-5 * (temperature_k / 273.15).powf(0.66)
+    HELIUM_VISCOSITY.at(temperature_k)
 }
 
 /// Thermal conductivity of helium, W/(m K): 0.1417 (T/273.15)^0.7.
 pub fn helium_conductivity_w_m_k(temperature_k: f64) -> f64 {
-    0.1417 * (temperature_k / 273.15).powf(0.7)
+    HELIUM_CONDUCTIVITY.at(temperature_k)
 }
 
 /// Mean pressure excess of the gas over the air, Pa: ΔP = 0.517 g (ρ_air − ρ_g) V^(1/3) (eq 39).
@@ -54,18 +62,36 @@ impl GasBubble {
         gravity_m_s2: f64,
         design_volume_m3: f64,
     ) -> Self {
+        let design = Size::of(design_volume_m3);
+        Self::solve_in(helium_mass_kg, gas_temperature_k, air_pressure_pa, air_density, gravity_m_s2, &design)
+    }
+
+    /// [`GasBubble::solve`] for an envelope whose design size (V_d and V_d^(1/3)) is known: one cube
+    /// root per solve. Each fixed-point pass changes V by a factor 1 + O(ΔP/P), so V^(1/3) follows
+    /// by two Newton steps c ← (2c + V/c²)/3 from the previous root (relative error (ΔP/3P)⁴ ≈ 1e-12).
+    pub fn solve_in(
+        helium_mass_kg: f64,
+        gas_temperature_k: f64,
+        air_pressure_pa: f64,
+        air_density: f64,
+        gravity_m_s2: f64,
+        design: &Size,
+    ) -> Self {
+        let design_volume_m3 = design.volume_m3;
         let mrt = helium_mass_kg * R_HE_J_KG_K * gas_temperature_k;
         let mut v = mrt / air_pressure_pa;
         let mut cbrt_v = v.cbrt();
         for _ in 0..2 {
             let dp = superpressure_from_size_pa(gravity_m_s2, air_density, helium_mass_kg / v, cbrt_v);
             v = mrt / (air_pressure_pa + dp);
-            cbrt_v = v.cbrt();
+            for _ in 0..2 {
+                cbrt_v = (2.0 * cbrt_v + v / (cbrt_v * cbrt_v)) / 3.0;
+            }
         }
         let free_volume_m3 = v;
         if v > design_volume_m3 {
             v = design_volume_m3;
-            cbrt_v = v.cbrt();
+            cbrt_v = design.cbrt_volume_m;
         }
         let density_kg_m3 = helium_mass_kg / v;
         Self {

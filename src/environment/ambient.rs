@@ -140,7 +140,7 @@ impl Environment {
             wind,
             radiative: RadiativeEnvironment {
                 irradiance_w_m2,
-                sun_visible: elevation > -sun::horizon_dip_rad(altitude_m),
+                sun_visible: sun::sun_visible(elevation, altitude_m),
                 solar_elevation_rad: elevation,
                 air_mass,
                 direct_transmittance: radiation::direct_transmittance(air_mass),

@@ -4,6 +4,8 @@
 //! standard itself, in geopotential altitude, is what the paper says it uses, so it is implemented
 //! whole here (U.S. Standard Atmosphere 1976, NOAA-S/T 76-1562, Table 4).
 
+use crate::numerics::{power_law, LazyPowerLaw};
+
 /// Effective Earth radius of USSA-1976 for geopotential altitude, m.
 pub const R0_M: f64 = 6_356_766.0;
 /// Standard gravity, m/s² (USSA-1976).
@@ -122,7 +124,11 @@ pub fn air_viscosity_pa_s(temperature_k: f64) -> f64 {
     1.458e-6 * temperature_k * temperature_k.sqrt() / (temperature_k + 110.4)
 }
 
+/// Thermal conductivity of air, W/(m K): k = 0.0241 (T/273.15)^0.9 (MODEL.md §2.1; tabulated,
+/// `numerics`).
+pub static AIR_CONDUCTIVITY: LazyPowerLaw = LazyPowerLaw::new(|| power_law(0.0241, 273.15, 0.9));
+
 /// Thermal conductivity of air, W/(m K): k = 0.0241 (T/273.15)^0.9 (MODEL.md §2.1).
 pub fn air_conductivity_w_m_k(temperature_k: f64) -> f64 {
-    0.0241 * (temperature_k / 273.15).powf(0.9)
+    AIR_CONDUCTIVITY.at(temperature_k)
 }

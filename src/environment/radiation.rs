@@ -9,10 +9,20 @@ use crate::environment::earth::MEAN_RADIUS_M;
 /// mass (Gueymard 2001, SMARTS2), m = 1/(sin h + 0.45665 (90 − h)^0.07 (6.4836 + h)^−1.697), used here
 /// in degrees of elevation. Below the horizontal the value at h = 0 is kept.
 pub fn air_mass(elevation_deg: f64, pressure_ratio: f64) -> f64 {
-    let h = elevation_deg.max(0.0);
-    let denom = h.to_radians().sin() + 0.45665 * (90.0 - h).powf(0.07) * (6.4836 + h).powf(-1.697);
-    pressure_ratio / denom
+    if elevation_deg <= 0.0 {
+        // The Sun at or below the horizon: the h = 0 value (the same number, computed once).
+        return pressure_ratio / *HORIZON_DENOMINATOR;
+    }
+    pressure_ratio / air_mass_denominator(elevation_deg)
 }
+
+/// The denominator of Gueymard's air mass at elevation `h` degrees.
+fn air_mass_denominator(h: f64) -> f64 {
+    h.to_radians().sin() + 0.45665 * (90.0 - h).powf(0.07) * (6.4836 + h).powf(-1.697)
+}
+
+/// [`air_mass_denominator`] at the horizon.
+static HORIZON_DENOMINATOR: std::sync::LazyLock<f64> = std::sync::LazyLock::new(|| air_mass_denominator(0.0));
 
 /// Direct-beam transmittance, τ = 0.5 [exp(−0.65 AM) + exp(−0.095 AM)].
 ///

@@ -179,3 +179,19 @@ pub fn irradiance_w_m2(instant: UtcInstant) -> f64 {
 pub fn horizon_dip_rad(altitude_m: f64) -> f64 {
     (MEAN_RADIUS_M / (MEAN_RADIUS_M + altitude_m.max(0.0))).acos()
 }
+
+/// The largest horizon dip below the atmosphere model's ceiling (86 km: 9.3°), rounded up, rad.
+const MAX_DIP_RAD: f64 = 0.17;
+
+/// Whether the Sun at `elevation_rad` is above the horizon dipped for `altitude_m`: the acos of the
+/// dip is only needed within [`MAX_DIP_RAD`] below the horizon (the same answer as
+/// `elevation > −horizon_dip_rad(z)` for every altitude up to the ceiling).
+pub fn sun_visible(elevation_rad: f64, altitude_m: f64) -> bool {
+    if elevation_rad > 0.0 {
+        true
+    } else if elevation_rad < -MAX_DIP_RAD {
+        false
+    } else {
+        elevation_rad > -horizon_dip_rad(altitude_m)
+    }
+}

@@ -54,13 +54,13 @@ pub fn evaluate(setup: &FlightSetup, t_s: f64, s: &FlightState, modes: &Modes) -
     let amb = env.ambient(t_s, s.latitude_rad, s.longitude_rad, s.altitude_m);
     let air = amb.air;
     let g = amb.gravity_m_s2;
-    let gas = GasBubble::solve(
+    let gas = GasBubble::solve_in(
         s.helium_mass_kg,
         s.gas_temperature_k,
         air.pressure_pa,
         air.density_kg_m3,
         g,
-        system.design_volume_m3,
+        &system.design_size,
     );
     let v_m3 = gas.volume_m3;
     let size = Size { volume_m3: v_m3, cbrt_volume_m: gas.cbrt_volume_m };
@@ -166,7 +166,8 @@ pub fn fullness(setup: &FlightSetup, t_s: f64, s: &FlightState) -> f64 {
     let air = setup.environment.air(t_s, s.latitude_rad, s.longitude_rad, s.altitude_m);
     let g = earth::gravity_m_s2(s.latitude_rad, s.altitude_m);
     let v_design = setup.system.design_volume_m3;
-    GasBubble::solve(s.helium_mass_kg, s.gas_temperature_k, air.pressure_pa, air.density_kg_m3, g, v_design)
+    let design = &setup.system.design_size;
+    GasBubble::solve_in(s.helium_mass_kg, s.gas_temperature_k, air.pressure_pa, air.density_kg_m3, g, design)
         .free_volume_m3
         / v_design
         - 1.0
