@@ -10,6 +10,7 @@ use crate::output::files::{write_file, write_flight, write_pictures};
 use crate::output::Series;
 use crate::paper;
 use crate::sim::flight::Flight;
+use crate::sim::summary::Summary;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -55,16 +56,44 @@ struct Row {
     zpb: Option<f64>,
     digits: usize,
     /// Why zpb differs by more than 10 %, where it does.
-    cause: &'static str,
+    cause: String,
 }
 
-/// Causes of the differences from the paper's baseline, established with the sensitivity runs
-/// reported next to the table (see results/baseline/README.md).
-const CAUSE_SUPERHEAT: &str = "Not isolated. The sensitivity runs below show it is neither the sun model (paper's formulas: +73.3 K) nor the film specific heat the paper leaves out (1000–4000 J/(kg K): +73.3 K). The remaining candidates are the readings of the heat balance the paper leaves open (inner-wall gain, albedo area: `variants.md` flies each) and the radiative terms it prints garbled (air mass eqs 6–7, transmittance eq 5); `variants.md` also shows by float statics that the paper's own superheat, vented helium and maximum altitude cannot all hold. Not tuned.";
-const CAUSE_HEAT: &str = "Follows from the stronger noon superheat (see that row): more heating at float expands the gas and vents more helium, so the balloon descends with less lift, faster, and lands harder.";
-const CAUSE_WIND: &str = "The paper's printed wind fit (eqs 31–32) does not carry a 20 km float 438 km at 245.6°: at float it blows ~6 m/s toward the west, and the raw soundings behind the paper's own run are unpublished (MODEL.md §9). Not tuned.";
-const CAUSE_ASCENT: &str = "The peak comes 300 m above the ground, where Re > 1e6 and eq 44 gives C_d = 0.3. The drag law is the lever (constant C_d = 0.45 gives 6.70 m/s, below); terminal speed scales as C_d^(-1/2), so 9.285 m/s would need C_d ≈ 0.23, or more free lift than Table 1's masses give (466 kg). The paper's own Fig. 6 shows differences of this size between models.";
-const CAUSE_DESCENT: &str = "Follows from the faster, heavier descent (landing-speed row); zpb measures the descent from the last time within 500 m below the float-reached altitude.";
+/// The sensitivity runs that locate the causes; each changes one modelling choice. In order: the
+/// default, the paper's sun, constant C_d = 0.45, film specific heat 1000 and 4000 J/(kg K).
+fn sensitivity_runs(scenario: &Scenario) -> Result<Vec<(String, Summary)>, ZpbError> {
+    let mut variants: Vec<(String, Scenario)> = vec![("zpb default (MODEL.md)".into(), scenario.clone())];
+    variants.push(("paper's sun formulas (eqs 8–13)".into(), scenario.derive("variant", |f| f.sun = SunModel::Paper)?));
+    variants.push((
+        "constant C_d = 0.45 (paper's validation runs)".into(),
+        scenario.derive("variant", |f| f.drag = DragModel::Constant { cd: 0.45 })?,
+    ));
+    for cf in [1000.0, 4000.0] {
+        variants.push((
+            format!("film specific heat {cf:.0} J/(kg K) (paper gives none; default 2092)"),
+            scenario.derive("variant", |f| f.balloon.film_specific_heat_j_kg_k = cf)?,
+        ));
+    }
+    variants.into_iter().map(|(name, sc)| Ok((name, crate::fly(&sc, &Strategy::None {})?.1))).collect()
+}
+
+/// The causes of the differences from the paper's baseline, in words with the numbers of the runs
+/// made now: (superheat, heat, wind, ascent, descent).
+fn causes(s: &Summary, runs: &[(String, Summary)], peak_at_m: f64) -> [String; 5] {
+    let (sun, cd045, film_lo, film_hi) = (&runs[1].1, &runs[2].1, &runs[3].1, &runs[4].1);
+    let superheat = format!("Not isolated. The sensitivity runs below show it is neither the sun model (paper's formulas: {:+.1} K) nor the film specific heat the paper leaves out (1000–4000 J/(kg K): {:+.1} / {:+.1} K). The remaining candidates are the readings of the heat balance the paper leaves open (inner-wall gain, albedo area: `variants.md` flies each) and the radiative terms it prints garbled (air mass eqs 6–7, transmittance eq 5); `variants.md` also shows by float statics that the paper's own superheat, vented helium and maximum altitude cannot all hold. Not tuned.", sun.max_gas_minus_air_k, film_lo.max_gas_minus_air_k, film_hi.max_gas_minus_air_k);
+    let heat = "Follows from the stronger noon superheat (see that row): more heating at float expands the gas and vents more helium, so the balloon descends with less lift, faster, and lands harder.".to_string();
+    let fit = crate::environment::wind::WindProfile::PaperFit(Default::default());
+    let w = fit.at(s.float_altitude_m.unwrap_or(s.max_altitude_m));
+    let toward = w.east_m_s.atan2(w.north_m_s).to_degrees().rem_euclid(360.0);
+    let wind = format!("The paper's printed wind fit (eqs 31–32) does not carry a 20 km float {:.0} km at {}°: at float it blows {:.1} m/s toward {toward:.0}°, and the raw soundings behind the paper's own run are unpublished (MODEL.md §9). Not tuned.", paper::baseline::RANGE_KM, paper::baseline::AZIMUTH_DEG, w.east_m_s.hypot(w.north_m_s));
+    // Terminal speed scales as C_d^(-1/2): the C_d that would give the paper's peak at the same lift.
+    let peak = paper::baseline::PEAK_ASCENT_SPEED_M_S;
+    let cd_needed = 0.3 * (s.max_ascent_speed_m_s / peak).powi(2);
+    let ascent = format!("The peak comes {peak_at_m:.0} m above the ground, where Re > 1e6 and eq 44 gives C_d = 0.3. The drag law is the lever (constant C_d = 0.45 gives {:.2} m/s, below); terminal speed scales as C_d^(-1/2), so {peak} m/s would need C_d ≈ {cd_needed:.2}, or more free lift than Table 1's masses give ({:.0} kg). The paper's own Fig. 6 shows differences of this size between models.", cd045.max_ascent_speed_m_s, s.launch_free_lift_kg);
+    let descent = "Follows from the faster, heavier descent (landing-speed row); zpb measures the descent from the last time within 500 m below the float-reached altitude.".to_string();
+    [superheat, heat, wind, ascent, descent]
+}
 
 /// Runs the baseline and writes results/baseline: summary, trajectory and the comparison table.
 pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
@@ -76,6 +105,9 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     write_pictures(&dir, "paper-table1 baseline", &series, None)?;
     let ext = ascent_speed_extrema(&flight, 0.3);
     let w_shape = ext.len() >= 4 && ext[0].3 && !ext[1].3 && ext[2].3 && !ext[3].3;
+    let runs = sensitivity_runs(&scenario)?;
+    let [cause_superheat, cause_heat, cause_wind, cause_ascent, cause_descent] =
+        causes(&s, &runs, ext.first().map_or(f64::NAN, |e| e.1));
 
     let rows = [
         Row {
@@ -84,7 +116,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::MAX_ALTITUDE_M,
             zpb: Some(s.max_altitude_m),
             digits: 1,
-            cause: "",
+            cause: String::new(),
         },
         Row {
             name: "peak ascent speed",
@@ -92,7 +124,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::PEAK_ASCENT_SPEED_M_S,
             zpb: Some(s.max_ascent_speed_m_s),
             digits: 3,
-            cause: CAUSE_ASCENT,
+            cause: cause_ascent.clone(),
         },
         Row {
             name: "supercooling (gas − air, min)",
@@ -100,7 +132,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::SUPERCOOLING_K,
             zpb: Some(s.min_gas_minus_air_k),
             digits: 2,
-            cause: "",
+            cause: String::new(),
         },
         Row {
             name: "noon superheat (gas − air, max)",
@@ -108,7 +140,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::SUPERHEAT_K,
             zpb: Some(s.max_gas_minus_air_k),
             digits: 2,
-            cause: CAUSE_SUPERHEAT,
+            cause: cause_superheat.clone(),
         },
         Row {
             name: "helium vented",
@@ -116,7 +148,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::HELIUM_VENTED_KG,
             zpb: Some(s.helium_vented_kg),
             digits: 1,
-            cause: CAUSE_HEAT,
+            cause: cause_heat.clone(),
         },
         Row {
             name: "flight time",
@@ -124,7 +156,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::FLIGHT_TIME_H,
             zpb: Some(s.flight_time_s / 3600.0),
             digits: 2,
-            cause: "",
+            cause: String::new(),
         },
         Row {
             name: "landing speed",
@@ -132,7 +164,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::LANDING_SPEED_M_S,
             zpb: s.landing_speed_m_s,
             digits: 3,
-            cause: CAUSE_HEAT,
+            cause: cause_heat.clone(),
         },
         Row {
             name: "descent time − ascent time",
@@ -140,7 +172,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::DESCENT_MINUS_ASCENT_MIN,
             zpb: s.descent_time_s.zip(s.ascent_time_s).map(|(d, a)| (d - a) / 60.0),
             digits: 1,
-            cause: CAUSE_DESCENT,
+            cause: cause_descent.clone(),
         },
         Row {
             name: "range launch → landing",
@@ -148,7 +180,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::RANGE_KM,
             zpb: Some(s.range_km),
             digits: 3,
-            cause: CAUSE_WIND,
+            cause: cause_wind.clone(),
         },
         Row {
             name: "azimuth launch → landing",
@@ -156,7 +188,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             paper: paper::baseline::AZIMUTH_DEG,
             zpb: Some(s.azimuth_deg),
             digits: 1,
-            cause: CAUSE_WIND,
+            cause: cause_wind.clone(),
         },
     ];
     let mut md = String::new();
@@ -171,7 +203,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
                 (
                     format!("{:.*}", r.digits, z),
                     format!("{:+.*} ({:+.1} %)", r.digits, z - r.paper, rel * 100.0),
-                    if rel.abs() > 0.10 { r.cause } else { "" },
+                    if rel.abs() > 0.10 { r.cause.as_str() } else { "" },
                 )
             }
             None => ("—".into(), "—".into(), "not computed: the flight did not land"),
@@ -197,20 +229,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     let _ = writeln!(md, "## Sensitivity runs (one modelling choice changed each)\n");
     let _ = writeln!(md, "| variant | max altitude (m) | peak ascent (m/s) | gas − air min/max (K) | vented (kg) | flight (h) | landing (m/s) | range (km) |");
     let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|");
-    let mut variants: Vec<(String, Scenario)> = vec![("zpb default (MODEL.md)".into(), scenario.clone())];
-    variants.push(("paper's sun formulas (eqs 8–13)".into(), scenario.derive("variant", |f| f.sun = SunModel::Paper)?));
-    variants.push((
-        "constant C_d = 0.45 (paper's validation runs)".into(),
-        scenario.derive("variant", |f| f.drag = DragModel::Constant { cd: 0.45 })?,
-    ));
-    for cf in [1000.0, 4000.0] {
-        variants.push((
-            format!("film specific heat {cf:.0} J/(kg K) (paper gives none; default 2092)"),
-            scenario.derive("variant", |f| f.balloon.film_specific_heat_j_kg_k = cf)?,
-        ));
-    }
-    for (name, sc) in &variants {
-        let (_, v) = crate::fly(sc, &Strategy::None {})?;
+    for (name, v) in &runs {
         let _ = writeln!(
             md,
             "| {name} | {:.1} | {:.3} | {:+.1} / {:+.1} | {:.1} | {:.2} | {} | {:.1} |",
