@@ -1,0 +1,346 @@
+//! Single physics terms against hand computations at stated round conditions: each radiative and
+//! convective heat term of `balloon::heat` (MODEL.md §4, eqs 4–24), the direct and infrared
+//! transmittances and the air mass (§2.4), and GFS air interpolated in time.
+//!
+//! Every expected number below was evaluated by hand (calculator) from MODEL.md's formulas; the
+//! arithmetic is written out in the comments so that it can be checked without the code.
+
+use zpb::balloon::geometry::Size;
+use zpb::balloon::heat::{self, FilmOptics, HeatFlows};
+use zpb::environment::radiation::{self, RadiativeEnvironment};
+use zpb::environment::weather::gfs::GfsField;
+use zpb::sim::model::{evaluate, Modes};
+use zpb::Scenario;
+
+fn close(got: f64, want: f64, rel: f64, what: &str) {
+    assert!((got - want).abs() <= rel * want.abs(), "{what}: got {got}, hand value {want}");
+}
+
+/// Round film optics. Solar: α = 0.5, τ = 0.25, so r = 0.25, r_eff = 0.25/0.75 = 1/3 and
+/// F = 1 + 0.25 (1 + 1/3) = 4/3. Infrared: α_IR = 0.6, τ_IR = 0.2, so r = 0.2, r_eff,IR = 0.2/0.8 = 0.25
+/// and F_IR = 1 + 0.2 × 1.25 = 1.25. Emissivity ε = 0.8. (Different solar and IR factors, so that
+/// swapping them is seen.)
+fn optics() -> FilmOptics {
+    FilmOptics {
+        solar_absorptivity: 0.5,
+        solar_transmissivity: 0.25,
+        ir_absorptivity: 0.6,
+        ir_transmissivity: 0.2,
+        ir_emissivity: 0.8,
+    }
+}
+
+/// Round radiative conditions: I_sun = 1000 W/m², h = 30° (sin h = 0.5), AM = 2, τ_atm = 0.8 (set
+/// directly, not from AM, so that each enters visibly), τ_IR = 0.9, VF = 0.4, ground albedo 0.3, ground
+/// IR emissivity 0.9, T_earth = 300 K, T_air = 225 K.
+fn conditions() -> RadiativeEnvironment {
+    RadiativeEnvironment {
+        irradiance_w_m2: 1000.0,
+        sun_visible: true,
+        solar_elevation_rad: 30f64.to_radians(),
+        air_mass: 2.0,
+        direct_transmittance: 0.8,
+        ir_transmittance: 0.9,
+        view_factor: 0.4,
+        ground_albedo: 0.3,
+        ground_ir_emissivity: 0.9,
+        ground_temperature_k: 300.0,
+        air_temperature_k: 225.0,
+    }
+}
+
+/// A_surf = 100 m², A_proj = 50 m², film at 250 K.
+fn flows() -> HeatFlows {
+    heat::radiation_w(&optics(), &conditions(), 100.0, 50.0, 250.0)
+}
+
+#[test]
+fn inner_surface_factors_by_hand() {
+    close(optics().solar_factor(), 4.0 / 3.0, 1e-14, "F");
+    close(optics().ir_factor(), 1.25, 1e-14, "F_IR");
+    close(optics().ir_effective_reflectivity(), 0.25, 1e-14, "r_eff,IR");
+}
+
+#[test]
+fn direct_solar_term_by_hand() {
+    // Eq 4: Q_dir = α A_proj I τ_atm F = 0.5 × 50 × 1000 × 0.8 × 4/3 = 20 000 × 4/3 = 26 666.667 W.
+    close(flows().direct_w, 80_000.0 / 3.0, 1e-12, "Q_dir");
+}
+
+#[test]
+fn albedo_term_by_hand() {
+    // Eq 15: Q_alb = α ρ_earth A_surf I sin h VF F = 0.5 × 0.3 × 100 × 1000 × 0.5 × 0.4 × 4/3
+    //      = 15 000 × 0.5 = 7 500; × 0.4 = 3 000; × 4/3 = 4 000 W.
+    close(flows().albedo_w, 4000.0, 1e-12, "Q_alb");
+}
+
+#[test]
+fn diffuse_sky_term_by_hand() {
+    // Eq 16: Q_sca = 0.5 α A_surf I sin h VF · AM (1 − τ)/(AM − 1.4 ln τ) · F.
+    // 0.5 × 0.5 × 100 × 1000 × 0.5 × 0.4 = 5 000 W; ln 0.8 = −0.2231436, so
+    // AM − 1.4 ln τ = 2 + 0.3124010 = 2.3124010 and AM (1 − τ) = 2 × 0.2 = 0.4; 0.4/2.3124010 = 0.1729804;
+    // 5 000 × 0.1729804 = 864.902; × 4/3 = 1 153.203 W.
+    close(flows().diffuse_w, 1153.2025, 1e-6, "Q_sca");
+}
+
+#[test]
+fn earth_infrared_term_by_hand() {
+    // Eq 17: Q_IRe = α_IR ε_earth σ T_earth⁴ A_surf VF τ_IR F_IR. 300⁴ = 8.1e9, σ T⁴ = 5.670374e-8 × 8.1e9
+    // = 459.3003 W/m²; 0.6 × 0.9 × 459.3003 = 248.0222; × 100 × 0.4 = 9 920.886; × 0.9 = 8 928.798;
+    // × 1.25 = 11 160.998 W.
+    close(flows().earth_ir_w, 11_160.998, 1e-6, "Q_IRe");
+}
+
+#[test]
+fn sky_infrared_term_by_hand_with_one_minus_view_factor() {
+    // Eqs 18–19: T_sky = 0.052 T_air^1.5 = 0.052 × 225^1.5 = 0.052 × 3 375 = 175.5 K;
+    // 175.5⁴ = 9.486554e8, σ T_sky⁴ = 53.79231 W/m²;
+    // Q_IRs = α_IR σ T_sky⁴ A_surf (1 − VF) F_IR = 0.6 × 53.79231 × 100 × 0.6 × 1.25 = 53.79231 × 45
+    //       = 2 420.654 W.
+    // (With VF in place of 1 − VF it would be 53.79231 × 30 = 1 613.769 W: the balloon sees the sky
+    // over the part of its view that is not Earth.)
+    let q = flows().sky_ir_w;
+    close(q, 2420.654, 1e-6, "Q_IRs");
+    assert!((q - 1613.769).abs() > 500.0);
+}
+
+#[test]
+fn film_emission_by_hand() {
+    // Eq 20: Q_IRf = ε σ 2 A_surf T_f⁴ − σ ε α_IR A_surf T_f⁴ (1 + r_eff,IR). 250⁴ = 3.90625e9,
+    // σ T_f⁴ = 221.4990 W/m²; first part 0.8 × 221.4990 × 200 = 35 439.840; second
+    // 221.4990 × 0.8 × 0.6 × 100 × 1.25 = 13 289.940; difference 22 149.900 W.
+    close(flows().emission_w, 22_149.900, 1e-6, "Q_IRf");
+}
+
+#[test]
+fn solar_terms_follow_the_sun() {
+    // Below the dipped horizon: no direct, albedo or diffuse heating; the infrared terms unchanged.
+    let mut env = conditions();
+    env.sun_visible = false;
+    let dark = heat::radiation_w(&optics(), &env, 100.0, 50.0, 250.0);
+    assert_eq!((dark.direct_w, dark.albedo_w, dark.diffuse_w), (0.0, 0.0, 0.0));
+    close(dark.earth_ir_w, 11_160.998, 1e-6, "Q_IRe at night");
+    close(dark.sky_ir_w, 2420.654, 1e-6, "Q_IRs at night");
+    // Visible but below the horizontal (h = −2°): the terms in sin h use max(sin h, 0) = 0 (MODEL.md
+    // §2.3); the direct beam still arrives: 0.5 × 50 × 1000 × 0.8 × 4/3 = 26 666.667 W.
+    env.sun_visible = true;
+    env.solar_elevation_rad = (-2f64).to_radians();
+    let low = heat::radiation_w(&optics(), &env, 100.0, 50.0, 250.0);
+    assert_eq!((low.albedo_w, low.diffuse_w), (0.0, 0.0));
+    close(low.direct_w, 80_000.0 / 3.0, 1e-12, "Q_dir at h = −2°");
+}
+
+#[test]
+fn film_net_heat_adds_the_terms_with_eq_24_signs() {
+    // Eq 24: gains Q_dir + Q_alb + Q_sca + Q_IRe + Q_IRs + Q_ext, losses Q_int + Q_IRf. With Q_ext = 1 000
+    // and Q_int = 300 W: 26 666.667 + 4 000 + 1 153.203 + 11 160.998 + 2 420.654 + 1 000 − 300
+    // − 22 149.900 = 23 951.621 W.
+    let mut q = flows();
+    q.external_convection_w = 1000.0;
+    q.internal_convection_w = 300.0;
+    close(q.film_net_w(), 23_951.621, 1e-6, "film net");
+}
+
+#[test]
+fn external_convection_coefficient_by_hand() {
+    // Eq 22, air at T_air = 225 K: T^1.5 = 3 375, μ = 1.458e-6 × 3 375/(225 + 110.4) = 4.92075e-3/335.4
+    // = 1.467129e-5 Pa s; k = 0.0241 × (225/273.15)^0.9 = 0.0241 × 0.823723^0.9 = 0.0241 × 0.839853
+    // = 0.0202405 W/(m K); Pr = 0.71, Pr^(1/3) = 0.892112.
+    //
+    // Case 1, D = 10 m, |v| = 5 m/s, T_f = 235 K, ρ = 0.1 kg/m³, g = 9.8:
+    // Ra = 9.8 × 10 × 10³ × 0.1² × 0.71/(225 × (1.467129e-5)²) = 695.8/4.843051e-8 = 1.436698e10 ≥ 1.5e8,
+    // so Nu_free = 0.1 Ra^0.34 = 0.1 × 2 841.216 = 284.1216.
+    // Re = 0.1 × 5 × 10/1.467129e-5 = 340 801.7 < 5e5, so Nu_forced = 2 + 0.47 √Re Pr^(1/3)
+    // = 2 + 0.47 × 583.7822 × 0.892112 = 2 + 244.7756 = 246.7756.
+    // Nu = (284.1216³ + 246.7756³)^(1/3) = 336.0911; H = k Nu/D = 0.0202405 × 336.0911/10 = 0.680264.
+    let h1 = heat::external_coefficient_w_m2_k(10.0, 5.0, 235.0, 225.0, 0.1, 9.8);
+    close(h1, 0.680_264, 1e-5, "H_ext case 1");
+    // The speed enters as |v|: falling at 5 m/s gives the same coefficient.
+    close(heat::external_coefficient_w_m2_k(10.0, -5.0, 235.0, 225.0, 0.1, 9.8), h1, 1e-14, "H_ext falling");
+    // The temperature difference enters as |ΔT|: a film 10 K colder than the air, the same.
+    close(heat::external_coefficient_w_m2_k(10.0, 5.0, 215.0, 225.0, 0.1, 9.8), h1, 1e-14, "H_ext colder film");
+    //
+    // Case 2, D = 0.1 m, |v| = 0.5 m/s (laminar free-convection branch): Ra scales with D³, so
+    // Ra = 1.436698e10 × 1e-6 = 14 366.98 < 1.5e8, Nu_free = 2 + 0.6 Ra^0.25 = 2 + 0.6 × 10.948166
+    // = 8.568899; Re = 0.1 × 0.5 × 0.1/1.467129e-5 = 340.8017, Nu_forced = 2 + 0.47 × 18.460817 × 0.892112
+    // = 9.740485; Nu = (8.568899³ + 9.740485³)^(1/3) = 11.581224; H = 0.0202405 × 11.581224/0.1 = 2.344092.
+    close(heat::external_coefficient_w_m2_k(0.1, 0.5, 235.0, 225.0, 0.1, 9.8), 2.344_092, 1e-5, "H_ext case 2");
+    //
+    // Case 3, turbulent forced branch: D = 20 m, |v| = 60 m/s, T_air = 250 K, T_f = 300 K, ρ = 1.0:
+    // μ = 1.458e-6 × 3 952.847/360.4 = 1.599126e-5, k = 0.0241 × (250/273.15)^0.9 = 0.0241 × 0.923389
+    // = 0.0222537; Re = 1.0 × 60 × 20/1.599126e-5 = 7.504098e7 ≥ 5e5, Re^0.8 = 1 996 359.7,
+    // Nu_forced = (0.0262 × 1 996 359.7 − 615) × 0.892112 = (52 304.62 − 615) × 0.892112 = 46 112.94;
+    // Ra = 9.8 × 50 × 8 000 × 1 × 0.71/(250 × (1.599126e-5)²) = 2 783 200/6.393012e-8 = 4.353503e13,
+    // Nu_free = 0.1 × Ra^0.34 = 0.1 × 43 371.58 = 4 337.158; Nu = (4 337.158³ + 46 112.94³)^(1/3)
+    // = 46 125.73; H = 0.0222537 × 46 125.73/20 = 51.3234.
+    close(heat::external_coefficient_w_m2_k(20.0, 60.0, 300.0, 250.0, 1.0, 9.8), 51.3234, 1e-5, "H_ext case 3");
+}
+
+#[test]
+fn internal_convection_coefficient_by_hand() {
+    // Eq 23, helium at T_g = 225 K: T/273.15 = 0.823723; μ_He = 1.865e-5 × 0.823723^0.66
+    // = 1.865e-5 × 0.879864 = 1.640947e-5 Pa s; k_He = 0.1417 × 0.823723^0.7 = 0.1417 × 0.873066
+    // = 0.1237134 W/(m K); Pr_He = 0.68.
+    //
+    // Case 1, D = 10 m, T_f = 235 K, ρ_g = 0.02 kg/m³, g = 9.8:
+    // Ra_g = 9.8 × 10 × 10³ × 0.02² × 0.68/(225 × (1.640947e-5)²) = 26.656/6.058589e-8 = 4.399704e8
+    // ≥ 1.35e8, so Nu = 0.325 Ra^(1/3) = 0.325 × 760.5734 = 247.1864; H = 247.1864 × 0.1237134/10 = 3.058027.
+    close(heat::internal_coefficient_w_m2_k(10.0, 235.0, 225.0, 0.02, 9.8), 3.058_027, 1e-5, "H_int case 1");
+    // Case 2, D = 0.2 m: Ra_g = 4.399704e8 × 0.008/1000 = 3 519.763 < 1.35e8,
+    // Nu = 2.5 (2 + 0.6 Ra^0.25) = 2.5 (2 + 0.6 × 7.702441) = 16.553661; H = 16.553661 × 0.1237134/0.2
+    // = 10.239549.
+    close(heat::internal_coefficient_w_m2_k(0.2, 235.0, 225.0, 0.02, 9.8), 10.239_549, 1e-5, "H_int case 2");
+}
+
+#[test]
+fn convection_in_the_model_uses_the_effective_area_and_the_right_signs() {
+    // Eqs 21 and 23 as assembled by the model: Q_ext = H_ext A_eff (T_air − T_f) and
+    // Q_int = H_int A_eff (T_f − T_g), with A_eff = 0.65 A_surf + 0.35 A_surf1 (eq 38 with the repaired
+    // eq 37). A slack balloon at 1 km, where A_eff differs from A_surf. The coefficients are the
+    // functions checked by hand above; the areas are computed here from MODEL.md §3:
+    // A_surf = 4.94 V^(2/3), A_surf1 = 4.94 V_d^(2/3) (1 − cos(π L))/2, L = (V/V_d)^(1/3).
+    let sc = Scenario::embedded_default();
+    let mut s = sc.setup.initial;
+    s.altitude_m = 1000.0;
+    s.vertical_speed_m_s = 4.0;
+    s.film_temperature_k = 270.0;
+    s.gas_temperature_k = 285.0;
+    let modes = Modes { full: false, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
+    let ev = evaluate(&sc.setup, 0.0, &s, &modes);
+    let d = ev.diagnostics;
+    let v = d.gas.volume_m3;
+    let vd = sc.setup.system.design_volume_m3;
+    assert!(v < 0.2 * vd, "slack: V = {v}");
+    let a_surf = 4.94 * v.powf(2.0 / 3.0);
+    let l = (v / vd).powf(1.0 / 3.0);
+    let a_surf1 = 4.94 * vd.powf(2.0 / 3.0) * (1.0 - (std::f64::consts::PI * l).cos()) / 2.0;
+    let a_eff = 0.65 * a_surf + 0.35 * a_surf1;
+    assert!((a_eff / a_surf - 1.0).abs() > 0.05, "the test needs A_eff ≠ A_surf");
+    let diam = 1.383 * v.cbrt();
+    let air = d.ambient.air;
+    let g = d.ambient.gravity_m_s2;
+    let h_ext = heat::external_coefficient_w_m2_k(diam, 4.0, 270.0, air.temperature_k, air.density_kg_m3, g);
+    let h_int = heat::internal_coefficient_w_m2_k(diam, 270.0, 285.0, d.gas.density_kg_m3, g);
+    // Air at 1 km (281.65 K) is warmer than the 270 K film: Q_ext > 0, heat flows onto the film.
+    close(d.heat.external_convection_w, h_ext * a_eff * (air.temperature_k - 270.0), 1e-9, "Q_ext");
+    assert!(d.heat.external_convection_w > 0.0);
+    // The 285 K gas is warmer than the film: Q_int < 0 (film-to-gas heat is negative, the gas cools).
+    close(d.heat.internal_convection_w, h_int * a_eff * (270.0 - 285.0), 1e-9, "Q_int");
+    assert!(d.heat.internal_convection_w < 0.0);
+    // Eq 24 and the gas's eq 25 receive them with opposite signs: the film's rate times m c equals the
+    // sum of the terms, and the gas's conductive part is Q_int/(c_p m_g) (c_p = 5193 J/(kg K)).
+    let q = d.heat;
+    let net = q.direct_w + q.albedo_w + q.diffuse_w + q.earth_ir_w + q.sky_ir_w + q.external_convection_w
+        - q.internal_convection_w
+        - q.emission_w;
+    let m_c = sc.setup.system.film_mass_kg * sc.setup.system.film_specific_heat_j_kg_k;
+    close(ev.rates.film_temperature_k * m_c, net, 1e-9, "eq 24");
+    // Size helper agrees with the hand areas (same formulas, independent evaluation).
+    let size = Size::of(v);
+    close(size.effective_area_m2(&sc.setup.system.design_size), a_eff, 1e-6, "A_eff");
+}
+
+#[test]
+fn direct_transmittance_by_hand_at_four_air_masses() {
+    // τ = 0.5 [exp(−0.65 AM) + exp(−0.095 AM)]:
+    // AM 0.5: exp(−0.325) = 0.7225274, exp(−0.0475) = 0.9536105 → 0.8380689
+    // AM 1:   exp(−0.65)  = 0.5220458, exp(−0.095)  = 0.9093729 → 0.7157094
+    // AM 2:   exp(−1.3)   = 0.2725318, exp(−0.19)   = 0.8269591 → 0.5497455
+    // AM 5:   exp(−3.25)  = 0.0387742, exp(−0.475)  = 0.6218851 → 0.3303296
+    // (The paper's misprinted 0.95 would give 0.6722, 0.4544, 0.2111, 0.0237.)
+    for (am, want) in [(0.5, 0.838_068_9), (1.0, 0.715_709_4), (2.0, 0.549_745_5), (5.0, 0.330_329_6)] {
+        close(radiation::direct_transmittance(am), want, 2e-7, &format!("τ at AM {am}"));
+    }
+}
+
+#[test]
+fn infrared_transmittance_by_hand() {
+    // τ_IR = 1.716 − 0.5 [exp(−0.65 x) + exp(−0.095 x)], x = P/P0:
+    // x = 0:    1.716 − 0.5 × 2 = 0.716
+    // x = 0.05: exp(−0.0325) = 0.9680224, exp(−0.00475) = 0.9952613 → 1.716 − 0.9816419 = 0.7343581
+    // x = 0.5:  1.716 − 0.8380689 = 0.8779311
+    // x = 1:    1.716 − 0.7157094 = 1.0002906
+    for (x, want) in [(0.0, 0.716), (0.05, 0.734_358_1), (0.5, 0.877_931_1), (1.0, 1.000_290_6)] {
+        close(radiation::ir_transmittance(x), want, 2e-7, &format!("τ_IR at P/P0 = {x}"));
+    }
+}
+
+#[test]
+fn air_mass_by_hand_and_against_kasten_young() {
+    // Gueymard's Rayleigh air mass by hand (MODEL.md §2.4):
+    // h = 30°: 60^0.07 = 1.3318968, 36.4836^−1.697 = 0.00223419, × 0.45665 → 0.00135886;
+    //          1/(0.5 + 0.00135886) = 1.9945793.
+    // h = 10°: 80^0.07 = 1.3589901, 16.4836^−1.697 = 0.00860325, × 0.45665 → 0.00533903;
+    //          sin 10° = 0.17364818; 1/0.17898721 = 5.5869914.
+    close(radiation::air_mass(30.0, 1.0), 1.994_579_3, 1e-7, "AM(30°)");
+    close(radiation::air_mass(10.0, 1.0), 5.586_991_4, 1e-7, "AM(10°)");
+    // Scaled by pressure: at P/P0 = 0.055 (about 20 km) exactly 0.055 × AM.
+    close(radiation::air_mass(10.0, 0.055), 0.055 * 5.586_991_4, 1e-7, "AM(10°) at 20 km");
+    // An independent fit of the same quantity, Kasten & Young (1989):
+    // AM = 1/(sin h + 0.50572 (h + 6.07995)^−1.6364): 1.15399 (60°), 1.99429 (30°), 2.90315 (20°),
+    // 5.58604 (10°), 10.30579 (5°), 19.43325 (2°). Gueymard's agrees within 0.03 % down to 5° and
+    // 0.07 % at 2°.
+    for (h, ky, tol) in [
+        (60.0, 1.153_992, 3e-4),
+        (30.0, 1.994_293, 3e-4),
+        (20.0, 2.903_147, 3e-4),
+        (10.0, 5.586_036, 3e-4),
+        (5.0, 10.305_791, 3e-4),
+        (2.0, 19.433_245, 8e-4),
+    ] {
+        close(radiation::air_mass(h, 1.0), ky, tol, &format!("AM({h}°) vs Kasten–Young"));
+    }
+}
+
+/// A GFS-like field on three isobaric levels (1000, 500, 100 hPa), uniform in latitude and longitude,
+/// whose level heights rise by 200 m and whose temperatures rise by 6 K from the first forecast time
+/// to the second, 6 h later: at time index i, z = (0, 5000, 16000) + 200 i m and
+/// T = (290, 255, 215) + 6 i K.
+fn warming_field() -> GfsField {
+    GfsField::from_fn(
+        vec![100_000.0, 50_000.0, 10_000.0],
+        (30.0, 2.5, 5),
+        (100.0, 2.5, 5),
+        vec![0.0, 21_600.0],
+        |ti, k, _lat, _lon| {
+            let dz = 200.0 * ti as f64;
+            let dt = 6.0 * ti as f64;
+            [[0.0, 5000.0, 16_000.0][k] + dz, [290.0, 255.0, 215.0][k] + dt, 5.0, 0.0]
+        },
+    )
+}
+
+#[test]
+fn gfs_air_is_interpolated_in_time() {
+    let f = warming_field();
+    // At 2 500 m, a quarter of the way from the first forecast to the second (t = 5 400 s).
+    // First forecast: 2 500 m is half-way up the 0–5 000 m layer: T = 290 + 0.5 (255 − 290) = 272.5 K,
+    // ln P linear: P = 1e5 × (5e4/1e5)^0.5 = 1e5 × 0.5^0.5 = 70 710.68 Pa.
+    // Second: the layer is 200–5 200 m, fraction (2 500 − 200)/5 000 = 0.46: T = 296 + 0.46 (261 − 296)
+    // = 279.9 K, P = 1e5 × 0.5^0.46 = 72 698.63 Pa.
+    // A quarter of the way (linear in time, ln P linear as in altitude): T = 272.5 + 0.25 × 7.4
+    // = 274.35 K; exponent 0.5 + 0.25 (0.46 − 0.5) = 0.49, P = 1e5 × 0.5^0.49 = 71 202.51 Pa.
+    // (A P-linear mix would give 70 710.68 + 0.25 × 1 987.95 = 71 207.67 Pa; the tolerance 0.5 Pa
+    // separates them.)
+    let (air, wind) = f.at(5400.0, 35.0, 105.0, 2500.0);
+    assert!((air.temperature_k - 274.35).abs() < 1e-3, "T = {}", air.temperature_k);
+    assert!((air.pressure_pa - 71_202.51).abs() < 0.5, "P = {}", air.pressure_pa);
+    // Ideal gas: ρ = P/(R T) = 71 202.51/(287.05307 × 274.35) = 0.904 12 kg/m³.
+    assert!((air.density_kg_m3 - 0.904_12).abs() < 1e-4, "ρ = {}", air.density_kg_m3);
+    assert!((wind.east_m_s - 5.0).abs() < 1e-6);
+    // Upper layer at 10 000 m, half-way in time (t = 10 800 s).
+    // First: layer 5 000–16 000 m, fraction 5 000/11 000 = 0.454545: T = 255 − 0.454545 × 40 = 236.8182 K,
+    // ln P = ln 5e4 + 0.454545 ln(0.2) → P = 5e4 × 0.2^0.454545 = 24 057.83 Pa.
+    // Second: layer 5 200–16 200 m, fraction 4 800/11 000 = 0.436364: T = 261 − 0.436364 × 40 = 243.5455 K,
+    // P = 5e4 × 0.2^0.436364 = 24 772.22 Pa.
+    // Half-way: T = (236.8182 + 243.5455)/2 = 240.1818 K; exponent 0.445455, P = 5e4 × 0.2^0.445455
+    // = 24 412.41 Pa.
+    let (air, _) = f.at(10_800.0, 35.0, 105.0, 10_000.0);
+    assert!((air.temperature_k - 240.1818).abs() < 1e-3, "T = {}", air.temperature_k);
+    assert!((air.pressure_pa - 24_412.41).abs() < 0.5, "P = {}", air.pressure_pa);
+    // At the forecast times themselves the two slices are returned as they are.
+    let (a0, _) = f.at(0.0, 35.0, 105.0, 2500.0);
+    assert!((a0.temperature_k - 272.5).abs() < 1e-4 && (a0.pressure_pa - 70_710.68).abs() < 0.05);
+    let (a1, _) = f.at(21_600.0, 35.0, 105.0, 2500.0);
+    assert!((a1.temperature_k - 279.9).abs() < 1e-4 && (a1.pressure_pa - 72_698.63).abs() < 0.05);
+}
