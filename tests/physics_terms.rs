@@ -344,3 +344,77 @@ fn gfs_air_is_interpolated_in_time() {
     let (a1, _) = f.at(21_600.0, 35.0, 105.0, 2500.0);
     assert!((a1.temperature_k - 279.9).abs() < 1e-4 && (a1.pressure_pa - 72_698.63).abs() < 0.05);
 }
+
+#[test]
+fn ambient_radiation_at_float_is_built_from_pressure_altitude_and_elevation() {
+    // The radiative environment the film sees at 20 km over the Table 1 launch site, at local noon
+    // (13 h after the 16:00 UTC launch at 105 E) and at local midnight (launch time).
+    // P(20 km) = 5 529.30 Pa (USSA-1976 table, tests/data/reference/ussa1976.csv), P/P0 = 0.0545699.
+    // τ_IR = 1.716 − 0.5 [exp(−0.65 × 0.0545699) + exp(−0.095 × 0.0545699)]
+    //      = 1.716 − 0.5 (0.9651512 + 0.9948293) = 0.7360097.
+    // VF: R/(R + z) = 6371/6391 = 0.9968706, 1 − 0.9937521 = 0.0062490, √ = 0.0790507,
+    //     VF = 0.5 (1 − 0.0790507) = 0.4604747.
+    // Horizon dip acos(0.9968706) = 4.534°.
+    let sc = Scenario::embedded_default();
+    let env = &sc.setup.environment;
+    let (lat, lon) = (39f64.to_radians(), 105f64.to_radians());
+    let noon = env.ambient(13.0 * 3600.0, lat, lon, 20_000.0).radiative;
+    close(noon.ir_transmittance, 0.736_009_7, 2e-6, "τ_IR at 20 km");
+    close(noon.view_factor, 0.460_474_7, 1e-6, "VF at 20 km");
+    assert!(noon.sun_visible);
+    // Air mass: Gueymard's formula in degrees at the ambient's own elevation, times P/P0; then τ.
+    let h = noon.solar_elevation_rad.to_degrees();
+    assert!(h > 50.0 && h < 75.0, "noon elevation {h}°");
+    let am = 0.054_569_9 / (h.to_radians().sin() + 0.45665 * (90.0 - h).powf(0.07) * (6.4836 + h).powf(-1.697));
+    close(noon.air_mass, am, 2e-5, "AM at 20 km");
+    close(noon.direct_transmittance, 0.5 * ((-0.65 * am).exp() + (-0.095 * am).exp()), 2e-6, "τ at 20 km");
+    // At 20 km the beam is nearly unattenuated (AM ≈ 0.06, τ ≈ 0.975), and the air temperature reaches
+    // the sky term: 216.65 K (USSA-1976 table).
+    assert!(noon.direct_transmittance > 0.96 && noon.direct_transmittance < 0.99);
+    close(noon.air_temperature_k, 216.65, 1e-5, "T_air at 20 km");
+    // Local midnight: the Sun is far below the dipped horizon (−4.534°).
+    let night = env.ambient(0.0, lat, lon, 20_000.0).radiative;
+    assert!(night.solar_elevation_rad.to_degrees() < -4.534 && !night.sun_visible);
+}
+
+#[test]
+fn radiation_in_the_model_uses_the_projected_and_surface_areas() {
+    // The model's radiative terms at noon at 20 km for the Table 1 film (α = 0.33, τ = 0.65: r = 0.02,
+    // r_eff = 0.02/0.98 = 0.0204082, F = 1 + 0.65 × 1.0204082 = 1.6632653; α_IR = 0.75, τ_IR = 0.20:
+    // r = 0.05, r_eff = 0.0526316, F_IR = 1 + 0.2 × 1.0526316 = 1.2105263), with the areas from
+    // MODEL.md §3 computed here: D = 1.383 V^(1/3), A_top = π D²/4,
+    // A_proj = A_top [0.9125 + 0.0875 cos(π − 2h)] (eq 35), A_surf = 4.94 V^(2/3).
+    let sc = Scenario::embedded_default();
+    let mut s = sc.setup.initial;
+    s.altitude_m = 20_000.0;
+    s.vertical_speed_m_s = 0.0;
+    s.film_temperature_k = 250.0;
+    s.gas_temperature_k = 260.0;
+    s.helium_mass_kg = 500.0;
+    let modes = Modes { full: true, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
+    let d = evaluate(&sc.setup, 13.0 * 3600.0, &s, &modes).diagnostics;
+    let r = d.ambient.radiative;
+    assert!(r.sun_visible);
+    let v = d.gas.volume_m3;
+    let diam = 1.383 * v.cbrt();
+    let a_top = std::f64::consts::PI * diam * diam / 4.0;
+    let h = r.solar_elevation_rad;
+    let a_proj = a_top * (0.9125 + 0.0875 * (std::f64::consts::PI - 2.0 * h).cos());
+    let a_surf = 4.94 * v.powf(2.0 / 3.0);
+    let (f, f_ir) = (1.0 + 0.65 * (1.0 + 0.02 / 0.98), 1.0 + 0.2 * (1.0 + 0.05 / 0.95));
+    close(d.heat.direct_w, 0.33 * a_proj * r.irradiance_w_m2 * r.direct_transmittance * f, 1e-9, "Q_dir");
+    close(
+        d.heat.albedo_w,
+        0.33 * 0.3 * a_surf * r.irradiance_w_m2 * h.sin() * r.view_factor * f,
+        1e-9,
+        "Q_alb (ground albedo 0.3)",
+    );
+    // Earth IR with ε_earth = 0.95 and T_earth = 288.15 K (Table 1): σ T⁴ = 5.670374e-8 × 288.15⁴
+    // = 5.670374e-8 × 6.894051e9 = 390.9185 W/m².
+    close(
+        d.heat.earth_ir_w,
+        0.75 * 0.95 * 390.9185 * a_surf * r.view_factor * r.ir_transmittance * f_ir,
+        1e-6,
+        "Q_IRe",
+    );
+}
