@@ -153,3 +153,30 @@ fn north_east_wind_lands_on_the_loxodrome() {
         d.summary.range_km
     );
 }
+
+#[test]
+fn wind_perturbation_veers_clockwise_and_picks_its_band() {
+    // The dispersion model (environment::WindPerturbation doc): a positive rotation turns the direction
+    // the wind blows toward clockwise seen from above. A 10 m/s wind toward the north (v = 10) turned by
+    // +90° blows toward the east: (u, v) = (10, 0); by +30°: (10 sin 30°, 10 cos 30°) = (5, 8.660254).
+    // Bands of 2 000 m: 5 000 m is in band 2 ([4 000, 6 000) m), whose extra factors apply there only.
+    use zpb::environment::WindPerturbation;
+    let mut f = Scenario::embedded_default().file;
+    f.wind = WindFile::Table { rows: vec![[0.0, 0.0, 10.0], [40_000.0, 0.0, 10.0]] };
+    let mut sc = Scenario::from_file("<perturbation test>", f).unwrap();
+    let mut bands = vec![(1.0, 0.0); 20];
+    bands[2] = (2.0, 60f64.to_radians());
+    sc.setup.environment.wind_perturbation =
+        Some(WindPerturbation { speed_scale: 1.5, rotation_rad: 30f64.to_radians(), band_m: 2000.0, bands });
+    let env = &sc.setup.environment;
+    let w = |z: f64| env.air_and_wind(0.0, 0.68, 1.83, z).1;
+    // Band 0 (1 000 m): 1.5 × 10 m/s turned 30°: (7.5, 12.990381).
+    let a = w(1000.0);
+    assert!((a.east_m_s - 7.5).abs() < 1e-9 && (a.north_m_s - 12.990_381).abs() < 1e-6, "{a:?}");
+    // Band 2 (5 000 m): 1.5 × 2 × 10 = 30 m/s turned 30° + 60° = 90°: (30, 0).
+    let b = w(5000.0);
+    assert!((b.east_m_s - 30.0).abs() < 1e-9 && b.north_m_s.abs() < 1e-9, "{b:?}");
+    // Just below band 2 (3 999 m) band 1 applies again.
+    let c = w(3999.0);
+    assert!((c.east_m_s - 7.5).abs() < 1e-9, "{c:?}");
+}

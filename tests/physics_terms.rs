@@ -235,6 +235,13 @@ fn convection_in_the_model_uses_the_effective_area_and_the_right_signs() {
         - q.emission_w;
     let m_c = sc.setup.system.film_mass_kg * sc.setup.system.film_specific_heat_j_kg_k;
     close(ev.rates.film_temperature_k * m_c, net, 1e-9, "eq 24");
+    // Eq 25 in closed form: dT_g/dt = Q_int/(c_p m_g) + ((γ − 1)/γ) T_g Ṗ/P with (γ − 1)/γ = (2/3)/(5/3)
+    // = 0.4 and Ṗ = v dP/dz, dP/dz from a central difference of the ambient pressure (±0.5 m).
+    let env = &sc.setup.environment;
+    let p_at = |z: f64| env.air(0.0, s.latitude_rad, s.longitude_rad, z).pressure_pa;
+    let p_dot = 4.0 * (p_at(1000.5) - p_at(999.5));
+    let gas_rate = q.internal_convection_w / (5193.0 * s.helium_mass_kg) + 0.4 * 285.0 * p_dot / air.pressure_pa;
+    close(ev.rates.gas_temperature_k, gas_rate, 1e-6, "eq 25");
     // Size helper agrees with the hand areas (same formulas, independent evaluation).
     let size = Size::of(v);
     close(size.effective_area_m2(&sc.setup.system.design_size), a_eff, 1e-6, "A_eff");
@@ -417,4 +424,45 @@ fn radiation_in_the_model_uses_the_projected_and_surface_areas() {
         1e-6,
         "Q_IRe",
     );
+}
+
+#[test]
+fn superpressure_of_a_full_envelope_by_hand() {
+    // Eqs 39–41 at 20 km: P = 5 529.30 Pa, ρ_air = 0.0889099 kg/m³ (USSA-1976 table), g = 9.745,
+    // helium at 216.65 K, Table 1 envelope V_d = 44 930.5 m³ (V_d^(1/3) = 35.550612 m).
+    // 900 kg: the ideal-gas volume 900 × 2077.1 × 216.65/5 529.30 = 73 246 m³ exceeds V_d, so V = V_d,
+    // ρ_g = 900/44 930.5 = 0.0200309, ΔP = 0.517 × 9.745 × (0.0889099 − 0.0200309) × 35.550612
+    // = 0.517 × 9.745 × 0.0688790 × 35.550612 = 12.3369 Pa.
+    let full = zpb::balloon::gas::GasBubble::solve(900.0, 216.65, 5529.30, 0.088_909_9, 9.745, 44_930.5);
+    assert_eq!(full.volume_m3, 44_930.5);
+    close(full.superpressure_pa, 12.3369, 1e-5, "ΔP full");
+    close(full.density_kg_m3, 900.0 / 44_930.5, 1e-12, "ρ_g full");
+    // Its free volume solves V = m R T/(P + 0.517 g (ρ_air − m/V) V^(1/3)); iterating by hand from
+    // 73 246 m³: ΔP = 16.152 → V = 73 033.42; ΔP = 16.1287 → V = 73 033.73 (converged to 0.01 m³).
+    close(full.free_volume_m3, 73_033.73, 2e-6, "free volume");
+}
+
+#[test]
+fn vertical_acceleration_by_hand() {
+    // Eq 42 with round numbers: ρ_air = 1.2, ρ_g = 0.17, V = 4 000 m³, g = 9.8, m_gross = 3 400 kg,
+    // m_g = 680 kg, C_d = 0.3, A_top = 400 m², v = +5 m/s.
+    // Buoyancy (1.2 − 0.17) × 4 000 × 9.8 = 40 376 N; weight 3 400 × 9.8 = 33 320 N;
+    // drag ½ × 0.3 × 1.2 × 400 × 5 × |5| = 1 800 N against the motion;
+    // m_virt = 3 400 + 680 + 0.5 × 1.2 × 4 000 = 6 480 kg; dv/dt = (40 376 − 33 320 − 1 800)/6 480
+    // = 5 256/6 480 = 0.811111 m/s². Falling at 5 m/s the drag pushes up: 8 856/6 480 = 1.366667.
+    let mut f = zpb::balloon::dynamics::VerticalForces {
+        air_density: 1.2,
+        gas_density: 0.17,
+        volume_m3: 4000.0,
+        gravity_m_s2: 9.8,
+        gross_mass_kg: 3400.0,
+        helium_mass_kg: 680.0,
+        drag_coefficient: 0.3,
+        top_area_m2: 400.0,
+        vertical_speed_m_s: 5.0,
+    };
+    close(f.acceleration_m_s2(), 5256.0 / 6480.0, 1e-12, "dv/dt rising");
+    close(f.free_lift_n(), 40_376.0 - 33_320.0, 1e-12, "free lift");
+    f.vertical_speed_m_s = -5.0;
+    close(f.acceleration_m_s2(), 8856.0 / 6480.0, 1e-12, "dv/dt falling");
 }
