@@ -345,6 +345,13 @@ fn gfs_air_is_interpolated_in_time() {
     let (air, _) = f.at(10_800.0, 35.0, 105.0, 10_000.0);
     assert!((air.temperature_k - 240.1818).abs() < 1e-3, "T = {}", air.temperature_k);
     assert!((air.pressure_pa - 24_412.41).abs() < 0.5, "P = {}", air.pressure_pa);
+    // The pressure gradient at the intermediate instant is the derivative of the interpolated pressure
+    // (central difference over ±0.5 m), in both layers.
+    for (t, z) in [(5400.0, 2500.0), (10_800.0, 10_000.0)] {
+        let fd = (f.at(t, 35.0, 105.0, z + 0.5).0.pressure_pa - f.at(t, 35.0, 105.0, z - 0.5).0.pressure_pa) / 1.0;
+        let g = f.at(t, 35.0, 105.0, z).0.pressure_gradient_pa_m;
+        assert!((fd / g - 1.0).abs() < 1e-6, "dP/dz at {t} s, {z} m: {g} vs finite difference {fd}");
+    }
     // At the forecast times themselves the two slices are returned as they are.
     let (a0, _) = f.at(0.0, 35.0, 105.0, 2500.0);
     assert!((a0.temperature_k - 272.5).abs() < 1e-4 && (a0.pressure_pa - 70_710.68).abs() < 0.05);
@@ -465,4 +472,42 @@ fn vertical_acceleration_by_hand() {
     close(f.free_lift_n(), 40_376.0 - 33_320.0, 1e-12, "free lift");
     f.vertical_speed_m_s = -5.0;
     close(f.acceleration_m_s2(), 8856.0 / 6480.0, 1e-12, "dv/dt falling");
+}
+
+#[test]
+fn venting_and_valve_flows_in_the_model() {
+    // Eqs 49–50 as assembled by the model for a full balloon rising at 4 m/s through 20 km with the
+    // apex valve open. The valves here are the test's own (c = 0.6; 0.05 m² and 0.5 m² in total), not
+    // the calibrated ones. Valve (eq 50): ṁ_valve = −c A √(2 ΔP ρ_g). Ducts (eq 49, rate form):
+    // ṁ_auto = min(0, m_g (Ṗ/P − Ṫ_g/T_g) − ṁ_valve), Ṗ = v dP/dz with dP/dz by central difference.
+    // Rising, the gas expands by about m_g Ṗ/P (1 − 0.4) = 600 × (−6.4e-4) × 0.6 ≈ −0.23 kg/s (less a
+    // little film-to-gas heating): 0.05 m² of valve (0.018 kg/s) leaves most of it to the ducts, 0.5 m²
+    // (0.18 kg/s) leaves ≈ 0.05 kg/s, and 1.5 m² (0.54 kg/s) takes more than the expansion: the ducts
+    // shut (ṁ_auto = 0, the balloon goes slack).
+    for area in [0.05, 0.5, 1.5] {
+        let mut sc = Scenario::embedded_default();
+        sc.setup.system.valve_area_m2 = area;
+        sc.setup.system.valve_coefficient = 0.6;
+        let mut s = sc.setup.initial;
+        s.altitude_m = 20_000.0;
+        s.vertical_speed_m_s = 4.0;
+        s.film_temperature_k = 226.0;
+        s.gas_temperature_k = 225.0;
+        s.helium_mass_kg = 600.0;
+        let modes = Modes { full: true, valve_open: true, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
+        let ev = evaluate(&sc.setup, 0.0, &s, &modes);
+        let d = ev.diagnostics;
+        assert_eq!(d.gas.volume_m3, sc.setup.system.design_volume_m3, "full at 20 km");
+        let valve = -0.6 * area * (2.0 * d.gas.superpressure_pa * d.gas.density_kg_m3).sqrt();
+        close(d.valve_flow_kg_s, valve, 1e-12, "valve flow");
+        let env = &sc.setup.environment;
+        let p_at = |z: f64| env.air(0.0, s.latitude_rad, s.longitude_rad, z).pressure_pa;
+        let p_dot = 4.0 * (p_at(20_000.5) - p_at(19_999.5));
+        let demand = 600.0 * (p_dot / p_at(20_000.0) - ev.rates.gas_temperature_k / 225.0) - valve;
+        let duct = demand.min(0.0);
+        assert_eq!(demand < 0.0, area < 1.0, "area {area} m²: demand {demand} kg/s");
+        assert!((d.duct_flow_kg_s - duct).abs() < 1e-6 * demand.abs(), "duct flow {} vs {duct}", d.duct_flow_kg_s);
+        assert!((ev.rates.helium_mass_kg - (duct + valve)).abs() < 1e-6 * demand.abs(), "dm_g/dt");
+        close(ev.rates.helium_valved_kg, -valve, 1e-12, "valved accumulator");
+    }
 }
