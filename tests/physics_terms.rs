@@ -12,6 +12,14 @@ use zpb::environment::weather::gfs::GfsField;
 use zpb::sim::model::{evaluate, Modes};
 use zpb::Scenario;
 
+/// The radiative terms as MODEL.md specifies them (the default model form): the albedo term on
+/// A_surf, both inner-wall gains, and eq 19's printed sky constant 0.052.
+fn radiation(env: &RadiativeEnvironment, surface_m2: f64, projected_m2: f64, film_k: f64) -> HeatFlows {
+    let o = optics();
+    let areas = heat::RadiationAreas { surface_m2, projected_m2, albedo_m2: surface_m2 };
+    heat::radiation_w(&o, env, areas, (o.solar_factor(), o.ir_factor()), 0.052, film_k)
+}
+
 fn close(got: f64, want: f64, rel: f64, what: &str) {
     assert!((got - want).abs() <= rel * want.abs(), "{what}: got {got}, hand value {want}");
 }
@@ -51,7 +59,7 @@ fn conditions() -> RadiativeEnvironment {
 
 /// A_surf = 100 m², A_proj = 50 m², film at 250 K.
 fn flows() -> HeatFlows {
-    heat::radiation_w(&optics(), &conditions(), 100.0, 50.0, 250.0)
+    radiation(&conditions(), 100.0, 50.0, 250.0)
 }
 
 #[test]
@@ -117,7 +125,7 @@ fn solar_terms_follow_the_sun() {
     // Below the dipped horizon: no direct, albedo or diffuse heating; the infrared terms unchanged.
     let mut env = conditions();
     env.sun_visible = false;
-    let dark = heat::radiation_w(&optics(), &env, 100.0, 50.0, 250.0);
+    let dark = radiation(&env, 100.0, 50.0, 250.0);
     assert_eq!((dark.direct_w, dark.albedo_w, dark.diffuse_w), (0.0, 0.0, 0.0));
     close(dark.earth_ir_w, 11_160.998, 1e-6, "Q_IRe at night");
     close(dark.sky_ir_w, 2420.654, 1e-6, "Q_IRs at night");
@@ -125,7 +133,7 @@ fn solar_terms_follow_the_sun() {
     // §2.3); the direct beam still arrives: 0.5 × 50 × 1000 × 0.8 × 4/3 = 26 666.667 W.
     env.sun_visible = true;
     env.solar_elevation_rad = (-2f64).to_radians();
-    let low = heat::radiation_w(&optics(), &env, 100.0, 50.0, 250.0);
+    let low = radiation(&env, 100.0, 50.0, 250.0);
     assert_eq!((low.albedo_w, low.diffuse_w), (0.0, 0.0));
     close(low.direct_w, 80_000.0 / 3.0, 1e-12, "Q_dir at h = −2°");
 }
@@ -465,7 +473,7 @@ fn vertical_acceleration_by_hand() {
         gross_mass_kg: 3400.0,
         helium_mass_kg: 680.0,
         drag_coefficient: 0.3,
-        top_area_m2: 400.0,
+        drag_area_m2: 400.0,
         vertical_speed_m_s: 5.0,
     };
     close(f.acceleration_m_s2(), 5256.0 / 6480.0, 1e-12, "dv/dt rising");
