@@ -6,4 +6,5 @@ pub mod flows;
 pub mod gas;
 pub mod geometry;
 pub mod heat;
+pub mod parachute;
 pub mod system;

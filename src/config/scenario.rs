@@ -90,6 +90,7 @@ impl Scenario {
             launch_lon_deg: f.launch.longitude_deg,
             time_limit_s: f.time_limit_s,
             scales: TermScales::MODEL,
+            parachute: parachute(&v, &f)?,
         };
         Ok(Self { file: f, path: path.to_string(), base_dir: base.to_path_buf(), setup, notes })
     }
@@ -307,4 +308,13 @@ fn wind(
             Wind::Profile(WindProfile::Table(table))
         }
     })
+}
+
+/// The optional parachute: drag coefficient (0, 5], canopy area (0, 1e5] m².
+fn parachute(v: &Validator<'_>, f: &ScenarioFile) -> Result<Option<crate::balloon::parachute::Parachute>, ZpbError> {
+    if let Some(p) = &f.parachute {
+        v.positive("parachute.drag_coefficient", p.drag_coefficient, 5.0, "")?;
+        v.positive("parachute.area_m2", p.area_m2, 1.0e5, "m2")?;
+    }
+    Ok(f.parachute)
 }

@@ -2,6 +2,7 @@
 //! [`Scenario`](crate::config::scenario::Scenario) before use.
 
 use crate::balloon::dynamics::DragModel;
+use crate::balloon::parachute::Parachute;
 use crate::environment::sun::SunModel;
 use crate::environment::weather::gfs::OutsideTime;
 use crate::environment::weather::sounding::SoundingFormat;
@@ -28,6 +29,9 @@ pub struct ScenarioFile {
     pub drag: DragModel,
     /// The flight ends with outcome `time_limit` at this many seconds after launch.
     pub time_limit_s: f64,
+    /// The payload's recovery parachute (optional; needed by strategies that can cut down).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub parachute: Option<Parachute>,
 }
 
 fn default_drag() -> DragModel {

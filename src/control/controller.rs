@@ -2,7 +2,8 @@
 //! and the ballast gate. The physics never decides; the simulator asks this module what to watch for
 //! and tells it what happened.
 
-use crate::control::strategy::{Strategy, Trigger};
+use crate::control::closed_loop::{Command, Feedback, Measurement};
+use crate::control::strategy::{Strategy, TerminationRule, Trigger};
 
 /// What a rule does when it fires.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -11,6 +12,10 @@ pub enum Action {
     CloseValve,
     /// Open the ballast gate at this rate (kg/s); 0 closes it.
     SetBallastRate(f64),
+    /// A closed-loop strategy's ballast law starts.
+    StartBallastLaw,
+    /// Cut-down: the payload separates and descends under its parachute.
+    Terminate,
 }
 
 /// When a rule fires.
@@ -37,6 +42,11 @@ pub struct Controller {
     rules: Vec<Rule>,
     valve_open: bool,
     ballast_rate_kg_s: f64,
+    /// The discrete-time part of a closed-loop strategy.
+    feedback: Option<Box<Feedback>>,
+    /// When the valve last changed state, s after launch.
+    valve_changed_s: f64,
+    terminated: bool,
 }
 
 impl Controller {
@@ -76,11 +86,52 @@ impl Controller {
                     }
                 }
             }
+            Strategy::ClosedLoop(c) => {
+                for a in &c.valve {
+                    let open = push(When::At(a.open), Action::OpenValve, None);
+                    let close = match (a.close, a.duration_s) {
+                        (Some(t), _) => Some(When::At(t)),
+                        (None, Some(d)) => Some(When::AfterArmed(d)),
+                        (None, None) => None,
+                    };
+                    if let Some(close) = close {
+                        push(close, Action::CloseValve, Some(open));
+                    }
+                }
+                push(When::At(c.ballast_start), Action::StartBallastLaw, None);
+                for r in &c.termination {
+                    if let TerminationRule::TimeS(t) = r {
+                        push(When::At(Trigger::Time(*t)), Action::Terminate, None);
+                    }
+                }
+            }
         }
+        let feedback = match strategy {
+            Strategy::ClosedLoop(c) => Some(Box::new(Feedback::new(c))),
+            _ => None,
+        };
         for r in rules.iter_mut().filter(|r| r.after.is_none()) {
             r.armed_at_s = Some(0.0);
         }
-        Self { rules, valve_open: false, ballast_rate_kg_s: 0.0 }
+        Self { rules, valve_open: false, ballast_rate_kg_s: 0.0, feedback, valve_changed_s: 0.0, terminated: false }
+    }
+
+    /// Whether the payload has been cut down.
+    pub fn terminated(&self) -> bool {
+        self.terminated
+    }
+
+    /// Whether a closed-loop sample is due at `t_s`.
+    pub fn sample_due(&self, t_s: f64) -> bool {
+        !self.terminated && self.feedback.as_ref().is_some_and(|f| f.sample_due(t_s))
+    }
+
+    /// Hands the closed-loop controller its sample (its commands are queued for their latency).
+    pub fn sample(&mut self, m: &Measurement) {
+        let (open, changed) = (self.valve_open, self.valve_changed_s);
+        if let Some(f) = self.feedback.as_mut() {
+            f.sample(m, open, changed);
+        }
     }
 
     pub fn valve_open(&self) -> bool {
@@ -107,11 +158,21 @@ impl Controller {
 
     /// The earliest time at which a pending time rule fires.
     pub fn next_time_s(&self, float_reached_s: Option<f64>) -> Option<f64> {
-        self.pending().filter_map(|(_, r)| Self::due_time(r, float_reached_s)).min_by(f64::total_cmp)
+        if self.terminated {
+            return None;
+        }
+        let rules = self.pending().filter_map(|(_, r)| Self::due_time(r, float_reached_s)).min_by(f64::total_cmp);
+        match (rules, self.feedback.as_ref().map(|f| f.next_time_s())) {
+            (Some(a), Some(b)) => Some(a.min(b)),
+            (a, b) => a.or(b),
+        }
     }
 
     /// Armed altitude rules: (rule index, altitude m) to watch for a downward crossing.
     pub fn altitude_triggers(&self) -> Vec<(usize, f64)> {
+        if self.terminated {
+            return Vec::new();
+        }
         self.pending()
             .filter_map(|(i, r)| match r.when {
                 When::At(Trigger::DescendingThrough(z)) => Some((i, z)),
@@ -123,21 +184,61 @@ impl Controller {
     fn fire(&mut self, index: usize, t_s: f64) -> Action {
         let action = self.rules[index].action;
         self.rules[index].fired_at_s = Some(t_s);
-        match action {
-            Action::OpenValve => self.valve_open = true,
-            Action::CloseValve => self.valve_open = false,
-            Action::SetBallastRate(k) => self.ballast_rate_kg_s = k,
-        }
+        self.apply(action, t_s);
         for r in self.rules.iter_mut().filter(|r| r.after == Some(index)) {
             r.armed_at_s = Some(t_s);
         }
         action
     }
 
+    fn apply(&mut self, action: Action, t_s: f64) {
+        match action {
+            Action::OpenValve | Action::CloseValve => {
+                let open = action == Action::OpenValve;
+                if open != self.valve_open {
+                    self.valve_changed_s = t_s;
+                }
+                self.valve_open = open;
+                if !open {
+                    if let Some(f) = self.feedback.as_mut() {
+                        f.valve_closed();
+                    }
+                }
+            }
+            Action::SetBallastRate(k) => self.ballast_rate_kg_s = k,
+            Action::StartBallastLaw => {
+                if let Some(f) = self.feedback.as_mut() {
+                    f.start_law();
+                }
+            }
+            Action::Terminate => {
+                self.terminated = true;
+                self.ballast_rate_kg_s = 0.0;
+            }
+        }
+    }
+
     /// Fires every time rule that is due at `t_s` (repeatedly, since firing can arm rules that are due
-    /// at once). Returns the actions taken, in order.
+    /// at once), after applying the closed-loop commands whose latency has passed. Returns the actions
+    /// taken, in order.
     pub fn fire_due(&mut self, t_s: f64, float_reached_s: Option<f64>) -> Vec<Action> {
         let mut done = Vec::new();
+        if self.terminated {
+            return done;
+        }
+        let commands = self.feedback.as_mut().map(|f| f.take_due(t_s)).unwrap_or_default();
+        for c in commands {
+            let a = match c {
+                Command::SetBallastRate(k) => Action::SetBallastRate(k),
+                Command::CloseValve => Action::CloseValve,
+                Command::Terminate => Action::Terminate,
+            };
+            self.apply(a, t_s);
+            done.push(a);
+            if self.terminated {
+                return done;
+            }
+        }
         loop {
             let due = self
                 .pending()
@@ -145,7 +246,12 @@ impl Controller {
                 .filter(|&(_, d)| d <= t_s + 1e-9)
                 .min_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
             match due {
-                Some((i, _)) => done.push(self.fire(i, t_s)),
+                Some((i, _)) => {
+                    done.push(self.fire(i, t_s));
+                    if self.terminated {
+                        return done;
+                    }
+                }
                 None => return done,
             }
         }

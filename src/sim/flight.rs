@@ -1,9 +1,11 @@
 //! One flight from launch to its end: integrates the model segment by segment between discrete
 //! events (float reached, full/slack, valve, ballast, touchdown, limits) and records the trajectory.
 
+use crate::control::closed_loop::Measurement;
 use crate::control::controller::{Action, Controller};
 use crate::control::strategy::Strategy;
 use crate::environment::atmosphere::CEILING_M;
+use crate::environment::earth;
 use crate::sim::integrator::{
     integrate, Direction, Event, EventFn, IntegrationError, Settings, StepLimits, Stop, Tolerances,
 };
@@ -26,6 +28,8 @@ pub enum FlightOutcome {
     Ceiling,
     /// Too little lift to leave the ground.
     NoLift,
+    /// Cut down by a termination rule; the payload landed under its parachute.
+    Terminated,
 }
 
 impl FlightOutcome {
@@ -36,6 +40,7 @@ impl FlightOutcome {
             FlightOutcome::GasExhausted => "gas_exhausted",
             FlightOutcome::Ceiling => "ceiling",
             FlightOutcome::NoLift => "no_lift",
+            FlightOutcome::Terminated => "terminated",
         }
     }
 }
@@ -249,6 +254,7 @@ pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> 
         t: 0.0,
         h: opts.limits.initial_s,
         next_sample: opts.sample_interval_s,
+        parachute: false,
     };
     let outcome = loop {
         if let SegmentEnd::Over(outcome) = run.segment(&mut flight, &mut state, &mut modes)? {
@@ -268,6 +274,15 @@ pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> 
         FlightOutcome::GasExhausted => format!("helium fell below {:.1} kg at {:.0} m", gas_floor_kg, state.altitude_m),
         FlightOutcome::Ceiling => format!("crossed the {CEILING_M:.0} m top of the atmosphere model"),
         FlightOutcome::NoLift => unreachable!(),
+        FlightOutcome::Terminated => {
+            let cut = flight.events.iter().find(|e| e.kind == EventKind::Control(Action::Terminate));
+            let (tc, zc) = cut.map_or((t, state.altitude_m), |e| (e.t_s, e.state.altitude_m));
+            format!(
+                "cut down at {:.2} h at {zc:.0} m; the payload landed under its parachute after {:.2} h",
+                tc / 3600.0,
+                t / 3600.0
+            )
+        }
     };
     Ok(flight)
 }
@@ -283,6 +298,8 @@ struct Run<'a> {
     /// Step size to start the next segment with, s.
     h: f64,
     next_sample: f64,
+    /// Cut down: the payload descends under its parachute.
+    parachute: bool,
 }
 
 impl Run<'_> {
@@ -295,8 +312,17 @@ impl Run<'_> {
         modes: &mut Modes,
     ) -> Result<SegmentEnd, IntegrationError> {
         let (setup, opts) = (self.setup, self.opts);
+        if self.controller.sample_due(self.t) {
+            self.controller.sample(&self.measure(state));
+        }
         for a in self.controller.fire_due(self.t, flight.float_reached_s) {
             flight.events.push(EventRecord { t_s: self.t, kind: EventKind::Control(a), state: *state });
+        }
+        if self.controller.terminated() && !self.parachute {
+            self.parachute = true;
+        }
+        if self.parachute {
+            return self.parachute_segment(flight, state, modes);
         }
         modes.valve_open = self.controller.valve_open();
         modes.ballast_rate_kg_s = self.controller.ballast_rate_kg_s();
@@ -343,6 +369,62 @@ impl Run<'_> {
         Ok(self.handle(watch, flight, state, modes))
     }
 
+    /// The true state handed to a closed-loop controller at a sample instant.
+    fn measure(&self, s: &FlightState) -> Measurement {
+        let (lat0, lon0) = (self.setup.launch_lat_deg.to_radians(), self.setup.launch_lon_deg.to_radians());
+        Measurement {
+            t_s: self.t,
+            altitude_m: s.altitude_m,
+            vertical_speed_m_s: s.vertical_speed_m_s,
+            latitude_deg: s.latitude_rad.to_degrees(),
+            longitude_deg: s.longitude_rad.to_degrees(),
+            distance_from_launch_km: earth::haversine_m(lat0, lon0, s.latitude_rad, s.longitude_rad) / 1000.0,
+        }
+    }
+
+    /// After a cut-down: the payload under its parachute, to touchdown or the time limit.
+    fn parachute_segment(
+        &mut self,
+        flight: &mut Flight,
+        state: &mut FlightState,
+        modes: &mut Modes,
+    ) -> Result<SegmentEnd, IntegrationError> {
+        let (setup, opts) = (self.setup, self.opts);
+        modes.valve_open = false;
+        modes.ballast_gate_open = false;
+        modes.ballast_rate_kg_s = 0.0;
+        let m = *modes;
+        let seg = Segment { setup, modes: m, gas_floor_kg: self.gas_floor_kg };
+        let events = [Watch::Touchdown.event(seg)];
+        let rhs =
+            |t: f64, y: &[f64; STATE_LEN]| parachute_rates(setup, t, &FlightState::from_vector(y), &m).to_vector();
+        let settings =
+            Settings { tolerances: opts.tolerances, limits: StepLimits { initial_s: self.h, ..opts.limits } };
+        let (interval, samples, next_sample) = (opts.sample_interval_s, &mut flight.samples, &mut self.next_sample);
+        let out = integrate(rhs, self.t, state.to_vector(), setup.time_limit_s, &events, &settings, |step, t_stop| {
+            while *next_sample <= t_stop {
+                samples.push(Sample {
+                    t_s: *next_sample,
+                    state: FlightState::from_vector(&step.eval(*next_sample)),
+                    modes: m,
+                });
+                *next_sample += interval;
+            }
+        })?;
+        flight.accepted_steps += out.accepted_steps;
+        flight.rejected_steps += out.rejected_steps;
+        flight.rhs_evaluations += out.rhs_evaluations;
+        self.t = out.t;
+        *state = FlightState::from_vector(&out.y);
+        let kind = if matches!(out.stop, Stop::Event(_)) { EventKind::Touchdown } else { EventKind::TimeLimit };
+        flight.events.push(EventRecord { t_s: self.t, kind, state: *state });
+        Ok(SegmentEnd::Over(if kind == EventKind::Touchdown {
+            FlightOutcome::Terminated
+        } else {
+            FlightOutcome::TimeLimit
+        }))
+    }
+
     /// Records the event that stopped a segment at `self.t` and applies its effect.
     fn handle(&mut self, watch: Watch, flight: &mut Flight, state: &mut FlightState, modes: &mut Modes) -> SegmentEnd {
         let t = self.t;
@@ -384,5 +466,25 @@ impl Run<'_> {
             }
         }
         SegmentEnd::Continue
+    }
+}
+
+/// The payload's rates under its parachute (mass: the payload and the ballast left; only altitude,
+/// speed and position change). The horizontal rates are the model's own (drift with the wind).
+fn parachute_rates(setup: &FlightSetup, t_s: f64, s: &FlightState, modes: &Modes) -> FlightState {
+    let e = evaluate(setup, t_s, s, modes);
+    let amb = e.diagnostics.ambient;
+    let mass_kg = setup.system.payload_mass_kg + s.ballast_mass_kg;
+    let v = s.vertical_speed_m_s;
+    let dv = match setup.parachute {
+        Some(p) => p.acceleration_m_s2(mass_kg, amb.air.density_kg_m3, amb.gravity_m_s2, v),
+        None => -amb.gravity_m_s2,
+    };
+    FlightState {
+        altitude_m: v,
+        vertical_speed_m_s: dv,
+        latitude_rad: e.rates.latitude_rad,
+        longitude_rad: e.rates.longitude_rad,
+        ..FlightState::default()
     }
 }

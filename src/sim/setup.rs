@@ -1,6 +1,7 @@
 //! What one flight needs: the balloon, its environment, the initial state, the time limit, and the
 //! multipliers that studies put on single model terms.
 
+use crate::balloon::parachute::Parachute;
 use crate::balloon::system::BalloonSystem;
 use crate::environment::Environment;
 use crate::sim::state::FlightState;
@@ -40,4 +41,6 @@ pub struct FlightSetup {
     /// The flight ends with outcome `time_limit` this many seconds after launch.
     pub time_limit_s: f64,
     pub scales: TermScales,
+    /// The payload's recovery parachute, used after a cut-down (none: it falls without one).
+    pub parachute: Option<Parachute>,
 }

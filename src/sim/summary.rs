@@ -1,8 +1,9 @@
 //! The summary of a flight: the numbers an operator asks for first, as printed by
 //! `zpb simulate --json` and written to `summary.json`.
 
+use crate::control::controller::Action;
 use crate::environment::earth;
-use crate::sim::flight::{Flight, FlightOutcome};
+use crate::sim::flight::{EventKind, Flight, FlightOutcome};
 use crate::sim::setup::FlightSetup;
 use crate::sim::SimError;
 use serde::{Deserialize, Serialize};
@@ -49,6 +50,19 @@ pub struct Summary {
     pub azimuth_deg: f64,
     /// Farthest geodesic distance from the launch at any time, km.
     pub max_distance_km: f64,
+    /// Where and when the payload was cut down (only for outcome `terminated`; the landing fields
+    /// are then the payload's touchdown under its parachute).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub termination: Option<CutDown>,
+}
+
+/// The cut-down point of a terminated flight.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct CutDown {
+    pub time_s: f64,
+    pub altitude_m: f64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
 }
 
 impl Summary {
@@ -81,7 +95,19 @@ impl Summary {
         let (max_distance_m, _) = earth::geodesic_inverse(lat0, lon0, far_pt.0.to_degrees(), far_pt.1.to_degrees());
         let (fin_lat, fin_lon) = (fin.latitude_rad.to_degrees(), fin.longitude_rad.to_degrees());
         let (range_m, azimuth_deg) = earth::geodesic_inverse(lat0, lon0, fin_lat, fin_lon);
-        let landed = flight.outcome == FlightOutcome::Landed;
+        // A terminated flight's payload touched down under its parachute: its landing fields are set.
+        let landed = matches!(flight.outcome, FlightOutcome::Landed | FlightOutcome::Terminated);
+        let termination = flight
+            .events
+            .iter()
+            .find(|e| e.kind == EventKind::Control(Action::Terminate))
+            .filter(|_| flight.outcome == FlightOutcome::Terminated)
+            .map(|e| CutDown {
+                time_s: e.t_s,
+                altitude_m: e.state.altitude_m,
+                lat_deg: e.state.latitude_rad.to_degrees(),
+                lon_deg: e.state.longitude_rad.to_degrees(),
+            });
         let float_altitude_m = flight
             .float_reached_s
             .and_then(|tf| flight.events.iter().find(|e| e.t_s == tf).map(|e| e.state.altitude_m));
@@ -131,6 +157,7 @@ impl Summary {
             range_km: range_m / 1000.0,
             azimuth_deg,
             max_distance_km: max_distance_m.max(range_m) / 1000.0,
+            termination,
         };
         summary.check_finite()?;
         Ok(summary)
