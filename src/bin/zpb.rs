@@ -243,7 +243,9 @@ fn print_notes(s: &Scenario) {
 
 fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, out: Option<PathBuf>) -> Result<()> {
     let scenario = load_scenario(&scenario)?;
+    let strategy_path = strategy.as_ref().map(|p| p.to_string_lossy().to_string()).unwrap_or_default();
     let strategy = load_strategy(&strategy)?;
+    strategy.check_for(&strategy_path, &scenario)?;
     let (flight, summary) = zpb::fly(&scenario, &strategy)?;
     if let Some(dir) = &out {
         write_flight(dir, &scenario, &flight, &summary)
@@ -378,7 +380,7 @@ fn replay(
     json: bool,
     out: Option<&std::path::Path>,
 ) -> Result<()> {
-    let (sc, st) = montecarlo::perturbed(&mission.scenario, strategy, d, seed, k);
+    let (sc, st) = montecarlo::run_inputs(&mission.scenario, strategy, d, seed, k);
     let (flight, summary) = zpb::fly(&sc, &st)?;
     if let Some(dir) = out {
         write_flight(dir, &sc, &flight, &summary)?;

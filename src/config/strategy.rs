@@ -21,6 +21,30 @@ impl Strategy {
         Ok(s)
     }
 
+    /// Checks what a strategy needs from the scenario it flies: a closed-loop latency shorter than
+    /// the scenario's time limit, and a parachute when it can cut down. `path` names the strategy.
+    pub fn check_for(&self, path: &str, scenario: &crate::config::scenario::Scenario) -> Result<(), ZpbError> {
+        let v = Validator { path };
+        if let Strategy::ClosedLoop(c) = self {
+            let limit = scenario.setup.time_limit_s;
+            if c.sensing.latency_s >= limit {
+                return Err(v.fail(
+                    "sensing.latency_s",
+                    c.sensing.latency_s,
+                    format!("must be shorter than the flight's time limit of {limit} s"),
+                ));
+            }
+            if !c.termination.is_empty() && scenario.setup.parachute.is_none() {
+                return Err(v.fail(
+                    "termination",
+                    format!("{} rule(s)", c.termination.len()),
+                    format!("a cut-down needs a parachute: add `parachute` to the scenario {}", scenario.path),
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn validate(&self, path: &str) -> Result<(), ZpbError> {
         let v = Validator { path };
         let trigger = |field: &str, t: &Trigger| -> Result<(), ZpbError> {

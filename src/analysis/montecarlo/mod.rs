@@ -6,5 +6,5 @@ pub mod sample;
 pub mod stats;
 
 pub use run::{run, run_one, Report, RunResult};
-pub use sample::perturbed;
+pub use sample::{perturbed, run_inputs};
 pub use stats::{footprint, percentiles, Ellipse, Footprint, Percentiles};

@@ -1,6 +1,6 @@
 //! Flying the dispersed runs of a mission's strategy and reporting them.
 
-use crate::analysis::montecarlo::sample::perturbed;
+use crate::analysis::montecarlo::sample::run_inputs;
 use crate::analysis::montecarlo::stats::{footprint, percentiles, Footprint, Percentiles};
 use crate::config::dispersions::Dispersions;
 use crate::config::mission::Mission;
@@ -37,7 +37,7 @@ pub fn run_one(
     seed: u64,
     run: u64,
 ) -> Result<(RunResult, Summary), ZpbError> {
-    let (sc, st) = perturbed(&mission.scenario, strategy, d, seed, run);
+    let (sc, st) = run_inputs(&mission.scenario, strategy, d, seed, run);
     let flight = simulate(&sc.setup, &st, &SimOptions::default())?;
     let summary = Summary::new(&sc.setup, &flight)?;
     let a = assess(mission, &flight, summary.clone());

@@ -28,6 +28,20 @@ impl Normals {
     }
 }
 
+/// What run `run` flies: the perturbed inputs, with a closed-loop strategy's measurement noise on
+/// the run's own seed (mixed from the strategy's seed, `seed` and `run`; no draw from the run's
+/// stream, so the perturbations are those of [`perturbed`]).
+pub fn run_inputs(
+    scenario: &Scenario,
+    strategy: &Strategy,
+    d: &Dispersions,
+    seed: u64,
+    run: u64,
+) -> (Scenario, Strategy) {
+    let (sc, st) = perturbed(scenario, strategy, d, seed, run);
+    (sc, st.with_noise_stream(seed, run))
+}
+
 /// The scenario and strategy of run `run` (perturbations drawn in a fixed order).
 pub fn perturbed(
     scenario: &Scenario,
