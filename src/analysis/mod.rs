@@ -2,5 +2,6 @@
 
 pub mod bench;
 pub mod montecarlo;
+pub mod robust;
 pub mod sweeps;
 pub mod weather;

@@ -4,7 +4,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use zpb::analysis::{bench, montecarlo, sweeps, weather};
+use zpb::analysis::{bench, montecarlo, robust, sweeps, weather};
 use zpb::config::mission::Mission;
 use zpb::output::files::{
     write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan,
@@ -266,6 +266,9 @@ fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, ou
 
 fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<()> {
     let mission = load_mission(&mission)?;
+    if mission.file.robust.is_some() {
+        return robust_plan(&mission, json, out, quiet);
+    }
     let result = optimize::plan(&mission, wanted(quiet))?;
     if let Some(dir) = &out {
         let (flight, _) = zpb::fly(&mission.scenario, &result.strategy)?;
@@ -281,6 +284,23 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
         println!("{}", serde_json::to_string(&result)?);
     } else {
         print!("{}", text::readable_plan(&mission.scenario, &result));
+    }
+    Ok(())
+}
+
+fn robust_plan(mission: &Mission, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<()> {
+    let result = robust::plan(mission, wanted(quiet))?;
+    if let Some(dir) = &out {
+        let (flight, _) = zpb::fly(&mission.scenario, &result.plan.strategy)?;
+        write_plan(dir, mission, &result.plan, &flight)?;
+        write_file(dir, "plan.json", &(serde_json::to_string_pretty(&result)? + "\n"))?;
+        let series = [Series { label: "robust plan".into(), scenario: &mission.scenario, flight: &flight }];
+        write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+    }
+    if json {
+        println!("{}", serde_json::to_string(&result)?);
+    } else {
+        print!("{}", text::readable_robust_plan(&mission.scenario, &result));
     }
     Ok(())
 }
@@ -350,6 +370,7 @@ fn montecarlo(a: MonteCarloArgs) -> Result<()> {
     }
     let strategy = match &a.strategy {
         Some(p) => Strategy::from_path(&p.to_string_lossy())?,
+        None if mission.file.robust.is_some() => robust::plan(&mission, wanted(a.quiet))?.plan.strategy,
         None => optimize::plan(&mission, wanted(a.quiet))?.strategy,
     };
     let d = mission.dispersions();

@@ -4,6 +4,7 @@ use crate::config::dispersions::Dispersions;
 use crate::config::scenario::Scenario;
 use crate::config::scenario_file::ScenarioFile;
 use crate::config::validate::{read_file, read_json, Interval, Validator};
+use crate::control::strategy::{ClosedLoop, Strategy};
 use crate::environment::airspace::{Airspace, AirspaceFile};
 use crate::error::ZpbError;
 use crate::paper::PaperMission;
@@ -134,6 +135,76 @@ pub struct MissionFile {
     /// planner).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub paper_mission: Option<PaperMission>,
+    /// A robust (closed-loop, chance-constrained) plan instead of the open-loop one (optional).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub robust: Option<Robust>,
+}
+
+/// A robust mission: a closed-loop controller whose parameters the planner chooses so that the
+/// requirements hold with the stated probabilities over the dispersions.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Robust {
+    /// The controller: its sensing and actuators are the hardware's; `free` names what is chosen.
+    pub controller: ClosedLoop,
+    pub free: RobustFree,
+    pub chance: ChanceRequirements,
+    /// Dispersed samples the planner optimises over (the same samples for every candidate).
+    pub samples: usize,
+    /// Monte Carlo seed of the planner's samples.
+    pub sample_seed: u64,
+    /// The out-of-sample check of the plan: a fresh Monte Carlo on another seed.
+    pub validation: ValidationSpec,
+}
+
+/// The controller parameters the robust planner may choose (each fixed or free).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RobustFree {
+    pub kp_kg_s_per_m_s: Decision,
+    pub ki_kg_s_per_m: Decision,
+    pub dead_band_m_s: Decision,
+    /// Target descent speed at the lowest reference row (touchdown), m/s.
+    pub touchdown_speed_m_s: Decision,
+    /// Multiplies the reference's speeds above the lowest row's (the shape of the profile kept).
+    pub reference_scale: Decision,
+}
+
+/// A requirement with the probability it must hold.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Chance {
+    /// The limit or margin (unit in the field name of its use).
+    pub value: f64,
+    /// Smallest fraction of runs in which it must hold.
+    pub probability: f64,
+}
+
+/// Probabilistic requirements. A run succeeds when it meets every deterministic requirement of
+/// `requirements` and every margin below; the mission needs P(success) ≥ `success_probability`,
+/// and each entry its own probability.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChanceRequirements {
+    pub success_probability: f64,
+    /// Touchdown speed limit, m/s.
+    pub touchdown_speed_m_s: Chance,
+    /// Largest probability of climbing back after the ballast drop (or not landing).
+    pub max_reascent_probability: f64,
+    /// Clearance from the airspace boundary over the whole trajectory, km.
+    pub airspace_margin_km: Chance,
+    /// Ballast left at touchdown, kg.
+    pub ballast_reserve_kg: Chance,
+    /// Time to spare before `max_flight_time_s`, s.
+    pub flight_time_margin_s: Chance,
+}
+
+/// The validation Monte Carlo.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ValidationSpec {
+    pub runs: usize,
+    pub seed: u64,
 }
 
 /// A validated mission.
@@ -177,6 +248,11 @@ impl Mission {
         check_objective(&v, &file.objective)?;
         if let Some(d) = &file.dispersions {
             d.validate(path)?;
+        }
+        if let Some(rb) = &file.robust {
+            check_robust(&v, rb, r)?;
+            Strategy::ClosedLoop(rb.controller.clone()).validate_as(path, "robust.controller.")?;
+            Strategy::ClosedLoop(rb.controller.clone()).check_for(path, &scenario)?;
         }
         Ok(Self { file, path: path.to_string(), scenario, airspace })
     }
@@ -308,6 +384,58 @@ fn check_objective(v: &Validator<'_>, o: &Objective) -> Result<(), ZpbError> {
                 "latitude must be in [-89, 89], longitude in [-180, 360)",
             ));
         }
+    }
+    Ok(())
+}
+
+fn check_robust(v: &Validator<'_>, rb: &Robust, r: &Requirements) -> Result<(), ZpbError> {
+    let f = &rb.free;
+    check_decision(v, "robust.free.kp_kg_s_per_m_s", &f.kp_kg_s_per_m_s, 0.0, 1000.0, "(kg/s)/(m/s)")?;
+    check_decision(v, "robust.free.ki_kg_s_per_m", &f.ki_kg_s_per_m, 0.0, 1000.0, "(kg/s)/m")?;
+    check_decision(v, "robust.free.dead_band_m_s", &f.dead_band_m_s, 0.0, 10.0, "m/s")?;
+    check_decision(v, "robust.free.touchdown_speed_m_s", &f.touchdown_speed_m_s, 0.0, 20.0, "m/s")?;
+    check_decision(v, "robust.free.reference_scale", &f.reference_scale, 0.01, 10.0, "")?;
+    let c = &rb.chance;
+    let p = Interval::left_open(0.0, 1.0);
+    v.range("robust.chance.success_probability", c.success_probability, p, "")?;
+    v.range("robust.chance.max_reascent_probability", c.max_reascent_probability, Interval::closed(0.0, 1.0), "")?;
+    v.positive("robust.chance.touchdown_speed_m_s.value", c.touchdown_speed_m_s.value, 50.0, "m/s")?;
+    v.range("robust.chance.airspace_margin_km.value", c.airspace_margin_km.value, Interval::closed(0.0, 1000.0), "km")?;
+    v.range(
+        "robust.chance.ballast_reserve_kg.value",
+        c.ballast_reserve_kg.value,
+        Interval::right_open(0.0, r.ballast_kg.max(f64::MIN_POSITIVE)),
+        "kg (less than the ballast carried)",
+    )?;
+    v.range(
+        "robust.chance.flight_time_margin_s.value",
+        c.flight_time_margin_s.value,
+        Interval::right_open(0.0, r.max_flight_time_s),
+        "s (less than max_flight_time_s)",
+    )?;
+    for (name, ch) in [
+        ("touchdown_speed_m_s", c.touchdown_speed_m_s),
+        ("airspace_margin_km", c.airspace_margin_km),
+        ("ballast_reserve_kg", c.ballast_reserve_kg),
+        ("flight_time_margin_s", c.flight_time_margin_s),
+    ] {
+        v.range(&format!("robust.chance.{name}.probability"), ch.probability, p, "")?;
+    }
+    v.range("robust.samples", rb.samples as f64, Interval::closed(4.0, 4096.0), "dispersed samples")?;
+    v.range("robust.validation.runs", rb.validation.runs as f64, Interval::closed(100.0, 1.0e6), "runs")?;
+    if rb.validation.seed == rb.sample_seed {
+        return Err(v.fail(
+            "robust.validation.seed",
+            rb.validation.seed,
+            "must differ from robust.sample_seed (the validation is out of sample)",
+        ));
+    }
+    if rb.controller.sensing.latency_s >= r.max_flight_time_s {
+        return Err(v.fail(
+            "robust.controller.sensing.latency_s",
+            rb.controller.sensing.latency_s,
+            format!("must be shorter than max_flight_time_s = {} s", r.max_flight_time_s),
+        ));
     }
     Ok(())
 }

@@ -21,6 +21,16 @@ impl Strategy {
         Ok(s)
     }
 
+    /// Validates a strategy embedded in another file: field names in messages start with `prefix`.
+    pub fn validate_as(&self, path: &str, prefix: &str) -> Result<(), ZpbError> {
+        self.validate(path).map_err(|e| match e {
+            ZpbError::Invalid { path, field, value, rule } => {
+                ZpbError::Invalid { path, field: format!("{prefix}{field}"), value, rule }
+            }
+            e => e,
+        })
+    }
+
     /// Checks what a strategy needs from the scenario it flies: a closed-loop latency shorter than
     /// the scenario's time limit, and a parachute when it can cut down. `path` names the strategy.
     pub fn check_for(&self, path: &str, scenario: &crate::config::scenario::Scenario) -> Result<(), ZpbError> {

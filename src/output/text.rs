@@ -160,3 +160,38 @@ pub fn readable_ballast_rate(a: &BallastRateAnswer) -> String {
     let _ = writeln!(o, "simulations {}", a.evaluations);
     o
 }
+
+/// A robust plan as text: the plan, then its validation.
+pub fn readable_robust_plan(scenario: &Scenario, r: &crate::analysis::robust::RobustPlan) -> String {
+    let mut o = readable_plan(scenario, &r.plan);
+    let v = &r.validation;
+    let _ = writeln!(o, "in sample   success {:.3} on the planner's samples", r.in_sample_success_probability);
+    o.push_str(&readable_validation(v));
+    o
+}
+
+/// The validation Monte Carlo of a robust plan as text.
+pub fn readable_validation(v: &crate::analysis::robust::Validation) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "validation  {} fresh runs, seed {}: P(success) {:.4} (95 % CI {:.4}–{:.4}, required {}), P(re-ascent) {:.4}, P(inside airspace) {:.4}",
+        v.runs, v.seed, v.success_probability, v.ci95[0], v.ci95[1], v.chance.required_success_probability, v.p_reascent, v.p_inside_airspace
+    );
+    if let Some(p) = v.landing_speed_m_s {
+        let _ = writeln!(o, "            landing speed 5/50/95 %: {:.3} / {:.3} / {:.3} m/s", p.p5, p.p50, p.p95);
+    }
+    for c in &v.chance.requirements {
+        let _ = writeln!(
+            o,
+            "  {:<24} at {:>8.3}: probability {:.4} (required {} {}) {}",
+            c.name,
+            c.value,
+            c.probability,
+            if c.name == "reascent" { "<=" } else { ">=" },
+            c.required,
+            if c.satisfied { "ok" } else { "MISSED" }
+        );
+    }
+    o
+}

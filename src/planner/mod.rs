@@ -5,5 +5,6 @@
 pub mod assess;
 pub mod ballast_rate;
 pub mod calibrate;
+pub mod chance;
 pub mod optimize;
 pub mod subproblem;

@@ -7,6 +7,7 @@ use crate::config::mission::Mission;
 use crate::control::strategy::Strategy;
 use crate::error::ZpbError;
 use crate::planner::assess::{assess, RequirementKind};
+use crate::planner::chance::{judge, ChanceReport, RunJudgement};
 use crate::progress::{Counter, Observer};
 use crate::sim::flight::{simulate, FlightOutcome, SimOptions};
 use crate::sim::summary::Summary;
@@ -27,6 +28,12 @@ pub struct RunResult {
     pub airspace_clearance_km: f64,
     pub feasible: bool,
     pub cost: f64,
+    /// Climbed back after the ballast drop, or never landed.
+    pub reascent: bool,
+    /// Every requirement met, with the margins of a robust mission's chance requirements.
+    pub success: bool,
+    #[serde(skip)]
+    pub judgement: Option<RunJudgement>,
 }
 
 /// Flies run `run` and judges it against the mission.
@@ -41,6 +48,7 @@ pub fn run_one(
     let flight = simulate(&sc.setup, &st, &SimOptions::default())?;
     let summary = Summary::new(&sc.setup, &flight)?;
     let a = assess(mission, &flight, summary.clone());
+    let j = judge(mission, &flight, &a);
     let clearance = a.requirement(RequirementKind::AirspaceClearanceKm).value;
     Ok((
         RunResult {
@@ -54,6 +62,9 @@ pub fn run_one(
             airspace_clearance_km: clearance,
             feasible: a.feasible,
             cost: a.cost(),
+            reascent: j.reascent,
+            success: j.success,
+            judgement: Some(j),
         },
         summary,
     ))
@@ -78,6 +89,9 @@ pub struct Report {
     pub ballast_left_kg: Option<Percentiles>,
     /// The five runs with the highest mission cost; replay one with `--replay RUN --seed SEED`.
     pub worst_runs: Vec<RunResult>,
+    /// A robust mission's chance requirements over these runs (absent for other missions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chance: Option<ChanceReport>,
     #[serde(skip)]
     pub results: Vec<RunResult>,
 }
@@ -126,6 +140,11 @@ pub fn run(
         flight_time_s: percentiles(results.iter().map(|r| r.flight_time_s)),
         ballast_left_kg: percentiles(results.iter().map(|r| r.ballast_left_kg)),
         worst_runs: worst,
+        chance: mission
+            .file
+            .robust
+            .as_ref()
+            .map(|rb| ChanceReport::new(&rb.chance, &results.iter().filter_map(|r| r.judgement).collect::<Vec<_>>())),
         results,
     })
 }

@@ -1,0 +1,297 @@
+//! The robust planner: Nelder–Mead over the closed-loop controller's free parameters, each candidate
+//! flown over the same N dispersed samples (common random numbers), then validated out of sample by a
+//! fresh Monte Carlo on another seed. `feasible` comes from the validation, never from the samples
+//! the plan was tuned on.
+//!
+//! The in-sample cost of a candidate is the mean over the samples of
+//! `1[run fails] + 0.3 max(0, v_touchdown/v_limit − 0.8) + 0.3 min(max(0, 0.5 − v_min)/0.5, 1) +
+//! 0.01 ballast_used/ballast_carried`, with v_min the slowest descent speed after the drop began:
+//! the failure fraction, plus graded terms that give Nelder–Mead a slope where the fraction is flat
+//! (touchdown within 80 % of the limit; a descent that never slows below 0.5 m/s, the margin from
+//! climbing back; ballast spent). The weights keep the graded terms at the size of a failed sample
+//! or less; they were set once, not tuned to a result.
+
+use crate::analysis::montecarlo::{self, run_inputs, Percentiles};
+use crate::config::mission::{Decision, Mission, Robust};
+use crate::control::strategy::{ClosedLoop, Strategy};
+use crate::error::ZpbError;
+use crate::planner::assess::assess;
+use crate::planner::chance::{judge, ChanceReport};
+use crate::planner::optimize::{PlanResult, Termination};
+use crate::progress::{Counter, Observer};
+use crate::sim::flight::{simulate, SimOptions};
+use crate::sim::summary::Summary;
+use argmin::core::{CostFunction, Executor, TerminationReason, TerminationStatus};
+use argmin::solver::neldermead::NelderMead;
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+use std::sync::Mutex;
+
+/// Nelder–Mead iterations of the robust planner.
+const MAX_ITERS: u64 = 40;
+
+/// The out-of-sample check of a robust plan.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Validation {
+    pub runs: usize,
+    pub seed: u64,
+    pub success_probability: f64,
+    /// Wilson 95 % interval of the success probability.
+    pub ci95: [f64; 2],
+    pub p_reascent: f64,
+    pub p_inside_airspace: f64,
+    pub landing_speed_m_s: Option<Percentiles>,
+    /// Every chance requirement against its probability.
+    pub chance: ChanceReport,
+}
+
+/// A robust plan: the planner's answer (its `feasible` is the validation's) and the validation.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RobustPlan {
+    #[serde(flatten)]
+    pub plan: PlanResult,
+    /// The in-sample success fraction of the chosen controller on the planner's N samples.
+    pub in_sample_success_probability: f64,
+    pub validation: Validation,
+}
+
+/// The free parameters in a fixed order: kp, ki, dead band, touchdown speed, reference scale.
+fn decisions(rb: &Robust) -> [Decision; 5] {
+    let f = &rb.free;
+    [f.kp_kg_s_per_m_s, f.ki_kg_s_per_m, f.dead_band_m_s, f.touchdown_speed_m_s, f.reference_scale]
+}
+
+/// The template's own values of the five parameters.
+fn template_values(c: &ClosedLoop) -> [f64; 5] {
+    [c.law.kp_kg_s_per_m_s, c.law.ki_kg_s_per_m, c.law.dead_band_m_s, c.reference[0][1], 1.0]
+}
+
+/// The controller with parameters `p`: the law's gains and dead band, and the reference
+/// v(z) = touchdown + scale · (v_template(z) − v_template(lowest row)).
+pub fn controller_with(template: &ClosedLoop, p: [f64; 5]) -> ClosedLoop {
+    let mut c = template.clone();
+    c.law.kp_kg_s_per_m_s = p[0];
+    c.law.ki_kg_s_per_m = p[1];
+    c.law.dead_band_m_s = p[2];
+    let v0 = template.reference[0][1];
+    c.reference = template.reference.iter().map(|r| [r[0], (p[3] + p[4] * (r[1] - v0)).max(0.0)]).collect();
+    c
+}
+
+/// The slowest descent speed (positive down) on the recorded samples after the ballast drop began,
+/// m/s (negative: it climbed); 0 without a drop.
+fn slowest_descent_after_drop_m_s(flight: &crate::sim::flight::Flight) -> f64 {
+    flight.ballast_start_s().map_or(0.0, |t0| {
+        flight
+            .samples
+            .iter()
+            .filter(|s| s.t_s > t0)
+            .map(|s| -s.state.vertical_speed_m_s)
+            .fold(f64::INFINITY, f64::min)
+            .min(-flight.final_state.vertical_speed_m_s)
+    })
+}
+
+struct Problem<'a> {
+    mission: &'a Mission,
+    rb: &'a Robust,
+    free: Vec<usize>,
+    flights: Counter<'a>,
+    best: Mutex<Option<(f64, [f64; 5], f64)>>,
+}
+
+impl Problem<'_> {
+    fn params(&self, x: &[f64]) -> [f64; 5] {
+        let dec = decisions(self.rb);
+        let t = template_values(&self.rb.controller);
+        let mut p = [0.0; 5];
+        for i in 0..5 {
+            let [a, b] = dec[i].bounds();
+            p[i] = t[i].clamp(a, b);
+        }
+        for (&i, &xi) in self.free.iter().zip(x) {
+            let [a, b] = dec[i].bounds();
+            p[i] = a + xi.clamp(0.0, 1.0) * (b - a);
+        }
+        p
+    }
+
+    /// Mean score over the planner's samples (the same samples for every candidate) and the
+    /// in-sample success fraction.
+    fn score(&self, p: [f64; 5]) -> Result<(f64, f64), ZpbError> {
+        let strategy = Strategy::ClosedLoop(controller_with(&self.rb.controller, p));
+        let d = self.mission.dispersions();
+        let r = &self.mission.file.requirements;
+        let v_limit = self.rb.chance.touchdown_speed_m_s.value;
+        let per_run: Vec<Result<(f64, bool), ZpbError>> = (0..self.rb.samples as u64)
+            .into_par_iter()
+            .map(|k| {
+                let (sc, st) = run_inputs(&self.mission.scenario, &strategy, &d, self.rb.sample_seed, k);
+                let flight = simulate(&sc.setup, &st, &SimOptions::default())?;
+                let summary = Summary::new(&sc.setup, &flight)?;
+                let a = assess(self.mission, &flight, summary);
+                let j = judge(self.mission, &flight, &a);
+                self.flights.tick(String::new);
+                let v = if a.requirement(crate::planner::assess::RequirementKind::Landed).satisfied {
+                    a.landing_speed_m_s
+                } else {
+                    v_limit
+                };
+                let v_min = slowest_descent_after_drop_m_s(&flight);
+                let s = f64::from(u8::from(!j.success))
+                    + 0.3 * (v / v_limit - 0.8).max(0.0)
+                    + 0.3 * ((0.5 - v_min).max(0.0) / 0.5).min(1.0)
+                    + 0.01 * a.ballast_used_kg / r.ballast_kg.max(1.0);
+                Ok((s, j.success))
+            })
+            .collect();
+        let mut total = 0.0;
+        let mut wins = 0;
+        for x in per_run {
+            let (s, ok) = x?;
+            total += s;
+            wins += usize::from(ok);
+        }
+        let n = self.rb.samples as f64;
+        Ok((total / n, wins as f64 / n))
+    }
+}
+
+/// Nelder–Mead's view of the problem: x ∈ [0, 1]ⁿ scales the free parameters between their bounds.
+struct Outer<'p, 'a>(&'p Problem<'a>);
+
+impl CostFunction for Outer<'_, '_> {
+    type Param = Vec<f64>;
+    type Output = f64;
+    fn cost(&self, x: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
+        self.0.candidate(x)
+    }
+}
+
+impl Problem<'_> {
+    /// Flies one candidate over the samples and keeps the best; outside [0, 1] the clamped point's
+    /// cost plus a distance penalty (bounds in the cost).
+    fn candidate(&self, x: &[f64]) -> Result<f64, argmin::core::Error> {
+        let outside: f64 = x.iter().map(|v| (v - v.clamp(0.0, 1.0)).abs()).sum();
+        let p = self.params(x);
+        let (cost, success) = self.score(p)?;
+        let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
+        if best.as_ref().is_none_or(|b| cost < b.0) {
+            *best = Some((cost, p, success));
+        }
+        Ok(cost + 10.0 * outside)
+    }
+}
+
+/// Plans a robust mission: the controller parameters by Nelder–Mead over the samples, then the
+/// validation Monte Carlo.
+pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<RobustPlan, ZpbError> {
+    let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };
+    let rb = mission.file.robust.as_ref().ok_or_else(|| fail("the mission has no `robust` block".into()))?;
+    let dec = decisions(rb);
+    let free: Vec<usize> = (0..5).filter(|&i| dec[i].is_free()).collect();
+    let problem = Problem {
+        mission,
+        rb,
+        free: free.clone(),
+        flights: Counter::new(progress, "robust plan flights", None, 32),
+        best: Mutex::new(None),
+    };
+    let (mut iterations, mut termination) = (0, Termination::RatesOnly);
+    // The template's own values, scaled into [0, 1] (the simplex starts there).
+    let t = template_values(&rb.controller);
+    let x0: Vec<f64> = free
+        .iter()
+        .map(|&i| {
+            let [a, b] = dec[i].bounds();
+            ((t[i] - a) / (b - a)).clamp(0.0, 1.0)
+        })
+        .collect();
+    if free.is_empty() {
+        problem.candidate(&x0).map_err(|e| match e.downcast::<ZpbError>() {
+            Ok(z) => z,
+            Err(e) => fail(format!("{e}")),
+        })?;
+    } else {
+        let mut simplex = vec![x0.clone()];
+        for k in 0..free.len() {
+            let mut v = x0.clone();
+            v[k] = if v[k] > 0.7 { v[k] - 0.25 } else { v[k] + 0.25 };
+            simplex.push(v);
+        }
+        let solver = NelderMead::new(simplex)
+            .with_sd_tolerance(1e-3)
+            .map_err(|e| fail(format!("optimiser setup failed: {e}")))?;
+        let res = Executor::new(Outer(&problem), solver).configure(|s| s.max_iters(MAX_ITERS)).run().map_err(|e| {
+            match e.downcast::<ZpbError>() {
+                Ok(z) => z,
+                Err(e) => fail(format!("optimiser failed: {e}")),
+            }
+        })?;
+        iterations = res.state().iter;
+        termination = match &res.state().termination_status {
+            TerminationStatus::Terminated(TerminationReason::MaxItersReached) => Termination::MaxIterations,
+            TerminationStatus::Terminated(TerminationReason::SolverConverged) => Termination::Converged,
+            other => Termination::Other(format!("{other:?}")),
+        };
+    }
+    let evaluations = problem.flights.count();
+    drop(problem.flights);
+    let (objective, p, in_sample) = problem
+        .best
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .ok_or_else(|| fail("no candidate was flown".into()))?;
+    let strategy = Strategy::ClosedLoop(controller_with(&rb.controller, p));
+
+    // Out of sample: a fresh Monte Carlo on the validation seed.
+    let d = mission.dispersions();
+    let report = montecarlo::run(mission, &strategy, &d, rb.validation.runs, rb.validation.seed, progress)?;
+    let chance = report.chance.clone().ok_or_else(|| fail("the validation has no chance report".into()))?;
+    let validation = Validation {
+        runs: report.runs,
+        seed: report.seed,
+        success_probability: chance.success_probability,
+        ci95: chance.ci95,
+        p_reascent: chance.p_reascent,
+        p_inside_airspace: report.probability_inside_airspace,
+        landing_speed_m_s: report.landing_speed_m_s,
+        chance: chance.clone(),
+    };
+
+    // The nominal flight (no dispersion; the strategy's own noise seed).
+    let setup = &mission.scenario.setup;
+    let flight = simulate(setup, &strategy, &SimOptions::default())?;
+    let summary = Summary::new(setup, &flight)?;
+    let a = assess(mission, &flight, summary);
+    let mut binding: Vec<String> = Vec::new();
+    if chance.success_probability < chance.required_success_probability {
+        binding.push(format!(
+            "success_probability (required {}, validated {:.4})",
+            chance.required_success_probability, chance.success_probability
+        ));
+    }
+    binding.extend(
+        chance
+            .requirements
+            .iter()
+            .filter(|r| !r.satisfied)
+            .map(|r| format!("{} at {} (required {}, validated {:.4})", r.name, r.value, r.required, r.probability)),
+    );
+    Ok(RobustPlan {
+        plan: PlanResult {
+            mission: mission.file.name.clone(),
+            strategy,
+            summary: a.summary.clone(),
+            requirements: a.requirements.clone(),
+            feasible: chance.satisfied,
+            binding,
+            objective,
+            iterations,
+            evaluations,
+            termination,
+        },
+        in_sample_success_probability: in_sample,
+        validation,
+    })
+}

@@ -1,0 +1,172 @@
+//! Probabilistic requirements: whether one dispersed run succeeds (every requirement of the mission
+//! and every margin of its `robust.chance` block), and the chance report over many runs with the
+//! Wilson interval of the success probability.
+
+use crate::config::mission::{ChanceRequirements, Mission};
+use crate::planner::assess::{climbs_back, Assessment, RequirementKind};
+use crate::sim::flight::Flight;
+use serde::{Deserialize, Serialize};
+
+/// What the chance requirements need from one run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RunJudgement {
+    /// Every requirement and every margin met.
+    pub success: bool,
+    /// Climbed back after the ballast drop, or never landed (the one re-ascent definition,
+    /// [`climbs_back`]).
+    pub reascent: bool,
+    pub touchdown_ok: bool,
+    pub airspace_ok: bool,
+    pub reserve_ok: bool,
+    pub time_ok: bool,
+}
+
+/// Judges a run: with `chance` the margins are added to the mission's requirements, without it
+/// success is the mission's own feasibility.
+pub fn judge(mission: &Mission, flight: &Flight, a: &Assessment) -> RunJudgement {
+    let reascent = climbs_back(flight);
+    let r = &mission.file.requirements;
+    let clearance = a.requirement(RequirementKind::AirspaceClearanceKm).value;
+    let landed = a.requirement(RequirementKind::Landed).satisfied;
+    let ballast_left = r.ballast_kg - a.ballast_used_kg;
+    match mission.file.robust.as_ref().map(|rb| rb.chance) {
+        None => RunJudgement {
+            success: a.feasible,
+            reascent,
+            touchdown_ok: a.requirement(RequirementKind::MaxLandingSpeedMS).satisfied,
+            airspace_ok: clearance >= 0.0,
+            reserve_ok: a.requirement(RequirementKind::BallastLeftUntilTouchdownS).satisfied,
+            time_ok: a.requirement(RequirementKind::MaxFlightTimeS).satisfied,
+        },
+        Some(c) => {
+            let touchdown_ok = landed && a.landing_speed_m_s <= c.touchdown_speed_m_s.value;
+            let airspace_ok = clearance >= c.airspace_margin_km.value;
+            let reserve_ok = ballast_left >= c.ballast_reserve_kg.value;
+            let time_ok = flight.final_time_s <= r.max_flight_time_s - c.flight_time_margin_s.value;
+            RunJudgement {
+                success: a.feasible && touchdown_ok && airspace_ok && reserve_ok && time_ok,
+                reascent,
+                touchdown_ok,
+                airspace_ok,
+                reserve_ok,
+                time_ok,
+            }
+        }
+    }
+}
+
+/// One probabilistic requirement over the runs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChanceResult {
+    pub name: String,
+    /// The limit or margin it is judged at.
+    pub value: f64,
+    /// Fraction of runs in which it held (for `reascent`: in which the balloon climbed back).
+    pub probability: f64,
+    /// The fraction required (for `reascent`: the largest allowed).
+    pub required: f64,
+    pub satisfied: bool,
+}
+
+/// Wilson score interval of a binomial proportion at 95 % (z = 1.959964).
+pub fn wilson95(successes: usize, n: usize) -> [f64; 2] {
+    if n == 0 {
+        return [0.0, 1.0];
+    }
+    let z = 1.959_964;
+    let (nf, p) = (n as f64, successes as f64 / n as f64);
+    let denom = 1.0 + z * z / nf;
+    let centre = (p + z * z / (2.0 * nf)) / denom;
+    let half = z * (p * (1.0 - p) / nf + z * z / (4.0 * nf * nf)).sqrt() / denom;
+    [(centre - half).max(0.0), (centre + half).min(1.0)]
+}
+
+/// The chance requirements over judged runs: success probability with its Wilson interval, and each
+/// entry against its own probability.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct ChanceReport {
+    pub runs: usize,
+    pub success_probability: f64,
+    pub ci95: [f64; 2],
+    pub required_success_probability: f64,
+    pub p_reascent: f64,
+    pub requirements: Vec<ChanceResult>,
+    /// Success and every entry met.
+    pub satisfied: bool,
+}
+
+impl ChanceReport {
+    pub fn new(c: &ChanceRequirements, runs: &[RunJudgement]) -> Self {
+        let n = runs.len();
+        let frac = |f: &dyn Fn(&RunJudgement) -> bool| runs.iter().filter(|r| f(r)).count() as f64 / n.max(1) as f64;
+        let wins = runs.iter().filter(|r| r.success).count();
+        let p_success = wins as f64 / n.max(1) as f64;
+        let p_reascent = frac(&|r| r.reascent);
+        let at_least = |name: &str, value: f64, p: f64, required: f64| ChanceResult {
+            name: name.to_string(),
+            value,
+            probability: p,
+            required,
+            satisfied: p >= required,
+        };
+        let requirements = vec![
+            at_least(
+                "touchdown_speed_m_s",
+                c.touchdown_speed_m_s.value,
+                frac(&|r| r.touchdown_ok),
+                c.touchdown_speed_m_s.probability,
+            ),
+            ChanceResult {
+                name: "reascent".into(),
+                value: 1.0,
+                probability: p_reascent,
+                required: c.max_reascent_probability,
+                satisfied: p_reascent <= c.max_reascent_probability,
+            },
+            at_least(
+                "airspace_margin_km",
+                c.airspace_margin_km.value,
+                frac(&|r| r.airspace_ok),
+                c.airspace_margin_km.probability,
+            ),
+            at_least(
+                "ballast_reserve_kg",
+                c.ballast_reserve_kg.value,
+                frac(&|r| r.reserve_ok),
+                c.ballast_reserve_kg.probability,
+            ),
+            at_least(
+                "flight_time_margin_s",
+                c.flight_time_margin_s.value,
+                frac(&|r| r.time_ok),
+                c.flight_time_margin_s.probability,
+            ),
+        ];
+        let satisfied = p_success >= c.success_probability && requirements.iter().all(|r| r.satisfied);
+        Self {
+            runs: n,
+            success_probability: p_success,
+            ci95: wilson95(wins, n),
+            required_success_probability: c.success_probability,
+            p_reascent,
+            requirements,
+            satisfied,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wilson95;
+
+    #[test]
+    fn wilson_interval_matches_a_hand_computation() {
+        // 95 of 100, z = 1.96: centre (0.95 + 1.9208/100)/1.038416 = 0.93335; half-width
+        // 1.96 sqrt(0.0475/100 + 3.8416/40000)/1.038416 = 0.04512 → [0.8882, 0.9785].
+        let [lo, hi] = wilson95(95, 100);
+        assert!((lo - 0.8882).abs() < 2e-4 && (hi - 0.9785).abs() < 2e-4, "[{lo}, {hi}]");
+        // All successes: the upper end is 1, the lower n/(n + z²) = 1000/1003.84 = 0.99617.
+        let [lo, hi] = wilson95(1000, 1000);
+        assert!((lo - 0.99617).abs() < 1e-4 && hi == 1.0);
+    }
+}
