@@ -1,0 +1,92 @@
+//! The robust planner on synthetic missions with known answers, its determinism across thread
+//! counts, and the Monte Carlo reproducing its validation.
+
+use std::path::Path;
+use zpb::analysis::{montecarlo, robust};
+use zpb::config::mission::{Mission, MissionFile};
+use zpb::progress::Quiet;
+
+const ROBUST_A: &str = include_str!("../strategies/mission-a-robust.json");
+
+/// Mission A robust with no dispersion and no sensor noise (every sample is the nominal flight), few
+/// samples and a short validation; `edit` changes the JSON further.
+fn synthetic(edit: impl FnOnce(&mut serde_json::Value)) -> Mission {
+    let mut j: serde_json::Value = serde_json::from_str(ROBUST_A).unwrap();
+    let zero = serde_json::json!({
+        "helium_mass_sd_kg": 0.0, "launch_delay_sd_s": 0.0, "wind_speed_scale_sd": 0.0,
+        "wind_direction_sd_deg": 0.0, "wind_band_speed_sd": 0.0, "wind_band_direction_sd_deg": 0.0,
+        "drag_scale_sd": 0.0, "solar_absorptivity_sd": 0.0, "ir_emissivity_sd": 0.0,
+        "valve_coefficient_sd": 0.0, "ballast_rate_sd": 0.0
+    });
+    j["dispersions"] = zero;
+    let rb = &mut j["robust"];
+    rb["controller"]["sensing"]["vertical_speed_noise_m_s"] = 0.0.into();
+    rb["controller"]["sensing"]["altitude_noise_m"] = 0.0.into();
+    rb["samples"] = 4.into();
+    rb["validation"]["runs"] = 100.into();
+    edit(&mut j);
+    let file: MissionFile = serde_json::from_value(j).unwrap();
+    Mission::from_file("synthetic.json", file, Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies"))).unwrap()
+}
+
+#[test]
+fn the_planner_moves_a_failing_reference_to_a_soft_touchdown() {
+    // Known answer: without dispersion every run is the nominal flight, so P(success) is 0 or 1. A
+    // reference from 12 m/s at 10 km to 6 m/s at the ground (twice the 3 m/s limit) fails; the planner
+    // may choose the touchdown reference in [1, 6] m/s (only that is free) and must find one that
+    // lands under 3 m/s, which makes the validated probability exactly 1.
+    let m = synthetic(|j| {
+        let rb = &mut j["robust"];
+        rb["controller"]["reference"] = serde_json::json!([[0, 6.0], [10000, 12.0]]);
+        rb["free"] = serde_json::json!({
+            "kp_kg_s_per_m_s": {"fixed": 0.5}, "ki_kg_s_per_m": {"fixed": 0.0}, "dead_band_m_s": {"fixed": 0.1},
+            "touchdown_speed_m_s": {"free": [1.0, 6.0]}, "reference_scale": {"fixed": 1.0}
+        });
+    });
+    let start = zpb::fly(&m.scenario, &zpb::Strategy::ClosedLoop(m.file.robust.as_ref().unwrap().controller.clone()))
+        .unwrap()
+        .1;
+    assert!(start.landing_speed_m_s.unwrap() > 3.0, "the template must fail: {:?}", start.landing_speed_m_s);
+    let r = robust::plan(&m, &Quiet).unwrap();
+    assert!(r.plan.feasible, "{:?}", r.plan.binding);
+    assert_eq!(r.validation.success_probability, 1.0);
+    assert!(r.plan.summary.landing_speed_m_s.unwrap() <= 3.0);
+    // Wilson interval for 100 of 100: lower end 100/(100 + 1.96²) = 0.9630.
+    assert!((r.validation.ci95[0] - 0.9630).abs() < 1e-3 && r.validation.ci95[1] == 1.0);
+}
+
+#[test]
+fn an_unreachable_target_is_reported_infeasible() {
+    // Known answer: every touchdown reference allowed (5–6 m/s) lands well above the 3 m/s limit.
+    let m = synthetic(|j| {
+        let rb = &mut j["robust"];
+        rb["controller"]["reference"] = serde_json::json!([[0, 6.0], [10000, 12.0]]);
+        rb["free"] = serde_json::json!({
+            "kp_kg_s_per_m_s": {"fixed": 0.5}, "ki_kg_s_per_m": {"fixed": 0.0}, "dead_band_m_s": {"fixed": 0.1},
+            "touchdown_speed_m_s": {"free": [5.0, 6.0]}, "reference_scale": {"fixed": 1.0}
+        });
+    });
+    let r = robust::plan(&m, &Quiet).unwrap();
+    assert!(!r.plan.feasible);
+    assert_eq!(r.validation.success_probability, 0.0);
+    assert!(r.plan.binding.iter().any(|b| b.starts_with("success_probability")), "{:?}", r.plan.binding);
+}
+
+#[test]
+fn the_plan_is_the_same_on_one_and_two_threads_and_the_monte_carlo_reproduces_its_validation() {
+    // With the mission's own dispersions and noise, few samples.
+    let mut j: serde_json::Value = serde_json::from_str(ROBUST_A).unwrap();
+    j["robust"]["samples"] = 8.into();
+    j["robust"]["validation"]["runs"] = 200.into();
+    let file: MissionFile = serde_json::from_value(j).unwrap();
+    let m = Mission::from_file("a.json", file, Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies"))).unwrap();
+    let on = |n: usize| {
+        rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap().install(|| robust::plan(&m, &Quiet).unwrap())
+    };
+    let (one, two) = (on(1), on(2));
+    assert_eq!(one, two);
+    let v = &one.validation;
+    let report = montecarlo::run(&m, &one.plan.strategy, &m.dispersions(), v.runs, v.seed, &Quiet).unwrap();
+    assert_eq!(report.chance.as_ref(), Some(&v.chance));
+    assert_eq!(report.probability_inside_airspace, v.p_inside_airspace);
+}
