@@ -81,3 +81,30 @@ fn dispersions_are_validated() {
         .to_string()
         .contains("unknown field `gusts`"));
 }
+
+#[test]
+fn outcome_clusters_partition_the_runs_and_the_map_carries_them() {
+    // Mission A's paper strategy at 1.05 kg/s (2.6 % above the 1.023 threshold): under dispersion some
+    // runs climb back, some land directly. Every run belongs to exactly one cluster, and a cluster's
+    // members are exactly the runs with its flags (re-ascent ⇔ `reascent`).
+    let m = mission_a();
+    let s = Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: 1.05 };
+    let r = montecarlo::run(&m, &s, &Dispersions::default(), 40, 3, &zpb::progress::Quiet).unwrap();
+    let total: usize = r.clusters.iter().map(|c| c.runs).sum();
+    assert_eq!(total, 40);
+    let p: f64 = r.clusters.iter().map(|c| c.probability).sum();
+    assert!((p - 1.0).abs() < 1e-12);
+    let count = |k: montecarlo::ClusterKind| r.clusters.iter().find(|c| c.kind == k).unwrap().runs;
+    let climbed = r.results.iter().filter(|x| x.reascent).count();
+    assert_eq!(count(montecarlo::ClusterKind::Reascent), climbed);
+    assert!(climbed > 0 && climbed < 40, "{climbed} of 40 climbed back: not a mixed case");
+    let dir = std::env::temp_dir().join(format!("zpb-clusters-{}", std::process::id()));
+    zpb::output::files::write_montecarlo(&dir, &r).unwrap();
+    let g: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("landings.geojson")).unwrap()).unwrap();
+    let first = &g["features"][0]["properties"];
+    for key in ["outcome", "cluster", "feasible", "success", "flight_time_s"] {
+        assert!(!first[key].is_null(), "landings.geojson lacks {key}: {first}");
+    }
+    std::fs::remove_dir_all(&dir).ok();
+}

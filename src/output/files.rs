@@ -1,7 +1,7 @@
 //! Files written by `--out DIR`: flight files (`summary.json`, `trajectory.csv`, `trajectory.geojson`),
 //! plans, Monte Carlo reports, and the pictures and maps beside them. Every file is written atomically.
 
-use crate::analysis::montecarlo::Report;
+use crate::analysis::montecarlo::{ClusterKind, Report};
 use crate::config::mission::Mission;
 use crate::config::scenario::Scenario;
 use crate::environment::airspace::Airspace;
@@ -131,7 +131,7 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
         .results
         .iter()
         .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
-        .map(|(x, la, lo)| serde_json::json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
+        .map(|(x, la, lo)| serde_json::json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1)}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
         .collect();
     if let Some(f) = &r.footprint {
         features.push(serde_json::json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": f.radius95_km}, "geometry": {"type": "Point", "coordinates": [round(f.mean_lon_deg, 6), round(f.mean_lat_deg, 6)]}}));
@@ -165,7 +165,7 @@ pub fn write_montecarlo_pictures(
     nominal: &Series<'_>,
     airspace: Option<&Airspace>,
 ) -> Result<Vec<PathBuf>, ZpbError> {
-    let mut files = vec![plots::landing_scatter(dir, r)?];
+    let mut files = vec![plots::landing_scatter(dir, r, airspace)?];
     write_file(
         dir,
         "footprint.kml",

@@ -1,7 +1,7 @@
 //! SVG plots (plotters) of flights against time and of ground tracks, the Monte Carlo landing
 //! scatter and the ballast-rate chart.
 
-use crate::analysis::montecarlo::{Ellipse, Report};
+use crate::analysis::montecarlo::{ClusterKind, Ellipse, Report};
 use crate::analysis::sweeps::{Cell, Table};
 use crate::environment::airspace::{Airspace, LocalPlane};
 use crate::error::ZpbError;
@@ -248,25 +248,39 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
     Ok(svg)
 }
 
-/// The Monte Carlo landing scatter (km east/north of the mean landing point) with its 1σ and 2σ
-/// ellipses.
-pub fn landing_scatter(dir: &Path, r: &Report) -> Result<PathBuf, ZpbError> {
+/// The Monte Carlo landing scatter (km east/north of the mean landing point), coloured by outcome
+/// cluster (direct landing, re-ascent, cut-down), with the 1σ and 2σ ellipses of all landings, each
+/// cluster's own 2σ ellipse, and the airspace boundary.
+pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> Result<PathBuf, ZpbError> {
     let name = "landing_scatter.svg";
     let Some(f) = &r.footprint else { return Err(plot_error("fewer than two landings", name)) };
     let plane = LocalPlane::new(f.mean_lat_deg, f.mean_lon_deg);
-    let pts: Vec<(f64, f64)> = r
-        .results
-        .iter()
-        .filter_map(|x| Some(plane.project(x.landing_lat_deg?, x.landing_lon_deg?)))
-        .map(|p| (p[0], p[1]))
-        .collect();
+    let pts_of = |kind: ClusterKind| -> Vec<(f64, f64)> {
+        r.results
+            .iter()
+            .filter(|x| ClusterKind::of(x) == kind)
+            .filter_map(|x| Some(plane.project(x.landing_lat_deg?, x.landing_lon_deg?)))
+            .map(|p| (p[0], p[1]))
+            .collect()
+    };
+    let clusters: Vec<(ClusterKind, Vec<(f64, f64)>)> = ClusterKind::ALL.iter().map(|&k| (k, pts_of(k))).collect();
+    let boundary: Vec<(f64, f64)> = airspace
+        .map(|a| a.boundary().into_iter().map(|(la, lo)| plane.project(la, lo)).map(|p| (p[0], p[1])).collect())
+        .unwrap_or_default();
     let e1 = points_of(&f.sigma1, 0.0, 0.0);
     let e2 = points_of(&f.sigma2, 0.0, 0.0);
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (700, 700)).into_drawing_area();
         root.fill(&WHITE).map_err(|e| plot_error(e, name))?;
-        let half = pts.iter().chain(&e2).map(|p| p.0.abs().max(p.1.abs())).fold(1.0, f64::max) * 1.08;
+        let half = clusters
+            .iter()
+            .flat_map(|c| c.1.iter())
+            .chain(&e2)
+            .chain(&boundary)
+            .map(|p| p.0.abs().max(p.1.abs()))
+            .fold(1.0, f64::max)
+            * 1.08;
         let title = format!("Landing scatter — {} runs, seed {}", r.runs, r.seed);
         let mut chart = axes(
             &root,
@@ -277,20 +291,44 @@ pub fn landing_scatter(dir: &Path, r: &Report) -> Result<PathBuf, ZpbError> {
             60,
         )
         .map_err(|e| plot_error(e, name))?;
-        chart
-            .draw_series(pts.iter().map(|p| Circle::new(*p, 2, COLOURS[0].mix(0.5).filled())))
-            .map_err(|e| plot_error(e, name))?
-            .label("landing")
-            .legend(|(x, y)| Circle::new((x + 10, y), 3, COLOURS[0].filled()));
+        if !boundary.is_empty() {
+            let grey = RGBColor(120, 120, 120);
+            chart
+                .draw_series(LineSeries::new(boundary.clone(), grey.stroke_width(2)))
+                .map_err(|e| plot_error(e, name))?
+                .label("airspace")
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2)));
+        }
+        // Cluster colours: direct landings blue, re-ascents red, cut-downs green.
+        let colour = |k: ClusterKind| match k {
+            ClusterKind::DirectLanding => COLOURS[0],
+            ClusterKind::Reascent => RGBColor(214, 39, 40),
+            ClusterKind::Terminated => RGBColor(44, 160, 44),
+        };
+        for (kind, pts) in clusters.iter().filter(|c| !c.1.is_empty()) {
+            let c = colour(*kind);
+            let share = r.clusters.iter().find(|x| x.kind == *kind).map_or(0.0, |x| x.probability);
+            chart
+                .draw_series(pts.iter().map(|p| Circle::new(*p, 2, c.mix(0.6).filled())))
+                .map_err(|e| plot_error(e, name))?
+                .label(format!("{} ({:.1} %)", kind.as_str().replace('_', " "), 100.0 * share))
+                .legend(move |(x, y)| Circle::new((x + 10, y), 3, c.filled()));
+            if let Some(fp) = r.clusters.iter().find(|x| x.kind == *kind).and_then(|x| x.footprint.as_ref()) {
+                let o = plane.project(fp.mean_lat_deg, fp.mean_lon_deg);
+                chart
+                    .draw_series(LineSeries::new(points_of(&fp.sigma2, o[0], o[1]), c.stroke_width(1)))
+                    .map_err(|e| plot_error(e, name))?;
+            }
+        }
         chart
             .draw_series(LineSeries::new(e1, COLOURS[1].stroke_width(2)))
             .map_err(|e| plot_error(e, name))?
-            .label("1σ ellipse")
+            .label("1σ ellipse (all)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[1].stroke_width(2)));
         chart
             .draw_series(LineSeries::new(e2, COLOURS[2].stroke_width(2)))
             .map_err(|e| plot_error(e, name))?
-            .label("2σ ellipse")
+            .label("2σ ellipse (all; thin: per cluster)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[2].stroke_width(2)));
         draw_legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| plot_error(e, name))?;
         root.present().map_err(|e| plot_error(e, name))?;

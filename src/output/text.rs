@@ -84,6 +84,29 @@ pub fn readable_montecarlo(r: &Report) -> String {
         100.0 * r.probability_inside_airspace,
         100.0 * r.probability_feasible
     );
+    for c in &r.clusters {
+        let where_ = c.footprint.as_ref().map_or(String::new(), |f| {
+            format!(
+                ": mean {:.4}°, {:.4}°, 2σ ellipse {:.2} × {:.2} km",
+                f.mean_lat_deg, f.mean_lon_deg, f.sigma2.semi_major_km, f.sigma2.semi_minor_km
+            )
+        });
+        let _ = writeln!(
+            o,
+            "cluster     {:<15} {:>5.1} % ({} runs){where_}",
+            c.kind.as_str(),
+            100.0 * c.probability,
+            c.runs
+        );
+    }
+    if let Some(c) = &r.chance {
+        let _ = writeln!(
+            o,
+            "chance      P(success) {:.4} (95 % CI {:.4}–{:.4}, required {}), P(re-ascent) {:.4}",
+            c.success_probability, c.ci95[0], c.ci95[1], c.required_success_probability, c.p_reascent
+        );
+        o.push_str(&chance_lines(c));
+    }
     let _ = writeln!(o, "landing     5/50/95 %: {}", pct(&r.landing_speed_m_s, 1.0, "m/s"));
     let _ = writeln!(o, "flight      5/50/95 %: {}", pct(&r.flight_time_s, 1.0 / 3600.0, "h"));
     let _ = writeln!(o, "ballast     left 5/50/95 %: {}", pct(&r.ballast_left_kg, 1.0, "kg"));
@@ -181,16 +204,23 @@ pub fn readable_validation(v: &crate::analysis::robust::Validation) -> String {
     if let Some(p) = v.landing_speed_m_s {
         let _ = writeln!(o, "            landing speed 5/50/95 %: {:.3} / {:.3} / {:.3} m/s", p.p5, p.p50, p.p95);
     }
-    for c in &v.chance.requirements {
+    o.push_str(&chance_lines(&v.chance));
+    o
+}
+
+/// One line per chance requirement.
+fn chance_lines(c: &crate::planner::chance::ChanceReport) -> String {
+    let mut o = String::new();
+    for q in &c.requirements {
         let _ = writeln!(
             o,
             "  {:<24} at {:>8.3}: probability {:.4} (required {} {}) {}",
-            c.name,
-            c.value,
-            c.probability,
-            if c.name == "reascent" { "<=" } else { ">=" },
-            c.required,
-            if c.satisfied { "ok" } else { "MISSED" }
+            q.name,
+            q.value,
+            q.probability,
+            if q.name == "reascent" { "<=" } else { ">=" },
+            q.required,
+            if q.satisfied { "ok" } else { "MISSED" }
         );
     }
     o

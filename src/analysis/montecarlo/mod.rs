@@ -5,6 +5,6 @@ pub mod run;
 pub mod sample;
 pub mod stats;
 
-pub use run::{run, run_one, Report, RunResult};
+pub use run::{clusters, run, run_one, Cluster, ClusterKind, Report, RunResult};
 pub use sample::{perturbed, run_inputs};
 pub use stats::{footprint, percentiles, Ellipse, Footprint, Percentiles};

@@ -70,6 +70,68 @@ pub fn run_one(
     ))
 }
 
+/// How a run ended, for the outcome clusters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClusterKind {
+    /// Landed without climbing back after the ballast drop.
+    DirectLanding,
+    /// Climbed back after the drop (or never landed) and was not cut down.
+    Reascent,
+    /// Cut down; the payload landed under its parachute.
+    Terminated,
+}
+
+impl ClusterKind {
+    pub const ALL: [ClusterKind; 3] = [ClusterKind::DirectLanding, ClusterKind::Reascent, ClusterKind::Terminated];
+
+    pub fn of(r: &RunResult) -> Self {
+        if r.outcome == FlightOutcome::Terminated {
+            ClusterKind::Terminated
+        } else if r.reascent {
+            ClusterKind::Reascent
+        } else {
+            ClusterKind::DirectLanding
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ClusterKind::DirectLanding => "direct_landing",
+            ClusterKind::Reascent => "reascent",
+            ClusterKind::Terminated => "terminated",
+        }
+    }
+}
+
+/// The runs of one outcome cluster: how many, how likely, and where they landed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cluster {
+    pub kind: ClusterKind,
+    pub runs: usize,
+    pub probability: f64,
+    /// The cluster's own landing footprint (None with fewer than two landings).
+    pub footprint: Option<Footprint>,
+}
+
+/// The outcome clusters of `results` (every kind, empty ones included).
+pub fn clusters(results: &[RunResult]) -> Vec<Cluster> {
+    ClusterKind::ALL
+        .iter()
+        .map(|&kind| {
+            let members: Vec<&RunResult> = results.iter().filter(|r| ClusterKind::of(r) == kind).collect();
+            let points: Vec<(f64, f64)> =
+                members.iter().filter_map(|r| Some((r.landing_lat_deg?, r.landing_lon_deg?))).collect();
+            Cluster {
+                kind,
+                runs: members.len(),
+                probability: members.len() as f64 / results.len().max(1) as f64,
+                footprint: footprint(&points),
+            }
+        })
+        .collect()
+}
+
 /// The Monte Carlo report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Report {
@@ -80,6 +142,8 @@ pub struct Report {
     pub strategy: Strategy,
     pub outcomes: std::collections::BTreeMap<String, usize>,
     pub footprint: Option<Footprint>,
+    /// Direct landings, re-ascents and cut-downs, each with its probability and footprint.
+    pub clusters: Vec<Cluster>,
     /// Fraction of runs whose whole trajectory stayed inside the airspace.
     pub probability_inside_airspace: f64,
     /// Fraction of runs meeting every requirement.
@@ -134,6 +198,7 @@ pub fn run(
         strategy: strategy.clone(),
         outcomes,
         footprint: footprint(&points),
+        clusters: clusters(&results),
         probability_inside_airspace: frac(&|r| r.airspace_clearance_km >= 0.0),
         probability_feasible: frac(&|r| r.feasible),
         landing_speed_m_s: percentiles(results.iter().filter_map(|r| r.landing_speed_m_s)),
