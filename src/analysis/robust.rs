@@ -13,7 +13,7 @@
 
 use crate::analysis::montecarlo::{self, run_inputs, Percentiles};
 use crate::config::mission::{Decision, Mission, Robust};
-use crate::control::strategy::{ClosedLoop, Strategy};
+use crate::control::strategy::{ClosedLoop, Strategy, Trigger};
 use crate::error::ZpbError;
 use crate::planner::assess::assess;
 use crate::planner::chance::{judge, ChanceReport};
@@ -55,21 +55,43 @@ pub struct RobustPlan {
     pub validation: Validation,
 }
 
-/// The free parameters in a fixed order: kp, ki, dead band, touchdown speed, reference scale.
-fn decisions(rb: &Robust) -> [Decision; 5] {
+/// Number of parameters the robust planner can choose.
+const N_PARAMS: usize = 6;
+
+/// The parameters in a fixed order: kp, ki, dead band, touchdown speed, reference scale, valve
+/// opening after float (fixed at the template's when the mission leaves it out).
+fn decisions(rb: &Robust) -> [Decision; N_PARAMS] {
     let f = &rb.free;
-    [f.kp_kg_s_per_m_s, f.ki_kg_s_per_m, f.dead_band_m_s, f.touchdown_speed_m_s, f.reference_scale]
+    let t = template_values(&rb.controller);
+    [
+        f.kp_kg_s_per_m_s,
+        f.ki_kg_s_per_m,
+        f.dead_band_m_s,
+        f.touchdown_speed_m_s,
+        f.reference_scale,
+        f.valve_open_after_float_s.unwrap_or(Decision::Fixed(t[5])),
+    ]
 }
 
-/// The template's own values of the five parameters.
-fn template_values(c: &ClosedLoop) -> [f64; 5] {
-    [c.law.kp_kg_s_per_m_s, c.law.ki_kg_s_per_m, c.law.dead_band_m_s, c.reference[0][1], 1.0]
+/// The template's own values of the parameters.
+fn template_values(c: &ClosedLoop) -> [f64; N_PARAMS] {
+    let open = match c.valve.first().map(|a| a.open) {
+        Some(Trigger::AfterFloat(s)) => s,
+        _ => 0.0,
+    };
+    [c.law.kp_kg_s_per_m_s, c.law.ki_kg_s_per_m, c.law.dead_band_m_s, c.reference[0][1], 1.0, open]
 }
 
-/// The controller with parameters `p`: the law's gains and dead band, and the reference
-/// v(z) = touchdown + scale · (v_template(z) − v_template(lowest row)).
-pub fn controller_with(template: &ClosedLoop, p: [f64; 5]) -> ClosedLoop {
+/// The controller with parameters `p`: the law's gains and dead band, the reference
+/// v(z) = touchdown + scale · (v_template(z) − v_template(lowest row)), and the first valve opening
+/// (when it opens after float).
+pub fn controller_with(template: &ClosedLoop, p: [f64; N_PARAMS]) -> ClosedLoop {
     let mut c = template.clone();
+    if let Some(a) = c.valve.first_mut() {
+        if matches!(a.open, Trigger::AfterFloat(_)) {
+            a.open = Trigger::AfterFloat(p[5]);
+        }
+    }
     c.law.kp_kg_s_per_m_s = p[0];
     c.law.ki_kg_s_per_m = p[1];
     c.law.dead_band_m_s = p[2];
@@ -97,15 +119,15 @@ struct Problem<'a> {
     rb: &'a Robust,
     free: Vec<usize>,
     flights: Counter<'a>,
-    best: Mutex<Option<(f64, [f64; 5], f64)>>,
+    best: Mutex<Option<(f64, [f64; N_PARAMS], f64)>>,
 }
 
 impl Problem<'_> {
-    fn params(&self, x: &[f64]) -> [f64; 5] {
+    fn params(&self, x: &[f64]) -> [f64; N_PARAMS] {
         let dec = decisions(self.rb);
         let t = template_values(&self.rb.controller);
-        let mut p = [0.0; 5];
-        for i in 0..5 {
+        let mut p = [0.0; N_PARAMS];
+        for i in 0..N_PARAMS {
             let [a, b] = dec[i].bounds();
             p[i] = t[i].clamp(a, b);
         }
@@ -118,7 +140,7 @@ impl Problem<'_> {
 
     /// Mean score over the planner's samples (the same samples for every candidate) and the
     /// in-sample success fraction.
-    fn score(&self, p: [f64; 5]) -> Result<(f64, f64), ZpbError> {
+    fn score(&self, p: [f64; N_PARAMS]) -> Result<(f64, f64), ZpbError> {
         let strategy = Strategy::ClosedLoop(controller_with(&self.rb.controller, p));
         let d = self.mission.dispersions();
         let r = &self.mission.file.requirements;
@@ -189,7 +211,7 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<RobustPlan, Zp
     let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };
     let rb = mission.file.robust.as_ref().ok_or_else(|| fail("the mission has no `robust` block".into()))?;
     let dec = decisions(rb);
-    let free: Vec<usize> = (0..5).filter(|&i| dec[i].is_free()).collect();
+    let free: Vec<usize> = (0..N_PARAMS).filter(|&i| dec[i].is_free()).collect();
     let problem = Problem {
         mission,
         rb,

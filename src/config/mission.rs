@@ -168,6 +168,10 @@ pub struct RobustFree {
     pub touchdown_speed_m_s: Decision,
     /// Multiplies the reference's speeds above the lowest row's (the shape of the profile kept).
     pub reference_scale: Decision,
+    /// Opening of the controller's first valve action, seconds after float (optional: left out, the
+    /// controller's own trigger is kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub valve_open_after_float_s: Option<Decision>,
 }
 
 /// A requirement with the probability it must hold.
@@ -395,6 +399,26 @@ fn check_robust(v: &Validator<'_>, rb: &Robust, r: &Requirements) -> Result<(), 
     check_decision(v, "robust.free.dead_band_m_s", &f.dead_band_m_s, 0.0, 10.0, "m/s")?;
     check_decision(v, "robust.free.touchdown_speed_m_s", &f.touchdown_speed_m_s, 0.0, 20.0, "m/s")?;
     check_decision(v, "robust.free.reference_scale", &f.reference_scale, 0.01, 10.0, "")?;
+    if let Some(d) = &f.valve_open_after_float_s {
+        check_decision(
+            v,
+            "robust.free.valve_open_after_float_s",
+            d,
+            r.min_float_s,
+            86_400.0,
+            "s (not before min_float_s)",
+        )?;
+        if !matches!(
+            rb.controller.valve.first().map(|a| a.open),
+            Some(crate::control::strategy::Trigger::AfterFloat(_))
+        ) {
+            return Err(v.fail(
+                "robust.free.valve_open_after_float_s",
+                "…",
+                "needs the controller's first valve action to open on `after_float_s`",
+            ));
+        }
+    }
     let c = &rb.chance;
     let p = Interval::left_open(0.0, 1.0);
     v.range("robust.chance.success_probability", c.success_probability, p, "")?;
