@@ -11,7 +11,7 @@
 //! climbing back; ballast spent). The weights keep the graded terms at the size of a failed sample
 //! or less; they were set once, not tuned to a result.
 
-use crate::analysis::montecarlo::{self, run_inputs, Percentiles};
+use crate::analysis::montecarlo::{self, run_inputs, Percentiles, Report};
 use crate::config::mission::{Decision, Mission, Robust};
 use crate::control::strategy::{ClosedLoop, Strategy, Trigger};
 use crate::error::ZpbError;
@@ -208,6 +208,11 @@ impl Problem<'_> {
 /// Plans a robust mission: the controller parameters by Nelder–Mead over the samples, then the
 /// validation Monte Carlo.
 pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<RobustPlan, ZpbError> {
+    plan_and_report(mission, progress).map(|(p, _)| p)
+}
+
+/// [`plan`], with the validation's whole Monte Carlo report.
+pub fn plan_and_report(mission: &Mission, progress: &dyn Observer) -> Result<(RobustPlan, Report), ZpbError> {
     let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };
     let rb = mission.file.robust.as_ref().ok_or_else(|| fail("the mission has no `robust` block".into()))?;
     let dec = decisions(rb);
@@ -300,7 +305,7 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<RobustPlan, Zp
             .filter(|r| !r.satisfied)
             .map(|r| format!("{} at {} (required {}, validated {:.4})", r.name, r.value, r.required, r.probability)),
     );
-    Ok(RobustPlan {
+    let plan = RobustPlan {
         plan: PlanResult {
             mission: mission.file.name.clone(),
             strategy,
@@ -315,5 +320,6 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<RobustPlan, Zp
         },
         in_sample_success_probability: in_sample,
         validation,
-    })
+    };
+    Ok((plan, report))
 }

@@ -5,6 +5,7 @@ pub mod baseline;
 pub mod index;
 pub mod missions;
 pub mod montecarlo;
+pub mod robust;
 pub mod sweeps;
 
 use crate::error::ZpbError;
@@ -18,6 +19,7 @@ pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<V
     written.extend(missions::reproduce(out, missions_dir, progress)?);
     written.extend(sweeps::reproduce(out, progress)?);
     written.extend(montecarlo::reproduce(out, missions_dir, progress)?);
+    written.extend(robust::reproduce(out, missions_dir, progress)?);
     written.push(index::reproduce(out)?);
     Ok(written)
 }
