@@ -236,3 +236,23 @@ fn mission_files_are_validated() {
             .unwrap_or_else(|e| panic!("{name}: {e}"));
     }
 }
+
+#[test]
+fn an_airspace_the_ascent_leaves_is_found_with_one_flight() {
+    // The uncontrolled ascent drifts about 30 km south-east before float (results/missions): a 5 km
+    // circle around the launch is left long before the valve may open, whatever the decisions.
+    let mut v = mission_json("mission-free");
+    v["requirements"]["airspace"] =
+        serde_json::json!({"kind": "circle", "center_lat_deg": 39.0, "center_lon_deg": 105.0, "radius_km": 5.0});
+    let p = plan(&mission(&v).unwrap(), &zpb::progress::Quiet).unwrap();
+    assert!(!p.feasible);
+    assert_eq!(p.evaluations, 1);
+    match p.termination {
+        zpb::planner::optimize::Termination::AscentLeavesAirspace { time_s, clearance_km } => {
+            // Leaving a 5 km circle at under 30 m/s of wind takes at least 5000/30 ≈ 167 s.
+            assert!(time_s > 160.0 && clearance_km < 0.0, "{time_s} s, {clearance_km} km");
+        }
+        t => panic!("termination {t:?}"),
+    }
+    assert!(p.binding[0].contains("uncontrollable ascent"), "{:?}", p.binding);
+}

@@ -264,7 +264,7 @@ impl CostFunction for OuterCost<'_> {
 }
 
 /// Why the planner stopped.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Termination {
     /// No timing decision is free: only the rates were optimised.
@@ -275,6 +275,9 @@ pub enum Termination {
     MaxIterations,
     /// Nelder–Mead stopped for another reason (argmin's words).
     Other(String),
+    /// Nothing was optimised: the flight leaves the airspace before any decision can act (before the
+    /// earliest valve opening), at `time_s` after launch.
+    AscentLeavesAirspace { time_s: f64, clearance_km: f64 },
 }
 
 /// The planner's answer.
@@ -294,9 +297,45 @@ pub struct PlanResult {
     pub termination: Termination,
 }
 
+/// The uncontrollable part of the flight: until the earliest valve opening (float reached + the
+/// lowest `valve_open_after_float_s`) every decision's flight is the uncontrolled one. If that part
+/// already leaves the airspace, no plan can meet it: the answer, found with one flight.
+fn ascent_leaves_airspace(mission: &Mission) -> Result<Option<PlanResult>, ZpbError> {
+    let setup = &mission.scenario.setup;
+    let free = simulate(setup, &Strategy::None {}, &SimOptions::default())?;
+    let earliest = free
+        .float_reached_s
+        .map_or(free.final_time_s, |t| t + mission.file.decisions.valve_open_after_float_s.bounds()[0]);
+    let exit = free.samples.iter().filter(|s| s.t_s <= earliest).find_map(|s| {
+        let c = mission.airspace.clearance_km(s.state.latitude_rad.to_degrees(), s.state.longitude_rad.to_degrees());
+        (c < 0.0).then_some((s.t_s, c))
+    });
+    let Some((time_s, clearance_km)) = exit else { return Ok(None) };
+    let summary = Summary::new(setup, &free)?;
+    let a = assess(mission, &free, summary);
+    Ok(Some(PlanResult {
+        mission: mission.file.name.clone(),
+        strategy: Strategy::None {},
+        summary: a.summary.clone(),
+        requirements: a.requirements.clone(),
+        feasible: false,
+        binding: vec![format!(
+            "airspace_clearance_km: the uncontrollable ascent leaves the airspace {time_s:.0} s after launch \
+             (clearance {clearance_km:.3} km), before the earliest valve opening at {earliest:.0} s"
+        )],
+        objective: a.objective,
+        iterations: 0,
+        evaluations: 1,
+        termination: Termination::AscentLeavesAirspace { time_s, clearance_km },
+    }))
+}
+
 /// Plans a mission, reporting the flights simulated to `progress`.
 pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, ZpbError> {
     let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };
+    if let Some(answer) = ascent_leaves_airspace(mission)? {
+        return Ok(answer);
+    }
     let (olat, olon) = mission.drift_origin_deg();
     let planner = Planner {
         mission,

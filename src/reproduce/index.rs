@@ -97,7 +97,7 @@ pub fn reproduce(out: &Path) -> Result<PathBuf, ZpbError> {
     for (point, paper, zpb, agrees, cause) in rows {
         let _ = writeln!(md, "| {point} | {paper} | {zpb} | {agrees} | {cause} |");
     }
-    let _ = writeln!(md, "\nBeyond the paper: with the timing free inside a 60 km circle the planner lands 31 km from the launch (paper's Mission A plan: 46 km); a 1000-run Monte Carlo of the Mission A plan shows that a plan on the soft-landing threshold is fragile (see montecarlo/README.md).");
+    let _ = writeln!(md, "\nBeyond the paper: with the timing free inside a 60 km circle the planner lands 31 km from the launch (paper's Mission A plan: 46 km); a 1000-run Monte Carlo of the Mission A plan shows that a plan on the soft-landing threshold is fragile (see montecarlo/README.md); closed-loop descent control and the robust planner remove that fragility (see robust/README.md).");
     write_file(out, "README.md", &md)?;
     Ok(out.join("README.md"))
 }
