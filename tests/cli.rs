@@ -332,3 +332,43 @@ fn montecarlo_reports_and_replays() {
     assert_clean_error(&zpb(&["montecarlo", "strategies/mission-a.json", "--runs", "0"]), &["--runs"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn robust_plan_json_carries_the_validation_and_the_monte_carlo_reproduces_it() {
+    let dir = temp_dir("robust-plan");
+    let out = zpb(&["plan", "strategies/mission-a-robust.json", "--json", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let val = &v["validation"];
+    for f in ["runs", "seed", "success_probability", "ci95", "p_reascent", "p_inside_airspace", "landing_speed_m_s"] {
+        assert!(!val[f].is_null(), "validation without {f}");
+    }
+    assert!(val["runs"].as_u64().unwrap() >= 1000);
+    for p in ["p5", "p50", "p95"] {
+        assert!(val["landing_speed_m_s"][p].is_f64());
+    }
+    assert_eq!(v["strategy"]["kind"], "closed_loop");
+    // feasible is the validation's verdict.
+    let target = val["chance"]["required_success_probability"].as_f64().unwrap();
+    assert_eq!(v["feasible"].as_bool().unwrap(), val["chance"]["satisfied"].as_bool().unwrap());
+    assert!(!v["feasible"].as_bool().unwrap() || val["success_probability"].as_f64().unwrap() >= target);
+    let seed = val["seed"].to_string();
+    let runs = val["runs"].to_string();
+    let mc = zpb(&[
+        "montecarlo",
+        "strategies/mission-a-robust.json",
+        "--strategy",
+        dir.join("strategy.json").to_str().unwrap(),
+        "--runs",
+        &runs,
+        "--seed",
+        &seed,
+        "--json",
+        "--quiet",
+    ]);
+    assert!(mc.status.success(), "{}", String::from_utf8_lossy(&mc.stderr));
+    let m: serde_json::Value = serde_json::from_slice(&mc.stdout).unwrap();
+    assert_eq!(m["chance"], val["chance"]);
+    assert_eq!(m["probability_inside_airspace"], val["p_inside_airspace"]);
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -90,3 +90,36 @@ fn the_plan_is_the_same_on_one_and_two_threads_and_the_monte_carlo_reproduces_it
     assert_eq!(report.chance.as_ref(), Some(&v.chance));
     assert_eq!(report.probability_inside_airspace, v.p_inside_airspace);
 }
+
+#[test]
+fn bad_robust_missions_are_clear_errors() {
+    let check = |edit: &dyn Fn(&mut serde_json::Value), field: &str| {
+        let mut j: serde_json::Value = serde_json::from_str(ROBUST_A).unwrap();
+        edit(&mut j);
+        let file: MissionFile = serde_json::from_value(j).unwrap();
+        let e = Mission::from_file("bad.json", file, Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies")))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("bad.json") && e.contains(field), "{field}: {e}");
+    };
+    check(
+        &|j| j["robust"]["controller"]["law"]["kp_kg_s_per_m_s"] = (-0.5).into(),
+        "robust.controller.law.kp_kg_s_per_m_s",
+    );
+    check(
+        &|j| j["robust"]["controller"]["actuators"]["max_ballast_rate_kg_s"] = 0.0.into(),
+        "robust.controller.actuators.max_ballast_rate_kg_s",
+    );
+    check(
+        &|j| j["robust"]["controller"]["sensing"]["latency_s"] = 20_000.0.into(),
+        "robust.controller.sensing.latency_s",
+    );
+    check(&|j| j["robust"]["validation"]["seed"] = j["robust"]["sample_seed"].clone(), "robust.validation.seed");
+    check(&|j| j["robust"]["chance"]["success_probability"] = 1.5.into(), "robust.chance.success_probability");
+    check(
+        &|j| j["robust"]["free"]["kp_kg_s_per_m_s"] = serde_json::json!({"free": [2.0, 1.0]}),
+        "robust.free.kp_kg_s_per_m_s",
+    );
+    // A cut-down rule needs the scenario's parachute.
+    check(&|j| j["scenario"] = "../scenarios/paper-table1.json".into(), "termination");
+}
