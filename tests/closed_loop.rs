@@ -242,3 +242,30 @@ fn a_closed_loop_strategy_built_in_code_flies() {
     let (_, s) = fly(&Scenario::embedded_default(), &Strategy::ClosedLoop(c)).unwrap();
     assert_eq!(s.outcome, FlightOutcome::Landed);
 }
+
+#[test]
+fn a_valve_rule_closes_on_the_measured_descent_speed_after_its_dwell() {
+    // The valve opens 30 min after float with no closing trigger; the rule closes it once the measured
+    // descent speed exceeds 5 m/s, but not before it has been open 600 s (dwell), and the close takes
+    // effect 30 s (latency) after the sample that asked for it.
+    let mut c = example();
+    c.valve = vec![ValveAction { open: Trigger::AfterFloat(1800.0), close: None, duration_s: Some(86_400.0) }];
+    c.valve_rules = vec![zpb::control::strategy::ValveRule::CloseAboveDescentSpeedMS(5.0)];
+    c.actuators.valve_min_dwell_s = 600.0;
+    c.sensing.latency_s = 30.0;
+    let fl = simulate(&Scenario::embedded_default().setup, &Strategy::ClosedLoop(c), &SimOptions::default()).unwrap();
+    let at = |a: Action| fl.events.iter().find(|e| e.kind == EventKind::Control(a)).map(|e| e.t_s).unwrap();
+    let (opened, closed) = (at(Action::OpenValve), at(Action::CloseValve));
+    assert!(closed - opened >= 600.0, "closed {} s after opening", closed - opened);
+    // The sample that asked: 30 s before the close, on the 20 s grid.
+    let asked = closed - 30.0;
+    assert_eq!(asked % 20.0, 0.0);
+    let speed_at = |t: f64| {
+        let s = fl.samples.iter().min_by(|a, b| (a.t_s - t).abs().total_cmp(&(b.t_s - t).abs())).unwrap();
+        -s.state.vertical_speed_m_s
+    };
+    // Noiseless sensing, unfiltered: the true descent speed exceeded 5 m/s at the asking sample, and
+    // one sample earlier it had not (or the dwell had not passed yet).
+    assert!(speed_at(asked) > 5.0, "{} m/s at {asked} s", speed_at(asked));
+    assert!(speed_at(asked - 20.0) <= 5.0 || asked - 20.0 - opened < 600.0);
+}
