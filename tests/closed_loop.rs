@@ -108,6 +108,12 @@ fn termination_fires_on_time() {
     assert_eq!(s.outcome, FlightOutcome::Terminated);
     assert_eq!(s.termination.unwrap().time_s, 5000.0);
     assert!(s.landing_lat_deg.is_some() && s.landing_speed_m_s.is_some());
+    // Until 5000 s (before the valve opens at float + 1800 s ≈ 5090 s) the flight is the uncontrolled
+    // one, and the gas is not tracked after the cut: its temperature extremes lie within the
+    // uncontrolled flight's.
+    let (_, free) = fly(&Scenario::embedded_default(), &Strategy::None {}).unwrap();
+    assert!(s.min_gas_minus_air_k >= free.min_gas_minus_air_k - 1e-9, "{}", s.min_gas_minus_air_k);
+    assert!(s.max_gas_minus_air_k <= free.max_gas_minus_air_k + 1e-9);
 }
 
 #[test]

@@ -54,6 +54,16 @@ pub fn readable_summary(scenario: &Scenario, s: &Summary) -> String {
         "gas − air   {:+.2} K (coldest) … {:+.2} K (warmest)",
         s.min_gas_minus_air_k, s.max_gas_minus_air_k
     );
+    if let Some(c) = &s.termination {
+        let _ = writeln!(
+            o,
+            "cut down    at {:.2} h, {:.0} m, {:.4}°, {:.4}°; the payload landed under its parachute (below)",
+            c.time_s / 3600.0,
+            c.altitude_m,
+            c.lat_deg,
+            c.lon_deg
+        );
+    }
     let end = if s.landing_lat_deg.is_some() { "landing" } else { "end point" };
     let _ = writeln!(
         o,

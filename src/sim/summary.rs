@@ -80,12 +80,21 @@ impl Summary {
         let mut max_up: f64 = 0.0;
         let (mut dmin, mut dmax) = (f64::MAX, f64::MIN);
         let (mut far_m, mut far_pt) = (-1.0, (lat0r, lon0r));
+        // After a cut-down the gas is no longer tracked (the payload falls alone): its temperature
+        // extremes are taken up to the cut.
+        let cut_s = flight
+            .events
+            .iter()
+            .find(|e| e.kind == EventKind::Control(Action::Terminate))
+            .map_or(f64::INFINITY, |e| e.t_s);
         for (t, s) in points {
             max_alt = max_alt.max(s.altitude_m);
             max_up = max_up.max(s.vertical_speed_m_s);
-            let dt = s.gas_temperature_k - env.air(t, s.latitude_rad, s.longitude_rad, s.altitude_m).temperature_k;
-            dmin = dmin.min(dt);
-            dmax = dmax.max(dt);
+            if t <= cut_s {
+                let dt = s.gas_temperature_k - env.air(t, s.latitude_rad, s.longitude_rad, s.altitude_m).temperature_k;
+                dmin = dmin.min(dt);
+                dmax = dmax.max(dt);
+            }
             let d = earth::haversine_m(lat0r, lon0r, s.latitude_rad, s.longitude_rad);
             if d > far_m {
                 far_m = d;
