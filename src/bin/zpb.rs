@@ -212,6 +212,13 @@ fn load_strategy(path: &Option<PathBuf>) -> Result<Strategy> {
     })
 }
 
+/// A strategy file checked against the scenario it will fly (latency, parachute).
+fn load_strategy_for(path: &Option<PathBuf>, scenario: &Scenario) -> Result<Strategy> {
+    let s = load_strategy(path)?;
+    s.check_for(&path.as_ref().map(|p| p.to_string_lossy().to_string()).unwrap_or_default(), scenario)?;
+    Ok(s)
+}
+
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum TableFormat {
     Md,
@@ -243,9 +250,7 @@ fn print_notes(s: &Scenario) {
 
 fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, out: Option<PathBuf>) -> Result<()> {
     let scenario = load_scenario(&scenario)?;
-    let strategy_path = strategy.as_ref().map(|p| p.to_string_lossy().to_string()).unwrap_or_default();
-    let strategy = load_strategy(&strategy)?;
-    strategy.check_for(&strategy_path, &scenario)?;
+    let strategy = load_strategy_for(&strategy, &scenario)?;
     let (flight, summary) = zpb::fly(&scenario, &strategy)?;
     if let Some(dir) = &out {
         write_flight(dir, &scenario, &flight, &summary)
@@ -373,6 +378,10 @@ fn montecarlo(a: MonteCarloArgs) -> Result<()> {
         None if mission.file.robust.is_some() => robust::plan(&mission, wanted(a.quiet))?.plan.strategy,
         None => optimize::plan(&mission, wanted(a.quiet))?.strategy,
     };
+    strategy.check_for(
+        &a.strategy.as_ref().map_or(mission.path.clone(), |p| p.to_string_lossy().to_string()),
+        &mission.scenario,
+    )?;
     let d = mission.dispersions();
     if let Some(k) = a.replay {
         return replay(&mission, &strategy, &d, a.seed, k, a.json, a.out.as_deref());
@@ -431,13 +440,13 @@ fn table(kind: TableKind) -> Result<()> {
         TableKind::LaunchTime { times, strategy, common } => {
             let times: Vec<String> = times.split(',').map(|t| t.trim().to_string()).filter(|t| !t.is_empty()).collect();
             let sc = load_scenario(&common.scenario)?;
-            let (t, c) = sweeps::launch_time(&sc, &times, &load_strategy(&strategy)?, wanted(common.quiet))?;
+            let (t, c) = sweeps::launch_time(&sc, &times, &load_strategy_for(&strategy, &sc)?, wanted(common.quiet))?;
             (t, c, common)
         }
         TableKind::Helium { masses, strategy, common } => {
             let m = sweeps::parse_values(&masses, "--masses")?;
             let sc = load_scenario(&common.scenario)?;
-            let (t, c) = sweeps::helium(&sc, &m, &load_strategy(&strategy)?, wanted(common.quiet))?;
+            let (t, c) = sweeps::helium(&sc, &m, &load_strategy_for(&strategy, &sc)?, wanted(common.quiet))?;
             (t, c, common)
         }
     };
