@@ -3,7 +3,7 @@
 //! Wilson interval of the success probability.
 
 use crate::config::mission::{ChanceRequirements, Mission};
-use crate::planner::assess::{climbs_back, Assessment, RequirementKind};
+use crate::planner::assess::{climbs_back, Assessment, RequirementKind, REASCENT_TOLERANCE_M};
 use crate::sim::flight::Flight;
 use serde::{Deserialize, Serialize};
 
@@ -118,7 +118,8 @@ impl ChanceReport {
             ),
             ChanceResult {
                 name: "reascent".into(),
-                value: 1.0,
+                // The climb after the drop that counts as re-ascent, m.
+                value: REASCENT_TOLERANCE_M,
                 probability: p_reascent,
                 required: c.max_reascent_probability,
                 satisfied: p_reascent <= c.max_reascent_probability,
