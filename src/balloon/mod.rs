@@ -7,5 +7,6 @@ pub mod form;
 pub mod gas;
 pub mod geometry;
 pub mod heat;
+pub mod parachute;
 pub mod statics;
 pub mod system;

@@ -4,7 +4,7 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use zpb::analysis::{bench, montecarlo, sweeps, weather};
+use zpb::analysis::{bench, montecarlo, robust, sweeps, weather};
 use zpb::config::mission::Mission;
 use zpb::output::files::{
     write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan, OutDir,
@@ -213,6 +213,13 @@ fn load_strategy(path: &Option<PathBuf>) -> Result<Strategy> {
     })
 }
 
+/// A strategy file checked against the scenario it will fly (latency, parachute).
+fn load_strategy_for(path: &Option<PathBuf>, scenario: &Scenario) -> Result<Strategy> {
+    let s = load_strategy(path)?;
+    s.check_for(&path.as_ref().map(|p| p.to_string_lossy().to_string()).unwrap_or_default(), scenario)?;
+    Ok(s)
+}
+
 #[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
 enum TableFormat {
     Md,
@@ -245,7 +252,7 @@ fn print_notes(s: &Scenario) {
 fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, out: Option<PathBuf>) -> Result<String> {
     let mut shown = String::new();
     let scenario = load_scenario(&scenario)?;
-    let strategy = load_strategy(&strategy)?;
+    let strategy = load_strategy_for(&strategy, &scenario)?;
     let (flight, summary) = zpb::fly(&scenario, &strategy)?;
     for w in &flight.warnings {
         eprintln!("warning: {w}");
@@ -273,6 +280,9 @@ fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, ou
 fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
     let mut shown = String::new();
     let mission = load_mission(&mission)?;
+    if mission.file.robust.is_some() {
+        return robust_plan(&mission, json, out, quiet);
+    }
     let result = optimize::plan(&mission, wanted(quiet))?;
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
@@ -293,6 +303,25 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
         shown.push_str(&text::readable_plan(&mission.scenario, &result));
     }
     Ok(shown)
+}
+
+fn robust_plan(mission: &Mission, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
+    let result = robust::plan(mission, wanted(quiet))?;
+    if let Some(target) = &out {
+        let staged = OutDir::open(target)?;
+        let dir = staged.path();
+        let (flight, _) = zpb::fly(&mission.scenario, &result.plan.strategy)?;
+        write_plan(dir, mission, &result.plan, &flight)?;
+        write_file(dir, "plan.json", &(serde_json::to_string_pretty(&result)? + "\n"))?;
+        let series = [Series { label: "robust plan".into(), scenario: &mission.scenario, flight: &flight }];
+        write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+        staged.commit()?;
+    }
+    Ok(if json {
+        serde_json::to_string(&result)? + "\n"
+    } else {
+        text::readable_robust_plan(&mission.scenario, &result)
+    })
 }
 
 fn ballast_rate(drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>, json: bool) -> Result<String> {
@@ -356,8 +385,13 @@ fn montecarlo(a: MonteCarloArgs) -> Result<String> {
     }
     let strategy = match &a.strategy {
         Some(p) => Strategy::from_path(&p.to_string_lossy())?,
+        None if mission.file.robust.is_some() => robust::plan(&mission, wanted(a.quiet))?.plan.strategy,
         None => optimize::plan(&mission, wanted(a.quiet))?.strategy,
     };
+    strategy.check_for(
+        &a.strategy.as_ref().map_or(mission.path.clone(), |p| p.to_string_lossy().to_string()),
+        &mission.scenario,
+    )?;
     let d = mission.dispersions();
     if let Some(k) = a.replay {
         return replay(&mission, &strategy, &d, a.seed, k, a.json, a.out.as_deref());
@@ -390,7 +424,7 @@ fn replay(
     out: Option<&std::path::Path>,
 ) -> Result<String> {
     let mut shown = String::new();
-    let p = montecarlo::perturbed_run(&mission.scenario, strategy, d, seed, k);
+    let p = montecarlo::run_inputs(&mission.scenario, strategy, d, seed, k);
     let (sc, st) = (p.scenario, p.strategy);
     let (flight, summary) = zpb::fly(&sc, &st)?;
     if let Some(target) = out {
@@ -429,13 +463,13 @@ fn table(kind: TableKind) -> Result<String> {
         TableKind::LaunchTime { times, strategy, common } => {
             let times: Vec<String> = times.split(',').map(|t| t.trim().to_string()).filter(|t| !t.is_empty()).collect();
             let sc = load_scenario(&common.scenario)?;
-            let (t, c) = sweeps::launch_time(&sc, &times, &load_strategy(&strategy)?, wanted(common.quiet))?;
+            let (t, c) = sweeps::launch_time(&sc, &times, &load_strategy_for(&strategy, &sc)?, wanted(common.quiet))?;
             (t, c, common)
         }
         TableKind::Helium { masses, strategy, common } => {
             let m = sweeps::parse_values(&masses, "--masses")?;
             let sc = load_scenario(&common.scenario)?;
-            let (t, c) = sweeps::helium(&sc, &m, &load_strategy(&strategy)?, wanted(common.quiet))?;
+            let (t, c) = sweeps::helium(&sc, &m, &load_strategy_for(&strategy, &sc)?, wanted(common.quiet))?;
             (t, c, common)
         }
     };

@@ -105,6 +105,7 @@ impl Scenario {
             launch_lon_deg: normalize_lon_deg(f.launch.longitude_deg),
             time_limit_s: f.time_limit_s,
             scales: TermScales::MODEL,
+            parachute: parachute(&v, &f)?,
         };
         check_fill(&v, &setup)?;
         Ok(Self { file: f, path: path.to_string(), base_dir: base.to_path_buf(), setup, notes })
@@ -421,4 +422,13 @@ fn sounding_warnings(f: &ScenarioFile, path: &str, s: &Sounding, top_m: f64, not
         }
     }
     notes.push(format!("above {top_m:.0} m (the sounding's highest wind) the wind is held at its top value"));
+}
+
+/// The optional parachute: drag coefficient (0, 5], canopy area (0, 1e5] m².
+fn parachute(v: &Validator<'_>, f: &ScenarioFile) -> Result<Option<crate::balloon::parachute::Parachute>, ZpbError> {
+    if let Some(p) = &f.parachute {
+        v.positive("parachute.drag_coefficient", p.drag_coefficient, 5.0, "")?;
+        v.positive("parachute.area_m2", p.area_m2, 1.0e5, "m2")?;
+    }
+    Ok(f.parachute)
 }

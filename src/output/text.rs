@@ -58,6 +58,16 @@ pub fn readable_summary(scenario: &Scenario, s: &Summary) -> String {
         "gas − air   {:+.2} K (coldest) … {:+.2} K (warmest)",
         s.min_gas_minus_air_k, s.max_gas_minus_air_k
     );
+    if let Some(c) = &s.termination {
+        let _ = writeln!(
+            o,
+            "cut down    at {:.2} h, {:.0} m, {:.4}°, {:.4}°; the payload landed under its parachute (below)",
+            c.time_s / 3600.0,
+            c.altitude_m,
+            c.lat_deg,
+            c.lon_deg
+        );
+    }
     let end = if s.landing_lat_deg.is_some() { "landing" } else { "end point" };
     let _ = writeln!(
         o,
@@ -88,6 +98,29 @@ pub fn readable_montecarlo(r: &Report) -> String {
         100.0 * r.probability_inside_airspace,
         100.0 * r.probability_feasible
     );
+    for c in &r.clusters {
+        let where_ = c.footprint.as_ref().map_or(String::new(), |f| {
+            format!(
+                ": mean {:.4}°, {:.4}°, 2σ ellipse {:.2} × {:.2} km",
+                f.mean_lat_deg, f.mean_lon_deg, f.sigma2.semi_major_km, f.sigma2.semi_minor_km
+            )
+        });
+        let _ = writeln!(
+            o,
+            "cluster     {:<15} {:>5.1} % ({} runs){where_}",
+            c.kind.as_str(),
+            100.0 * c.probability,
+            c.runs
+        );
+    }
+    if let Some(c) = &r.chance {
+        let _ = writeln!(
+            o,
+            "chance      P(success) {:.4} (95 % CI {:.4}–{:.4}, required {}), P(re-ascent) {:.4}",
+            c.success_probability, c.ci95[0], c.ci95[1], c.required_success_probability, c.p_reascent
+        );
+        o.push_str(&chance_lines(c));
+    }
     let _ = writeln!(o, "landing     5/50/95 %: {}", pct(&r.landing_speed_m_s, 1.0, "m/s"));
     let _ = writeln!(o, "flight      5/50/95 %: {}", pct(&r.flight_time_s, 1.0 / 3600.0, "h"));
     let _ = writeln!(o, "ballast     left 5/50/95 %: {}", pct(&r.ballast_left_kg, 1.0, "kg"));
@@ -181,5 +214,47 @@ pub fn readable_ballast_rate(a: &BallastRateAnswer) -> String {
         let _ = writeln!(o, "limit       from {r:.4} kg/s the balloon climbs back after the drop starts");
     }
     let _ = writeln!(o, "simulations {}", a.evaluations);
+    o
+}
+
+/// A robust plan as text: the plan, then its validation.
+pub fn readable_robust_plan(scenario: &Scenario, r: &crate::analysis::robust::RobustPlan) -> String {
+    let mut o = readable_plan(scenario, &r.plan);
+    let v = &r.validation;
+    let _ = writeln!(o, "in sample   success {:.3} on the planner's samples", r.in_sample_success_probability);
+    o.push_str(&readable_validation(v));
+    o
+}
+
+/// The validation Monte Carlo of a robust plan as text.
+pub fn readable_validation(v: &crate::analysis::robust::Validation) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "validation  {} fresh runs, seed {}: P(success) {:.4} (95 % CI {:.4}–{:.4}, required {}), P(re-ascent) {:.4}, P(inside airspace) {:.4}",
+        v.runs, v.seed, v.success_probability, v.ci95[0], v.ci95[1], v.chance.required_success_probability, v.p_reascent, v.p_inside_airspace
+    );
+    if let Some(p) = v.landing_speed_m_s {
+        let _ = writeln!(o, "            landing speed 5/50/95 %: {:.3} / {:.3} / {:.3} m/s", p.p5, p.p50, p.p95);
+    }
+    o.push_str(&chance_lines(&v.chance));
+    o
+}
+
+/// One line per chance requirement.
+fn chance_lines(c: &crate::planner::chance::ChanceReport) -> String {
+    let mut o = String::new();
+    for q in &c.requirements {
+        let _ = writeln!(
+            o,
+            "  {:<24} at {:>8.3}: probability {:.4} (required {} {}) {}",
+            q.name,
+            q.value,
+            q.probability,
+            if q.name == "reascent" { "<=" } else { ">=" },
+            q.required,
+            if q.satisfied { "ok" } else { "MISSED" }
+        );
+    }
     o
 }

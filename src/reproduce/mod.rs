@@ -5,6 +5,7 @@ pub mod baseline;
 pub mod index;
 pub mod missions;
 pub mod montecarlo;
+pub mod robust;
 pub mod sweeps;
 pub mod variants;
 
@@ -27,6 +28,7 @@ pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<V
     let (files, sweeps) = sweeps::reproduce(dir, progress)?;
     written.extend(files);
     written.extend(montecarlo::reproduce(dir, missions_dir, progress)?);
+    written.extend(robust::reproduce(dir, missions_dir, progress)?);
     written.push(index::reproduce(dir, &missions, &sweeps)?);
     let written = written.iter().map(|w| out.join(w.strip_prefix(dir).unwrap_or(w))).collect();
     staged.commit()?;

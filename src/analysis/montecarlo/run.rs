@@ -1,12 +1,13 @@
 //! Flying the dispersed runs of a mission's strategy and reporting them.
 
-use crate::analysis::montecarlo::sample::perturbed_run;
+use crate::analysis::montecarlo::sample::run_inputs;
 use crate::analysis::montecarlo::stats::{footprint, percentiles, Footprint, Percentiles};
 use crate::config::dispersions::Dispersions;
 use crate::config::mission::Mission;
 use crate::control::strategy::Strategy;
 use crate::error::ZpbError;
 use crate::planner::assess::{assess, RequirementKind};
+use crate::planner::chance::{judge, ChanceReport, RunJudgement};
 use crate::progress::{Counter, Observer};
 use crate::sim::flight::{simulate, FlightOutcome, SimOptions};
 use crate::sim::summary::Summary;
@@ -27,6 +28,12 @@ pub struct RunResult {
     pub airspace_clearance_km: f64,
     pub feasible: bool,
     pub cost: f64,
+    /// Climbed back after the ballast drop, or never landed.
+    pub reascent: bool,
+    /// Every requirement met, with the margins of a robust mission's chance requirements.
+    pub success: bool,
+    #[serde(skip)]
+    pub judgement: Option<RunJudgement>,
     /// The model variant this run flew (only when the dispersions list variants).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,
@@ -55,11 +62,12 @@ pub fn run_one(
     seed: u64,
     run: u64,
 ) -> Result<(RunResult, Summary), ZpbError> {
-    let p = perturbed_run(&mission.scenario, strategy, d, seed, run);
+    let p = run_inputs(&mission.scenario, strategy, d, seed, run);
     let (sc, st) = (p.scenario, p.strategy);
     let flight = simulate(&sc.setup, &st, &SimOptions::default())?;
     let summary = Summary::new(&sc.setup, &flight)?;
     let a = assess(mission, &flight, summary.clone());
+    let j = judge(mission, &flight, &a);
     let clearance = a.requirement(RequirementKind::AirspaceClearanceKm).value;
     Ok((
         RunResult {
@@ -74,9 +82,74 @@ pub fn run_one(
             feasible: a.feasible,
             cost: a.cost(),
             variant: p.variant.map(|k| d.model_variants[k].name.clone()),
+            reascent: j.reascent,
+            success: j.success,
+            judgement: Some(j),
         },
         summary,
     ))
+}
+
+/// How a run ended, for the outcome clusters.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ClusterKind {
+    /// Landed without climbing back after the ballast drop.
+    DirectLanding,
+    /// Climbed back after the drop (or never landed) and was not cut down.
+    Reascent,
+    /// Cut down; the payload landed under its parachute.
+    Terminated,
+}
+
+impl ClusterKind {
+    pub const ALL: [ClusterKind; 3] = [ClusterKind::DirectLanding, ClusterKind::Reascent, ClusterKind::Terminated];
+
+    pub fn of(r: &RunResult) -> Self {
+        if r.outcome == FlightOutcome::Terminated {
+            ClusterKind::Terminated
+        } else if r.reascent {
+            ClusterKind::Reascent
+        } else {
+            ClusterKind::DirectLanding
+        }
+    }
+
+    pub fn as_str(self) -> &'static str {
+        match self {
+            ClusterKind::DirectLanding => "direct_landing",
+            ClusterKind::Reascent => "reascent",
+            ClusterKind::Terminated => "terminated",
+        }
+    }
+}
+
+/// The runs of one outcome cluster: how many, how likely, and where they landed.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Cluster {
+    pub kind: ClusterKind,
+    pub runs: usize,
+    pub probability: f64,
+    /// The cluster's own landing footprint (None with fewer than two landings).
+    pub footprint: Option<Footprint>,
+}
+
+/// The outcome clusters of `results` (every kind, empty ones included).
+pub fn clusters(results: &[RunResult]) -> Vec<Cluster> {
+    ClusterKind::ALL
+        .iter()
+        .map(|&kind| {
+            let members: Vec<&RunResult> = results.iter().filter(|r| ClusterKind::of(r) == kind).collect();
+            let points: Vec<(f64, f64)> =
+                members.iter().filter_map(|r| Some((r.landing_lat_deg?, r.landing_lon_deg?))).collect();
+            Cluster {
+                kind,
+                runs: members.len(),
+                probability: members.len() as f64 / results.len().max(1) as f64,
+                footprint: footprint(&points),
+            }
+        })
+        .collect()
 }
 
 /// The Monte Carlo report.
@@ -89,6 +162,8 @@ pub struct Report {
     pub strategy: Strategy,
     pub outcomes: std::collections::BTreeMap<String, usize>,
     pub footprint: Option<Footprint>,
+    /// Direct landings, re-ascents and cut-downs, each with its probability and footprint.
+    pub clusters: Vec<Cluster>,
     /// Fraction of runs whose whole trajectory stayed inside the airspace.
     pub probability_inside_airspace: f64,
     /// Fraction of runs meeting every requirement.
@@ -101,6 +176,9 @@ pub struct Report {
     pub by_variant: Vec<VariantStats>,
     /// The five runs with the highest mission cost; replay one with `--replay RUN --seed SEED`.
     pub worst_runs: Vec<RunResult>,
+    /// A robust mission's chance requirements over these runs (absent for other missions).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub chance: Option<ChanceReport>,
     #[serde(skip)]
     pub results: Vec<RunResult>,
 }
@@ -161,6 +239,7 @@ pub fn run(
         strategy: strategy.clone(),
         outcomes,
         footprint: footprint(&points),
+        clusters: clusters(&results),
         probability_inside_airspace: frac(&|r| r.airspace_clearance_km >= 0.0),
         probability_feasible: frac(&|r| r.feasible),
         landing_speed_m_s: percentiles(results.iter().filter_map(|r| r.landing_speed_m_s)),
@@ -168,6 +247,11 @@ pub fn run(
         ballast_left_kg: percentiles(results.iter().map(|r| r.ballast_left_kg)),
         by_variant,
         worst_runs: worst,
+        chance: mission
+            .file
+            .robust
+            .as_ref()
+            .map(|rb| ChanceReport::new(&rb.chance, &results.iter().filter_map(|r| r.judgement).collect::<Vec<_>>())),
         results,
     })
 }

@@ -30,6 +30,15 @@ impl Normals {
     }
 }
 
+/// What run `run` flies: the perturbed inputs, with a closed-loop strategy's measurement noise on
+/// the run's own seed (mixed from the strategy's seed, `seed` and `run`; no draw from the run's
+/// stream, so the perturbations are those of [`perturbed`]).
+pub fn run_inputs(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, seed: u64, run: u64) -> PerturbedRun {
+    let mut p = perturbed_run(scenario, strategy, d, seed, run);
+    p.strategy = p.strategy.with_noise_stream(seed, run);
+    p
+}
+
 /// The inputs of one run.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PerturbedRun {
