@@ -175,7 +175,14 @@ struct Segment<'a> {
     setup: &'a FlightSetup,
     modes: Modes,
     gas_floor_kg: f64,
+    /// The right-hand side's last point and the duct demand it found there: the full → slack event
+    /// is evaluated at the end of every step, where the integrator's last stage has just evaluated
+    /// the model (same t, same y), so it reuses that instead of evaluating the model again.
+    last_rhs: &'a LastRhs,
 }
+
+/// (t, y, duct demand) of the latest right-hand-side evaluation.
+type LastRhs = std::cell::Cell<Option<(f64, [f64; STATE_LEN], f64)>>;
 
 impl Watch {
     /// The integrator event that watches for this.
@@ -197,7 +204,10 @@ impl Watch {
             Watch::Float => (Box::new(|_, y| state(y).vertical_speed_m_s), Direction::Falling),
             Watch::Full => (Box::new(move |t, y| fullness(seg.setup, t, &state(y))), Direction::Rising),
             Watch::Slack => (
-                Box::new(move |t, y| evaluate(seg.setup, t, &state(y), &seg.modes).diagnostics.duct_demand_kg_s),
+                Box::new(move |t, y| match seg.last_rhs.get() {
+                    Some((tl, yl, demand)) if tl == t && yl == *y => demand,
+                    _ => evaluate(seg.setup, t, &state(y), &seg.modes).diagnostics.duct_demand_kg_s,
+                }),
                 Direction::Rising,
             ),
             Watch::BallastEmpty => (Box::new(|_, y| state(y).ballast_mass_kg), Direction::Falling),
@@ -357,10 +367,15 @@ impl Run<'_> {
             .map_or(setup.time_limit_s, |n| n.min(setup.time_limit_s));
 
         let m = *modes;
-        let seg = Segment { setup, modes: m, gas_floor_kg: self.gas_floor_kg };
+        let last_rhs = LastRhs::new(None);
+        let seg = Segment { setup, modes: m, gas_floor_kg: self.gas_floor_kg, last_rhs: &last_rhs };
         let events: Vec<_> =
             Watch::for_segment(flight, modes, &self.controller).into_iter().map(|w| w.event(seg)).collect();
-        let rhs = |t: f64, y: &[f64; STATE_LEN]| evaluate(setup, t, &FlightState::from_vector(y), &m).rates.to_vector();
+        let rhs = |t: f64, y: &[f64; STATE_LEN]| {
+            let ev = evaluate(setup, t, &FlightState::from_vector(y), &m);
+            last_rhs.set(Some((t, *y, ev.diagnostics.duct_demand_kg_s)));
+            ev.rates.to_vector()
+        };
         let settings =
             Settings { tolerances: opts.tolerances, limits: StepLimits { initial_s: self.h, ..opts.limits } };
         let (interval, samples, next_sample) = (opts.sample_interval_s, &mut flight.samples, &mut self.next_sample);
@@ -418,7 +433,8 @@ impl Run<'_> {
         modes.ballast_gate_open = false;
         modes.ballast_rate_kg_s = 0.0;
         let m = *modes;
-        let seg = Segment { setup, modes: m, gas_floor_kg: self.gas_floor_kg };
+        let last_rhs = LastRhs::new(None);
+        let seg = Segment { setup, modes: m, gas_floor_kg: self.gas_floor_kg, last_rhs: &last_rhs };
         let events = [Watch::Touchdown.event(seg)];
         let rhs =
             |t: f64, y: &[f64; STATE_LEN]| parachute_rates(setup, t, &FlightState::from_vector(y), &m).to_vector();
