@@ -345,7 +345,7 @@ impl Run<'_> {
         state: &mut FlightState,
         modes: &mut Modes,
     ) -> Result<SegmentEnd, IntegrationError> {
-        let (setup, opts) = (self.setup, self.opts);
+        let setup = self.setup;
         if self.controller.sample_due(self.t) {
             self.controller.sample(&self.measure(state));
         }
@@ -376,10 +376,39 @@ impl Run<'_> {
             last_rhs.set(Some((t, *y, ev.diagnostics.duct_demand_kg_s)));
             ev.rates.to_vector()
         };
+        let stop = self.advance(rhs, t_end, &events, m, flight, state)?;
+        let t = self.t;
+        let watch = match stop {
+            Stop::EndTime if t >= setup.time_limit_s => {
+                flight.events.push(EventRecord { t_s: t, kind: EventKind::TimeLimit, state: *state });
+                return Ok(SegmentEnd::Over(FlightOutcome::TimeLimit));
+            }
+            Stop::EndTime => return Ok(SegmentEnd::Continue),
+            Stop::Event(j) => events[j].tag,
+        };
+        drop(events);
+        Ok(self.handle(watch, flight, state, modes))
+    }
+
+    /// Integrates from the current time and state to `t_end` or the first of `events`, recording the
+    /// samples on the way (with the modes `m` held) and the step counts; returns why it stopped.
+    fn advance<F>(
+        &mut self,
+        rhs: F,
+        t_end: f64,
+        events: &[Event<'_, STATE_LEN, Watch>],
+        m: Modes,
+        flight: &mut Flight,
+        state: &mut FlightState,
+    ) -> Result<Stop, IntegrationError>
+    where
+        F: FnMut(f64, &[f64; STATE_LEN]) -> [f64; STATE_LEN],
+    {
+        let opts = self.opts;
         let settings =
             Settings { tolerances: opts.tolerances, limits: StepLimits { initial_s: self.h, ..opts.limits } };
         let (interval, samples, next_sample) = (opts.sample_interval_s, &mut flight.samples, &mut self.next_sample);
-        let out = integrate(rhs, self.t, state.to_vector(), t_end, &events, &settings, |step, t_stop| {
+        let out = integrate(rhs, self.t, state.to_vector(), t_end, events, &settings, |step, t_stop| {
             while *next_sample <= t_stop {
                 samples.push(Sample {
                     t_s: *next_sample,
@@ -395,17 +424,7 @@ impl Run<'_> {
         self.t = out.t;
         *state = FlightState::from_vector(&out.y);
         self.h = out.next_step_s;
-        let t = self.t;
-        let watch = match out.stop {
-            Stop::EndTime if t >= setup.time_limit_s => {
-                flight.events.push(EventRecord { t_s: t, kind: EventKind::TimeLimit, state: *state });
-                return Ok(SegmentEnd::Over(FlightOutcome::TimeLimit));
-            }
-            Stop::EndTime => return Ok(SegmentEnd::Continue),
-            Stop::Event(j) => events[j].tag,
-        };
-        drop(events);
-        Ok(self.handle(watch, flight, state, modes))
+        Ok(out.stop)
     }
 
     /// The true state handed to a closed-loop controller at a sample instant.
@@ -428,7 +447,7 @@ impl Run<'_> {
         state: &mut FlightState,
         modes: &mut Modes,
     ) -> Result<SegmentEnd, IntegrationError> {
-        let (setup, opts) = (self.setup, self.opts);
+        let setup = self.setup;
         modes.valve_open = false;
         modes.ballast_gate_open = false;
         modes.ballast_rate_kg_s = 0.0;
@@ -438,25 +457,8 @@ impl Run<'_> {
         let events = [Watch::Touchdown.event(seg)];
         let rhs =
             |t: f64, y: &[f64; STATE_LEN]| parachute_rates(setup, t, &FlightState::from_vector(y), &m).to_vector();
-        let settings =
-            Settings { tolerances: opts.tolerances, limits: StepLimits { initial_s: self.h, ..opts.limits } };
-        let (interval, samples, next_sample) = (opts.sample_interval_s, &mut flight.samples, &mut self.next_sample);
-        let out = integrate(rhs, self.t, state.to_vector(), setup.time_limit_s, &events, &settings, |step, t_stop| {
-            while *next_sample <= t_stop {
-                samples.push(Sample {
-                    t_s: *next_sample,
-                    state: FlightState::from_vector(&step.eval(*next_sample)),
-                    modes: m,
-                });
-                *next_sample += interval;
-            }
-        })?;
-        flight.accepted_steps += out.accepted_steps;
-        flight.rejected_steps += out.rejected_steps;
-        flight.rhs_evaluations += out.rhs_evaluations;
-        self.t = out.t;
-        *state = FlightState::from_vector(&out.y);
-        let kind = if matches!(out.stop, Stop::Event(_)) { EventKind::Touchdown } else { EventKind::TimeLimit };
+        let stop = self.advance(rhs, setup.time_limit_s, &events, m, flight, state)?;
+        let kind = if matches!(stop, Stop::Event(_)) { EventKind::Touchdown } else { EventKind::TimeLimit };
         flight.events.push(EventRecord { t_s: self.t, kind, state: *state });
         Ok(SegmentEnd::Over(if kind == EventKind::Touchdown {
             FlightOutcome::Terminated
