@@ -511,3 +511,30 @@ fn venting_and_valve_flows_in_the_model() {
         close(ev.rates.helium_valved_kg, -valve, 1e-12, "valved accumulator");
     }
 }
+
+#[test]
+fn drag_in_the_model_uses_the_balloon_reynolds_number() {
+    // Eq 44 in the model: Re = ρ_air |v| D/μ with D = 1.383 V^(1/3) and Sutherland's μ, then
+    // C_d = 1.5 (24/Re + 6/(1 + √Re) + 0.4) for Re ≤ 2.7e5. At launch (sea level, 288.15 K,
+    // ρ = 1.225 kg/m³; μ = 1.458e-6 × 288.15^1.5/398.55 = 1.7894e-5 Pa s), the Table 1 gas (≈ 3 680 m³,
+    // D ≈ 21.4 m) moving at 0.1 m/s: Re ≈ 1.225 × 0.1 × 21.4/1.7894e-5 ≈ 1.46e5, C_d ≈ 1.5 (0.00016 +
+    // 6/383.5 + 0.4) ≈ 0.624 — in the branch where C_d depends on Re.
+    let mut sc = Scenario::embedded_default();
+    let mut s = sc.setup.initial;
+    s.vertical_speed_m_s = -0.1;
+    let modes = Modes { full: false, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
+    let d = evaluate(&sc.setup, 0.0, &s, &modes).diagnostics;
+    let air = d.ambient.air;
+    let t = air.temperature_k;
+    let mu = 1.458e-6 * t.powf(1.5) / (t + 110.4);
+    let diam = 1.383 * d.gas.volume_m3.cbrt();
+    let re = air.density_kg_m3 * 0.1 * diam / mu;
+    assert!(re > 1.0e5 && re < 2.7e5, "Re = {re}");
+    let cd = 1.5 * (24.0 / re + 6.0 / (1.0 + re.sqrt()) + 0.4);
+    close(d.drag_coefficient, cd, 1e-9, "C_d at 0.1 m/s");
+    assert!((cd - 0.624).abs() < 0.005, "C_d = {cd}");
+    // The Monte Carlo drag scale multiplies C_d (TermScales::drag): 1.3 × C_d.
+    sc.setup.scales.drag = 1.3;
+    let d = evaluate(&sc.setup, 0.0, &s, &modes).diagnostics;
+    close(d.drag_coefficient, 1.3 * cd, 1e-9, "scaled C_d");
+}
