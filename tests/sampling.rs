@@ -204,3 +204,16 @@ fn absorptivity_dispersion_reaches_its_sigma_on_the_paper_film() {
     check_normal("solar absorptivity, Table 1 film", &x.absorptivity, 0.33, 0.02);
     assert_eq!(at_bound, 0, "{at_bound} of {N} draws clamped at α = 1 − τ");
 }
+
+#[test]
+fn dispersed_films_stay_physical() {
+    // Whatever the draw, a film cannot absorb and transmit more than it receives: α + τ ≤ 1 and α ≥ 0
+    // (the validation rule of scenario files), here on the Table 1 film where the bound is 1σ away.
+    let sc = Scenario::embedded_default();
+    let x = draw(&sc, &Dispersions::default());
+    let tau = sc.setup.system.optics.solar_transmissivity;
+    assert!(x.absorptivity.iter().all(|&a| a >= 0.0 && a + tau <= 1.0 + 1e-12), "α + τ > 1 in a draw");
+    assert!(x.emissivity.iter().all(|&e| e > 0.0 && e <= 1.0));
+    // The bound is reached (so the test exercises it): P(Z > 1) = 15.9 % of 4000 draws.
+    assert!(x.absorptivity.iter().any(|&a| a + tau >= 1.0 - 1e-12));
+}
