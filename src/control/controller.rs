@@ -3,7 +3,7 @@
 //! and tells it what happened.
 
 use crate::control::closed_loop::{Command, Feedback, Measurement};
-use crate::control::strategy::{Strategy, TerminationRule, Trigger};
+use crate::control::strategy::{Strategy, TerminationRule, Trigger, ValveAction};
 
 /// What a rule does when it fires.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -49,6 +49,21 @@ pub struct Controller {
     terminated: bool,
 }
 
+/// The rules of one valve opening: open at its trigger, close at its own trigger or after its
+/// duration. A strategy file always has one of the two (validated); a strategy built in code without
+/// either leaves the valve open until touchdown.
+fn push_valve(push: &mut impl FnMut(When, Action, Option<usize>) -> usize, a: &ValveAction) {
+    let open = push(When::At(a.open), Action::OpenValve, None);
+    let close = match (a.close, a.duration_s) {
+        (Some(t), _) => Some(When::At(t)),
+        (None, Some(d)) => Some(When::AfterArmed(d)),
+        (None, None) => None,
+    };
+    if let Some(close) = close {
+        push(close, Action::CloseValve, Some(open));
+    }
+}
+
 impl Controller {
     /// Compiles a (validated) strategy.
     pub fn new(strategy: &Strategy) -> Self {
@@ -67,17 +82,7 @@ impl Controller {
             }
             Strategy::Timed { valve, ballast } => {
                 for a in valve {
-                    let open = push(When::At(a.open), Action::OpenValve, None);
-                    // A strategy file always has one of the two (validated); a strategy built in code
-                    // without either leaves the valve open until touchdown.
-                    let close = match (a.close, a.duration_s) {
-                        (Some(t), _) => Some(When::At(t)),
-                        (None, Some(d)) => Some(When::AfterArmed(d)),
-                        (None, None) => None,
-                    };
-                    if let Some(close) = close {
-                        push(close, Action::CloseValve, Some(open));
-                    }
+                    push_valve(&mut push, a);
                 }
                 for a in ballast {
                     let start = push(When::At(a.start), Action::SetBallastRate(a.rate_kg_s), None);
@@ -88,15 +93,7 @@ impl Controller {
             }
             Strategy::ClosedLoop(c) => {
                 for a in &c.valve {
-                    let open = push(When::At(a.open), Action::OpenValve, None);
-                    let close = match (a.close, a.duration_s) {
-                        (Some(t), _) => Some(When::At(t)),
-                        (None, Some(d)) => Some(When::AfterArmed(d)),
-                        (None, None) => None,
-                    };
-                    if let Some(close) = close {
-                        push(close, Action::CloseValve, Some(open));
-                    }
+                    push_valve(&mut push, a);
                 }
                 push(When::At(c.ballast_start), Action::StartBallastLaw, None);
                 for r in &c.termination {

@@ -471,23 +471,20 @@ impl Run<'_> {
     fn handle(&mut self, watch: Watch, flight: &mut Flight, state: &mut FlightState, modes: &mut Modes) -> SegmentEnd {
         let t = self.t;
         let mut record = |kind, state: &FlightState| flight.events.push(EventRecord { t_s: t, kind, state: *state });
+        // The events that end the flight, with their outcomes.
+        let end = match watch {
+            Watch::Touchdown => Some((EventKind::Touchdown, FlightOutcome::Landed)),
+            Watch::Ceiling => Some((EventKind::Ceiling, FlightOutcome::Ceiling)),
+            Watch::Gas => Some((EventKind::GasExhausted, FlightOutcome::GasExhausted)),
+            Watch::PolarLimit => Some((EventKind::PolarLimit, FlightOutcome::PolarLimit)),
+            _ => None,
+        };
+        if let Some((kind, outcome)) = end {
+            record(kind, state);
+            return SegmentEnd::Over(outcome);
+        }
         match watch {
-            Watch::Touchdown => {
-                record(EventKind::Touchdown, state);
-                return SegmentEnd::Over(FlightOutcome::Landed);
-            }
-            Watch::Ceiling => {
-                record(EventKind::Ceiling, state);
-                return SegmentEnd::Over(FlightOutcome::Ceiling);
-            }
-            Watch::Gas => {
-                record(EventKind::GasExhausted, state);
-                return SegmentEnd::Over(FlightOutcome::GasExhausted);
-            }
-            Watch::PolarLimit => {
-                record(EventKind::PolarLimit, state);
-                return SegmentEnd::Over(FlightOutcome::PolarLimit);
-            }
+            Watch::Touchdown | Watch::Ceiling | Watch::Gas | Watch::PolarLimit => {}
             Watch::Float => {
                 record(EventKind::FloatReached, state);
                 flight.float_reached_s = Some(t);
