@@ -12,26 +12,17 @@ fn main() {
         }
     };
     let runs = if quick { 1 } else { 5 };
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..runs {
-        let t0 = std::time::Instant::now();
-        match zpb::planner::optimize::plan(&mission, &zpb::progress::Quiet) {
-            Ok(p) => last = Some(p),
+    let (median_s, p) =
+        match zpb::analysis::bench::median_time(runs, || zpb::planner::optimize::plan(&mission, &zpb::progress::Quiet))
+        {
+            Ok(r) => r,
             Err(e) => {
                 eprintln!("error: {e}");
                 std::process::exit(1);
             }
-        }
-        times.push(t0.elapsed().as_secs_f64());
-    }
-    times.sort_by(f64::total_cmp);
-    let p = last.expect("at least one run");
+        };
     println!(
         "plan mission-a: median {:.3} s over {} runs ({} flights simulated, feasible {}) (target < 30 s)",
-        times[times.len() / 2],
-        runs,
-        p.evaluations,
-        p.feasible
+        median_s, runs, p.evaluations, p.feasible
     );
 }

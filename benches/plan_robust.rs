@@ -12,24 +12,18 @@ fn main() {
         }
     };
     let runs = if quick { 1 } else { 3 };
-    let mut times = Vec::new();
-    let mut last = None;
-    for _ in 0..runs {
-        let t0 = std::time::Instant::now();
-        match zpb::analysis::robust::plan(&mission, &zpb::progress::Quiet) {
-            Ok(p) => last = Some(p),
-            Err(e) => {
-                eprintln!("error: {e}");
-                std::process::exit(1);
-            }
+    let (median_s, p) = match zpb::analysis::bench::median_time(runs, || {
+        zpb::analysis::robust::plan(&mission, &zpb::progress::Quiet)
+    }) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            std::process::exit(1);
         }
-        times.push(t0.elapsed().as_secs_f64());
-    }
-    times.sort_by(f64::total_cmp);
-    let p = last.expect("at least one run");
+    };
     println!(
         "plan mission-a-robust: median {:.2} s over {} runs ({} planner flights, {} validation runs, validated P(success) {:.4}, feasible {}) (target <= 120 s)",
-        times[times.len() / 2],
+        median_s,
         runs,
         p.plan.evaluations,
         p.validation.runs,

@@ -47,3 +47,17 @@ pub fn time_scenario(scenario: &Scenario, runs: usize) -> Result<BenchReport, Zp
         accepted_steps: warm.accepted_steps,
     })
 }
+
+/// Runs `work` `runs` times (at least once) and returns the median wall time, s, and the last result;
+/// the first error stops it.
+pub fn median_time<T, E>(runs: usize, mut work: impl FnMut() -> Result<T, E>) -> Result<(f64, T), E> {
+    let mut times = Vec::with_capacity(runs.max(1));
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let t0 = Instant::now();
+        last = Some(work()?);
+        times.push(t0.elapsed().as_secs_f64());
+    }
+    times.sort_by(f64::total_cmp);
+    Ok((times[times.len() / 2], last.expect("at least one run")))
+}

@@ -8,6 +8,18 @@ pub struct WindVector {
     pub north_m_s: f64,
 }
 
+impl WindVector {
+    /// Speed, m/s.
+    pub fn speed_m_s(&self) -> f64 {
+        self.east_m_s.hypot(self.north_m_s)
+    }
+
+    /// The direction the wind blows toward, degrees from north, clockwise (0–360).
+    pub fn toward_deg(&self) -> f64 {
+        self.east_m_s.atan2(self.north_m_s).to_degrees().rem_euclid(360.0)
+    }
+}
+
 /// Eq 31 coefficients (a, b, c) for the eastward component (paper §3.1).
 const PAPER_U: [(f64, f64, f64); 8] = [
     (23.39, 7.183e-05, 0.4929),

@@ -7,6 +7,7 @@ use crate::error::ZpbError;
 use crate::output::files::write_file;
 use crate::paper::{self, baseline as pb, PaperMission};
 use crate::reproduce::baseline::ascent_speed_extrema;
+use crate::reproduce::extent;
 use crate::reproduce::missions::MissionFigures;
 use crate::reproduce::sweeps::SweepFigures;
 use crate::sim::summary::Summary;
@@ -61,9 +62,8 @@ fn yes(b: bool) -> &'static str {
     }
 }
 
-fn span(values: impl Iterator<Item = f64> + Clone, digits: usize) -> String {
-    let lo = values.clone().fold(f64::INFINITY, f64::min);
-    let hi = values.fold(f64::NEG_INFINITY, f64::max);
+fn span(values: impl Iterator<Item = f64>, digits: usize) -> String {
+    let (lo, hi) = extent(values);
     format!("{lo:.digits$}–{hi:.digits$}")
 }
 
@@ -243,8 +243,10 @@ fn sweep_rows(row: &mut Row<'_>, s: &SweepFigures) {
         yes(trend).into(),
         "",
     );
-    let spread =
-        |v: &[f64]| v.iter().fold(f64::NEG_INFINITY, |a, &b| a.max(b)) - v.iter().fold(f64::INFINITY, |a, &b| a.min(b));
+    let spread = |v: &[f64]| {
+        let (lo, hi) = extent(v.iter().copied());
+        hi - lo
+    };
     let left = of(&s.helium, |x| x.helium_final_kg);
     let top = of(&s.helium, |x| x.max_altitude_m);
     let helium = monotone(&of(&s.helium, |x| x.max_ascent_speed_m_s), false)

@@ -8,6 +8,7 @@ use crate::output::Series;
 use crate::paper::{self, PaperMission};
 use crate::planner::{ballast_rate::softest_rate, optimize::plan};
 use crate::progress::Observer;
+use crate::reproduce::extent;
 use crate::sim::summary::Summary;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -114,15 +115,11 @@ pub fn reproduce(
     let predicted = figures.iter().filter(|(m, _, _)| *m != calibrated);
     let worst = predicted.map(|(m, r, _)| (r / m.row().rate_kg_s - 1.0).abs()).fold(0.0, f64::max);
     let shorter: Vec<f64> = figures.iter().map(|(m, _, s)| 1.0 - s.range_km / m.row().range_km).collect();
-    let (lo, hi) = shorter.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
+    let (lo, hi) = extent(shorter);
     let fit = crate::environment::wind::WindProfile::PaperFit(Default::default());
-    let toward = |z: f64| {
-        let v = fit.at(z);
-        (v.east_m_s.atan2(v.north_m_s).to_degrees().rem_euclid(360.0), v.east_m_s.hypot(v.north_m_s))
-    };
-    let low: Vec<f64> = (0..=18).map(|k| toward(k as f64 * 1000.0).0).collect();
-    let (l0, l1) = low.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| (a.min(x), b.max(x)));
-    let (d20, s20) = toward(20_000.0);
+    let (l0, l1) = extent((0..=18).map(|k| fit.at(k as f64 * 1000.0).toward_deg()));
+    let float_wind = fit.at(20_000.0);
+    let (d20, s20) = (float_wind.toward_deg(), float_wind.speed_m_s());
     let _ = writeln!(md, "Causes of the differences: the predicted rates are within {:.1} % of the paper. The ranges are {:.0}–{:.0} % shorter than the paper's and, unlike the paper's, shrink when the float is longer. The paper's printed wind fit blows toward {l0:.0}–{l1:.0}° from the ground to 18 km and toward {d20:.0}° ({s20:.1} m/s) at the 20 km float (MODEL.md §9): the ascent carries the balloon one way and a longer float carries it back toward the launch. The paper's ranges grow with float time, which its printed fit cannot produce; its raw winds are unpublished. Not tuned.\n", worst * 100.0, lo * 100.0, hi * 100.0);
 
     // The optimiser free.

@@ -34,3 +34,8 @@ pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<V
     staged.commit()?;
     Ok(written)
 }
+
+/// The smallest and largest of `values` (∞, −∞ when there are none).
+pub(crate) fn extent(values: impl IntoIterator<Item = f64>) -> (f64, f64) {
+    values.into_iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| (lo.min(v), hi.max(v)))
+}
