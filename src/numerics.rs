@@ -73,3 +73,53 @@ mod tests {
         assert_eq!(law.at(600.0), law.exact(600.0));
     }
 }
+
+/// Cube root by Halley's iteration from a bit-level first guess: within 1 ulp of the correctly
+/// rounded root for normal numbers (tested against `f64::cbrt`), at about a third of the
+/// instructions of the library's routine, which the right-hand side calls three or four times per
+/// evaluation (issue 11). Zero, subnormals, infinities and NaN go to `f64::cbrt`.
+#[inline]
+pub fn cbrt(x: f64) -> f64 {
+    let a = x.abs();
+    if !(f64::MIN_POSITIVE..f64::INFINITY).contains(&a) {
+        return x.cbrt();
+    }
+    // Dividing the biased exponent by 3 (Kahan's trick, with fdlibm's constant B1 = 715094163 in
+    // the high word): a first guess within 3.5 %.
+    let mut y = f64::from_bits(a.to_bits() / 3 + (715_094_163_u64 << 32));
+    // Halley twice: the error cubes each time, 3.5e-2 → 1e-5 → 1e-15.
+    for _ in 0..2 {
+        let y3 = y * y * y;
+        y *= (y3 + a + a) / (y3 + y3 + a);
+    }
+    // One Newton step as a small correction to y, so that its rounding errors scale with the
+    // correction rather than with y.
+    y += (a / (y * y) - y) * (1.0 / 3.0);
+    y.copysign(x)
+}
+
+#[cfg(test)]
+mod cbrt_tests {
+    use super::cbrt;
+
+    #[test]
+    fn cube_root_is_within_one_ulp_of_the_library() {
+        let mut worst = 0u64;
+        let mut x = 1e-300_f64;
+        while x < 1e300 {
+            for v in [x, -x, x * 1.234_567, x * 7.654_321] {
+                let (a, b) = (cbrt(v), v.cbrt());
+                worst = worst.max(a.to_bits().abs_diff(b.to_bits()));
+            }
+            x *= 1.013;
+        }
+        assert!(worst <= 1, "worst difference {worst} ulp");
+        // Exact cubes come back exactly (independent of the library).
+        for k in [1.0_f64, 2.0, 3.0, 10.0, 125.0, 0.5] {
+            assert_eq!(cbrt(k * k * k), k);
+        }
+        assert_eq!(cbrt(0.0), 0.0);
+        assert!(cbrt(f64::NAN).is_nan());
+        assert_eq!(cbrt(f64::NEG_INFINITY), f64::NEG_INFINITY);
+    }
+}

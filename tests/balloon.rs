@@ -36,10 +36,12 @@ fn full_balloon_crenellated_area_equals_its_surface() {
     assert!((design.effective_area_m2(&design) - design.surface_area_m2()).abs() < 1e-9);
     // A nearly empty balloon exposes almost no crenellated gore.
     assert!(Size::of(1e-6 * 44_930.5).crenellated_area_m2(&design) < 1e-3 * design.surface_area_m2());
-    // Sun overhead lights the whole top view; on the horizon 0.825 of it (eq 35).
+    // Sun overhead (sin h = 1) lights the whole top view; on the horizon 0.825 of it; at h = 30°
+    // 0.9125 + 0.0875 cos 120° = 0.86875 of it (eq 35 by hand).
     let top = design.top_area_m2();
-    assert!((geometry::projected_area_m2(top, std::f64::consts::FRAC_PI_2) - top).abs() < 1e-9);
+    assert!((geometry::projected_area_m2(top, 1.0) - top).abs() < 1e-9);
     assert!((geometry::projected_area_m2(top, 0.0) / top - 0.825).abs() < 1e-12);
+    assert!((geometry::projected_area_m2(top, 0.5) / top - 0.86875).abs() < 1e-12);
 }
 
 #[test]

@@ -46,6 +46,7 @@ fn conditions() -> RadiativeEnvironment {
         irradiance_w_m2: 1000.0,
         sun_visible: true,
         solar_elevation_rad: 30f64.to_radians(),
+        sin_solar_elevation: 0.5,
         air_mass: 2.0,
         direct_transmittance: 0.8,
         ir_transmittance: 0.9,
@@ -133,6 +134,7 @@ fn solar_terms_follow_the_sun() {
     // §2.3); the direct beam still arrives: 0.5 × 50 × 1000 × 0.8 × 4/3 = 26 666.667 W.
     env.sun_visible = true;
     env.solar_elevation_rad = (-2f64).to_radians();
+    env.sin_solar_elevation = env.solar_elevation_rad.sin();
     let low = radiation(&env, 100.0, 50.0, 250.0);
     assert_eq!((low.albedo_w, low.diffuse_w), (0.0, 0.0));
     close(low.direct_w, 80_000.0 / 3.0, 1e-12, "Q_dir at h = −2°");

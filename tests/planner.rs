@@ -160,6 +160,56 @@ fn planner_agrees_with_the_independent_threshold_search() {
     assert!(p.summary.ballast_dropped_kg <= 1500.0);
 }
 
+/// The plan's single ballast rate, and the same strategy at another rate.
+fn with_rate(s: &Strategy, rate_kg_s: f64) -> Strategy {
+    let mut s = s.clone();
+    if let Strategy::Timed { ballast, .. } = &mut s {
+        ballast[0].rate_kg_s = rate_kg_s;
+    }
+    s
+}
+
+#[test]
+fn rate_search_brackets_the_threshold_with_a_difference_step_inside_the_window() {
+    // Issue 10: Mission A's feasible window is about 0.0009 kg/s wide, narrower than the old 0.002 kg/s
+    // difference step. The planner must (a) find the re-ascent threshold that the ballast-rate
+    // bisection (a different search, resolution RATE_RESOLUTION_KG_S) finds, and (b) use a
+    // difference step whose two points (h and 2h on the landing side of the plan's rate) both land
+    // without climbing back and within the landing-speed limit — checked here by flying them.
+    let m = mission(&mission_json("mission-a")).unwrap();
+    let p = plan(&m, &zpb::progress::Quiet).unwrap();
+    let search = p.rate_search.clone().expect("a rate search");
+    let threshold = search.reascent_threshold_kg_s.as_ref().expect("mission A has a re-ascent threshold")[0];
+    let b = zpb::planner::ballast_rate::softest_rate(&m.scenario, 10_000.0, 1800.0).unwrap();
+    let independent = b.reascent_rate_kg_s.expect("the bisection finds a threshold");
+    let tol = zpb::planner::ballast_rate::RATE_RESOLUTION_KG_S + 1e-5;
+    assert!((threshold - independent).abs() <= tol, "planner threshold {threshold} vs bisection {independent}");
+    let Strategy::Timed { ballast, .. } = &p.strategy else { panic!("{:?}", p.strategy) };
+    let rate = ballast[0].rate_kg_s;
+    assert!(rate < threshold && threshold - rate < search.window_kg_s, "rate {rate}, threshold {threshold}");
+    let h = search.difference_step_kg_s;
+    assert!(h > 0.0 && h < 0.2 * search.window_kg_s, "step {h}, window {}", search.window_kg_s);
+    let setup = &m.scenario.setup;
+    for k in [rate - h, rate - 2.0 * h] {
+        let f = simulate(setup, &with_rate(&p.strategy, k), &SimOptions::default()).unwrap();
+        assert!(!zpb::planner::assess::climbs_back(&f), "difference point {k} kg/s climbs back");
+        let v = f.final_state.vertical_speed_m_s.abs();
+        assert!(v <= m.file.requirements.max_landing_speed_m_s, "difference point {k} kg/s lands at {v} m/s");
+    }
+    // And the bracket's upper end really climbs back.
+    let f = simulate(setup, &with_rate(&p.strategy, threshold), &SimOptions::default()).unwrap();
+    assert!(zpb::planner::assess::climbs_back(&f), "the threshold {threshold} kg/s does not climb back");
+}
+
+#[test]
+fn plans_are_the_same_on_one_thread_and_on_several() {
+    let m = mission(&mission_json("mission-c")).unwrap();
+    let run = || plan(&m, &zpb::progress::Quiet).unwrap();
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
+    let many = rayon::ThreadPoolBuilder::new().num_threads(3).build().unwrap().install(run);
+    assert_eq!(one, many);
+}
+
 #[test]
 fn written_strategy_reproduces_the_plan_exactly() {
     let m = mission(&mission_json("mission-b")).unwrap();

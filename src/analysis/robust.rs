@@ -318,6 +318,7 @@ pub fn plan_and_report(mission: &Mission, progress: &dyn Observer) -> Result<(Ro
             iterations,
             evaluations,
             termination,
+            rate_search: None,
         },
         in_sample_success_probability: in_sample,
         validation,

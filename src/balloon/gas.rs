@@ -31,7 +31,7 @@ pub fn helium_conductivity_w_m_k(temperature_k: f64) -> f64 {
 
 /// Mean pressure excess of the gas over the air, Pa: ΔP = 0.517 g (ρ_air − ρ_g) V^(1/3) (eq 39).
 pub fn superpressure_pa(gravity_m_s2: f64, air_density: f64, gas_density: f64, volume_m3: f64) -> f64 {
-    superpressure_from_size_pa(gravity_m_s2, air_density, gas_density, volume_m3.cbrt())
+    superpressure_from_size_pa(gravity_m_s2, air_density, gas_density, crate::numerics::cbrt(volume_m3))
 }
 
 fn superpressure_from_size_pa(gravity_m_s2: f64, air_density: f64, gas_density: f64, cbrt_volume_m: f64) -> f64 {
@@ -80,7 +80,7 @@ impl GasBubble {
         let design_volume_m3 = design.volume_m3;
         let mrt = helium_mass_kg * R_HE_J_KG_K * gas_temperature_k;
         let mut v = mrt / air_pressure_pa;
-        let mut cbrt_v = v.cbrt();
+        let mut cbrt_v = crate::numerics::cbrt(v);
         for _ in 0..2 {
             let dp = superpressure_from_size_pa(gravity_m_s2, air_density, helium_mass_kg / v, cbrt_v);
             v = mrt / (air_pressure_pa + dp);

@@ -12,7 +12,7 @@ pub struct Size {
 
 impl Size {
     pub fn of(volume_m3: f64) -> Self {
-        Self { volume_m3, cbrt_volume_m: volume_m3.cbrt() }
+        Self { volume_m3, cbrt_volume_m: crate::numerics::cbrt(volume_m3) }
     }
     /// Top-view diameter, m (eq 33).
     pub fn diameter_m(&self) -> f64 {
@@ -39,7 +39,11 @@ impl Size {
     /// A_surf1 = 4.94 V_d^(2/3) (1 − cos(π L/L_d))/2 and L/L_d = min(1, (V/V_d)^(1/3)), a full balloon
     /// has A_surf1 = A_surf.
     pub fn crenellated_area_m2(&self, design: &Size) -> f64 {
-        let l_ratio = (self.cbrt_volume_m / design.cbrt_volume_m).min(1.0);
+        let l_ratio = self.cbrt_volume_m / design.cbrt_volume_m;
+        if l_ratio >= 1.0 {
+            // cos π = −1: the whole design area.
+            return design.surface_area_m2();
+        }
         design.surface_area_m2() * (1.0 - (PI * l_ratio).cos()) / 2.0
     }
     /// Effective convective area, m²: 0.65 A_surf + 0.35 A_surf1 (eq 38), for an envelope of design
@@ -49,7 +53,8 @@ impl Size {
     }
 }
 
-/// Sunlit projected area, m²: A_top [0.9125 + 0.0875 cos(π − 2h)] (eq 35).
-pub fn projected_area_m2(top_area_m2: f64, solar_elevation_rad: f64) -> f64 {
-    top_area_m2 * (0.9125 + 0.0875 * (PI - 2.0 * solar_elevation_rad).cos())
+/// Sunlit projected area, m²: A_top [0.9125 + 0.0875 cos(π − 2h)] (eq 35), from sin h by the
+/// identity cos(π − 2h) = 2 sin²h − 1.
+pub fn projected_area_m2(top_area_m2: f64, sin_solar_elevation: f64) -> f64 {
+    top_area_m2 * (0.9125 + 0.0875 * (2.0 * sin_solar_elevation * sin_solar_elevation - 1.0))
 }

@@ -91,7 +91,7 @@ pub fn radiation_w(
 ) -> HeatFlows {
     let (f_sol, f_ir) = gains;
     let surface_m2 = areas.surface_m2;
-    let sin_h = env.solar_elevation_rad.sin().max(0.0);
+    let sin_h = env.sin_solar_elevation.max(0.0);
     let (direct_w, albedo_w, diffuse_w) = if env.sun_visible {
         let a = optics.solar_absorptivity;
         let i = env.irradiance_w_m2;
@@ -169,7 +169,7 @@ pub fn external_coefficient_w_m2_k(
     } else {
         (0.0262 * re.powf(0.8) - 615.0) * PRANDTL_AIR_CBRT
     };
-    (k / diameter_m) * (nu_free.powi(3) + nu_forced.powi(3)).cbrt()
+    (k / diameter_m) * crate::numerics::cbrt(nu_free.powi(3) + nu_forced.powi(3))
 }
 
 /// Internal (film-to-helium) heat-transfer coefficient, W/(m² K) (eq 23, helium properties at T_g).
@@ -189,7 +189,7 @@ pub fn internal_coefficient_w_m2_k(
         prandtl: PRANDTL_HE,
     }
     .rayleigh(gravity_m_s2, film_temperature_k - gas_temperature_k, diameter_m);
-    let nu = if ra < 1.35e8 { 2.5 * (2.0 + 0.6 * ra.sqrt().sqrt()) } else { 0.325 * ra.cbrt() };
+    let nu = if ra < 1.35e8 { 2.5 * (2.0 + 0.6 * ra.sqrt().sqrt()) } else { 0.325 * crate::numerics::cbrt(ra) };
     nu * k / diameter_m
 }
 

@@ -142,6 +142,7 @@ impl Environment {
                 irradiance_w_m2,
                 sun_visible: sun::sun_visible(elevation, altitude_m),
                 solar_elevation_rad: elevation,
+                sin_solar_elevation: sun_pos.sin_elevation,
                 air_mass,
                 direct_transmittance: radiation::direct_transmittance(air_mass),
                 ir_transmittance: radiation::ir_transmittance(p_ratio),

@@ -53,6 +53,9 @@ pub struct RadiativeEnvironment {
     pub sun_visible: bool,
     /// Solar elevation, rad.
     pub solar_elevation_rad: f64,
+    /// Its sine (the Sun's position gives it before the elevation itself; kept so that the flux
+    /// terms need no trigonometry).
+    pub sin_solar_elevation: f64,
     /// Air mass along the beam (pressure-scaled).
     pub air_mass: f64,
     /// Direct-beam transmittance.

@@ -23,6 +23,8 @@ pub enum SunModel {
 pub struct SunPosition {
     /// Elevation above the local horizontal (no refraction), rad.
     pub elevation_rad: f64,
+    /// Its sine, as computed (before the arcsine), so that the flux terms need no second sine.
+    pub sin_elevation: f64,
     decl_rad: f64,
     hour_angle_rad: f64,
     lat_rad: f64,
@@ -44,11 +46,18 @@ const PAPER_ECCENTRICITY: f64 = 0.016_722;
 /// Solar constant, W/m² (paper, MODEL.md §2.3).
 pub const SOLAR_CONSTANT_W_M2: f64 = 1367.0;
 
-fn position_from(decl_rad: f64, hour_angle_rad: f64, lat_rad: f64) -> SunPosition {
+/// The declination with its sine and cosine (tabulated together by [`SunEphemeris`]).
+#[derive(Debug, Clone, Copy)]
+struct Declination {
+    rad: f64,
+    sin: f64,
+    cos: f64,
+}
+
+fn position_from(decl: Declination, hour_angle_rad: f64, lat_rad: f64) -> SunPosition {
     let (sl, cl) = lat_rad.sin_cos();
-    let (sd, cd) = decl_rad.sin_cos();
-    let sin_el = (sl * sd + cl * cd * hour_angle_rad.cos()).clamp(-1.0, 1.0);
-    SunPosition { elevation_rad: sin_el.asin(), decl_rad, hour_angle_rad, lat_rad }
+    let sin_el = (sl * decl.sin + cl * decl.cos * hour_angle_rad.cos()).clamp(-1.0, 1.0);
+    SunPosition { elevation_rad: sin_el.asin(), sin_elevation: sin_el, decl_rad: decl.rad, hour_angle_rad, lat_rad }
 }
 
 /// NOAA solar declination (rad) and equation of time (min); with the hour angle they give the
@@ -97,10 +106,15 @@ fn paper_time_terms(instant: UtcInstant) -> (f64, f64) {
 /// Position from declination, equation of time (min), UTC time of day (h) and place. True solar time
 /// is UTC + 4 min per degree of longitude + equation of time (the paper's eq 11 with the time-zone
 /// terms cancelled, MODEL.md §2.3; the NOAA algorithm's true solar time); hour angle eq 10.
-fn position_at(decl_rad: f64, eot_min: f64, utc_hours: f64, lat_rad: f64, lon_rad: f64) -> SunPosition {
+fn position_at(decl: Declination, eot_min: f64, utc_hours: f64, lat_rad: f64, lon_rad: f64) -> SunPosition {
     let tst_min = utc_hours * 60.0 + 4.0 * lon_rad.to_degrees() + eot_min;
     let hour_angle = (tst_min / 4.0 - 180.0).to_radians();
-    position_from(decl_rad, hour_angle, lat_rad)
+    position_from(decl, hour_angle, lat_rad)
+}
+
+fn declination(rad: f64) -> Declination {
+    let (sin, cos) = rad.sin_cos();
+    Declination { rad, sin, cos }
 }
 
 impl SunModel {
@@ -115,7 +129,7 @@ impl SunModel {
     /// Sun position at an instant and place.
     pub fn position(self, instant: UtcInstant, lat_rad: f64, lon_rad: f64) -> SunPosition {
         let (decl, eot) = self.time_terms(instant);
-        position_at(decl, eot, instant.utc_hours(), lat_rad, lon_rad)
+        position_at(declination(decl), eot, instant.utc_hours(), lat_rad, lon_rad)
     }
 }
 
@@ -130,8 +144,10 @@ const EPHEMERIS_STEP_S: f64 = 600.0;
 pub struct SunEphemeris {
     model: SunModel,
     start: UtcInstant,
-    /// (declination rad, equation of time min, irradiance W/m²) every EPHEMERIS_STEP_S from `start`.
-    table: Vec<[f64; 3]>,
+    /// (declination rad, its sine, its cosine, equation of time min, irradiance W/m²) every
+    /// EPHEMERIS_STEP_S from `start` (the sine and cosine interpolated like the angle: the same
+    /// second-derivative bound applies to them).
+    table: Vec<[f64; 5]>,
 }
 
 impl SunEphemeris {
@@ -142,7 +158,8 @@ impl SunEphemeris {
             .map(|k| {
                 let t = start.plus_seconds(k as f64 * EPHEMERIS_STEP_S);
                 let (d, e) = model.time_terms(t);
-                [d, e, irradiance_w_m2(t)]
+                let (sd, cd) = d.sin_cos();
+                [d, sd, cd, e, irradiance_w_m2(t)]
             })
             .collect();
         Self { model, start, table }
@@ -157,15 +174,16 @@ impl SunEphemeris {
         let instant = self.start.plus_seconds(t_s);
         let x = t_s / EPHEMERIS_STEP_S;
         let k = x.floor();
-        let terms = if k >= 0.0 && (k as usize) + 1 < self.table.len() {
+        let (decl, eot, irradiance) = if k >= 0.0 && (k as usize) + 1 < self.table.len() {
             let (a, b) = (self.table[k as usize], self.table[k as usize + 1]);
             let w = x - k;
-            [a[0] + w * (b[0] - a[0]), a[1] + w * (b[1] - a[1]), a[2] + w * (b[2] - a[2])]
+            let t: [f64; 5] = std::array::from_fn(|j| a[j] + w * (b[j] - a[j]));
+            (Declination { rad: t[0], sin: t[1], cos: t[2] }, t[3], t[4])
         } else {
             let (d, e) = self.model.time_terms(instant);
-            [d, e, irradiance_w_m2(instant)]
+            (declination(d), e, irradiance_w_m2(instant))
         };
-        (position_at(terms[0], terms[1], instant.utc_hours(), lat_rad, lon_rad), terms[2])
+        (position_at(decl, eot, instant.utc_hours(), lat_rad, lon_rad), irradiance)
     }
 }
 

@@ -49,10 +49,6 @@ fn sum_of_sines(coeffs: &[(f64, f64, f64); 8], z: f64) -> f64 {
     coeffs.iter().map(|&(a, b, c)| a * (b * z + c).sin()).sum()
 }
 
-fn sum_of_sines_slope(coeffs: &[(f64, f64, f64); 8], z: f64) -> f64 {
-    coeffs.iter().map(|&(a, b, c)| a * b * (b * z + c).cos()).sum()
-}
-
 /// Node spacing of the tabulated paper fit, m.
 const PAPER_TABLE_STEP_M: f64 = 10.0;
 
@@ -68,15 +64,35 @@ pub struct PaperFitTable {
 impl Default for PaperFitTable {
     fn default() -> Self {
         let n = ((PAPER_FIT_RANGE_M.1 - PAPER_FIT_RANGE_M.0) / PAPER_TABLE_STEP_M).round() as usize + 1;
+        // Each term a sin(b z + c) steps from node to node by the rotation through b h (angle
+        // addition), so the table costs two sines per term instead of two per term and node; the
+        // rounding of 3 200 rotations (~1e-13 relative) is far below the interpolation error.
+        // Per term: [a, b, sin(b z + c), cos(b z + c), sin(b h), cos(b h)].
+        let terms = |coeffs: &[(f64, f64, f64); 8]| -> Vec<[f64; 6]> {
+            coeffs
+                .iter()
+                .map(|&(a, b, c)| {
+                    let (s, co) = (b * PAPER_FIT_RANGE_M.0 + c).sin_cos();
+                    let (sh, ch) = (b * PAPER_TABLE_STEP_M).sin_cos();
+                    [a, b, s, co, sh, ch]
+                })
+                .collect()
+        };
+        let (mut u, mut v) = (terms(&PAPER_U), terms(&PAPER_V));
+        // Value and slope, then one step up.
+        let next = |t: &mut [[f64; 6]]| -> (f64, f64) {
+            let mut out = (0.0, 0.0);
+            for x in t.iter_mut() {
+                let [a, b, s, c, sh, ch] = *x;
+                out = (out.0 + a * s, out.1 + a * b * c);
+                (x[2], x[3]) = (s * ch + c * sh, c * ch - s * sh);
+            }
+            out
+        };
         let nodes = (0..n)
-            .map(|k| {
-                let z = PAPER_FIT_RANGE_M.0 + k as f64 * PAPER_TABLE_STEP_M;
-                [
-                    sum_of_sines(&PAPER_U, z),
-                    sum_of_sines_slope(&PAPER_U, z),
-                    sum_of_sines(&PAPER_V, z),
-                    sum_of_sines_slope(&PAPER_V, z),
-                ]
+            .map(|_| {
+                let ((fu, dfu), (fv, dfv)) = (next(&mut u), next(&mut v));
+                [fu, dfu, fv, dfv]
             })
             .collect();
         Self { nodes }

@@ -23,12 +23,21 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Mutex;
 
-/// Finite-difference step for the rates, kg/s.
-const FD_STEP_KG_S: f64 = 2e-3;
+/// Largest difference step for the rates, kg/s.
+const FD_STEP_MAX_KG_S: f64 = 2e-3;
+/// Smallest difference step, kg/s: the landing speed then changes by about 10⁻² m/s near the
+/// threshold, far above the integrator's error on it.
+const FD_STEP_MIN_KG_S: f64 = 1e-5;
+/// The difference step is this fraction of the landing-side window, so that both difference points
+/// (h and 2h) stay inside it even when the window is over-estimated fourfold.
+const FD_WINDOW_FRACTION: f64 = 1.0 / 16.0;
 /// Convex steps per timing.
 const MAX_RATE_STEPS: usize = 6;
-/// Bisection steps of the soft start.
-const SOFT_START_STEPS: usize = 14;
+/// The soft start brackets the re-ascent threshold to this width on the widest free rate, kg/s: a
+/// hundredth of the narrowest feasible window seen (Mission A, 0.0009 kg/s; issue 10).
+const THRESHOLD_RESOLUTION_KG_S: f64 = 1e-5;
+/// Trisection rounds at most (3⁻¹⁴ of the scale: 10⁻⁶ kg/s on a 5 kg/s range).
+const MAX_SOFT_START_ROUNDS: usize = 14;
 /// Nelder–Mead iterations.
 const MAX_OUTER_ITERS: u64 = 40;
 
@@ -80,6 +89,57 @@ fn mid(d: &Decision) -> f64 {
     0.5 * (a + b)
 }
 
+/// What the rate search found for one timing (reported for the plan's timing).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RateSearch {
+    /// The lowest rates on the soft start's scale found to climb back after the drop (to within
+    /// [`THRESHOLD_RESOLUTION_KG_S`]); `None` when even the upper bounds land.
+    pub reascent_threshold_kg_s: Option<Vec<f64>>,
+    /// The landing-side window below the threshold in which the landing speed meets its limit (an
+    /// upper estimate from the soft start), kg/s on the widest free rate.
+    pub window_kg_s: f64,
+    /// The finite-difference step used, kg/s (a fraction of the window).
+    pub difference_step_kg_s: f64,
+    /// Convex steps that lowered the cost.
+    pub steps_accepted: usize,
+}
+
+/// The soft start's answer (see [`Planner::soft_start`]).
+struct SoftStart {
+    best_s: f64,
+    best: Assessment,
+    threshold_s: Option<f64>,
+    window_s: f64,
+}
+
+/// Too much ballast: the flight climbs back after the drop or does not land.
+fn climbs(a: &Assessment) -> bool {
+    a.climb_after_drop_m > REASCENT_TOLERANCE_M || !a.requirement(RequirementKind::Landed).satisfied
+}
+
+/// The order in which equal-cost candidates are preferred, so that the plan does not depend on
+/// which thread finished first.
+fn tie_key(c: &Controls) -> Vec<f64> {
+    let close = match c.valve_close {
+        ValveCloseValue::AltitudeM(v) | ValveCloseValue::DurationS(v) => v,
+    };
+    [c.valve_open_after_float_s, close, c.ballast_drop_altitude_m]
+        .into_iter()
+        .chain(c.rates_kg_s.iter().copied())
+        .collect()
+}
+
+fn better(a: &Assessment, ca: &Controls, b: &Assessment, cb: &Controls) -> bool {
+    match a.cost().total_cmp(&b.cost()) {
+        std::cmp::Ordering::Less => true,
+        std::cmp::Ordering::Greater => false,
+        std::cmp::Ordering::Equal => {
+            tie_key(ca).iter().zip(tie_key(cb)).map(|(x, y)| x.total_cmp(&y)).find(|o| o.is_ne())
+                == Some(std::cmp::Ordering::Less)
+        }
+    }
+}
+
 /// The planner's shared state.
 struct Planner<'a> {
     mission: &'a Mission,
@@ -87,6 +147,8 @@ struct Planner<'a> {
     /// Flights simulated (reported every 10).
     simulations: Counter<'a>,
     best: Mutex<Option<(Controls, Assessment)>>,
+    /// The rate search of every timing tried (the plan reports its own timing's).
+    searches: Mutex<Vec<([f64; 3], RateSearch)>>,
 }
 
 impl Planner<'_> {
@@ -97,7 +159,7 @@ impl Planner<'_> {
         let summary = Summary::new(setup, &flight)?;
         let a = assess(self.mission, &flight, summary);
         let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
-        if best.as_ref().is_none_or(|(_, b)| a.cost() < b.cost()) {
+        if best.as_ref().is_none_or(|(cb, b)| better(&a, controls, b, cb)) {
             *best = Some((controls.clone(), a.clone()));
         }
         let cost = best.as_ref().map_or(f64::NAN, |(_, b)| b.cost());
@@ -119,75 +181,49 @@ impl Planner<'_> {
         }
     }
 
-    /// Best rates for a timing: soft start, then convex steps.
-    fn optimise_rates(&self, timing: [f64; 3]) -> Result<(Controls, Assessment), ZpbError> {
+    /// [`Self::optimise_rates`], remembering its search.
+    fn rates_for(&self, timing: [f64; 3]) -> Result<Assessment, ZpbError> {
+        let (_, a, search) = self.optimise_rates(timing)?;
+        self.searches.lock().unwrap_or_else(|e| e.into_inner()).push((timing, search));
+        Ok(a)
+    }
+
+    /// Best rates for a timing: the soft start brackets the re-ascent threshold, then convex steps
+    /// sized to the landing-side window below it.
+    fn optimise_rates(&self, timing: [f64; 3]) -> Result<(Controls, Assessment, RateSearch), ZpbError> {
         let decisions = self.mission.file.decisions.ballast_rate.rates();
         let lower: Vec<f64> = decisions.iter().map(|d| d.bounds()[0]).collect();
         let upper: Vec<f64> = decisions.iter().map(|d| d.bounds()[1]).collect();
         let free: Vec<usize> = (0..decisions.len()).filter(|&i| decisions[i].is_free()).collect();
-        // Soft start: rates = lower + s (upper − lower) with the largest s in [0, 1] that does not climb
-        // back after the drop (bisection); fixed rates stay fixed.
+        let span_kg_s = free.iter().map(|&i| upper[i] - lower[i]).fold(0.0, f64::max);
         let at = |s: f64| -> Vec<f64> { lower.iter().zip(&upper).map(|(l, u)| l + s * (u - l)).collect() };
-        let climbs = |a: &Assessment| {
-            a.climb_after_drop_m > REASCENT_TOLERANCE_M || !a.requirement(RequirementKind::Landed).satisfied
+        let eval = |rates: &[f64]| self.evaluate(&self.controls(timing, rates.to_vec()));
+        let start = self.soft_start(&at, &eval, free.is_empty() || span_kg_s <= 0.0)?;
+        let (mut rates, mut cur) = (at(start.best_s), start.best.clone());
+        // The difference step and the first trust region come from the window, not from the bounds:
+        // near the threshold the landing speed changes by metres per second within a thousandth of
+        // a kg/s (issue 10: Mission A's feasible window is 0.0009 kg/s wide).
+        let window_kg_s = start.window_s * span_kg_s;
+        let step_kg_s = (FD_WINDOW_FRACTION * window_kg_s).clamp(FD_STEP_MIN_KG_S, FD_STEP_MAX_KG_S);
+        let mut search = RateSearch {
+            reascent_threshold_kg_s: start.threshold_s.map(at),
+            window_kg_s,
+            difference_step_kg_s: step_kg_s,
+            steps_accepted: 0,
         };
-        let mut rates = at(0.0);
-        let mut cur = self.evaluate(&self.controls(timing, rates.clone()))?;
-        if !free.is_empty() {
-            let top = self.evaluate(&self.controls(timing, at(1.0)))?;
-            if climbs(&top) {
-                let (mut lo, mut hi) = (0.0, 1.0);
-                for _ in 0..SOFT_START_STEPS {
-                    let s = 0.5 * (lo + hi);
-                    let a = self.evaluate(&self.controls(timing, at(s)))?;
-                    if climbs(&a) {
-                        hi = s;
-                    } else {
-                        lo = s;
-                        if a.cost() < cur.cost() {
-                            rates = at(s);
-                            cur = a;
-                        }
-                    }
-                }
-            } else if top.cost() < cur.cost() {
-                rates = at(1.0);
-                cur = top;
-            }
-        }
-        // Convex steps.
         let w = &self.mission.file.objective;
         let convex_airspace = self.mission.airspace.convex_form(&self.plane);
-        let mut trust = free.iter().map(|&i| upper[i] - lower[i]).fold(0.0, f64::max).min(0.5) * 0.25;
+        let mut trust = window_kg_s.clamp(4.0 * step_kg_s, 0.5);
         for _ in 0..MAX_RATE_STEPS {
-            if free.is_empty() || trust < 1e-4 {
+            if free.is_empty() || trust < 0.5 * step_kg_s {
                 break;
             }
-            // One-sided differences that stay on the landing side of the threshold.
-            let diffs: Vec<Result<(f64, Assessment), ZpbError>> = free
-                .par_iter()
-                .map(|&i| {
-                    let mut h = if rates[i] + FD_STEP_KG_S <= upper[i] { FD_STEP_KG_S } else { -FD_STEP_KG_S };
-                    let mut k = rates.clone();
-                    k[i] += h;
-                    let mut a = self.evaluate(&self.controls(timing, k.clone()))?;
-                    if climbs(&a) && rates[i] - FD_STEP_KG_S >= lower[i] {
-                        h = -FD_STEP_KG_S;
-                        k[i] = rates[i] + h;
-                        a = self.evaluate(&self.controls(timing, k))?;
-                    }
-                    Ok((h, a))
-                })
-                .collect();
+            let grads = self.differences(&free, &rates, &cur, [&lower, &upper], step_kg_s, &eval)?;
             let m = rates.len();
             let (mut g_l, mut g_b) = (vec![0.0; m], vec![0.0; m]);
             let mut jac = [vec![0.0; m], vec![0.0; m]];
-            for (&i, d) in free.iter().zip(diffs) {
-                let (h, a) = d?;
-                g_l[i] = (a.landing_speed_m_s - cur.landing_speed_m_s) / h;
-                g_b[i] = (a.ballast_used_kg - cur.ballast_used_kg) / h;
-                jac[0][i] = (a.end_point_km[0] - cur.end_point_km[0]) / h;
-                jac[1][i] = (a.end_point_km[1] - cur.end_point_km[1]) / h;
+            for (&i, g) in free.iter().zip(grads) {
+                [g_l[i], g_b[i], jac[0][i], jac[1][i]] = g;
             }
             let (lo_b, hi_b): (Vec<f64>, Vec<f64>) = (0..m)
                 .map(|i| if decisions[i].is_free() { (lower[i], upper[i]) } else { (rates[i], rates[i]) })
@@ -217,20 +253,144 @@ impl Planner<'_> {
                     continue;
                 }
             };
-            if delta.iter().all(|d| d.abs() < 1e-5) {
+            if delta.iter().all(|d| d.abs() < 1e-7) {
                 break;
             }
-            let cand_rates: Vec<f64> = rates.iter().zip(&delta).map(|(k, d)| (k + d).clamp(0.0, 50.0)).collect();
-            let cand = self.evaluate(&self.controls(timing, cand_rates.clone()))?;
-            if cand.cost() < cur.cost() {
-                rates = cand_rates;
-                cur = cand;
-                trust = (trust * 2.0).min(0.5);
-            } else {
-                trust *= 0.25;
+            // The full step and the half step, flown side by side; the better one is kept if it
+            // lowers the re-simulated cost.
+            let tries: Vec<Result<(Vec<f64>, Assessment), ZpbError>> = [1.0, 0.5]
+                .par_iter()
+                .map(|&f| {
+                    let k: Vec<f64> = rates.iter().zip(&delta).map(|(k, d)| (k + f * d).clamp(0.0, 50.0)).collect();
+                    eval(&k).map(|a| (k, a))
+                })
+                .collect();
+            let mut accepted = None;
+            for (n, t) in tries.into_iter().enumerate() {
+                let (k, a) = t?;
+                if a.cost() < accepted.as_ref().map_or(cur.cost(), |(_, _, b): &(usize, Vec<f64>, Assessment)| b.cost())
+                {
+                    accepted = Some((n, k, a));
+                }
+            }
+            match accepted {
+                Some((n, k, a)) => {
+                    rates = k;
+                    cur = a;
+                    search.steps_accepted += 1;
+                    trust = if n == 0 { (trust * 2.0).min(0.5) } else { trust * 0.5 };
+                }
+                None => trust *= 0.25,
             }
         }
-        Ok((self.controls(timing, rates), cur))
+        Ok((self.controls(timing, rates), cur, search))
+    }
+
+    /// The soft start: rates = lower + s (upper − lower) on one common scale s ∈ [0, 1] (fixed
+    /// rates stay fixed). Brackets the lowest s that climbs back after the drop by trisection —
+    /// two flights per round, flown in parallel, the same rounds on any number of threads — until
+    /// the bracket is [`THRESHOLD_RESOLUTION_KG_S`] wide, and keeps the best landing seen.
+    fn soft_start(
+        &self,
+        at: &(dyn Fn(f64) -> Vec<f64> + Sync),
+        eval: &(dyn Fn(&[f64]) -> Result<Assessment, ZpbError> + Sync),
+        fixed: bool,
+    ) -> Result<SoftStart, ZpbError> {
+        let pair = |a: f64, b: f64| -> Result<[Assessment; 2], ZpbError> {
+            let (x, y) = rayon::join(|| eval(&at(a)), || eval(&at(b)));
+            Ok([x?, y?])
+        };
+        if fixed {
+            let a = eval(&at(0.0))?;
+            return Ok(SoftStart { best_s: 0.0, best: a, threshold_s: None, window_s: 0.0 });
+        }
+        let [bottom, top] = pair(0.0, 1.0)?;
+        let mut landing: Vec<(f64, Assessment)> = vec![(0.0, bottom)];
+        let mut threshold_s = None;
+        if climbs(&top) {
+            let (mut lo, mut hi) = (0.0, 1.0);
+            let span_kg_s = (at(1.0).iter().zip(at(0.0)).map(|(u, l)| u - l)).fold(0.0, f64::max);
+            for _ in 0..MAX_SOFT_START_ROUNDS {
+                if (hi - lo) * span_kg_s <= THRESHOLD_RESOLUTION_KG_S {
+                    break;
+                }
+                let (s1, s2) = (lo + (hi - lo) / 3.0, lo + 2.0 * (hi - lo) / 3.0);
+                let [a1, a2] = pair(s1, s2)?;
+                // Below the lowest climbing point only (conservative if re-ascent is not monotone).
+                if climbs(&a1) {
+                    hi = s1;
+                } else if climbs(&a2) {
+                    (lo, hi) = (s1, s2);
+                    landing.push((s1, a1));
+                } else {
+                    lo = s2;
+                    landing.push((s1, a1));
+                    landing.push((s2, a2));
+                }
+            }
+            threshold_s = Some(hi);
+        } else {
+            landing.push((1.0, top));
+        }
+        let edge = threshold_s.unwrap_or(1.0);
+        // The landing-side window: from the highest landing that misses the landing-speed limit up
+        // to the threshold (an over-estimate by at most the bracket in which that landing was flown).
+        let limit = self.mission.file.requirements.max_landing_speed_m_s;
+        let hard = landing.iter().filter(|(_, a)| a.landing_speed_m_s > limit).map(|(s, _)| *s).fold(0.0, f64::max);
+        let (best_s, best) = landing
+            .into_iter()
+            .reduce(|b, c| if c.1.cost() < b.1.cost() { c } else { b })
+            .expect("the bottom of the scale was flown");
+        Ok(SoftStart { best_s, best, threshold_s, window_s: edge - hard })
+    }
+
+    /// Per free rate: the derivatives of landing speed, ballast used and end point (east, north),
+    /// by second-order one-sided differences at h and 2h on the landing side (downwards unless
+    /// the lower bound is in the way), all flown in parallel. A side that climbs back falls back to
+    /// the first-order difference on the point that lands, or to zero.
+    fn differences(
+        &self,
+        free: &[usize],
+        rates: &[f64],
+        cur: &Assessment,
+        [lower, upper]: [&[f64]; 2],
+        step_kg_s: f64,
+        eval: &(dyn Fn(&[f64]) -> Result<Assessment, ZpbError> + Sync),
+    ) -> Result<Vec<[f64; 4]>, ZpbError> {
+        let points: Vec<(usize, f64)> = free
+            .iter()
+            .flat_map(|&i| {
+                let h = if rates[i] - 2.0 * step_kg_s >= lower[i] || rates[i] + 2.0 * step_kg_s > upper[i] {
+                    -step_kg_s
+                } else {
+                    step_kg_s
+                };
+                [(i, h), (i, 2.0 * h)]
+            })
+            .collect();
+        let flown: Vec<Result<Assessment, ZpbError>> = points
+            .par_iter()
+            .map(|&(i, h)| {
+                let mut k = rates.to_vec();
+                k[i] += h;
+                eval(&k)
+            })
+            .collect();
+        let values = |a: &Assessment| [a.landing_speed_m_s, a.ballast_used_kg, a.end_point_km[0], a.end_point_km[1]];
+        let f0 = values(cur);
+        let mut out = Vec::with_capacity(free.len());
+        let mut it = points.iter().zip(flown);
+        while let (Some((&(_, h), a1)), Some((_, a2))) = (it.next(), it.next()) {
+            let (a1, a2) = (a1?, a2?);
+            let (f1, f2) = (values(&a1), values(&a2));
+            out.push(std::array::from_fn(|j| match (climbs(&a1), climbs(&a2)) {
+                (false, false) => (-3.0 * f0[j] + 4.0 * f1[j] - f2[j]) / (2.0 * h),
+                (false, true) => (f1[j] - f0[j]) / h,
+                (true, false) => (f2[j] - f0[j]) / (2.0 * h),
+                (true, true) => 0.0,
+            }));
+        }
+        Ok(out)
     }
 }
 
@@ -258,7 +418,7 @@ impl CostFunction for OuterCost<'_> {
     fn cost(&self, x: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
         // Outside [0, 1]: the clamped point's cost plus a distance penalty (bounds in the cost).
         let outside: f64 = x.iter().map(|v| (v - v.clamp(0.0, 1.0)).abs()).sum();
-        let (_, a) = self.planner.optimise_rates(self.timing(x))?;
+        let a = self.planner.rates_for(self.timing(x))?;
         Ok(a.cost() + 1e5 * outside)
     }
 }
@@ -295,6 +455,9 @@ pub struct PlanResult {
     pub evaluations: usize,
     /// Why the outer loop stopped.
     pub termination: Termination,
+    /// The re-ascent threshold, window and difference step found at the plan's timing.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub rate_search: Option<RateSearch>,
 }
 
 /// The uncontrollable part of the flight: until the earliest valve opening (float reached + the
@@ -327,6 +490,7 @@ fn ascent_leaves_airspace(mission: &Mission) -> Result<Option<PlanResult>, ZpbEr
         iterations: 0,
         evaluations: 1,
         termination: Termination::AscentLeavesAirspace { time_s, clearance_km },
+        rate_search: None,
     }))
 }
 
@@ -342,12 +506,13 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
         plane: LocalPlane::new(olat, olon),
         simulations: Counter::new(progress, "plan", None, 10),
         best: Mutex::new(None),
+        searches: Mutex::new(Vec::new()),
     };
     let dec = timing_decisions(mission);
     let free: Vec<usize> = (0..3).filter(|&i| dec[i].is_free()).collect();
     let (mut iterations, mut termination) = (0, Termination::RatesOnly);
     if free.is_empty() {
-        planner.optimise_rates([mid(&dec[0]), mid(&dec[1]), mid(&dec[2])])?;
+        planner.rates_for([mid(&dec[0]), mid(&dec[1]), mid(&dec[2])])?;
     } else {
         let cost = OuterCost { planner: &planner, free: free.clone() };
         let n = free.len();
@@ -381,6 +546,14 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
     drop(planner.simulations);
     let best = planner.best.into_inner().unwrap_or_else(|e| e.into_inner());
     let (controls, a) = best.ok_or_else(|| fail("no flight was simulated".into()))?;
+    let timing = [controls.valve_open_after_float_s, tie_key(&controls)[1], controls.ballast_drop_altitude_m];
+    let rate_search = planner
+        .searches
+        .into_inner()
+        .unwrap_or_else(|e| e.into_inner())
+        .into_iter()
+        .find(|(t, _)| *t == timing)
+        .map(|(_, s)| s);
     Ok(PlanResult {
         mission: mission.file.name.clone(),
         strategy: controls.strategy(mission),
@@ -396,5 +569,6 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
         iterations,
         evaluations,
         termination,
+        rate_search,
     })
 }

@@ -70,7 +70,7 @@ pub fn evaluate(setup: &FlightSetup, t_s: f64, s: &FlightState, modes: &Modes) -
     let surf = size.surface_area_m2();
     // Convection area: A_eff (eq 38) as specified, or A_surf (eqs 21/23 as printed).
     let conv = form.convection_area_m2(&size, &system.design_size);
-    let proj = geometry::projected_area_m2(top, amb.radiative.solar_elevation_rad);
+    let proj = geometry::projected_area_m2(top, amb.radiative.sin_solar_elevation);
     let speed = s.vertical_speed_m_s;
 
     // Heat balance (eqs 4–24), with the areas, inner-wall gains and sky constant of the model form.

@@ -1,0 +1,260 @@
+//! `cargo bench --bench table -- --out results/bench`: the benchmark table of issue 11 — the baseline
+//! flight, the plans of Missions A–D on one thread and on two (with the same numbers), the Monte
+//! Carlo of Mission A, the GFS scenario load and the robust plan of Mission A: wall time, and
+//! instructions counted by `valgrind --tool=callgrind` (deterministic for a given binary and input;
+//! "n/a" when valgrind is not installed), each with its ratio to the table it replaces
+//! (`bench.json` in the same folder). Without `--out` the table is printed.
+//!
+//! Instruction counts are differences of two runs of this binary under callgrind (e.g. 3 flights
+//! minus 1 flight, halved), so start-up and set-up are not counted. `--workload NAME --count N` runs
+//! one workload alone; that is what callgrind is pointed at.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+use zpb::analysis::bench::median_time;
+use zpb::config::mission::Mission;
+use zpb::planner::optimize::{plan, PlanResult};
+use zpb::progress::Quiet;
+
+const ROOT: &str = env!("CARGO_MANIFEST_DIR");
+
+fn mission(name: &str) -> Mission {
+    Mission::from_path(&format!("{ROOT}/strategies/{name}.json")).unwrap_or_else(|e| fail(&e.to_string()))
+}
+
+fn fail(msg: &str) -> ! {
+    eprintln!("error: {msg}");
+    std::process::exit(1)
+}
+
+/// Runs one workload `count` times (0 = set-up only).
+fn workload(name: &str, count: usize) {
+    let ok = |r: Result<(), zpb::ZpbError>| r.unwrap_or_else(|e| fail(&e.to_string()));
+    match name {
+        "flight" => {
+            let s = zpb::Scenario::embedded_default();
+            for _ in 0..count {
+                ok(zpb::simulate(&s.setup, &zpb::Strategy::None {}, &zpb::SimOptions::default())
+                    .map(|_| ())
+                    .map_err(Into::into));
+            }
+        }
+        "plan-a" => {
+            let m = mission("mission-a");
+            for _ in 0..count {
+                ok(plan(&m, &Quiet).map(|_| ()));
+            }
+        }
+        "montecarlo" => {
+            let m = mission("mission-a");
+            let strategy = plan(&m, &Quiet).unwrap_or_else(|e| fail(&e.to_string())).strategy;
+            let d = m.file.dispersions.clone().unwrap_or_default();
+            if count > 0 {
+                ok(zpb::analysis::montecarlo::run(&m, &strategy, &d, count, 1, &Quiet).map(|_| ()));
+            }
+        }
+        "gfs-load" => {
+            for _ in 0..count {
+                ok(zpb::Scenario::from_path(&format!("{ROOT}/scenarios/gfs-2011-01-15.json")).map(|_| ()));
+            }
+        }
+        other => fail(&format!("unknown workload {other} (flight, plan-a, montecarlo, gfs-load)")),
+    }
+}
+
+/// Instructions of `count` workloads under callgrind, or `None` without valgrind.
+fn instructions(name: &str, count: usize) -> Option<f64> {
+    let exe = std::env::current_exe().ok()?;
+    let out = std::env::temp_dir().join(format!("zpb-bench-callgrind-{}-{name}-{count}", std::process::id()));
+    let o = Command::new("valgrind")
+        .args(["--tool=callgrind", &format!("--callgrind-out-file={}", out.display())])
+        .arg(&exe)
+        .args(["--workload", name, "--count", &count.to_string()])
+        .env("RAYON_NUM_THREADS", "1")
+        .output()
+        .ok()?;
+    let _ = std::fs::remove_file(&out);
+    let text = String::from_utf8_lossy(&o.stderr);
+    let line = text.lines().find(|l| l.contains("Collected :"))?;
+    line.rsplit(':').next()?.trim().parse().ok()
+}
+
+/// Per-unit instructions: (count `b` − count `a`) / (`b` − `a`).
+fn per_unit(name: &str, a: usize, b: usize) -> Option<f64> {
+    Some((instructions(name, b)? - instructions(name, a)?) / (b - a) as f64)
+}
+
+fn on_threads<T: Send>(n: usize, work: impl FnOnce() -> T + Send) -> T {
+    rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap_or_else(|e| fail(&e.to_string())).install(work)
+}
+
+/// One row of the table.
+struct Row {
+    key: &'static str,
+    what: String,
+    seconds: f64,
+    instructions: Option<f64>,
+}
+
+fn measure() -> Vec<Row> {
+    let mut rows = Vec::new();
+    let b = zpb::analysis::bench::time_baseline(50).unwrap_or_else(|e| fail(&e.to_string()));
+    rows.push(Row {
+        key: "flight",
+        what: format!(
+            "baseline flight ({:.2} h, {} steps, {} right-hand-side calls), median of 50, 1 thread",
+            b.flight_time_h, b.accepted_steps, b.rhs_evaluations
+        ),
+        seconds: b.median_ms / 1e3,
+        instructions: per_unit("flight", 1, 3),
+    });
+    let missions: Vec<Mission> = ["mission-a", "mission-b", "mission-c", "mission-d"].map(mission).into();
+    let plan_all = || -> Vec<PlanResult> {
+        missions.iter().map(|m| plan(m, &Quiet).unwrap_or_else(|e| fail(&e.to_string()))).collect()
+    };
+    let mut plans = Vec::new();
+    for threads in [1, 2] {
+        let (s, p) = median_time(3, || Ok::<_, ()>(on_threads(threads, plan_all))).unwrap_or_else(|_| fail("plan"));
+        plans.push((s, p));
+    }
+    if plans[0].1 != plans[1].1 {
+        fail("the plans of missions A–D differ between 1 and 2 threads");
+    }
+    let flights: usize = plans[0].1.iter().map(|p| p.evaluations).sum();
+    for (i, (key, threads)) in [("plan-abcd-1", 1), ("plan-abcd-2", 2)].into_iter().enumerate() {
+        rows.push(Row {
+            key,
+            what: format!("plan missions A–D ({flights} flights), median of 3, {threads} thread(s)"),
+            seconds: plans[i].0,
+            instructions: (i == 0).then(|| per_unit("plan-a", 0, 1).map(|x| x * 4.0)).flatten(),
+        });
+    }
+    rows.push(Row {
+        key: "plan-speedup",
+        what: format!("plan missions A–D: speed-up on 2 threads (same plans: {})", plans[0].1 == plans[1].1),
+        seconds: plans[0].0 / plans[1].0,
+        instructions: None,
+    });
+    let m = mission("mission-a");
+    let strategy = plan(&m, &Quiet).unwrap_or_else(|e| fail(&e.to_string())).strategy;
+    let d = m.file.dispersions.clone().unwrap_or_default();
+    let t0 = Instant::now();
+    zpb::analysis::montecarlo::run(&m, &strategy, &d, 1000, 1, &Quiet).unwrap_or_else(|e| fail(&e.to_string()));
+    rows.push(Row {
+        key: "montecarlo-1000",
+        what: "Monte Carlo of Mission A's plan, 1000 runs, all threads (instructions per run)".into(),
+        seconds: t0.elapsed().as_secs_f64(),
+        instructions: per_unit("montecarlo", 10, 20),
+    });
+    let (s, _) = median_time(5, || zpb::Scenario::from_path(&format!("{ROOT}/scenarios/gfs-2011-01-15.json")))
+        .unwrap_or_else(|e| fail(&e.to_string()));
+    rows.push(Row {
+        key: "gfs-load",
+        what: "GFS scenario load (3.8 MB GRIB2), median of 5".into(),
+        seconds: s,
+        instructions: per_unit("gfs-load", 0, 1),
+    });
+    let robust = mission("mission-a-robust");
+    let mut robust_plans = Vec::new();
+    for threads in [1, 2] {
+        let t0 = Instant::now();
+        let p = on_threads(threads, || zpb::analysis::robust::plan(&robust, &Quiet))
+            .unwrap_or_else(|e| fail(&e.to_string()));
+        robust_plans.push((t0.elapsed().as_secs_f64(), p));
+    }
+    for (i, threads) in [1, 2].into_iter().enumerate() {
+        rows.push(Row {
+            key: ["robust-a-1", "robust-a-2"][i],
+            what: format!(
+                "robust plan of Mission A with its {}-run validation, {threads} thread(s)",
+                robust_plans[i].1.validation.runs
+            ),
+            seconds: robust_plans[i].0,
+            instructions: None,
+        });
+    }
+    rows.push(Row {
+        key: "robust-speedup",
+        what: format!("robust plan: speed-up on 2 threads (same plan: {})", robust_plans[0].1 == robust_plans[1].1),
+        seconds: robust_plans[0].0 / robust_plans[1].0,
+        instructions: None,
+    });
+    rows
+}
+
+fn ratio(new: Option<f64>, old: Option<f64>) -> String {
+    match (new, old) {
+        (Some(n), Some(o)) if o > 0.0 => format!("{:.2}", n / o),
+        _ => "—".into(),
+    }
+}
+
+fn render(rows: &[Row], previous: &BTreeMap<String, serde_json::Value>) -> (String, String) {
+    let prev = |k: &str, f: &str| previous.get(k).and_then(|v| v.get(f)).and_then(serde_json::Value::as_f64);
+    let mut md = String::from(
+        "# Benchmarks\n\nRegenerated by `cargo bench --bench table -- --out results/bench` (about 5 min on 2 cores; \
+         instruction counts need valgrind). Times are wall times on the machine that ran it (speed-ups are \
+         ratios of times, not seconds); instructions are counted by callgrind on one thread and exclude \
+         start-up. \"ratio\" is this run over the previous table's `bench.json`.\n\n\
+         | what | time | ratio | instructions | ratio |\n|---|---:|---:|---:|---:|\n",
+    );
+    let mut json = serde_json::Map::new();
+    for r in rows {
+        let time = if r.key.ends_with("speedup") {
+            format!("{:.2}×", r.seconds)
+        } else if r.seconds < 1.0 {
+            format!("{:.2} ms", r.seconds * 1e3)
+        } else {
+            format!("{:.2} s", r.seconds)
+        };
+        let ins = r.instructions.map_or("n/a".into(), |i| format!("{:.1} M", i / 1e6));
+        md.push_str(&format!(
+            "| {} | {time} | {} | {ins} | {} |\n",
+            r.what,
+            ratio(Some(r.seconds), prev(r.key, "seconds")),
+            ratio(r.instructions, prev(r.key, "instructions"))
+        ));
+        json.insert(
+            r.key.into(),
+            serde_json::json!({"what": r.what, "seconds": r.seconds, "instructions": r.instructions}),
+        );
+    }
+    (md, serde_json::to_string_pretty(&serde_json::Value::Object(json)).unwrap_or_default() + "\n")
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let value = |flag: &str| args.iter().position(|a| a == flag).and_then(|i| args.get(i + 1)).cloned();
+    if let Some(name) = value("--workload") {
+        let count = value("--count").map_or(1, |c| c.parse().unwrap_or_else(|_| fail("--count takes a whole number")));
+        workload(&name, count);
+        return;
+    }
+    if !args.iter().any(|a| a == "--bench") && value("--out").is_none() {
+        // `cargo test --benches` runs this without `--bench`: nothing to time.
+        return;
+    }
+    let rows = measure();
+    let out = value("--out").map(PathBuf::from);
+    let previous: BTreeMap<String, serde_json::Value> = out
+        .as_deref()
+        .and_then(|d| std::fs::read_to_string(d.join("bench.json")).ok())
+        .and_then(|t| serde_json::from_str(&t).ok())
+        .unwrap_or_default();
+    let (md, json) = render(&rows, &previous);
+    match out {
+        Some(dir) => {
+            let write = |dir: &Path| -> Result<(), zpb::ZpbError> {
+                std::fs::create_dir_all(dir)
+                    .map_err(|e| zpb::ZpbError::Io { path: dir.display().to_string(), cause: e })?;
+                zpb::output::files::write_file(dir, "README.md", &md)?;
+                zpb::output::files::write_file(dir, "bench.json", &json)
+            };
+            write(&dir).unwrap_or_else(|e| fail(&e.to_string()));
+            println!("wrote {}", dir.join("README.md").display());
+        }
+        None => print!("{md}"),
+    }
+}
