@@ -55,6 +55,24 @@ fn ussa1976_pressure_gradient_is_hydrostatic() {
 }
 
 #[test]
+fn tabulated_pressure_equals_the_layer_formulas() {
+    // The ln P table (100 m' Hermite) against the standard's layer formulas evaluated directly, off
+    // the grid, from the floor to the ceiling, for a cold, standard and warm column; its stated bound
+    // is ~2e-11 relative.
+    for offset in [-50.0, 0.0, 30.0] {
+        let atm = Ussa1976::with_offset(offset);
+        let mut worst: f64 = 0.0;
+        let mut z = -5_000.0;
+        while z <= 86_000.0 {
+            let (_, p) = atm.direct(Ussa1976::geopotential_m(z));
+            worst = worst.max((atm.at(z).pressure_pa / p - 1.0).abs());
+            z += 37.3;
+        }
+        assert!(worst < 1e-10, "offset {offset} K: worst relative pressure error {worst}");
+    }
+}
+
+#[test]
 fn temperature_offset_keeps_sea_level_pressure_and_shifts_temperature() {
     let warm = Ussa1976::with_offset(10.0);
     let std = Ussa1976::default();

@@ -133,7 +133,7 @@ impl Environment {
         let (sun_pos, irradiance_w_m2) = self.sun.at(t_s, latitude_rad, longitude_rad);
         let elevation = sun_pos.elevation_rad;
         let p_ratio = air.pressure_pa / P0_PA;
-        let air_mass = radiation::air_mass(elevation.to_degrees(), p_ratio);
+        let air_mass = radiation::air_mass_with_sine(elevation.to_degrees(), sun_pos.sin_elevation, p_ratio);
         Ambient {
             air,
             gravity_m_s2: earth::gravity_m_s2(latitude_rad, altitude_m),

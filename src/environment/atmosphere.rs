@@ -52,7 +52,17 @@ pub struct Ussa1976 {
     temperature_offset_k: f64,
     /// (H_b, T_b, L_b, P_b) per layer.
     layers: [(f64, f64, f64, f64); 7],
+    /// (ln P, d ln P/dH) every [`LN_P_STEP_M`] from [`LN_P_FROM_M`] (geopotential).
+    ln_p: Vec<[f64; 2]>,
 }
+
+/// Spacing of the tabulated ln P, m' (geopotential; it divides every layer base, so no interval
+/// straddles a change of lapse rate). Cubic Hermite with the exact slopes −g0/(R T) errs by at most
+/// Δ⁴/384 · max|d⁴ ln P/dH⁴| = Δ⁴/384 · 6 g0 |L|³/(R T⁴) ≈ 7e-12 (|L| = 0.0065 K/m', T ≥ 216 K;
+/// 2e-11 with a −50 K offset) — far below the integrator's tolerance — for one exp instead of a pow.
+const LN_P_STEP_M: f64 = 100.0;
+/// First node of the table, m' (below the floor's geopotential, −5 004 m').
+const LN_P_FROM_M: f64 = -5_100.0;
 
 fn layer_pressure(p_b: f64, t_b: f64, lapse: f64, dh: f64) -> f64 {
     if lapse == 0.0 {
@@ -81,7 +91,28 @@ impl Ussa1976 {
             }
             layers[i] = (h_b, t_b, lapse, p_b);
         }
-        Self { temperature_offset_k, layers }
+        let top = Self::geopotential_m(CEILING_M);
+        let n = ((top - LN_P_FROM_M) / LN_P_STEP_M).ceil() as usize + 1;
+        let mut s = Self { temperature_offset_k, layers, ln_p: Vec::new() };
+        s.ln_p = (0..n)
+            .map(|k| {
+                let h = LN_P_FROM_M + k as f64 * LN_P_STEP_M;
+                let (t, p) = s.direct(h);
+                [p.ln(), -G0_M_S2 / (R_AIR_J_KG_K * t)]
+            })
+            .collect();
+        s
+    }
+
+    /// Temperature (K) and pressure (Pa) at geopotential altitude `h` by the layer formulas.
+    pub fn direct(&self, h: f64) -> (f64, f64) {
+        let (h_b, t_b, lapse, p_b) = self.layer(h);
+        let dh = h - h_b;
+        (t_b + lapse * dh, layer_pressure(p_b, t_b, lapse, dh))
+    }
+
+    fn layer(&self, h: f64) -> (f64, f64, f64, f64) {
+        self.layers[self.layers.iter().rposition(|l| h >= l.0).unwrap_or(0)]
     }
 
     pub fn temperature_offset_k(&self) -> f64 {
@@ -104,11 +135,20 @@ impl Ussa1976 {
     pub fn at(&self, altitude_m: f64) -> AirState {
         let z = altitude_m.clamp(FLOOR_M, CEILING_M);
         let h = Self::geopotential_m(z);
-        let idx = self.layers.iter().rposition(|l| h >= l.0).unwrap_or(0);
-        let (h_b, t_b, lapse, p_b) = self.layers[idx];
-        let dh = h - h_b;
-        let temperature_k = t_b + lapse * dh;
-        let pressure_pa = layer_pressure(p_b, t_b, lapse, dh);
+        let (h_b, t_b, lapse, _) = self.layer(h);
+        let temperature_k = t_b + lapse * (h - h_b);
+        // ln P by cubic Hermite between the table's nodes (see LN_P_STEP_M).
+        let x = (h - LN_P_FROM_M) / LN_P_STEP_M;
+        // x ≥ 0 (the table starts below the floor), so the cast is floor(x).
+        let k = (x as usize).min(self.ln_p.len() - 2);
+        let t = x - k as f64;
+        let ([f0, d0], [f1, d1]) = (self.ln_p[k], self.ln_p[k + 1]);
+        let (t2, t3) = (t * t, t * t * t);
+        let ln_p = (2.0 * t3 - 3.0 * t2 + 1.0) * f0
+            + (t3 - 2.0 * t2 + t) * LN_P_STEP_M * d0
+            + (3.0 * t2 - 2.0 * t3) * f1
+            + (t3 - t2) * LN_P_STEP_M * d1;
+        let pressure_pa = ln_p.exp();
         let density_kg_m3 = pressure_pa / (R_AIR_J_KG_K * temperature_k);
         AirState {
             temperature_k,

@@ -9,20 +9,25 @@ use crate::environment::earth::MEAN_RADIUS_M;
 /// mass (Gueymard 2001, SMARTS2), m = 1/(sin h + 0.45665 (90 − h)^0.07 (6.4836 + h)^−1.697), used here
 /// in degrees of elevation. Below the horizontal the value at h = 0 is kept.
 pub fn air_mass(elevation_deg: f64, pressure_ratio: f64) -> f64 {
+    air_mass_with_sine(elevation_deg, elevation_deg.to_radians().sin(), pressure_ratio)
+}
+
+/// [`air_mass`] with the sine of the elevation already known (the Sun's position gives it).
+pub fn air_mass_with_sine(elevation_deg: f64, sin_elevation: f64, pressure_ratio: f64) -> f64 {
     if elevation_deg <= 0.0 {
         // The Sun at or below the horizon: the h = 0 value (the same number, computed once).
         return pressure_ratio / *HORIZON_DENOMINATOR;
     }
-    pressure_ratio / air_mass_denominator(elevation_deg)
+    pressure_ratio / air_mass_denominator(elevation_deg, sin_elevation)
 }
 
-/// The denominator of Gueymard's air mass at elevation `h` degrees.
-fn air_mass_denominator(h: f64) -> f64 {
-    h.to_radians().sin() + 0.45665 * (90.0 - h).powf(0.07) * (6.4836 + h).powf(-1.697)
+/// The denominator of Gueymard's air mass at elevation `h` degrees (sine `sin_h`).
+fn air_mass_denominator(h: f64, sin_h: f64) -> f64 {
+    sin_h + 0.45665 * (90.0 - h).powf(0.07) * (6.4836 + h).powf(-1.697)
 }
 
 /// [`air_mass_denominator`] at the horizon.
-static HORIZON_DENOMINATOR: std::sync::LazyLock<f64> = std::sync::LazyLock::new(|| air_mass_denominator(0.0));
+static HORIZON_DENOMINATOR: std::sync::LazyLock<f64> = std::sync::LazyLock::new(|| air_mass_denominator(0.0, 0.0));
 
 /// Direct-beam transmittance, τ = 0.5 [exp(−0.65 AM) + exp(−0.095 AM)].
 ///

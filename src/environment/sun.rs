@@ -148,6 +148,8 @@ pub struct SunEphemeris {
     /// EPHEMERIS_STEP_S from `start` (the sine and cosine interpolated like the angle: the same
     /// second-derivative bound applies to them).
     table: Vec<[f64; 5]>,
+    /// `start`'s hours into its UTC day.
+    start_utc_hours: f64,
 }
 
 impl SunEphemeris {
@@ -162,7 +164,7 @@ impl SunEphemeris {
                 [d, sd, cd, e, irradiance_w_m2(t)]
             })
             .collect();
-        Self { model, start, table }
+        Self { model, start, table, start_utc_hours: start.utc_hours() }
     }
 
     pub fn model(&self) -> SunModel {
@@ -171,19 +173,23 @@ impl SunEphemeris {
 
     /// Sun position and extraterrestrial irradiance (W/m²) `t_s` seconds after the table's start.
     pub fn at(&self, t_s: f64, lat_rad: f64, lon_rad: f64) -> (SunPosition, f64) {
-        let instant = self.start.plus_seconds(t_s);
+        // Hours of the UTC day, not reduced to 0–24: the hour angle enters only through sines and
+        // cosines, so the calendar need not be recomputed at every evaluation.
         let x = t_s / EPHEMERIS_STEP_S;
-        let k = x.floor();
-        let (decl, eot, irradiance) = if k >= 0.0 && (k as usize) + 1 < self.table.len() {
-            let (a, b) = (self.table[k as usize], self.table[k as usize + 1]);
-            let w = x - k;
+        // `x as usize` is floor(x) for x ≥ 0 (without a libm call on baseline x86-64).
+        let (decl, eot, irradiance, utc_hours) = if x >= 0.0 && (x as usize) + 1 < self.table.len() {
+            let k = x as usize;
+            let (a, b) = (self.table[k], self.table[k + 1]);
+            let w = x - k as f64;
             let t: [f64; 5] = std::array::from_fn(|j| a[j] + w * (b[j] - a[j]));
-            (Declination { rad: t[0], sin: t[1], cos: t[2] }, t[3], t[4])
+            (Declination { rad: t[0], sin: t[1], cos: t[2] }, t[3], t[4], self.start_utc_hours + t_s / 3600.0)
         } else {
+            // Beyond the table: exactly what [`SunModel::position`] gives.
+            let instant = self.start.plus_seconds(t_s);
             let (d, e) = self.model.time_terms(instant);
-            (declination(d), e, irradiance_w_m2(instant))
+            (declination(d), e, irradiance_w_m2(instant), instant.utc_hours())
         };
-        (position_at(decl, eot, instant.utc_hours(), lat_rad, lon_rad), irradiance)
+        (position_at(decl, eot, utc_hours, lat_rad, lon_rad), irradiance)
     }
 }
 

@@ -103,7 +103,8 @@ impl PaperFitTable {
     fn at(&self, altitude_m: f64) -> WindVector {
         let z = altitude_m.clamp(PAPER_FIT_RANGE_M.0, PAPER_FIT_RANGE_M.1);
         let x = (z - PAPER_FIT_RANGE_M.0) / PAPER_TABLE_STEP_M;
-        let k = (x.floor() as usize).min(self.nodes.len() - 2);
+        // x ≥ 0 (z is clamped to the fit's range), so the cast is floor(x).
+        let k = (x as usize).min(self.nodes.len() - 2);
         let t = x - k as f64;
         let (a, b) = (&self.nodes[k], &self.nodes[k + 1]);
         let h = PAPER_TABLE_STEP_M;
