@@ -54,9 +54,63 @@ pub fn power_law(coefficient: f64, reference_k: f64, exponent: f64) -> PowerLaw 
     PowerLaw::new(coefficient, reference_k, exponent)
 }
 
+/// A smooth function of one variable tabulated with its derivative on a uniform grid and read back
+/// by cubic Hermite interpolation: the error is at most Δ⁴/384 · max|f⁗| on each interval; outside
+/// [x0, x1] the function is computed directly.
+pub struct HermiteTable {
+    x0: f64,
+    step: f64,
+    /// (f, f′) per node.
+    nodes: Vec<[f64; 2]>,
+    direct: fn(f64) -> f64,
+}
+
+impl HermiteTable {
+    /// Tabulates `f` (value and derivative, `with_slope`) from `x0` to at least `x1` every `step`;
+    /// `direct` is the same function's value alone, used outside the table.
+    pub fn new(x0: f64, x1: f64, step: f64, with_slope: fn(f64) -> [f64; 2], direct: fn(f64) -> f64) -> Self {
+        let n = ((x1 - x0) / step).ceil() as usize + 1;
+        Self { x0, step, nodes: (0..n).map(|k| with_slope(x0 + k as f64 * step)).collect(), direct }
+    }
+
+    pub fn at(&self, x: f64) -> f64 {
+        let u = (x - self.x0) / self.step;
+        // `u as usize` is floor(u) for u ≥ 0; NaN fails the test and goes to `direct`.
+        if !(u >= 0.0 && u < (self.nodes.len() - 1) as f64) {
+            return (self.direct)(x);
+        }
+        let k = u as usize;
+        let t = u - k as f64;
+        let ([f0, d0], [f1, d1]) = (self.nodes[k], self.nodes[k + 1]);
+        let (t2, t3) = (t * t, t * t * t);
+        (2.0 * t3 - 3.0 * t2 + 1.0) * f0
+            + (t3 - 2.0 * t2 + t) * self.step * d0
+            + (3.0 * t2 - 2.0 * t3) * f1
+            + (t3 - t2) * self.step * d1
+    }
+}
+
+/// A Hermite table, built on first use.
+pub type LazyHermite = LazyLock<HermiteTable>;
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn hermite_table_meets_its_error_bound_and_is_exact_on_cubics() {
+        // A cubic is reproduced to rounding (f⁗ = 0); exp(x) on [0, 1] with Δ = 0.1 within
+        // Δ⁴/384 · e = 7.1e-7 (the analytic bound).
+        let cubic = HermiteTable::new(0.0, 2.0, 0.25, |x| [x * x * x - x, 3.0 * x * x - 1.0], |x| x * x * x - x);
+        let e = HermiteTable::new(0.0, 1.0, 0.1, |x| [x.exp(), x.exp()], f64::exp);
+        for k in 0..1000 {
+            let x = k as f64 * 0.000_999_7;
+            assert!((cubic.at(2.0 * x) - (8.0 * x * x * x - 2.0 * x)).abs() < 1e-13);
+            assert!((e.at(x) - x.exp()).abs() <= 0.1_f64.powi(4) / 384.0 * 1f64.exp());
+        }
+        assert_eq!(e.at(3.0), 3f64.exp());
+        assert!(e.at(f64::NAN).is_nan());
+    }
 
     #[test]
     fn interpolation_error_is_within_the_stated_bound() {

@@ -2,6 +2,7 @@
 //! infrared transmittance, and the view factor to the Earth (MODEL.md §2.4).
 
 use crate::environment::earth::MEAN_RADIUS_M;
+use crate::numerics::{HermiteTable, LazyHermite};
 
 /// Relative optical air mass at solar elevation `elevation_deg`, scaled by `pressure_ratio` = P/P0.
 ///
@@ -23,8 +24,29 @@ pub fn air_mass_with_sine(elevation_deg: f64, sin_elevation: f64, pressure_ratio
 
 /// The denominator of Gueymard's air mass at elevation `h` degrees (sine `sin_h`).
 fn air_mass_denominator(h: f64, sin_h: f64) -> f64 {
-    sin_h + 0.45665 * (90.0 - h).powf(0.07) * (6.4836 + h).powf(-1.697)
+    sin_h + AIR_MASS_TERM.at(h)
 }
+
+/// Gueymard's correction term 0.45665 (90 − h)^0.07 (6.4836 + h)^−1.697, h in degrees.
+fn air_mass_term(h: f64) -> f64 {
+    0.45665 * (90.0 - h).powf(0.07) * (6.4836 + h).powf(-1.697)
+}
+
+/// [`air_mass_term`] tabulated every 0.05° from 0 to 89° (its derivative grows without bound at 90°,
+/// so the last degree is computed directly): the Hermite bound Δ⁴/384 · max|f⁗| is below 1e-10
+/// (f⁗ ≤ 3e-3 at the horizon), against a denominator of at least 0.026.
+static AIR_MASS_TERM: LazyHermite = LazyHermite::new(|| {
+    HermiteTable::new(
+        0.0,
+        89.0,
+        0.05,
+        |h| {
+            let g = air_mass_term(h);
+            [g, g * (-0.07 / (90.0 - h) - 1.697 / (6.4836 + h))]
+        },
+        air_mass_term,
+    )
+});
 
 /// [`air_mass_denominator`] at the horizon.
 static HORIZON_DENOMINATOR: std::sync::LazyLock<f64> = std::sync::LazyLock::new(|| air_mass_denominator(0.0, 0.0));
@@ -34,13 +56,34 @@ static HORIZON_DENOMINATOR: std::sync::LazyLock<f64> = std::sync::LazyLock::new(
 /// **[repair]** the paper's eq 5 prints 0.95, a misprint carried from Farley (2005), whose own code
 /// uses 0.095.
 pub fn direct_transmittance(air_mass: f64) -> f64 {
-    0.5 * ((-0.65 * air_mass).exp() + (-0.095 * air_mass).exp())
+    TWO_EXPONENTIALS.at(air_mass)
 }
+
+/// 0.5 [exp(−0.65 x) + exp(−0.095 x)]: the direct-beam transmittance at air mass x, and the
+/// infrared one's variable part at pressure ratio x.
+fn two_exponentials(x: f64) -> f64 {
+    0.5 * ((-0.65 * x).exp() + (-0.095 * x).exp())
+}
+
+/// [`two_exponentials`] tabulated every 0.02 from 0 to 50 (air masses reach 38 × P/P0): the Hermite
+/// bound Δ⁴/384 · 0.5 (0.65⁴ + 0.095⁴) is 3.7e-11.
+static TWO_EXPONENTIALS: LazyHermite = LazyHermite::new(|| {
+    HermiteTable::new(
+        0.0,
+        50.0,
+        0.02,
+        |x| {
+            let (a, b) = ((-0.65 * x).exp(), (-0.095 * x).exp());
+            [0.5 * (a + b), -0.5 * (0.65 * a + 0.095 * b)]
+        },
+        two_exponentials,
+    )
+});
 
 /// Infrared transmittance of the air below the balloon (Farley 2005; not given in the paper):
 /// τ_IR = 1.716 − 0.5 [exp(−0.65 P/P0) + exp(−0.095 P/P0)].
 pub fn ir_transmittance(pressure_ratio: f64) -> f64 {
-    1.716 - 0.5 * ((-0.65 * pressure_ratio).exp() + (-0.095 * pressure_ratio).exp())
+    1.716 - TWO_EXPONENTIALS.at(pressure_ratio)
 }
 
 /// View factor from a sphere at altitude z to the Earth, VF = 0.5 (1 − √(1 − (R_e/(R_e+z))²)).
@@ -73,4 +116,25 @@ pub struct RadiativeEnvironment {
     pub ground_ir_emissivity: f64,
     pub ground_temperature_k: f64,
     pub air_temperature_k: f64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tables_equal_the_formulas() {
+        // Off-grid sweeps against the formulas computed directly, within the stated bounds.
+        let mut x: f64 = 0.0;
+        while x < 60.0 {
+            assert!((TWO_EXPONENTIALS.at(x) - two_exponentials(x)).abs() < 1e-10, "at {x}");
+            x += 0.003_7;
+        }
+        let mut h: f64 = 0.0;
+        while h <= 90.0 {
+            let direct = h.to_radians().sin() + air_mass_term(h);
+            assert!((air_mass_denominator(h, h.to_radians().sin()) / direct - 1.0).abs() < 1e-9, "at {h}°");
+            h += 0.013;
+        }
+    }
 }
