@@ -239,3 +239,37 @@ fn wind_table_interpolates_a_linear_field_exactly() {
     }
     assert_eq!(table.at(30_000.0).east_m_s, f(20_000.0)[1]);
 }
+
+#[test]
+fn great_circle_bounds_the_geodesic_and_the_bounded_minimum_is_exact() {
+    // Karney's WGS-84 geodesic against the mean-radius great circle over a deterministic spread of
+    // pairs (all latitudes, both hemispheres, 1–3000 km apart): the relative difference must stay
+    // within the tolerance the airspace bounds rely on (the ellipsoid's flattening makes it ≤ 0.56 %).
+    let mut worst: f64 = 0.0;
+    for i in 0..400 {
+        let lat1 = -84.0 + (i as f64 * 37.7) % 168.0;
+        let lon1 = -180.0 + (i as f64 * 91.3) % 360.0;
+        let (dlat, dlon) = (((i * 7) % 23) as f64 - 11.0, ((i * 11) % 31) as f64 - 15.0);
+        let (lat2, lon2) = ((lat1 + dlat).clamp(-85.0, 85.0), lon1 + dlon);
+        let g = earth::geodesic_inverse(lat1, lon1, lat2, lon2).0;
+        let s = earth::haversine_m(lat1.to_radians(), lon1.to_radians(), lat2.to_radians(), lon2.to_radians());
+        if g > 1000.0 {
+            worst = worst.max((s / g - 1.0).abs());
+        }
+    }
+    assert!(worst < 0.0057, "worst sphere/ellipsoid difference {worst}");
+    const { assert!(0.0057 < earth::SPHERE_DISTANCE_TOLERANCE) };
+    // The bounded minimum equals the brute-force minimum of geodesic clearances, on a track that
+    // leaves a 150 km circle north-east and comes back (points with north and east offsets).
+    let a = zpb::environment::airspace::Airspace::new(&zpb::environment::airspace::AirspaceFile::Circle {
+        center_lat_deg: 39.0,
+        center_lon_deg: 105.0,
+        radius_km: 150.0,
+    })
+    .unwrap();
+    let track: Vec<(f64, f64)> =
+        (0..2000).map(|k| (39.0 + 1.5 * (k as f64 / 700.0).sin(), 105.0 + 1.9 * (k as f64 / 900.0).sin())).collect();
+    let brute = track.iter().map(|&(la, lo)| a.clearance_km(la, lo)).fold(f64::INFINITY, f64::min);
+    assert_eq!(a.min_clearance_km(&track), brute);
+    assert!(brute < 0.0, "the test track leaves the circle ({brute} km)");
+}

@@ -217,9 +217,10 @@ impl Feedback {
                 TerminationRule::TimeS(_) => false, // a time event of the rule machinery
                 TerminationRule::AboveAltitudeM(h) => z > *h,
                 TerminationRule::DistanceFromLaunchKm(d) => m.distance_from_launch_km > *d,
-                TerminationRule::AirspaceClearance { min_clearance_km, .. } => {
-                    a.as_ref().is_some_and(|a| a.clearance_km(m.latitude_deg, m.longitude_deg) < *min_clearance_km)
-                }
+                TerminationRule::AirspaceClearance { min_clearance_km, .. } => a.as_ref().is_some_and(|a| {
+                    a.clearance_bounds_km(m.latitude_deg, m.longitude_deg).0 < *min_clearance_km
+                        && a.clearance_km(m.latitude_deg, m.longitude_deg) < *min_clearance_km
+                }),
                 TerminationRule::ClimbAfterBallastM(h) => self.law_started && z - self.lowest_m > *h,
             });
             if fire {

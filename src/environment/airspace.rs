@@ -195,6 +195,42 @@ impl Airspace {
         }
     }
 
+    /// Lower and upper bounds on [`Self::clearance_km`] from the great-circle distance (a circle's
+    /// geodesic is within [`earth::SPHERE_DISTANCE_TOLERANCE`] of it, plus 1 m); exact for polygons.
+    pub fn clearance_bounds_km(&self, lat_deg: f64, lon_deg: f64) -> (f64, f64) {
+        match self {
+            Airspace::Circle { center_lat_deg, center_lon_deg, radius_km } => {
+                let d_km = earth::haversine_m(
+                    center_lat_deg.to_radians(),
+                    center_lon_deg.to_radians(),
+                    lat_deg.to_radians(),
+                    lon_deg.to_radians(),
+                ) / 1000.0;
+                let spread = earth::SPHERE_DISTANCE_TOLERANCE * d_km + 1e-3;
+                (radius_km - d_km - spread, radius_km - d_km + spread)
+            }
+            Airspace::Polygon { .. } => {
+                let c = self.clearance_km(lat_deg, lon_deg);
+                (c, c)
+            }
+        }
+    }
+
+    /// The smallest [`Self::clearance_km`] over points (lat°, lon°), computing the geodesic only
+    /// for the points whose bounds allow them to be the smallest: the same number as the minimum
+    /// over every point, for a fraction of the cost (issue 11: the geodesics of every 10 s sample
+    /// were 40 % of a Monte Carlo run).
+    pub fn min_clearance_km(&self, points: &[(f64, f64)]) -> f64 {
+        let bounds: Vec<(f64, f64)> = points.iter().map(|&(la, lo)| self.clearance_bounds_km(la, lo)).collect();
+        let best_upper = bounds.iter().map(|b| b.1).fold(f64::INFINITY, f64::min);
+        points
+            .iter()
+            .zip(&bounds)
+            .filter(|(_, b)| b.0 <= best_upper)
+            .map(|(&(la, lo), _)| self.clearance_km(la, lo))
+            .fold(f64::INFINITY, f64::min)
+    }
+
     /// The airspace as convex constraints in a local plane: for a circle its centre and radius; for a
     /// polygon the half-planes n·x ≤ c of its convex hull (a non-convex polygon is checked exactly on
     /// the simulated trajectory; only the linearised step uses the hull).

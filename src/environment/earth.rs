@@ -61,10 +61,18 @@ pub fn gravity_m_s2(latitude_rad: f64, altitude_m: f64) -> f64 {
 
 /// Geodesic distance (m) and forward azimuth (degrees from north, 0–360) from point 1 to point 2 on
 /// the WGS-84 ellipsoid (Karney's algorithm via geographiclib-rs).
+/// The WGS-84 ellipsoid's geodesic coefficients, computed once (not at every distance).
+static WGS84: std::sync::LazyLock<geographiclib_rs::Geodesic> =
+    std::sync::LazyLock::new(geographiclib_rs::Geodesic::wgs84);
+
+/// Largest relative difference between a geodesic on the WGS-84 ellipsoid and the great circle of
+/// the mean-radius sphere between the same points (about 0.56 % for meridians near the poles or the
+/// equator; doubled for margin), used to bound a distance before computing it exactly.
+pub const SPHERE_DISTANCE_TOLERANCE: f64 = 0.012;
+
 pub fn geodesic_inverse(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f64) -> (f64, f64) {
-    use geographiclib_rs::{Geodesic, InverseGeodesic};
-    let (s12, azi1, _azi2, _a12): (f64, f64, f64, f64) =
-        Geodesic::wgs84().inverse(lat1_deg, lon1_deg, lat2_deg, lon2_deg);
+    use geographiclib_rs::InverseGeodesic;
+    let (s12, azi1, _azi2, _a12): (f64, f64, f64, f64) = WGS84.inverse(lat1_deg, lon1_deg, lat2_deg, lon2_deg);
     (s12, azi1.rem_euclid(360.0))
 }
 

@@ -140,13 +140,14 @@ pub fn assess(mission: &Mission, flight: &Flight, summary: Summary) -> Assessmen
         _ => 0.0,
     };
     // Airspace: the smallest clearance over the trajectory (samples every 10 s and the end point).
-    let clearance_km = flight
+    let track: Vec<(f64, f64)> = flight
         .samples
         .iter()
         .map(|s| s.state)
         .chain(std::iter::once(fin))
-        .map(|s| mission.airspace.clearance_km(s.latitude_deg(), s.longitude_deg()))
-        .fold(f64::INFINITY, f64::min);
+        .map(|s| (s.latitude_deg(), s.longitude_deg()))
+        .collect();
+    let clearance_km = mission.airspace.min_clearance_km(&track);
     let climb_after_drop_m = flight.climb_after_ballast_start_m();
     let empty_t = flight.events.iter().find(|e| e.kind == EventKind::BallastEmpty).map(|e| e.t_s);
     let ballast_used_kg = summary.ballast_dropped_kg;

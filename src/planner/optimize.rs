@@ -470,7 +470,11 @@ fn ascent_leaves_airspace(mission: &Mission) -> Result<Option<PlanResult>, ZpbEr
         .float_reached_s
         .map_or(free.final_time_s, |t| t + mission.file.decisions.valve_open_after_float_s.bounds()[0]);
     let exit = free.samples.iter().filter(|s| s.t_s <= earliest).find_map(|s| {
-        let c = mission.airspace.clearance_km(s.state.latitude_rad.to_degrees(), s.state.longitude_rad.to_degrees());
+        let (lat, lon) = (s.state.latitude_deg(), s.state.longitude_deg());
+        if mission.airspace.clearance_bounds_km(lat, lon).0 >= 0.0 {
+            return None; // surely inside: no geodesic needed
+        }
+        let c = mission.airspace.clearance_km(lat, lon);
         (c < 0.0).then_some((s.t_s, c))
     });
     let Some((time_s, clearance_km)) = exit else { return Ok(None) };
