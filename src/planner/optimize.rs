@@ -16,6 +16,7 @@ use crate::planner::assess::{
 use crate::planner::subproblem::{self, RateStep};
 use crate::progress::{Counter, Observer};
 use crate::sim::flight::{simulate, SimOptions};
+use crate::sim::setup::FlightSetup;
 use crate::sim::summary::Summary;
 use argmin::core::{CostFunction, Executor, TerminationStatus};
 use argmin::solver::neldermead::NelderMead;
@@ -38,6 +39,11 @@ const MAX_RATE_STEPS: usize = 6;
 const THRESHOLD_RESOLUTION_KG_S: f64 = 1e-5;
 /// Trisection rounds at most (3⁻¹⁴ of the scale: 10⁻⁶ kg/s on a 5 kg/s range).
 const MAX_SOFT_START_ROUNDS: usize = 14;
+/// The planner's flights stop at this multiple of the mission's flight-time limit (or at the
+/// scenario's own limit, if sooner). A flight that climbs back after the drop flies on for many hours
+/// (Mission A: 17 h, against 2.2 h for one that lands), yet it misses the time limit either way; cut
+/// short it still misses it, with a graded penalty. The plan's own flight is flown again in full.
+const PLANNING_TIME_FACTOR: f64 = 1.5;
 /// Nelder–Mead iterations.
 const MAX_OUTER_ITERS: u64 = 40;
 
@@ -143,6 +149,8 @@ fn better(a: &Assessment, ca: &Controls, b: &Assessment, cb: &Controls) -> bool 
 /// The planner's shared state.
 struct Planner<'a> {
     mission: &'a Mission,
+    /// The mission's flight set-up with the time limit of [`PLANNING_TIME_FACTOR`].
+    setup: FlightSetup,
     plane: LocalPlane,
     /// Flights simulated (reported every 10).
     simulations: Counter<'a>,
@@ -154,7 +162,7 @@ struct Planner<'a> {
 impl Planner<'_> {
     fn evaluate(&self, controls: &Controls) -> Result<Assessment, ZpbError> {
         let strategy = controls.strategy(self.mission);
-        let setup = &self.mission.scenario.setup;
+        let setup = &self.setup;
         let flight = simulate(setup, &strategy, &SimOptions::default())?;
         let summary = Summary::new(setup, &flight)?;
         let a = assess(self.mission, &flight, summary);
@@ -505,8 +513,11 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
         return Ok(answer);
     }
     let (olat, olon) = mission.drift_origin_deg();
+    let mut setup = mission.scenario.setup.clone();
+    setup.time_limit_s = setup.time_limit_s.min(PLANNING_TIME_FACTOR * mission.file.requirements.max_flight_time_s);
     let planner = Planner {
         mission,
+        setup,
         plane: LocalPlane::new(olat, olon),
         simulations: Counter::new(progress, "plan", None, 10),
         best: Mutex::new(None),
@@ -549,7 +560,15 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
     let evaluations = planner.simulations.count();
     drop(planner.simulations);
     let best = planner.best.into_inner().unwrap_or_else(|e| e.into_inner());
-    let (controls, a) = best.ok_or_else(|| fail("no flight was simulated".into()))?;
+    let (controls, short) = best.ok_or_else(|| fail("no flight was simulated".into()))?;
+    // The plan's flight in full (the same flight when it ended before the planning time limit).
+    let a = if short.summary.flight_time_s < planner.setup.time_limit_s {
+        short
+    } else {
+        let setup = &mission.scenario.setup;
+        let flight = simulate(setup, &controls.strategy(mission), &SimOptions::default())?;
+        assess(mission, &flight, Summary::new(setup, &flight)?)
+    };
     let timing = [controls.valve_open_after_float_s, tie_key(&controls)[1], controls.ballast_drop_altitude_m];
     let rate_search = planner
         .searches
