@@ -1,5 +1,7 @@
 //! Pictures and maps: the SVG plots carry their axis labels, units and legends; KML lists
-//! coordinates as lon,lat,alt with the airspace and footprint.
+//! coordinates as lon,lat,alt with the airspace and footprint, replays in Google Earth's time slider
+//! (gx:Track) and is in folders; every polygon zpb writes (GeoJSON and KML) turns counterclockwise;
+//! map.html embeds its data safely.
 
 use zpb::config::mission::Mission;
 use zpb::output::files as plots;
@@ -18,7 +20,7 @@ fn flight_plots_have_labelled_axes_and_legends() {
     ];
     let dir = std::env::temp_dir().join(format!("zpb-plots-{}", std::process::id()));
     let files = plots::write_pictures(&dir, "mission-a", &series, Some(&m.airspace)).unwrap();
-    assert_eq!(files.len(), 7);
+    assert_eq!(files.len(), 8);
     let read = |name: &str| std::fs::read_to_string(dir.join(name)).unwrap();
     let map: serde_json::Value = serde_json::from_str(&read("map.geojson")).unwrap();
     let kinds: Vec<&str> =
@@ -41,13 +43,112 @@ fn flight_plots_have_labelled_axes_and_legends() {
     let kml = read("trajectory.kml");
     assert!(
         kml.starts_with("<?xml")
-            && kml.contains("<kml xmlns=\"http://www.opengis.net/kml/2.2\">")
+            && kml.contains("<kml xmlns=\"http://www.opengis.net/kml/2.2\"")
             && kml.trim_end().ends_with("</kml>")
     );
     // Launch placemark: lon,lat order.
     assert!(kml.contains("<coordinates>105.000000,39.000000,0</coordinates>"));
     assert!(kml.contains("<altitudeMode>absolute</altitudeMode>") && kml.contains("<name>airspace</name>"));
+    // Google Earth's time slider: one gx:Track per flight, a <when> per point (every sample and the
+    // final state; one of the last two when both fall in the same second), from the scenario's
+    // launch time (2019-08-08T16:00:00Z in paper-table1.json) onwards, and as many gx:coord.
+    assert!(kml.contains("xmlns:gx=\"http://www.google.com/kml/ext/2.2\""));
+    assert_eq!(kml.matches("<gx:Track>").count(), 2);
+    let first = kml.split("<gx:Track>").nth(1).unwrap().split("</gx:Track>").next().unwrap();
+    let whens: Vec<&str> = first.split("<when>").skip(1).map(|w| w.split("</when>").next().unwrap()).collect();
+    assert!((planned.samples.len()..=planned.samples.len() + 1).contains(&whens.len()));
+    assert_eq!(first.matches("<gx:coord>").count(), whens.len());
+    assert_eq!(whens[0], "2019-08-08T16:00:00Z");
+    for w in whens.windows(2) {
+        assert!(w[0] < w[1], "time stamps increase: {w:?}");
+    }
+    // The last stamp is the launch plus the flight time, to the second (hand arithmetic on the
+    // flight's own duration: 16:00:00 + t).
+    let t = planned.final_time_s.round() as i64;
+    let (h, mi, sec) = (16 + t / 3600, (t % 3600) / 60, t % 60);
+    assert!(h < 24, "the flight ends the same day");
+    assert_eq!(*whens.last().unwrap(), format!("2019-08-08T{h:02}:{mi:02}:{sec:02}Z"));
+    for folder in ["tracks", "tracks without time", "points", "airspace"] {
+        assert!(kml.contains(&format!("<Folder><name>{folder}</name>")), "folder {folder}");
+    }
+    // Launch and end placemarks are stamped and described (time, altitude, speeds).
+    assert!(kml.contains("<Placemark><name>launch</name><TimeStamp><when>2019-08-08T16:00:00Z</when></TimeStamp>"));
+    assert_eq!(kml.matches("<description>").count(), 2 + 2 * 2);
+    assert!(kml.contains("vertical speed") && kml.contains("ground speed") && kml.contains("altitude"));
+    // Every ring counterclockwise (RFC 7946 §3.1.6; KML's outer boundary likewise).
+    check_orientation(&map, "map.geojson");
+    check_kml_rings(&kml, "trajectory.kml");
+    // The page: Leaflet and the data inside, nothing to fetch but tiles.
+    let html = read("map.html");
+    assert!(html.starts_with("<!DOCTYPE html>") && html.contains("Leaflet 1.9.4") && html.contains("id=\"zpb-data\""));
+    assert!(!html.contains("<script src") && !html.contains("<link "));
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// Twice the signed area of a (lon, lat) ring by the shoelace formula, longitudes taken relative to
+/// the first vertex (so a ring across ±180° is measured whole): positive when counterclockwise.
+fn signed_area2(ring: &[(f64, f64)]) -> f64 {
+    let lon0 = ring[0].0;
+    let unwrap = |lon: f64| (lon - lon0 + 540.0).rem_euclid(360.0) - 180.0;
+    ring.windows(2).map(|w| unwrap(w[0].0) * w[1].1 - unwrap(w[1].0) * w[0].1).sum()
+}
+
+/// Every Polygon of a GeoJSON FeatureCollection: closed, exterior ring counterclockwise, holes
+/// clockwise (RFC 7946 §3.1.6); returns how many polygons were checked.
+fn check_orientation(doc: &serde_json::Value, what: &str) -> usize {
+    let mut n = 0;
+    for f in doc["features"].as_array().unwrap() {
+        if f["geometry"]["type"] != "Polygon" {
+            continue;
+        }
+        for (k, ring) in f["geometry"]["coordinates"].as_array().unwrap().iter().enumerate() {
+            let pts: Vec<(f64, f64)> =
+                ring.as_array().unwrap().iter().map(|p| (p[0].as_f64().unwrap(), p[1].as_f64().unwrap())).collect();
+            assert_eq!(pts.first(), pts.last(), "{what}: ring not closed");
+            let a = signed_area2(&pts);
+            assert!(
+                if k == 0 { a > 0.0 } else { a < 0.0 },
+                "{what}: {} ring {k} has signed area {a}",
+                f["properties"]["name"]
+            );
+        }
+        n += 1;
+    }
+    assert!(n > 0, "{what} has polygons");
+    n
+}
+
+/// Every KML LinearRing counterclockwise (OGC KML 2.2 §10.8: outer boundaries counterclockwise).
+fn check_kml_rings(kml: &str, what: &str) {
+    let rings: Vec<&str> =
+        kml.split("<LinearRing><coordinates>").skip(1).map(|r| r.split('<').next().unwrap()).collect();
+    assert!(!rings.is_empty(), "{what} has rings");
+    for r in rings {
+        let pts: Vec<(f64, f64)> = r
+            .split_whitespace()
+            .map(|c| {
+                let v: Vec<f64> = c.split(',').map(|x| x.parse().unwrap()).collect();
+                (v[0], v[1])
+            })
+            .collect();
+        assert!(signed_area2(&pts) > 0.0, "{what}: a clockwise ring");
+    }
+}
+
+#[test]
+fn a_clockwise_polygon_airspace_is_written_counterclockwise() {
+    use zpb::environment::airspace::{Airspace, AirspaceFile};
+    // A square given clockwise seen from above: north-west, north-east, south-east, south-west.
+    let cw = vec![[39.5, 104.5], [39.5, 105.5], [38.5, 105.5], [38.5, 104.5], [39.5, 104.5]];
+    let ring: Vec<(f64, f64)> = cw.iter().map(|v| (v[1], v[0])).collect();
+    assert!(signed_area2(&ring) < 0.0, "the input is clockwise");
+    let a = Airspace::new(&AirspaceFile::Polygon { vertices: cw }).unwrap();
+    let m = Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json")).unwrap();
+    let (f, _) = fly(&m.scenario, &Strategy::None {}).unwrap();
+    let series = [Series { label: "free".into(), scenario: &m.scenario, flight: &f }];
+    let doc: serde_json::Value = serde_json::from_str(&zpb::output::maps::geojson(&series, Some(&a), None)).unwrap();
+    assert_eq!(check_orientation(&doc, "polygon airspace"), 1);
+    check_kml_rings(&zpb::output::maps::kml("free", &series, Some(&a), None), "polygon airspace KML");
 }
 
 #[test]
@@ -78,5 +179,11 @@ fn montecarlo_scatter_and_footprint_kml() {
     let gj: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("footprint.geojson")).unwrap()).unwrap();
     assert!(gj["features"].as_array().unwrap().iter().any(|f| f["properties"]["name"] == "2σ landing ellipse"));
+    // The airspace circle and the 2σ ellipse, both counterclockwise; in the KML also the 1σ ellipse.
+    assert_eq!(check_orientation(&gj, "footprint.geojson"), 2);
+    check_kml_rings(&kml, "footprint.kml");
+    assert!(kml.contains("<Folder><name>footprint</name>") && kml.contains("1σ landing ellipse"));
+    let html = std::fs::read_to_string(dir.join("map.html")).unwrap();
+    assert!(html.contains("\"landings\":[") && html.contains("\"ellipses\":["));
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -153,17 +153,29 @@ impl Airspace {
         }
     }
 
-    /// The boundary as a closed ring of (lat°, lon°) points (a circle as a 180-gon).
+    /// The boundary as a closed ring of (lat°, lon°) points (a circle as a 180-gon, from its north
+    /// point), counterclockwise seen from above whatever the order of a polygon's vertices in the
+    /// mission file: the exterior-ring orientation of RFC 7946 §3.1.6 and of KML's outer boundary.
     pub fn boundary(&self) -> Vec<(f64, f64)> {
         match self {
             Airspace::Circle { center_lat_deg, center_lon_deg, radius_km } => {
                 let plane = LocalPlane::new(*center_lat_deg, *center_lon_deg);
+                // North, then west: east = −r sin θ, north = r cos θ turns counterclockwise.
                 (0..=180)
                     .map(|k| (k as f64 * 2.0 * std::f64::consts::PI / 180.0).sin_cos())
-                    .map(|(s, c)| plane.unproject(radius_km * s, radius_km * c))
+                    .map(|(s, c)| plane.unproject(-radius_km * s, radius_km * c))
                     .collect()
             }
-            Airspace::Polygon { vertices, .. } => vertices.iter().map(|v| (v[0], v[1])).collect(),
+            Airspace::Polygon { vertices, local, .. } => {
+                let n = local.len();
+                let area2: f64 = (0..n).map(|i| cross([0.0, 0.0], local[i], local[(i + 1) % n])).sum();
+                let ring = vertices.iter().map(|v| (v[0], v[1]));
+                if area2 > 0.0 {
+                    ring.collect()
+                } else {
+                    ring.rev().collect()
+                }
+            }
         }
     }
 

@@ -6,7 +6,7 @@ use crate::config::mission::Mission;
 use crate::config::scenario::Scenario;
 use crate::environment::airspace::Airspace;
 use crate::error::ZpbError;
-use crate::output::{maps, plots, Series};
+use crate::output::{maps, plots, web, Series};
 use crate::planner::optimize::PlanResult;
 use crate::sim::flight::Flight;
 use crate::sim::model::evaluate;
@@ -150,7 +150,7 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
     )
 }
 
-/// Writes the flight plots and `trajectory.kml` for `series` into `dir`.
+/// Writes the flight plots, `trajectory.kml`, `map.geojson` and `map.html` for `series` into `dir`.
 pub fn write_pictures(
     dir: &Path,
     name: &str,
@@ -160,12 +160,15 @@ pub fn write_pictures(
     let mut files = plots::flight_plots(dir, series, airspace)?;
     write_file(dir, "trajectory.kml", &maps::kml(name, series, airspace, None))?;
     write_file(dir, "map.geojson", &maps::geojson(series, airspace, None))?;
+    write_file(dir, "map.html", &web::flight_page(name, series, airspace, &[]))?;
     files.push(dir.join("trajectory.kml"));
     files.push(dir.join("map.geojson"));
+    files.push(dir.join("map.html"));
     Ok(files)
 }
 
-/// Writes the landing scatter, `footprint.kml` and `footprint.geojson` of a Monte Carlo report into `dir`.
+/// Writes the landing scatter, `footprint.kml`, `footprint.geojson` and `map.html` of a Monte Carlo
+/// report into `dir`.
 pub fn write_montecarlo_pictures(
     dir: &Path,
     r: &Report,
@@ -188,8 +191,10 @@ pub fn write_montecarlo_pictures(
         "footprint.geojson",
         &maps::geojson(std::slice::from_ref(nominal), airspace, r.footprint.as_ref()),
     )?;
+    write_file(dir, "map.html", &web::montecarlo_page(r, nominal, airspace, &[]))?;
     files.push(dir.join("footprint.kml"));
     files.push(dir.join("footprint.geojson"));
+    files.push(dir.join("map.html"));
     Ok(files)
 }
 

@@ -1,11 +1,13 @@
 //! Maps: KML for Google Earth and GeoJSON (RFC 7946) of flights, airspace and landing footprints.
 
-use crate::analysis::montecarlo::Footprint;
+use crate::analysis::montecarlo::{Ellipse, Footprint};
 use crate::config::scenario::Scenario;
 use crate::environment::airspace::{Airspace, LocalPlane};
+use crate::environment::time::UtcInstant;
 use crate::output::files::round;
 use crate::output::Series;
 use crate::sim::flight::Flight;
+use crate::sim::state::FlightState;
 use crate::sim::summary::Summary;
 use std::fmt::Write as _;
 
@@ -13,52 +15,173 @@ fn coords(points: impl Iterator<Item = (f64, f64, f64)>) -> String {
     points.map(|(la, lo, z)| format!("{lo:.6},{la:.6},{z:.1}")).collect::<Vec<_>>().join(" ")
 }
 
-/// KML for Google Earth: each flight as a 3-D track (absolute altitude), launch and landing
-/// placemarks, the airspace polygon and the 2σ landing ellipse when given.
+/// One point of a flight as the maps show it: every sample, then the final state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TrackPoint {
+    pub t_s: f64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    pub altitude_m: f64,
+    pub vertical_speed_m_s: f64,
+}
+
+/// The points of a flight: its samples and its final state.
+pub fn track_points(f: &Flight) -> Vec<TrackPoint> {
+    let point = |t_s: f64, st: &FlightState| TrackPoint {
+        t_s,
+        lat_deg: st.latitude_deg(),
+        lon_deg: st.longitude_deg(),
+        altitude_m: st.altitude_m,
+        vertical_speed_m_s: st.vertical_speed_m_s,
+    };
+    let last = f.samples.last().is_none_or(|s| f.final_time_s > s.t_s).then(|| point(f.final_time_s, &f.final_state));
+    f.samples.iter().map(|s| point(s.t_s, &s.state)).chain(last).collect()
+}
+
+/// The UTC instant `t_s` after the scenario's launch, to the second (RFC 3339, `…Z`).
+pub fn utc_after_launch(scenario: &Scenario, t_s: f64) -> String {
+    let launch = scenario.setup.environment.launch_time;
+    UtcInstant::from_unix_seconds((launch.unix_seconds() + t_s).round()).to_string()
+}
+
+/// What a placemark or a popup says of a moment of a flight.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PointInfo {
+    pub time_utc: String,
+    pub t_s: f64,
+    pub altitude_m: f64,
+    /// Vertical speed, positive up, m/s.
+    pub vertical_speed_m_s: f64,
+    /// Horizontal speed over the ground (the wind the balloon drifts with, MODEL.md eqs 45–48), m/s.
+    pub ground_speed_m_s: f64,
+}
+
+impl PointInfo {
+    /// The flight at its launch (`first = true`) or at its end.
+    pub fn of(scenario: &Scenario, f: &Flight, first: bool) -> Self {
+        let (t, st) = if first { (0.0, f.initial) } else { (f.final_time_s, f.final_state) };
+        let (_, wind) = scenario.setup.environment.air_and_wind(t, st.latitude_rad, st.longitude_rad, st.altitude_m);
+        Self {
+            time_utc: utc_after_launch(scenario, t),
+            t_s: t,
+            altitude_m: st.altitude_m,
+            vertical_speed_m_s: st.vertical_speed_m_s,
+            ground_speed_m_s: wind.speed_m_s(),
+        }
+    }
+
+    /// One line for people: time, altitude, speeds.
+    pub fn describe(&self) -> String {
+        format!(
+            "{} (T+{:.2} h), altitude {:.0} m, vertical speed {:.2} m/s, ground speed {:.1} m/s",
+            self.time_utc,
+            self.t_s / 3600.0,
+            self.altitude_m,
+            self.vertical_speed_m_s,
+            self.ground_speed_m_s
+        )
+    }
+}
+
+/// KML for Google Earth, in folders: `tracks` (each flight as a `gx:Track` with a `<when>` per point,
+/// so the time slider replays it, absolute altitude), `tracks without time` (the same as plain
+/// LineStrings for viewers without the gx extension; hidden), `points` (launch and end placemarks
+/// with their time stamp and a description: time, altitude, speeds), `airspace` and, when given,
+/// `footprint` (1σ and 2σ landing ellipses, mean landing point).
 pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, footprint: Option<&Footprint>) -> String {
     let mut o = String::from(
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n",
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\" xmlns:gx=\"http://www.google.com/kml/ext/2.2\">\n<Document>\n",
     );
     let _ = writeln!(o, "<name>{}</name>", xml_escape(name));
     for (style, colour) in [("track", "ffb4771f"), ("airspace", "ff808080"), ("footprint", "ff2ca02c")] {
         let _ = writeln!(o, "<Style id=\"{style}\"><LineStyle><color>{colour}</color><width>3</width></LineStyle><PolyStyle><fill>0</fill></PolyStyle></Style>");
     }
+    let tracks: Vec<Vec<TrackPoint>> = series.iter().map(|s| track_points(s.flight)).collect();
+    o.push_str("<Folder><name>tracks</name>\n");
+    for (s, pts) in series.iter().zip(&tracks) {
+        let _ = write!(
+            o,
+            "<Placemark><name>{} track</name><description>{}</description><styleUrl>#track</styleUrl><gx:Track><altitudeMode>absolute</altitudeMode>",
+            xml_escape(&s.label),
+            xml_escape(&format!("{}: {}", s.flight.outcome.as_str(), s.flight.message))
+        );
+        // Time stamps are to the second: of points within the same second (the final state just
+        // after the last sample) the later is kept, so that the stamps strictly increase.
+        let mut stamped: Vec<(String, &TrackPoint)> = Vec::with_capacity(pts.len());
+        for p in pts {
+            let when = utc_after_launch(s.scenario, p.t_s);
+            if stamped.last().is_some_and(|(w, _)| *w == when) {
+                stamped.pop();
+            }
+            stamped.push((when, p));
+        }
+        for (when, _) in &stamped {
+            let _ = write!(o, "<when>{when}</when>");
+        }
+        for (_, p) in &stamped {
+            let _ = write!(o, "<gx:coord>{:.6} {:.6} {:.1}</gx:coord>", p.lon_deg, p.lat_deg, p.altitude_m);
+        }
+        o.push_str("</gx:Track></Placemark>\n");
+    }
+    o.push_str("</Folder>\n<Folder><name>tracks without time</name><visibility>0</visibility>\n");
+    for (s, pts) in series.iter().zip(&tracks) {
+        let line = coords(pts.iter().map(|p| (p.lat_deg, p.lon_deg, p.altitude_m)));
+        let _ = writeln!(o, "<Placemark><name>{} track</name><visibility>0</visibility><styleUrl>#track</styleUrl><LineString><altitudeMode>absolute</altitudeMode><coordinates>{line}</coordinates></LineString></Placemark>", xml_escape(&s.label));
+    }
+    o.push_str("</Folder>\n<Folder><name>points</name>\n");
     for s in series {
         let f = s.flight;
-        let pts = f
-            .samples
-            .iter()
-            .map(|p| p.state)
-            .chain(std::iter::once(f.final_state))
-            .map(|st| (st.latitude_deg(), st.longitude_deg(), st.altitude_m));
-        let _ = writeln!(o, "<Placemark><name>{} track</name><styleUrl>#track</styleUrl><LineString><altitudeMode>absolute</altitudeMode><coordinates>{}</coordinates></LineString></Placemark>", xml_escape(&s.label), coords(pts));
         let (la, lo) = s.scenario.launch_deg();
+        let launch = PointInfo::of(s.scenario, f, true);
         let _ = writeln!(
             o,
-            "<Placemark><name>launch</name><Point><coordinates>{lo:.6},{la:.6},0</coordinates></Point></Placemark>"
+            "<Placemark><name>launch</name><TimeStamp><when>{}</when></TimeStamp><description>{}</description><Point><coordinates>{lo:.6},{la:.6},0</coordinates></Point></Placemark>",
+            launch.time_utc,
+            xml_escape(&format!("launch {}", launch.describe()))
         );
         let end = f.final_state;
+        let info = PointInfo::of(s.scenario, f, false);
         let _ = writeln!(
             o,
-            "<Placemark><name>{} {}</name><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>",
+            "<Placemark><name>{} {}</name><TimeStamp><when>{}</when></TimeStamp><description>{}</description><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>",
             xml_escape(&s.label),
             f.outcome.as_str(),
+            info.time_utc,
+            xml_escape(&format!("{}: {}", f.outcome.as_str(), info.describe())),
             end.longitude_deg(),
             end.latitude_deg()
         );
     }
+    o.push_str("</Folder>\n");
     let ring = |pts: Vec<(f64, f64)>| coords(pts.into_iter().map(|(la, lo)| (la, lo, 0.0)));
     if let Some(a) = airspace {
-        let _ = writeln!(o, "<Placemark><name>airspace</name><styleUrl>#airspace</styleUrl><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>", ring(a.boundary()));
+        let _ = writeln!(o, "<Folder><name>airspace</name>\n<Placemark><name>airspace</name><styleUrl>#airspace</styleUrl><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>\n</Folder>", ring(a.boundary()));
     }
     if let Some(fp) = footprint {
-        let plane = LocalPlane::new(fp.mean_lat_deg, fp.mean_lon_deg);
-        let pts: Vec<(f64, f64)> = fp.sigma2.points(120).into_iter().map(|(e, n)| plane.unproject(e, n)).collect();
-        let _ = writeln!(o, "<Placemark><name>2σ landing ellipse</name><styleUrl>#footprint</styleUrl><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>", ring(pts));
-        let _ = writeln!(o, "<Placemark><name>mean landing point</name><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>", fp.mean_lon_deg, fp.mean_lat_deg);
+        o.push_str("<Folder><name>footprint</name>\n");
+        for (label, e) in [("1σ", &fp.sigma1), ("2σ", &fp.sigma2)] {
+            let _ = writeln!(o, "<Placemark><name>{label} landing ellipse</name><description>{}</description><styleUrl>#footprint</styleUrl><Polygon><outerBoundaryIs><LinearRing><coordinates>{}</coordinates></LinearRing></outerBoundaryIs></Polygon></Placemark>", xml_escape(&ellipse_text(e)), ring(ellipse_ring(fp, e)));
+        }
+        let _ = writeln!(o, "<Placemark><name>mean landing point</name><description>{} landings; 95 % within {:.1} km</description><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>", fp.landed_runs, fp.radius95_km, fp.mean_lon_deg, fp.mean_lat_deg);
+        o.push_str("</Folder>\n");
     }
     o.push_str("</Document>\n</kml>\n");
     o
+}
+
+/// A landing ellipse of a footprint as a closed ring of (lat°, lon°) points around its mean point,
+/// counterclockwise as [`Ellipse::points`] turns (RFC 7946 §3.1.6 exterior ring).
+pub fn ellipse_ring(fp: &Footprint, e: &Ellipse) -> Vec<(f64, f64)> {
+    let plane = LocalPlane::new(fp.mean_lat_deg, fp.mean_lon_deg);
+    e.points(120).into_iter().map(|(east, north)| plane.unproject(east, north)).collect()
+}
+
+/// The size of an ellipse in words.
+pub fn ellipse_text(e: &Ellipse) -> String {
+    format!(
+        "semi-axes {:.1} km × {:.1} km, major axis toward {:.0}°",
+        e.semi_major_km, e.semi_minor_km, e.major_axis_azimuth_deg
+    )
 }
 
 /// The same content as [`kml`] as a GeoJSON FeatureCollection: tracks (LineString with altitude),
@@ -87,9 +210,7 @@ pub fn geojson(series: &[Series<'_>], airspace: Option<&Airspace>, footprint: Op
         features.push(json!({"type": "Feature", "properties": {"name": "airspace"}, "geometry": {"type": "Polygon", "coordinates": [ring(a.boundary())]}}));
     }
     if let Some(fp) = footprint {
-        let plane = LocalPlane::new(fp.mean_lat_deg, fp.mean_lon_deg);
-        let pts: Vec<(f64, f64)> = fp.sigma2.points(120).into_iter().map(|(e, n)| plane.unproject(e, n)).collect();
-        features.push(json!({"type": "Feature", "properties": {"name": "2σ landing ellipse"}, "geometry": {"type": "Polygon", "coordinates": [ring(pts)]}}));
+        features.push(json!({"type": "Feature", "properties": {"name": "2σ landing ellipse"}, "geometry": {"type": "Polygon", "coordinates": [ring(ellipse_ring(fp, &fp.sigma2))]}}));
         features.push(json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": fp.radius95_km}, "geometry": {"type": "Point", "coordinates": [r6(fp.mean_lon_deg), r6(fp.mean_lat_deg)]}}));
     }
     serde_json::to_string_pretty(&json!({"type": "FeatureCollection", "features": features})).unwrap_or_default() + "\n"

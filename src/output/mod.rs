@@ -1,5 +1,5 @@
-//! What zpb writes: readable text, tables, flight and Monte Carlo files, SVG plots, KML/GeoJSON maps
-//! and progress lines. Output never computes physics of its own.
+//! What zpb writes: readable text, tables, flight and Monte Carlo files, SVG plots, KML/GeoJSON maps,
+//! interactive map pages and progress lines. Output never computes physics of its own.
 
 pub mod files;
 pub mod maps;
@@ -8,6 +8,7 @@ pub mod progress;
 pub mod table;
 pub mod text;
 pub mod weather_table;
+pub mod web;
 
 use crate::config::scenario::Scenario;
 use crate::sim::flight::Flight;

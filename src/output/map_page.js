@@ -1,0 +1,321 @@
+// zpb map page: draws the JSON object of <script id="zpb-data"> with Leaflet (embedded above).
+// Written by src/output/web.rs; the data's fields are documented there. When done it sets
+// document.body.dataset.ready to the counts of what it drew (read back by tests/browser.rs) and
+// window.zpbMap to {map, counts, colourLandingsBy}.
+(function () {
+  "use strict";
+  var D = JSON.parse(document.getElementById("zpb-data").textContent);
+  var counts = { tracks: 0, track_lines: 0, markers: 0, airspace: 0, ellipses: 0, landings: 0, sweep: 0, land: 0 };
+  var map = L.map("map", { zoomSnap: 0.25, preferCanvas: false });
+  var container = map.getContainer();
+  // The offline layer's own pane, above the tiles (200) and below the data (overlay pane, 400).
+  map.createPane("zpb-base").style.zIndex = 300;
+
+  // Viridis, 8 steps (matplotlib's colormap, sampled evenly).
+  var RAMP = ["#440154", "#46327e", "#365c8d", "#277f8e", "#1fa187", "#4ac16d", "#a0da39", "#fde725"];
+
+  function el(tag, cls, text) {
+    var e = document.createElement(tag);
+    if (cls) e.className = cls;
+    if (text !== undefined) e.textContent = text;
+    return e;
+  }
+  // A popup from a title and lines of text (set as text, never as HTML).
+  function popup(title, lines) {
+    var d = el("div", "zpb-popup");
+    d.appendChild(el("b", "", title));
+    lines.forEach(function (l) { d.appendChild(el("div", "", l)); });
+    return d;
+  }
+  // Class edges 0, step, 2 step, … covering [0, max] in at most `n` classes, step a round number.
+  function classes(max, n) {
+    var raw = Math.max(max, 1e-9) / n, p = Math.pow(10, Math.floor(Math.log10(raw))), step = 10 * p;
+    [1, 2, 2.5, 5, 10].some(function (m) { if (m * p >= raw) { step = m * p; return true; } return false; });
+    var k = Math.max(1, Math.ceil(max / step - 1e-9));
+    return { step: step, count: k };
+  }
+  function classOf(v, c) { return Math.min(c.count - 1, Math.max(0, Math.floor(v / c.step))); }
+  function rampColour(i, n) { return RAMP[n <= 1 ? 0 : Math.round(i * (RAMP.length - 1) / (n - 1))]; }
+  function fmt(v, digits) { return (Math.round(v * Math.pow(10, digits)) / Math.pow(10, digits)).toString(); }
+
+  var bounds = L.latLngBounds([]);
+  var overlays = {};
+  // Data layers are added once the view is set (Leaflet's vector renderer needs a view first).
+  var shown = [];
+  var legend = L.control({ position: "bottomright" });
+  var legendParts = [];
+  legend.onAdd = function () {
+    var d = el("div", "zpb-legend");
+    legendParts.forEach(function (p) { d.appendChild(p()); });
+    return d;
+  };
+  function swatchRow(colour, text, round) {
+    var r = el("div", "zpb-row");
+    var s = el("span", round ? "zpb-dot" : "zpb-swatch");
+    s.style.background = colour;
+    r.appendChild(s);
+    r.appendChild(el("span", "", text));
+    return r;
+  }
+
+  // Base layers: OpenStreetMap tiles when online, the offline layer (land polygons, graticule) otherwise.
+  var offline = L.layerGroup();
+  (D.land || []).forEach(function (ring) {
+    L.polygon(ring, { pane: "zpb-base", className: "zpb-land-poly", color: "#8a7f66", weight: 1, fillColor: "#efe6cc", fillOpacity: 1, interactive: false }).addTo(offline);
+    counts.land += 1;
+  });
+  var tiles = L.tileLayer("https://tile.openstreetmap.org/{z}/{x}/{y}.png", {
+    maxZoom: 19,
+    attribution: '&copy; <a href="https://www.openstreetmap.org/copyright">OpenStreetMap</a> contributors'
+  });
+  var tilesLoaded = 0, switched = false;
+  tiles.on("tileload", function () { tilesLoaded += 1; });
+  tiles.on("tileerror", function () {
+    if (tilesLoaded === 0 && !switched) {
+      switched = true;
+      map.removeLayer(tiles);
+      offline.addTo(map);
+      note.textContent = "map tiles unavailable: offline layer shown";
+    }
+  });
+  map.on("baselayerchange layeradd layerremove", function () {
+    container.classList.toggle("zpb-offline", map.hasLayer(offline));
+    container.classList.toggle("zpb-land", map.hasLayer(offline) && counts.land > 0);
+  });
+
+  // Tracks, coloured by altitude: one polyline per run of points in the same altitude class.
+  var tracks = D.tracks || [];
+  var maxAlt = 0;
+  tracks.forEach(function (t) { t.points.forEach(function (p) { maxAlt = Math.max(maxAlt, p[2]); }); });
+  var altClasses = classes(maxAlt / 1000, 8);
+  function altColour(m) { return rampColour(classOf(m / 1000, altClasses), altClasses.count); }
+  tracks.forEach(function (t, ti) {
+    var g = L.featureGroup();
+    var style = { className: "zpb-data", weight: 4, opacity: 0.9, dashArray: ti === 0 ? null : "8 6" };
+    var run = [], cls = -1;
+    function flush() {
+      if (run.length > 1) {
+        L.polyline(run.map(function (p) { return [p[0], p[1]]; }), Object.assign({ color: altColour(run[1][2]) }, style))
+          .bindPopup(trackPopup(t, run))
+          .addTo(g);
+        counts.track_lines += 1;
+      }
+    }
+    t.points.forEach(function (p, i) {
+      var c = classOf(p[2] / 1000, altClasses);
+      if (c !== cls && run.length > 0) { run.push(p); flush(); run = [p]; } else { run.push(p); }
+      cls = c;
+      if (i === t.points.length - 1) flush();
+    });
+    [t.launch, t.end].forEach(function (m, k) {
+      L.circleMarker([m.lat, m.lon], { className: "zpb-data", radius: 7, color: "#000", weight: 2, fillColor: k === 0 ? "#ffffff" : "#000000", fillOpacity: 1 })
+        .bindPopup(popup(m.title, m.lines))
+        .addTo(g);
+      counts.markers += 1;
+    });
+    shown.push(g);
+    overlays[t.label + " track"] = g;
+    bounds.extend(g.getBounds());
+    counts.tracks += 1;
+  });
+  function trackPopup(t, run) {
+    var a = run[0], b = run[run.length - 1];
+    return popup(t.label + " track", [
+      "T+" + fmt(a[3] / 3600, 2) + " h to T+" + fmt(b[3] / 3600, 2) + " h",
+      "altitude " + fmt(a[2], 0) + " m to " + fmt(b[2], 0) + " m"
+    ]);
+  }
+  if (tracks.length > 0 || D.sweep_launch) {
+    legendParts.push(function () {
+      var d = el("div", "zpb-part");
+      d.appendChild(swatchRow("#ffffff", "launch", true));
+      if (tracks.length > 0) d.appendChild(swatchRow("#000000", "landing / end of flight", true));
+      if (D.footprint) {
+        var r = swatchRow("#ffffff", "mean landing point; green: 1σ, 2σ ellipses", true);
+        r.firstChild.style.border = "2px solid #2ca02c";
+        d.appendChild(r);
+      }
+      return d;
+    });
+  }
+  if (tracks.length > 0) {
+    legendParts.push(function () {
+      var d = el("div", "zpb-part");
+      d.appendChild(el("div", "zpb-head", "altitude (km)" + (tracks.length > 1 ? "; dashed: " + tracks.slice(1).map(function (t) { return t.label; }).join(", ") : "")));
+      for (var i = altClasses.count - 1; i >= 0; i -= 1) {
+        d.appendChild(swatchRow(rampColour(i, altClasses.count), fmt(i * altClasses.step, 1) + "–" + fmt((i + 1) * altClasses.step, 1)));
+      }
+      return d;
+    });
+  }
+
+  if (D.airspace) {
+    var a = L.polygon(D.airspace, { className: "zpb-data", color: "#555", weight: 2, dashArray: "4 4", fill: false });
+    a.bindPopup(popup("airspace", D.airspace_lines || []));
+    shown.push(a);
+    overlays.airspace = a;
+    bounds.extend(a.getBounds());
+    counts.airspace = 1;
+  }
+
+  if (D.footprint) {
+    var f = L.featureGroup();
+    D.footprint.ellipses.forEach(function (e, i) {
+      L.polygon(e.ring, { className: "zpb-data", color: "#2ca02c", weight: i === 0 ? 2 : 3, fillOpacity: 0.05 }).bindPopup(popup(e.title, e.lines)).addTo(f);
+      counts.ellipses += 1;
+    });
+    L.circleMarker(D.footprint.mean, { className: "zpb-data", radius: 6, color: "#2ca02c", weight: 3, fillColor: "#ffffff", fillOpacity: 1 })
+      .bindPopup(popup("mean landing point", D.footprint.lines)).addTo(f);
+    counts.markers += 1;
+    shown.push(f);
+    overlays["footprint (1σ, 2σ)"] = f;
+    bounds.extend(f.getBounds());
+  }
+
+  // Monte Carlo landings, coloured by outcome or by landing speed (the control switches).
+  var landings = D.landings || [];
+  var landingMarkers = [], landingMode = "outcome";
+  var outcomeColour = {};
+  (D.landing_classes || []).forEach(function (c) { outcomeColour[c.key] = c.colour; });
+  var maxSpeed = 0;
+  landings.forEach(function (x) { if (x.speed !== null) maxSpeed = Math.max(maxSpeed, x.speed); });
+  var speedClasses = classes(maxSpeed, 8);
+  function landingColour(x) {
+    if (landingMode === "outcome") return outcomeColour[x.cluster] || "#777";
+    return x.speed === null ? "#777" : rampColour(classOf(x.speed, speedClasses), speedClasses.count);
+  }
+  if (landings.length > 0) {
+    var lg = L.featureGroup();
+    landings.forEach(function (x) {
+      var m = L.circleMarker([x.lat, x.lon], { className: "zpb-data", radius: 4, weight: 1, color: "#222", fillOpacity: 0.85, fillColor: landingColour(x) });
+      m.bindPopup(popup("run " + x.run, [
+        "outcome " + x.outcome + " (" + x.cluster.replace("_", " ") + ")",
+        "landing speed " + (x.speed === null ? "–" : fmt(x.speed, 2) + " m/s"),
+        "flight time " + fmt(x.flight_time_s / 3600, 2) + " h",
+        x.success ? "every requirement met" : "a requirement missed"
+      ]));
+      m.zpb = x;
+      m.addTo(lg);
+      landingMarkers.push(m);
+      counts.landings += 1;
+    });
+    shown.push(lg);
+    overlays["landings"] = lg;
+    bounds.extend(lg.getBounds());
+    var toggle = L.control({ position: "topleft" });
+    toggle.onAdd = function () {
+      var d = el("div", "zpb-legend zpb-toggle");
+      d.appendChild(el("div", "zpb-head", "colour landings by"));
+      [["outcome", "outcome"], ["speed", "landing speed"]].forEach(function (o) {
+        var lab = el("label", "zpb-row");
+        var r = el("input");
+        r.type = "radio";
+        r.name = "zpb-colour";
+        r.value = o[0];
+        r.id = "zpb-colour-" + o[0];
+        r.checked = o[0] === landingMode;
+        r.addEventListener("change", function () { colourLandingsBy(o[0]); });
+        lab.appendChild(r);
+        lab.appendChild(el("span", "", " " + o[1]));
+        d.appendChild(lab);
+      });
+      L.DomEvent.disableClickPropagation(d);
+      return d;
+    };
+    toggle.addTo(map);
+    legendParts.push(function () {
+      var d = el("div", "zpb-part");
+      if (landingMode === "outcome") {
+        d.appendChild(el("div", "zpb-head", "landings by outcome"));
+        (D.landing_classes || []).forEach(function (c) { if (c.runs > 0) d.appendChild(swatchRow(c.colour, c.label, true)); });
+      } else {
+        d.appendChild(el("div", "zpb-head", "landing speed (m/s)"));
+        for (var i = speedClasses.count - 1; i >= 0; i -= 1) {
+          d.appendChild(swatchRow(rampColour(i, speedClasses.count), fmt(i * speedClasses.step, 2) + "–" + fmt((i + 1) * speedClasses.step, 2), true));
+        }
+      }
+      return d;
+    });
+  }
+  function colourLandingsBy(mode) {
+    landingMode = mode;
+    landingMarkers.forEach(function (m) { m.setStyle({ fillColor: landingColour(m.zpb) }); });
+    var r = document.getElementById("zpb-colour-" + mode);
+    if (r) r.checked = true;
+    legend.remove();
+    legend.addTo(map);
+  }
+
+  // Sweep landings, coloured by their order (launch time).
+  var sweep = D.sweep || [];
+  if (sweep.length > 0) {
+    var sg = L.featureGroup();
+    sweep.forEach(function (x, i) {
+      L.circleMarker([x.lat, x.lon], { className: "zpb-data", radius: 7, weight: 1, color: "#222", fillOpacity: 0.9, fillColor: rampColour(i, sweep.length) })
+        .bindPopup(popup(x.label, x.lines))
+        .bindTooltip(x.label)
+        .addTo(sg);
+      counts.sweep += 1;
+    });
+    if (D.sweep_launch) {
+      L.circleMarker(D.sweep_launch, { className: "zpb-data", radius: 7, color: "#000", weight: 2, fillColor: "#ffffff", fillOpacity: 1 })
+        .bindPopup(popup("launch", [])).addTo(sg);
+      counts.markers += 1;
+    }
+    shown.push(sg);
+    overlays["landings"] = sg;
+    bounds.extend(sg.getBounds());
+    legendParts.push(function () {
+      var d = el("div", "zpb-part");
+      d.appendChild(el("div", "zpb-head", D.sweep_heading || "landings"));
+      var every = Math.ceil(sweep.length / 12);
+      sweep.forEach(function (x, i) {
+        if (i % every === 0 || i === sweep.length - 1) d.appendChild(swatchRow(rampColour(i, sweep.length), x.label, true));
+      });
+      return d;
+    });
+  }
+
+  if (bounds.isValid()) {
+    map.fitBounds(bounds.pad(0.08));
+  } else {
+    map.setView([0, 0], 2);
+  }
+  shown.forEach(function (l) { l.addTo(map); });
+
+  // Graticule on the offline layer, every round number of degrees (at most 8 steps across the view).
+  (function () {
+    var v = map.getBounds(), span = Math.max(v.getNorth() - v.getSouth(), v.getEast() - v.getWest());
+    var step = [0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 30].find(function (s) { return span / s <= 8; }) || 30;
+    var b = v.pad(1);
+    var style = { pane: "zpb-base", className: "zpb-grid-line", color: "#9aa", weight: 1, opacity: 0.6, interactive: false };
+    for (var la = Math.ceil(b.getSouth() / step) * step; la <= b.getNorth(); la += step) {
+      L.polyline([[la, b.getWest()], [la, b.getEast()]], style).addTo(offline);
+    }
+    for (var lo = Math.ceil(b.getWest() / step) * step; lo <= b.getEast(); lo += step) {
+      L.polyline([[b.getSouth(), lo], [b.getNorth(), lo]], style).addTo(offline);
+    }
+    legendParts.push(function () { return el("div", "zpb-part zpb-grid", "offline grid: every " + step + "°"); });
+  })();
+
+  var baseLayers = { "OpenStreetMap": tiles };
+  baseLayers[counts.land > 0 ? "coastline (offline)" : "grid (offline)"] = offline;
+  (navigator.onLine ? tiles : offline).addTo(map);
+  var title = L.control({ position: "topright" });
+  var note = el("div", "zpb-note", navigator.onLine ? "" : "offline: tiles not loaded");
+  title.onAdd = function () {
+    var d = el("div", "zpb-legend zpb-title");
+    d.appendChild(el("b", "", D.title));
+    d.appendChild(note);
+    return d;
+  };
+  title.addTo(map);
+  L.control.layers(baseLayers, overlays, { collapsed: false }).addTo(map);
+  L.control.scale({ metric: true, imperial: false }).addTo(map);
+  if (legendParts.length > 0) legend.addTo(map);
+  container.classList.toggle("zpb-offline", map.hasLayer(offline));
+  container.classList.toggle("zpb-land", map.hasLayer(offline) && counts.land > 0);
+
+  window.zpbMap = { map: map, counts: counts, colourLandingsBy: colourLandingsBy };
+  document.body.dataset.ready = JSON.stringify(counts);
+})();

@@ -1,0 +1,225 @@
+//! Interactive map pages (`map.html`): one self-contained HTML file each, with Leaflet 1.9.4
+//! (`vendor/leaflet/`, embedded), the data as one JSON object and a small script
+//! (`src/output/map_page.js`) that draws it. Nothing else is loaded but OpenStreetMap tiles, and
+//! only when the browser is online; offline (or when the tiles fail) the page shows its offline
+//! layer instead: the land polygons it was given, filled, and a graticule.
+//!
+//! Three kinds of page, each with an optional set of land polygons ([`LandRing`]) for that layer:
+//! [`flight_page`] (tracks coloured by altitude, launch and end popups, airspace),
+//! [`montecarlo_page`] (the nominal track, landings coloured by outcome or by landing speed, the 1σ
+//! and 2σ ellipses) and [`sweep_page`] (labelled landing points coloured by their order, e.g. launch
+//! time).
+
+use crate::analysis::montecarlo::{ClusterKind, Report};
+use crate::environment::airspace::Airspace;
+use crate::output::files::round;
+use crate::output::maps::{ellipse_ring, ellipse_text, track_points, PointInfo};
+use crate::output::Series;
+use serde_json::{json, Value};
+
+const LEAFLET_JS: &str = include_str!("../../vendor/leaflet/leaflet.js");
+const LEAFLET_CSS: &str = include_str!("../../vendor/leaflet/leaflet.css");
+const PAGE_JS: &str = include_str!("map_page.js");
+const PAGE_CSS: &str = include_str!("map_page.css");
+
+/// A land polygon for the offline layer: a closed ring of (lon°, lat°) points (the order of
+/// GeoJSON and Natural Earth). The page embeds every ring it is given: pass the ones near the flight.
+pub type LandRing = Vec<(f64, f64)>;
+
+/// One landing of a sweep for [`sweep_page`]: its label (the legend's and the popup's title, e.g.
+/// the launch time `2019-08-08T16:00:00Z`), where it landed, and the popup's lines (free text, e.g.
+/// landing time, landing speed, range).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LabelledLanding {
+    pub label: String,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+    pub lines: Vec<String>,
+}
+
+/// Monte Carlo cluster colours, as in `landing_scatter.svg`: direct landings blue, re-ascents red,
+/// cut-downs green.
+fn cluster_colour(k: ClusterKind) -> &'static str {
+    match k {
+        ClusterKind::DirectLanding => "#1f77b4",
+        ClusterKind::Reascent => "#d62728",
+        ClusterKind::Terminated => "#2ca02c",
+    }
+}
+
+/// (lat, lon) rounded to 6 decimals (0.1 m), as Leaflet takes them.
+fn latlon(lat_deg: f64, lon_deg: f64) -> Value {
+    json!([round(lat_deg, 6), round(lon_deg, 6)])
+}
+
+fn ring(points: &[(f64, f64)]) -> Value {
+    Value::Array(points.iter().map(|&(la, lo)| latlon(la, lo)).collect())
+}
+
+/// Every sixth sample (a minute at the default 10 s sampling) and the last point, as
+/// `[lat, lon, altitude_m, t_s]`.
+fn track(s: &Series<'_>) -> Value {
+    let pts = track_points(s.flight);
+    let n = pts.len();
+    let kept = pts
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| i % 6 == 0 || *i + 1 == n)
+        .map(|(_, p)| json!([round(p.lat_deg, 6), round(p.lon_deg, 6), round(p.altitude_m, 1), round(p.t_s, 1)]));
+    let (la, lo) = s.scenario.launch_deg();
+    let (start, end) = (PointInfo::of(s.scenario, s.flight, true), PointInfo::of(s.scenario, s.flight, false));
+    let lines = |i: &PointInfo, lat: f64, lon: f64| {
+        vec![
+            format!("{} (T+{:.2} h)", i.time_utc, i.t_s / 3600.0),
+            format!("{lat:.5}° N, {lon:.5}° E"),
+            format!("altitude {:.0} m", i.altitude_m),
+            format!("vertical speed {:.2} m/s", i.vertical_speed_m_s),
+            format!("ground speed {:.1} m/s", i.ground_speed_m_s),
+        ]
+    };
+    let f = s.flight;
+    let (el, eo) = (f.final_state.latitude_deg(), f.final_state.longitude_deg());
+    let mut end_lines = lines(&end, el, eo);
+    end_lines.insert(0, f.message.clone());
+    json!({
+        "label": s.label,
+        "points": Value::Array(kept.collect()),
+        "launch": {"lat": round(la, 6), "lon": round(lo, 6), "title": format!("{} launch", s.label), "lines": lines(&start, la, lo)},
+        "end": {"lat": round(el, 6), "lon": round(eo, 6), "title": format!("{} {}", s.label, f.outcome.as_str()), "lines": end_lines},
+    })
+}
+
+fn airspace_data(data: &mut Value, airspace: Option<&Airspace>) {
+    if let Some(a) = airspace {
+        let text = match a {
+            Airspace::Circle { radius_km, .. } => format!("circle of radius {radius_km} km"),
+            Airspace::Polygon { vertices, .. } => format!("polygon of {} corners", vertices.len() - 1),
+        };
+        data["airspace"] = ring(&a.boundary());
+        data["airspace_lines"] = json!([text]);
+    }
+}
+
+/// The page for a flight, or several drawn together (planned and uncontrolled, a sweep's cases):
+/// each track coloured by altitude (the first solid, the others dashed), launch and end markers with
+/// popups (UTC time, position, altitude, vertical and ground speed), the airspace when given.
+pub fn flight_page(title: &str, series: &[Series<'_>], airspace: Option<&Airspace>, land: &[LandRing]) -> String {
+    let mut data = json!({"kind": "flight", "title": title, "tracks": series.iter().map(track).collect::<Vec<_>>()});
+    airspace_data(&mut data, airspace);
+    page(title, data, land)
+}
+
+/// The page for a Monte Carlo report: the nominal track, the airspace, every landing (coloured by
+/// outcome cluster or by landing speed, a toggle; popups with run, outcome, speed, flight time), the
+/// 1σ and 2σ ellipses and the mean landing point.
+pub fn montecarlo_page(r: &Report, nominal: &Series<'_>, airspace: Option<&Airspace>, land: &[LandRing]) -> String {
+    let title = format!("{} Monte Carlo ({} runs, seed {})", r.mission, r.runs, r.seed);
+    let landings: Vec<Value> = r
+        .results
+        .iter()
+        .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
+        .map(|(x, la, lo)| {
+            json!({"run": x.run, "lat": round(la, 6), "lon": round(lo, 6), "outcome": x.outcome.as_str(),
+                "cluster": ClusterKind::of(x).as_str(), "speed": x.landing_speed_m_s.map(|v| round(v, 3)),
+                "flight_time_s": round(x.flight_time_s, 1), "success": x.success})
+        })
+        .collect();
+    let classes: Vec<Value> = ClusterKind::ALL
+        .iter()
+        .map(|&k| {
+            let share = r.clusters.iter().find(|c| c.kind == k).map_or(0.0, |c| c.probability);
+            let runs = r.clusters.iter().find(|c| c.kind == k).map_or(0, |c| c.runs);
+            json!({"key": k.as_str(), "colour": cluster_colour(k), "runs": runs,
+                "label": format!("{} ({:.1} % of runs)", k.as_str().replace('_', " "), 100.0 * share)})
+        })
+        .collect();
+    let mut data = json!({"kind": "montecarlo", "title": title, "tracks": [track(nominal)], "landings": landings, "landing_classes": classes});
+    airspace_data(&mut data, airspace);
+    if let Some(fp) = &r.footprint {
+        let ellipses: Vec<Value> = [("1σ", &fp.sigma1), ("2σ", &fp.sigma2)]
+            .into_iter()
+            .map(|(name, e)| {
+                json!({"title": format!("{name} landing ellipse"), "lines": [ellipse_text(e)], "ring": ring(&ellipse_ring(fp, e))})
+            })
+            .collect();
+        data["footprint"] = json!({
+            "mean": latlon(fp.mean_lat_deg, fp.mean_lon_deg),
+            "lines": [format!("{} landings", fp.landed_runs), format!("95 % within {:.1} km", fp.radius95_km)],
+            "ellipses": ellipses,
+        });
+    }
+    page(&title, data, land)
+}
+
+/// The page for a sweep's landings: one marker per landing, coloured in the order given (pass them
+/// in launch-time order: earliest dark purple, latest yellow), with its label in the legend and as
+/// the popup's title; `heading` titles the legend (e.g. "landings by launch time (UTC)"); `launch`
+/// (lat°, lon°) draws the launch point when given.
+pub fn sweep_page(
+    title: &str,
+    heading: &str,
+    landings: &[LabelledLanding],
+    launch: Option<(f64, f64)>,
+    airspace: Option<&Airspace>,
+    land: &[LandRing],
+) -> String {
+    let points: Vec<Value> = landings
+        .iter()
+        .map(|l| json!({"label": l.label, "lat": round(l.lat_deg, 6), "lon": round(l.lon_deg, 6), "lines": l.lines}))
+        .collect();
+    let mut data = json!({"kind": "sweep", "title": title, "sweep": points, "sweep_heading": heading});
+    if let Some((la, lo)) = launch {
+        data["sweep_launch"] = latlon(la, lo);
+    }
+    airspace_data(&mut data, airspace);
+    page(title, data, land)
+}
+
+/// The JSON object as script text: every `<` escaped as `\u003c` (valid in JSON strings, the only
+/// place it can occur), so no `</script>` or `<!--` in a label can end or confuse the script block.
+fn embed_json(v: &Value) -> String {
+    serde_json::to_string(v).unwrap_or_default().replace('<', "\\u003c")
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
+}
+
+fn page(title: &str, mut data: Value, land: &[LandRing]) -> String {
+    data["land"] =
+        Value::Array(land.iter().map(|r| Value::Array(r.iter().map(|&(lo, la)| latlon(la, lo)).collect())).collect());
+    // The source-map comment would point at a file that is not there.
+    let leaflet = LEAFLET_JS.trim_end().trim_end_matches("//# sourceMappingURL=leaflet.js.map");
+    format!(
+        "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<meta name=\"viewport\" content=\"width=device-width, initial-scale=1\">\n<title>{}</title>\n<style>\n{LEAFLET_CSS}\n</style>\n<style>\n{PAGE_CSS}</style>\n</head>\n<body>\n<div id=\"map\"></div>\n<script>\n{leaflet}\n</script>\n<script type=\"application/json\" id=\"zpb-data\">{}</script>\n<script>\n{PAGE_JS}</script>\n</body>\n</html>\n",
+        html_escape(title),
+        embed_json(&data)
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_text_cannot_close_its_element() {
+        // The HTML parser ends a script or style element at the first `</script` or `</style`
+        // (HTML Living Standard, script data state): none may occur inside the embedded files.
+        for (name, text) in [("leaflet.js", LEAFLET_JS), ("map_page.js", PAGE_JS)] {
+            assert!(!text.to_ascii_lowercase().contains("</script"), "{name}");
+        }
+        for (name, text) in [("leaflet.css", LEAFLET_CSS), ("map_page.css", PAGE_CSS)] {
+            assert!(!text.to_ascii_lowercase().contains("</style"), "{name}");
+        }
+        let v = json!({"title": "a</script><script>alert(1)</script><!--"});
+        let s = embed_json(&v);
+        assert!(!s.contains('<'));
+        assert_eq!(serde_json::from_str::<Value>(&s).unwrap(), v);
+    }
+
+    #[test]
+    fn land_rings_become_lat_lon_pairs() {
+        let html = page("t", json!({}), &[vec![(10.0, 50.0), (11.0, 50.0), (11.0, 51.0), (10.0, 50.0)]]);
+        assert!(html.contains("\"land\":[[[50.0,10.0],[50.0,11.0],[51.0,11.0],[50.0,10.0]]]"), "{html}");
+    }
+}
