@@ -1,0 +1,478 @@
+//! The map pages (`map.html`) in a real browser: headless Chromium (Debian's `/usr/bin/chromium`, or
+//! `$CHROMIUM`) loads each kind of page zpb writes and the test fails on any console error, uncaught
+//! exception or failed request, checks that the page drew what its data holds (the counts the page
+//! leaves in `document.body.dataset.ready`, and the SVG paths Leaflet drew inside the window), and
+//! saves a screenshot of each under `target/tmp/browser/` (look at them).
+//!
+//! Driven through the DevTools protocol over its WebSocket (a minimal client below, std only), so
+//! the test needs no npm package and no crate. Tiles: the pages load OpenStreetMap tiles only when
+//! the browser says it is online. Each page is loaded twice: offline (network emulated offline: no
+//! tile is requested, the offline layer is shown, and any failed request is an error), and online with
+//! the tile host blocked (the only failed requests allowed are those to tile.openstreetmap.org, and
+//! the page must fall back to its offline layer).
+//!
+//! Needs Chromium, so it is ignored by a plain `cargo test`; `.ci/run` runs it with
+//! `cargo test --test browser -- --ignored` after installing Chromium when it is missing.
+
+use serde_json::{json, Value};
+use std::io::{BufRead, BufReader, Read, Write};
+use std::net::TcpStream;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+use zpb::config::mission::Mission;
+use zpb::output::web::{self, LabelledLanding};
+use zpb::output::Series;
+use zpb::{fly, Strategy};
+
+/// A minimal DevTools-protocol client over one WebSocket connection (RFC 6455: client frames masked,
+/// server frames not).
+struct Cdp {
+    stream: TcpStream,
+    next_id: u64,
+    events: Vec<Value>,
+}
+
+impl Cdp {
+    fn connect(ws_url: &str) -> Cdp {
+        let rest = ws_url.strip_prefix("ws://").expect("a ws:// URL");
+        let (host, path) = rest.split_at(rest.find('/').unwrap());
+        let mut stream = TcpStream::connect(host).unwrap();
+        stream.set_read_timeout(Some(Duration::from_secs(20))).unwrap();
+        write!(
+            stream,
+            "GET {path} HTTP/1.1\r\nHost: {host}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\nSec-WebSocket-Version: 13\r\n\r\n"
+        )
+        .unwrap();
+        let mut head = Vec::new();
+        let mut byte = [0u8; 1];
+        while !head.ends_with(b"\r\n\r\n") {
+            stream.read_exact(&mut byte).unwrap();
+            head.push(byte[0]);
+        }
+        let head = String::from_utf8_lossy(&head);
+        assert!(head.starts_with("HTTP/1.1 101"), "WebSocket handshake refused: {head}");
+        Cdp { stream, next_id: 1, events: Vec::new() }
+    }
+
+    fn write_frame(&mut self, opcode: u8, payload: &[u8]) {
+        let mask = [0x37u8, 0xfa, 0x21, 0x3d];
+        let mut frame = vec![0x80 | opcode];
+        match payload.len() {
+            n if n < 126 => frame.push(0x80 | n as u8),
+            n if n < 65_536 => {
+                frame.push(0x80 | 126);
+                frame.extend_from_slice(&(n as u16).to_be_bytes());
+            }
+            n => {
+                frame.push(0x80 | 127);
+                frame.extend_from_slice(&(n as u64).to_be_bytes());
+            }
+        }
+        frame.extend_from_slice(&mask);
+        frame.extend(payload.iter().enumerate().map(|(i, b)| b ^ mask[i % 4]));
+        self.stream.write_all(&frame).unwrap();
+    }
+
+    /// The next whole text message.
+    fn read_message(&mut self) -> Value {
+        let mut message = Vec::new();
+        loop {
+            let mut h = [0u8; 2];
+            self.stream.read_exact(&mut h).expect("DevTools connection (timed out or closed)");
+            let (fin, opcode) = (h[0] & 0x80 != 0, h[0] & 0x0f);
+            let len = match h[1] & 0x7f {
+                126 => {
+                    let mut b = [0u8; 2];
+                    self.stream.read_exact(&mut b).unwrap();
+                    u64::from(u16::from_be_bytes(b))
+                }
+                127 => {
+                    let mut b = [0u8; 8];
+                    self.stream.read_exact(&mut b).unwrap();
+                    u64::from_be_bytes(b)
+                }
+                n => u64::from(n),
+            };
+            assert!(h[1] & 0x80 == 0, "server frames are not masked");
+            let mut payload = vec![0u8; len as usize];
+            self.stream.read_exact(&mut payload).unwrap();
+            match opcode {
+                0 | 1 => message.extend_from_slice(&payload),
+                8 => panic!("the browser closed the DevTools connection"),
+                9 => self.write_frame(10, &payload),
+                _ => {}
+            }
+            if fin && (opcode == 0 || opcode == 1) {
+                return serde_json::from_slice(&message).unwrap();
+            }
+        }
+    }
+
+    /// Calls a method (in a page's session when given) and returns its result; events that arrive
+    /// meanwhile are kept.
+    fn call(&mut self, session: Option<&str>, method: &str, params: Value) -> Value {
+        let id = self.next_id;
+        self.next_id += 1;
+        let mut msg = json!({"id": id, "method": method, "params": params});
+        if let Some(s) = session {
+            msg["sessionId"] = json!(s);
+        }
+        self.write_frame(1, msg.to_string().as_bytes());
+        loop {
+            let m = self.read_message();
+            if m["id"] == json!(id) {
+                assert!(m.get("error").is_none(), "{method}: {}", m["error"]);
+                return m["result"].clone();
+            }
+            self.events.push(m);
+        }
+    }
+}
+
+/// A headless Chromium with the flags this machine needs and a fresh profile; killed when dropped.
+struct Browser {
+    child: Child,
+    cdp: Cdp,
+    _profile: TempDir,
+}
+
+impl Browser {
+    fn start() -> Browser {
+        let exe = std::env::var("CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".into());
+        let profile = TempDir::new("profile");
+        let mut child = Command::new(&exe)
+            .args([
+                "--headless",
+                "--no-sandbox",
+                "--disable-gpu",
+                "--disable-quic",
+                "--no-first-run",
+                "--disable-background-networking",
+                "--disable-component-update",
+                "--disable-sync",
+                "--remote-debugging-port=0",
+                "--hide-scrollbars",
+            ])
+            .arg(format!("--user-data-dir={}", profile.0.display()))
+            .arg("about:blank")
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap_or_else(|e| panic!("cannot start {exe} ({e}); install Debian's chromium or set CHROMIUM"));
+        let mut lines = BufReader::new(child.stderr.take().unwrap()).lines();
+        let ws = loop {
+            let line = lines.next().expect("Chromium ended without a DevTools address").unwrap();
+            if let Some(k) = line.find("ws://") {
+                break line[k..].trim().to_string();
+            }
+        };
+        // Keep draining its stderr (D-Bus complaints) so that it never blocks on a full pipe.
+        std::thread::spawn(move || lines.for_each(drop));
+        Browser { child, cdp: Cdp::connect(&ws), _profile: profile }
+    }
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+}
+
+struct TempDir(PathBuf);
+
+impl TempDir {
+    fn new(what: &str) -> TempDir {
+        let p = std::env::temp_dir().join(format!("zpb-browser-{what}-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&p);
+        std::fs::create_dir_all(&p).unwrap();
+        TempDir(p)
+    }
+}
+
+impl Drop for TempDir {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+/// Standard base64 (RFC 4648 §4), as DevTools returns screenshots.
+fn base64_decode(s: &str) -> Vec<u8> {
+    let val = |c: u8| match c {
+        b'A'..=b'Z' => c - b'A',
+        b'a'..=b'z' => c - b'a' + 26,
+        b'0'..=b'9' => c - b'0' + 52,
+        b'+' => 62,
+        b'/' => 63,
+        _ => panic!("not base64: {c}"),
+    };
+    let bytes: Vec<u8> = s.bytes().filter(|&c| c != b'=').map(val).collect();
+    bytes
+        .chunks(4)
+        .flat_map(|q| {
+            let n = q.iter().enumerate().fold(0u32, |n, (i, &v)| n | u32::from(v) << (18 - 6 * i));
+            n.to_be_bytes()[1..q.len()].to_vec()
+        })
+        .collect()
+}
+
+#[derive(Clone, Copy, PartialEq)]
+enum Network {
+    /// Emulated offline: nothing may fail.
+    Offline,
+    /// Online with the tile host blocked: only tile requests may fail, and the page falls back.
+    TilesBlocked,
+}
+
+const TILE_HOST: &str = "tile.openstreetmap.org";
+
+/// What a loaded page reported.
+struct Loaded {
+    counts: Value,
+    /// SVG paths of the data (tracks, markers, airspace, ellipses, landings) drawn inside the window.
+    visible_paths: u64,
+    /// SVG paths of land polygons drawn inside the window.
+    visible_land: u64,
+    note: String,
+}
+
+/// Loads `page` in a new tab, waits for it to be drawn, fails on any error, saves `shot` and
+/// returns the page's counts; `then` is evaluated after loading (and a second screenshot taken as
+/// `shot` with `-after` when given).
+fn load(b: &mut Browser, page: &Path, net: Network, shot: &Path, then: Option<&str>) -> Loaded {
+    let cdp = &mut b.cdp;
+    let target = cdp.call(None, "Target.createTarget", json!({"url": "about:blank"}));
+    let attached = cdp.call(None, "Target.attachToTarget", json!({"targetId": target["targetId"], "flatten": true}));
+    let session = attached["sessionId"].as_str().unwrap().to_string();
+    let s = Some(session.as_str());
+    for m in ["Runtime.enable", "Log.enable", "Page.enable", "Network.enable"] {
+        cdp.call(s, m, json!({}));
+    }
+    cdp.call(
+        s,
+        "Emulation.setDeviceMetricsOverride",
+        json!({"width": 1200, "height": 800, "deviceScaleFactor": 1, "mobile": false}),
+    );
+    match net {
+        Network::Offline => {
+            // Every request fails. navigator.onLine is made false by a script run before the page's
+            // own (the DevTools network overrides do not reach it across the navigation to a file).
+            let offline = json!({"offline": true, "latency": 0, "downloadThroughput": -1, "uploadThroughput": -1});
+            cdp.call(s, "Network.emulateNetworkConditions", offline);
+            cdp.call(
+                s,
+                "Page.addScriptToEvaluateOnNewDocument",
+                json!({"source": "Object.defineProperty(Navigator.prototype, 'onLine', {get: () => false});"}),
+            );
+        }
+        Network::TilesBlocked => {
+            cdp.call(s, "Network.setBlockedURLs", json!({"urls": [format!("*{TILE_HOST}*")]}));
+        }
+    }
+    let url = format!("file://{}", page.display());
+    let nav = cdp.call(s, "Page.navigate", json!({"url": url}));
+    assert!(nav.get("errorText").is_none(), "{url}: {}", nav["errorText"]);
+    let eval = |cdp: &mut Cdp, expr: &str| -> Value {
+        let r = cdp.call(s, "Runtime.evaluate", json!({"expression": expr, "returnByValue": true}));
+        assert!(r.get("exceptionDetails").is_none(), "{expr}: {}", r["exceptionDetails"]);
+        r["result"]["value"].clone()
+    };
+    let start = Instant::now();
+    let ready = loop {
+        let v = eval(cdp, "document.body ? (document.body.dataset.ready || '') : ''");
+        if v.as_str().is_some_and(|t| !t.is_empty()) {
+            break v.as_str().unwrap().to_string();
+        }
+        if start.elapsed() > Duration::from_secs(15) || !errors(cdp, &session, net).is_empty() {
+            panic!("{}: not drawn; errors: {:?}", page.display(), errors(cdp, &session, net));
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    };
+    if net == Network::TilesBlocked {
+        // The first failed tile switches the page to its offline layer.
+        let start = Instant::now();
+        while !eval(cdp, "document.querySelector('.zpb-note').textContent").as_str().unwrap().contains("unavailable") {
+            assert!(start.elapsed() < Duration::from_secs(10), "{}: no fallback to the offline layer", page.display());
+            std::thread::sleep(Duration::from_millis(100));
+        }
+    }
+    let shoot = |cdp: &mut Cdp, path: &Path| {
+        std::thread::sleep(Duration::from_millis(300));
+        let png = cdp.call(s, "Page.captureScreenshot", json!({"format": "png"}));
+        let bytes = base64_decode(png["data"].as_str().unwrap());
+        assert!(bytes.starts_with(b"\x89PNG"), "screenshot is a PNG");
+        std::fs::write(path, bytes).unwrap();
+    };
+    shoot(cdp, shot);
+    if let Some(expr) = then {
+        eval(cdp, expr);
+        shoot(cdp, &shot.with_file_name(format!("{}-after.png", shot.file_stem().unwrap().to_string_lossy())));
+    }
+    let visible = |cdp: &mut Cdp, class: &str| {
+        eval(cdp, &format!("Array.from(document.querySelectorAll('path.{class}')).filter(p => {{ const r = p.getBoundingClientRect(); return (p.getAttribute('d') || '').length > 8 && r.right > 0 && r.bottom > 0 && r.left < innerWidth && r.top < innerHeight; }}).length"))
+            .as_u64()
+            .unwrap()
+    };
+    let (visible_paths, visible_land) = (visible(cdp, "zpb-data"), visible(cdp, "zpb-land-poly"));
+    let note = eval(cdp, "document.querySelector('.zpb-note').textContent").as_str().unwrap().to_string();
+    let errs = errors(cdp, &session, net);
+    assert!(
+        errs.is_empty(),
+        "{} ({}): {errs:#?}",
+        page.display(),
+        if net == Network::Offline { "offline" } else { "tiles blocked" }
+    );
+    cdp.call(None, "Target.closeTarget", json!({"targetId": target["targetId"]}));
+    cdp.events.clear();
+    Loaded { counts: serde_json::from_str(&ready).unwrap(), visible_paths, visible_land, note }
+}
+
+/// The errors among the events of `session`: exceptions, console errors and assertions, and log
+/// entries of level error (failed requests among them) except failed tile requests when tiles are
+/// blocked.
+fn errors(cdp: &Cdp, session: &str, net: Network) -> Vec<String> {
+    let mut out = Vec::new();
+    for e in cdp.events.iter().filter(|e| e["sessionId"] == json!(session)) {
+        let p = &e["params"];
+        match e["method"].as_str().unwrap_or("") {
+            "Runtime.exceptionThrown" => out.push(format!("uncaught: {}", p["exceptionDetails"])),
+            "Runtime.consoleAPICalled" if matches!(p["type"].as_str(), Some("error" | "assert")) => {
+                out.push(format!("console.{}: {}", p["type"], p["args"]))
+            }
+            "Log.entryAdded" if p["entry"]["level"] == "error" => {
+                let url = p["entry"]["url"].as_str().unwrap_or("");
+                if !(net == Network::TilesBlocked && url.contains(TILE_HOST)) {
+                    out.push(format!("log: {} {url}", p["entry"]["text"]));
+                }
+            }
+            "Network.loadingFailed" => {
+                let id = &p["requestId"];
+                let url = cdp
+                    .events
+                    .iter()
+                    .find(|r| r["method"] == "Network.requestWillBeSent" && r["params"]["requestId"] == *id)
+                    .and_then(|r| r["params"]["request"]["url"].as_str())
+                    .unwrap_or("");
+                if !(net == Network::TilesBlocked && url.contains(TILE_HOST)) {
+                    out.push(format!("request failed: {url} {}", p["errorText"]));
+                }
+            }
+            _ => {}
+        }
+    }
+    out
+}
+
+fn screenshots() -> PathBuf {
+    let d = Path::new(env!("CARGO_TARGET_TMPDIR")).join("browser");
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+#[ignore = "needs Chromium (/usr/bin/chromium); .ci/run runs it with --ignored"]
+fn every_kind_of_map_page_loads_without_errors_and_draws_its_data() {
+    let m = Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json")).unwrap();
+    let s = Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: 1.0 };
+    let (planned, _) = fly(&m.scenario, &s).unwrap();
+    let (free, _) = fly(&m.scenario, &Strategy::None {}).unwrap();
+    let series = [
+        Series { label: "planned".into(), scenario: &m.scenario, flight: &planned },
+        Series { label: "uncontrolled <b>&".into(), scenario: &m.scenario, flight: &free },
+    ];
+    let dir = TempDir::new("pages");
+    let shots = screenshots();
+    let mut browser = Browser::start();
+
+    // A flight page as `zpb plan --out` writes it (no land polygons).
+    zpb::output::files::write_pictures(&dir.0, "mission-a </script> plan", &series, Some(&m.airspace)).unwrap();
+    let flight_page = dir.0.join("map.html");
+    for (net, name) in [(Network::Offline, "flight-offline.png"), (Network::TilesBlocked, "flight-tiles-blocked.png")] {
+        let got = load(&mut browser, &flight_page, net, &shots.join(name), None);
+        let c = &got.counts;
+        // Two tracks, each with a launch and an end marker; the airspace; no land polygons given.
+        assert_eq!((c["tracks"].as_u64(), c["markers"].as_u64(), c["airspace"].as_u64()), (Some(2), Some(4), Some(1)));
+        assert_eq!(c["land"], json!(0));
+        // Mission A climbs through several 2.5 km altitude classes: several coloured pieces per track.
+        assert!(c["track_lines"].as_u64().unwrap() >= 2 * 4, "{c}");
+        // Every track piece, the four markers and the airspace are drawn inside the window.
+        assert_eq!(got.visible_paths, c["track_lines"].as_u64().unwrap() + 4 + 1, "{c}");
+        if net == Network::Offline {
+            assert!(got.note.contains("offline"), "{}", got.note);
+        }
+    }
+
+    // The same flight with a synthetic land polygon (a triangle around the launch at 39 N 105 E),
+    // rings given as (lon, lat).
+    let land = vec![vec![(104.0, 38.5), (106.0, 38.5), (105.0, 40.0), (104.0, 38.5)]];
+    let land_page = dir.0.join("land.html");
+    std::fs::write(&land_page, web::flight_page("mission-a with land", &series[..1], Some(&m.airspace), &land))
+        .unwrap();
+    let got = load(&mut browser, &land_page, Network::Offline, &shots.join("flight-land-offline.png"), None);
+    assert_eq!(got.counts["land"], json!(1));
+    assert_eq!(got.visible_land, 1, "the land polygon is drawn");
+    assert_eq!(got.visible_paths, got.counts["track_lines"].as_u64().unwrap() + 2 + 1);
+
+    // A Monte Carlo page, as `zpb montecarlo --out` writes it; then coloured by landing speed.
+    let r = zpb::analysis::montecarlo::run(
+        &m,
+        &s,
+        &zpb::config::dispersions::Dispersions::default(),
+        16,
+        3,
+        &zpb::progress::Quiet,
+    )
+    .unwrap();
+    let nominal = Series { label: "nominal".into(), scenario: &m.scenario, flight: &planned };
+    let mc_dir = dir.0.join("mc");
+    zpb::output::files::write_montecarlo_pictures(&mc_dir, &r, &nominal, Some(&m.airspace)).unwrap();
+    let landed = r.results.iter().filter(|x| x.landing_lat_deg.is_some()).count() as u64;
+    assert!(landed >= 2, "the test needs landings");
+    for (net, name) in
+        [(Network::Offline, "montecarlo-offline.png"), (Network::TilesBlocked, "montecarlo-tiles-blocked.png")]
+    {
+        let got = load(
+            &mut browser,
+            &mc_dir.join("map.html"),
+            net,
+            &shots.join(name),
+            Some("zpbMap.colourLandingsBy('speed')"),
+        );
+        let c = &got.counts;
+        assert_eq!(
+            (c["tracks"].as_u64(), c["landings"].as_u64(), c["ellipses"].as_u64()),
+            (Some(1), Some(landed), Some(2))
+        );
+        // Track pieces, launch, end and mean point, airspace, two ellipses, every landing.
+        assert_eq!(got.visible_paths, c["track_lines"].as_u64().unwrap() + 3 + 1 + 2 + landed, "{c}");
+    }
+
+    // A sweep page of labelled landings (synthetic points east of the launch, in launch order).
+    let landings: Vec<LabelledLanding> = (0..5)
+        .map(|k| LabelledLanding {
+            label: format!("2019-08-08T{:02}:00:00Z", 12 + k),
+            lat_deg: 39.0 + 0.05 * k as f64,
+            lon_deg: 105.3 + 0.1 * k as f64,
+            lines: vec![format!("landing speed {:.1} m/s", 1.0 + k as f64), "a </script> in a line".into()],
+        })
+        .collect();
+    let sweep_page = dir.0.join("sweep.html");
+    std::fs::write(
+        &sweep_page,
+        web::sweep_page(
+            "launch-time sweep",
+            "landings by launch time (UTC)",
+            &landings,
+            Some((39.0, 105.0)),
+            Some(&m.airspace),
+            &land,
+        ),
+    )
+    .unwrap();
+    let got = load(&mut browser, &sweep_page, Network::Offline, &shots.join("sweep-offline.png"), None);
+    assert_eq!((got.counts["sweep"].as_u64(), got.counts["markers"].as_u64()), (Some(5), Some(1)));
+    // Five landings, the launch, the airspace; the land triangle under them.
+    assert_eq!((got.visible_paths, got.visible_land), (5 + 1 + 1, 1));
+    eprintln!("screenshots in {}", shots.display());
+}
