@@ -289,11 +289,22 @@
     var step = [0.1, 0.2, 0.5, 1, 2, 5, 10, 20, 30].find(function (s) { return span / s <= 8; }) || 30;
     var b = v.pad(1);
     var style = { pane: "zpb-base", className: "zpb-grid-line", color: "#9aa", weight: 1, opacity: 0.6, interactive: false };
+    // Labels (HTML, no image) at the left and bottom edges of the first view.
+    function label(at, text, cls) {
+      L.marker(at, { pane: "zpb-base", interactive: false, keyboard: false,
+        icon: L.divIcon({ className: "zpb-grid-label " + cls, html: "", iconSize: null }) })
+        .on("add", function (e) { e.target.getElement().textContent = text; })
+        .addTo(offline);
+    }
+    var digits = step < 1 ? 1 : 0;
     for (var la = Math.ceil(b.getSouth() / step) * step; la <= b.getNorth(); la += step) {
       L.polyline([[la, b.getWest()], [la, b.getEast()]], style).addTo(offline);
+      if (la > v.getSouth() && la < v.getNorth()) label([la, v.getWest()], Math.abs(la).toFixed(digits) + "°" + (la < 0 ? "S" : "N"), "zpb-lat");
     }
     for (var lo = Math.ceil(b.getWest() / step) * step; lo <= b.getEast(); lo += step) {
       L.polyline([[b.getSouth(), lo], [b.getNorth(), lo]], style).addTo(offline);
+      var wrapped = ((lo + 540) % 360) - 180;
+      if (lo > v.getWest() && lo < v.getEast()) label([v.getSouth(), lo], Math.abs(wrapped).toFixed(digits) + "°" + (wrapped < 0 ? "W" : "E"), "zpb-lon");
     }
     legendParts.push(function () { return el("div", "zpb-part zpb-grid", "offline grid: every " + step + "°"); });
   })();

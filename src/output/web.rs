@@ -186,8 +186,14 @@ fn html_escape(s: &str) -> String {
 }
 
 fn page(title: &str, mut data: Value, land: &[LandRing]) -> String {
-    data["land"] =
-        Value::Array(land.iter().map(|r| Value::Array(r.iter().map(|&(lo, la)| latlon(la, lo)).collect())).collect());
+    // Only finite points, and only rings that still enclose something (a NaN would reach Leaflet as null).
+    let rings = land.iter().map(|r| r.iter().filter(|(lo, la)| lo.is_finite() && la.is_finite()).collect::<Vec<_>>());
+    data["land"] = Value::Array(
+        rings
+            .filter(|r| r.len() >= 3)
+            .map(|r| Value::Array(r.iter().map(|&&(lo, la)| latlon(la, lo)).collect()))
+            .collect(),
+    );
     // The source-map comment would point at a file that is not there.
     let leaflet = LEAFLET_JS.trim_end().trim_end_matches("//# sourceMappingURL=leaflet.js.map");
     format!(
@@ -221,5 +227,8 @@ mod tests {
     fn land_rings_become_lat_lon_pairs() {
         let html = page("t", json!({}), &[vec![(10.0, 50.0), (11.0, 50.0), (11.0, 51.0), (10.0, 50.0)]]);
         assert!(html.contains("\"land\":[[[50.0,10.0],[50.0,11.0],[51.0,11.0],[50.0,10.0]]]"), "{html}");
+        // A ring left with fewer than three finite points is dropped, NaN never reaches the page.
+        let html = page("t", json!({}), &[vec![(10.0, 50.0), (f64::NAN, 50.0), (10.0, 50.0)]]);
+        assert!(html.contains("\"land\":[]"));
     }
 }
