@@ -414,6 +414,20 @@ fn every_kind_of_map_page_loads_without_errors_and_draws_its_data() {
     assert_eq!(got.visible_land, 1, "the land polygon is drawn");
     assert_eq!(got.visible_paths, got.counts["track_lines"].as_u64().unwrap() + 2 + 1);
 
+    // A flight that never lifts off (300 kg of helium under the Table 1 load: outcome no_lift, as in
+    // tests/cli.rs): one point, no track piece, but both markers and no error.
+    let mut v: Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    v["initial"]["helium_mass_kg"] = json!(300.0);
+    let heavy = zpb::Scenario::from_json("heavy.json", &v.to_string()).unwrap();
+    let (stuck, summary) = fly(&heavy, &Strategy::None {}).unwrap();
+    assert_eq!(summary.outcome, zpb::FlightOutcome::NoLift);
+    let stuck_page = dir.0.join("no-lift.html");
+    let one = [Series { label: "no lift".into(), scenario: &heavy, flight: &stuck }];
+    std::fs::write(&stuck_page, web::flight_page("no lift", &one, None, &[])).unwrap();
+    let got = load(&mut browser, &stuck_page, Network::Offline, &shots.join("flight-no-lift.png"), None);
+    assert_eq!((got.counts["tracks"].as_u64(), got.counts["markers"].as_u64()), (Some(1), Some(2)));
+    assert_eq!(got.visible_paths, got.counts["track_lines"].as_u64().unwrap() + 2);
+
     // A Monte Carlo page, as `zpb montecarlo --out` writes it; then coloured by landing speed.
     let r = zpb::analysis::montecarlo::run(
         &m,

@@ -6,7 +6,7 @@
   "use strict";
   var D = JSON.parse(document.getElementById("zpb-data").textContent);
   var counts = { tracks: 0, track_lines: 0, markers: 0, airspace: 0, ellipses: 0, landings: 0, sweep: 0, land: 0 };
-  var map = L.map("map", { zoomSnap: 0.25, preferCanvas: false });
+  var map = L.map("map", { zoomSnap: 0.25, preferCanvas: false, maxZoom: 19 });
   var container = map.getContainer();
   // The offline layer's own pane, above the tiles (200) and below the data (overlay pane, 400).
   map.createPane("zpb-base").style.zIndex = 300;
@@ -27,7 +27,7 @@
     lines.forEach(function (l) { d.appendChild(el("div", "", l)); });
     return d;
   }
-  // Class edges 0, step, 2 step, … covering [0, max] in at most `n` classes, step a round number.
+  // Class edges 0, step, 2 step, … covering [0, max] (max > 0) in at most `n` classes, step a round number.
   function classes(max, n) {
     var raw = Math.max(max, 1e-9) / n, p = Math.pow(10, Math.floor(Math.log10(raw))), step = 10 * p;
     [1, 2, 2.5, 5, 10].some(function (m) { if (m * p >= raw) { step = m * p; return true; } return false; });
@@ -87,7 +87,7 @@
   var tracks = D.tracks || [];
   var maxAlt = 0;
   tracks.forEach(function (t) { t.points.forEach(function (p) { maxAlt = Math.max(maxAlt, p[2]); }); });
-  var altClasses = classes(maxAlt / 1000, 8);
+  var altClasses = classes(Math.max(maxAlt / 1000, 1), 8);
   function altColour(m) { return rampColour(classOf(m / 1000, altClasses), altClasses.count); }
   tracks.forEach(function (t, ti) {
     var g = L.featureGroup();
@@ -179,7 +179,7 @@
   (D.landing_classes || []).forEach(function (c) { outcomeColour[c.key] = c.colour; });
   var maxSpeed = 0;
   landings.forEach(function (x) { if (x.speed !== null) maxSpeed = Math.max(maxSpeed, x.speed); });
-  var speedClasses = classes(maxSpeed, 8);
+  var speedClasses = classes(Math.max(maxSpeed, 1), 8);
   function landingColour(x) {
     if (landingMode === "outcome") return outcomeColour[x.cluster] || "#777";
     return x.speed === null ? "#777" : rampColour(classOf(x.speed, speedClasses), speedClasses.count);
@@ -276,8 +276,10 @@
     });
   }
 
-  if (bounds.isValid()) {
-    map.fitBounds(bounds.pad(0.08));
+  if (bounds.isValid() && !bounds.getNorthEast().equals(bounds.getSouthWest())) {
+    map.fitBounds(bounds.pad(0.08), { maxZoom: 14 });
+  } else if (bounds.isValid()) {
+    map.setView(bounds.getCenter(), 12); // one point (a balloon that never lifted off)
   } else {
     map.setView([0, 0], 2);
   }
