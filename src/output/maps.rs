@@ -57,9 +57,17 @@ pub struct PointInfo {
 }
 
 impl PointInfo {
-    /// The flight at its launch (`first = true`) or at its end.
-    pub fn of(scenario: &Scenario, f: &Flight, first: bool) -> Self {
-        let (t, st) = if first { (0.0, f.initial) } else { (f.final_time_s, f.final_state) };
+    /// The flight at its launch.
+    pub fn launch(scenario: &Scenario, f: &Flight) -> Self {
+        Self::at(scenario, 0.0, &f.initial)
+    }
+
+    /// The flight at its end (touchdown when it landed).
+    pub fn end(scenario: &Scenario, f: &Flight) -> Self {
+        Self::at(scenario, f.final_time_s, &f.final_state)
+    }
+
+    fn at(scenario: &Scenario, t: f64, st: &FlightState) -> Self {
         let (_, wind) = scenario.setup.environment.air_and_wind(t, st.latitude_rad, st.longitude_rad, st.altitude_m);
         Self {
             time_utc: utc_after_launch(scenario, t),
@@ -132,7 +140,7 @@ pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, footp
     for s in series {
         let f = s.flight;
         let (la, lo) = s.scenario.launch_deg();
-        let launch = PointInfo::of(s.scenario, f, true);
+        let launch = PointInfo::launch(s.scenario, f);
         let _ = writeln!(
             o,
             "<Placemark><name>launch</name><TimeStamp><when>{}</when></TimeStamp><description>{}</description><Point><coordinates>{lo:.6},{la:.6},0</coordinates></Point></Placemark>",
@@ -140,7 +148,7 @@ pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, footp
             xml_escape(&format!("launch {}", launch.describe()))
         );
         let end = f.final_state;
-        let info = PointInfo::of(s.scenario, f, false);
+        let info = PointInfo::end(s.scenario, f);
         let _ = writeln!(
             o,
             "<Placemark><name>{} {}</name><TimeStamp><when>{}</when></TimeStamp><description>{}</description><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>",

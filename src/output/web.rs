@@ -67,7 +67,7 @@ fn track(s: &Series<'_>) -> Value {
         .filter(|(i, _)| i % 6 == 0 || *i + 1 == n)
         .map(|(_, p)| json!([round(p.lat_deg, 6), round(p.lon_deg, 6), round(p.altitude_m, 1), round(p.t_s, 1)]));
     let (la, lo) = s.scenario.launch_deg();
-    let (start, end) = (PointInfo::of(s.scenario, s.flight, true), PointInfo::of(s.scenario, s.flight, false));
+    let (start, end) = (PointInfo::launch(s.scenario, s.flight), PointInfo::end(s.scenario, s.flight));
     let lines = |i: &PointInfo, lat: f64, lon: f64| {
         vec![
             format!("{} (T+{:.2} h)", i.time_utc, i.t_s / 3600.0),
