@@ -92,8 +92,8 @@ impl PointInfo {
 }
 
 /// KML for Google Earth, in folders: `tracks` (each flight as a `gx:Track` with a `<when>` per point,
-/// so the time slider replays it, absolute altitude), `tracks without time` (the same as plain
-/// LineStrings for viewers without the gx extension; hidden), `points` (launch and end placemarks
+/// so the time slider replays it, absolute altitude), `tracks without time` (the same, a point a
+/// minute, as plain LineStrings for viewers without the gx extension; hidden), `points` (launch and end placemarks
 /// with their time stamp and a description: time, altitude, speeds), `airspace` and, when given,
 /// `footprint` (1σ and 2σ landing ellipses, mean landing point).
 pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, footprint: Option<&Footprint>) -> String {
@@ -133,7 +133,10 @@ pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, footp
     }
     o.push_str("</Folder>\n<Folder><name>tracks without time</name><visibility>0</visibility>\n");
     for (s, pts) in series.iter().zip(&tracks) {
-        let line = coords(pts.iter().map(|p| (p.lat_deg, p.lon_deg, p.altitude_m)));
+        // Every sixth point (a minute at the default sampling) and the last, as trajectory.geojson.
+        let n = pts.len();
+        let kept = pts.iter().enumerate().filter(|(i, _)| i % 6 == 0 || i + 1 == n).map(|(_, p)| p);
+        let line = coords(kept.map(|p| (p.lat_deg, p.lon_deg, p.altitude_m)));
         let _ = writeln!(o, "<Placemark><name>{} track</name><visibility>0</visibility><styleUrl>#track</styleUrl><LineString><altitudeMode>absolute</altitudeMode><coordinates>{line}</coordinates></LineString></Placemark>", xml_escape(&s.label));
     }
     o.push_str("</Folder>\n<Folder><name>points</name>\n");
