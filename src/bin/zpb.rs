@@ -254,7 +254,7 @@ fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, ou
     let scenario = load_scenario(&scenario)?;
     let strategy = load_strategy_for(&strategy, &scenario)?;
     let (flight, summary) = zpb::fly(&scenario, &strategy)?;
-    for w in &flight.warnings {
+    for w in flight.warnings.iter().cloned().chain(text::landing_warning(&summary)) {
         eprintln!("warning: {w}");
     }
     if let Some(target) = &out {
@@ -427,6 +427,9 @@ fn replay(
     let p = montecarlo::run_inputs(&mission.scenario, strategy, d, seed, k);
     let (sc, st) = (p.scenario, p.strategy);
     let (flight, summary) = zpb::fly(&sc, &st)?;
+    if let Some(w) = text::landing_warning(&summary) {
+        eprintln!("warning: {w}");
+    }
     if let Some(target) = out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();

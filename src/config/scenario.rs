@@ -11,6 +11,7 @@ use crate::config::weather_source::{load_sounding, GfsCache};
 use crate::environment::atmosphere::Ussa1976;
 use crate::environment::earth::{self, normalize_lon_deg, MAX_LATITUDE_DEG};
 use crate::environment::sun::SunEphemeris;
+use crate::environment::terrain::{Dem, OutsideDem};
 use crate::environment::time::UtcInstant;
 use crate::environment::weather::sounding::Sounding;
 use crate::environment::weather::sounding::BLEND_DEPTH_M;
@@ -21,6 +22,7 @@ use crate::sim::model::fullness;
 use crate::sim::setup::{FlightSetup, TermScales};
 use crate::sim::state::FlightState;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// The paper's Table 1 scenario, built into the binary.
 pub const EMBEDDED_PAPER_TABLE1: &str = include_str!("../../scenarios/paper-table1.json");
@@ -89,6 +91,7 @@ impl Scenario {
         let mut gfs = GfsCache::default();
         let atmosphere = atmosphere(&v, &f, base, &mut gfs, &mut notes)?;
         let wind = wind(&v, &f, base, &mut gfs, &mut notes)?;
+        let terrain = terrain(&v, &f, base, &mut notes)?;
         let environment = Environment {
             atmosphere,
             wind,
@@ -96,6 +99,7 @@ impl Scenario {
             launch_time,
             wind_perturbation: None,
             ground,
+            terrain,
         };
         let setup = FlightSetup {
             system,
@@ -142,6 +146,9 @@ impl Scenario {
             WindFile::Sounding(s) => absolute(&mut s.path),
             WindFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
             WindFile::PaperFit {} | WindFile::Table { .. } => {}
+        }
+        if let Some(t) = &mut f.terrain {
+            absolute(&mut t.hgt_dir);
         }
         f
     }
@@ -286,6 +293,42 @@ fn ground(v: &Validator<'_>, f: &ScenarioFile) -> Result<Ground, ZpbError> {
         albedo: g.albedo,
         ir_emissivity: g.ir_emissivity,
     })
+}
+
+/// A DEM launch elevation this far from `ground.elevation_m` is worth a note, m (SRTM's absolute
+/// height error is 16 m at 90 % by its specification; a pad may stand on a roof or in a pit).
+pub const LAUNCH_ELEVATION_NOTE_M: f64 = 50.0;
+
+/// The optional DEM: its folder indexed, the launch point checked against it.
+fn terrain(
+    v: &Validator<'_>,
+    f: &ScenarioFile,
+    base: &Path,
+    notes: &mut Vec<String>,
+) -> Result<Option<Arc<Dem>>, ZpbError> {
+    let Some(t) = &f.terrain else { return Ok(None) };
+    let dir = base.join(&t.hgt_dir);
+    let dem = Dem::open(&dir, t.outside)
+        .map_err(|e| v.fail("terrain.hgt_dir", format!("\"{}\"", t.hgt_dir), e.to_string()))?;
+    let (lat, lon) = (f.launch.latitude_deg, f.launch.longitude_deg);
+    match dem.ground_m(lat, lon) {
+        Ok(z) => {
+            if (z - f.ground.elevation_m).abs() > LAUNCH_ELEVATION_NOTE_M {
+                notes.push(format!(
+                    "warning: the DEM gives {z:.0} m at the launch point and ground.elevation_m is {:.0} m; the launch is at ground.elevation_m, touchdown where the track meets the DEM",
+                    f.ground.elevation_m
+                ));
+            }
+        }
+        Err(miss) => {
+            let rule = match t.outside {
+                OutsideDem::Error => format!("has no elevation at the launch point ({lat}°, {lon}°): {miss} (`terrain.outside` is \"error\"; add the tile, or choose \"sea_level\")"),
+                OutsideDem::SeaLevel => format!("cannot give the elevation at the launch point ({lat}°, {lon}°): {miss}"),
+            };
+            return Err(v.fail("terrain.hgt_dir", format!("\"{}\"", t.hgt_dir), rule));
+        }
+    }
+    Ok(Some(Arc::new(dem)))
 }
 
 fn atmosphere(

@@ -5,6 +5,7 @@ use crate::balloon::dynamics::DragModel;
 use crate::balloon::form::ModelForm;
 use crate::balloon::parachute::Parachute;
 use crate::environment::sun::SunModel;
+use crate::environment::terrain::OutsideDem;
 use crate::environment::weather::gfs::OutsideTime;
 use crate::environment::weather::sounding::SoundingFormat;
 use serde::{Deserialize, Serialize};
@@ -20,6 +21,9 @@ pub struct ScenarioFile {
     pub initial: InitialFile,
     pub launch: LaunchFile,
     pub ground: GroundFile,
+    /// Terrain from a DEM (optional; without it the ground is at `ground.elevation_m` everywhere).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub terrain: Option<TerrainFile>,
     pub atmosphere: AtmosphereFile,
     pub wind: WindFile,
     /// Solar-position model; `noaa` when left out.
@@ -108,6 +112,16 @@ pub struct GroundFile {
     pub temperature_k: f64,
     pub albedo: f64,
     pub ir_emissivity: f64,
+}
+
+/// A DEM named by a scenario: a folder of SRTM `.hgt` tiles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TerrainFile {
+    /// Folder of `.hgt` tiles, relative to the scenario file.
+    pub hgt_dir: String,
+    /// Where the folder has no elevation: `error` or `sea_level`.
+    pub outside: OutsideDem,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

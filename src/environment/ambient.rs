@@ -5,6 +5,7 @@ use crate::environment::atmosphere::{AirState, Ussa1976, P0_PA};
 use crate::environment::earth;
 use crate::environment::radiation::{self, RadiativeEnvironment};
 use crate::environment::sun::{self, SunEphemeris};
+use crate::environment::terrain::{Dem, DemMiss};
 use crate::environment::time::UtcInstant;
 use crate::environment::weather::gfs::GfsField;
 use crate::environment::weather::sounding::SoundingAtmosphere;
@@ -14,6 +15,7 @@ use std::sync::Arc;
 /// The ground under the flight.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ground {
+    /// The launch altitude, and the touchdown altitude everywhere when no DEM is given, m.
     pub elevation_m: f64,
     /// Surface temperature, also the Earth's infrared temperature T_earth, K.
     pub temperature_k: f64,
@@ -50,6 +52,8 @@ pub struct Environment {
     /// None as read from a scenario; Monte Carlo sets it.
     pub wind_perturbation: Option<WindPerturbation>,
     pub ground: Ground,
+    /// Terrain elevation along the track (None: the ground is at `ground.elevation_m` everywhere).
+    pub terrain: Option<Arc<Dem>>,
 }
 
 /// A change to the wind for dispersion studies: every wind vector is scaled and rotated, by a factor
@@ -89,6 +93,15 @@ pub struct Ambient {
 }
 
 impl Environment {
+    /// The ground elevation under a point (radians), m: the DEM's when the scenario names one (with
+    /// its `outside` rule), else the fixed `ground.elevation_m`.
+    pub fn ground_elevation_m(&self, latitude_rad: f64, longitude_rad: f64) -> Result<f64, DemMiss> {
+        match &self.terrain {
+            Some(dem) => dem.ground_m(latitude_rad.to_degrees(), longitude_rad.to_degrees()),
+            None => Ok(self.ground.elevation_m),
+        }
+    }
+
     /// Air and wind `t_s` seconds after launch at latitude/longitude (rad) and altitude (m); a GFS
     /// field that serves both is evaluated once.
     pub fn air_and_wind(

@@ -1,5 +1,5 @@
 //! Everything outside the balloon: time, atmosphere, gravity and geodesy, the Sun and the radiative
-//! environment, wind, real weather, and the airspace on the ground. Nothing here imports the balloon.
+//! environment, wind, real weather, the terrain and land/water, and the airspace on the ground. Nothing here imports the balloon.
 
 pub mod airspace;
 pub mod ambient;
@@ -7,6 +7,8 @@ pub mod atmosphere;
 pub mod earth;
 pub mod radiation;
 pub mod sun;
+pub mod surface;
+pub mod terrain;
 pub mod time;
 pub mod weather;
 pub mod wind;

@@ -111,13 +111,13 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
     write_file(dir, "montecarlo.json", &pretty(r))?;
     // The variant column only when the runs drew model variants (the file is unchanged otherwise).
     let with_variant = !r.by_variant.is_empty();
-    let mut csv = String::from("run,outcome,landing_lat_deg,landing_lon_deg,landing_speed_m_s,flight_time_s,ballast_left_kg,airspace_clearance_km,feasible");
+    let mut csv = String::from("run,outcome,landing_lat_deg,landing_lon_deg,landing_speed_m_s,flight_time_s,ballast_left_kg,airspace_clearance_km,feasible,landing_surface");
     csv.push_str(if with_variant { ",variant\n" } else { "\n" });
     let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
     for x in &r.results {
         let _ = write!(
             csv,
-            "{},{},{},{},{},{:.1},{:.3},{:.3},{}",
+            "{},{},{},{},{},{:.1},{:.3},{:.3},{},{}",
             x.run,
             x.outcome.as_str(),
             o(x.landing_lat_deg),
@@ -126,7 +126,8 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
             x.flight_time_s,
             x.ballast_left_kg,
             x.airspace_clearance_km,
-            x.feasible
+            x.feasible,
+            x.landing_surface.map_or("", |s| s.as_str())
         );
         if with_variant {
             let _ = write!(csv, ",\"{}\"", x.variant.as_deref().unwrap_or("").replace('"', "\"\""));
@@ -138,7 +139,7 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
         .results
         .iter()
         .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
-        .map(|(x, la, lo)| serde_json::json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1)}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
+        .map(|(x, la, lo)| serde_json::json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1), "landing_surface": x.landing_surface.map(|s| s.as_str())}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
         .collect();
     if let Some(f) = &r.footprint {
         features.push(serde_json::json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": f.radius95_km}, "geometry": {"type": "Point", "coordinates": [round(f.mean_lon_deg, 6), round(f.mean_lat_deg, 6)]}}));

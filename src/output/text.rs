@@ -2,6 +2,7 @@
 
 use crate::analysis::montecarlo::{Percentiles, Report};
 use crate::config::scenario::Scenario;
+use crate::environment::surface::Surface;
 use crate::planner::ballast_rate::BallastRateAnswer;
 use crate::planner::optimize::PlanResult;
 use crate::sim::summary::Summary;
@@ -69,12 +70,25 @@ pub fn readable_summary(scenario: &Scenario, s: &Summary) -> String {
         );
     }
     let end = if s.landing_lat_deg.is_some() { "landing" } else { "end point" };
+    // (The located touchdown may lie a fraction of a millimetre below the ground: no "-0 m".)
+    let ground_m = if s.final_altitude_m.abs() < 0.5 { 0.0 } else { s.final_altitude_m };
+    let surface = s.landing_surface.map_or(String::new(), |x| format!(" ({}, ground {ground_m:.0} m)", x.as_str()));
     let _ = writeln!(
         o,
-        "{end:<11} {:.4}°, {:.4}°: {:.2} km at azimuth {:.1}°; farthest {:.2} km",
+        "{end:<11} {:.4}°, {:.4}°{surface}: {:.2} km at azimuth {:.1}°; farthest {:.2} km",
         s.final_lat_deg, s.final_lon_deg, s.range_km, s.azimuth_deg, s.max_distance_km
     );
     o
+}
+
+/// The warning printed when a flight lands in water (None on land or when it did not land).
+pub fn landing_warning(s: &Summary) -> Option<String> {
+    (s.landing_surface == Some(Surface::Water)).then(|| {
+        format!(
+            "the landing point {:.4}°, {:.4}° is in water (Natural Earth 1:50m land polygons; lakes count as land)",
+            s.final_lat_deg, s.final_lon_deg
+        )
+    })
 }
 
 /// A Monte Carlo report as text.
@@ -121,6 +135,7 @@ pub fn readable_montecarlo(r: &Report) -> String {
         );
         o.push_str(&chance_lines(c));
     }
+    let _ = writeln!(o, "water       {:.1} % of runs land in water", 100.0 * r.probability_water_landing);
     let _ = writeln!(o, "landing     5/50/95 %: {}", pct(&r.landing_speed_m_s, 1.0, "m/s"));
     let _ = writeln!(o, "flight      5/50/95 %: {}", pct(&r.flight_time_s, 1.0 / 3600.0, "h"));
     let _ = writeln!(o, "ballast     left 5/50/95 %: {}", pct(&r.ballast_left_kg, 1.0, "kg"));

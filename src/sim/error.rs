@@ -1,5 +1,6 @@
 //! Errors of the simulation layer. Physical outcomes (no lift, ceiling, …) are not errors.
 
+use crate::environment::terrain::DemMiss;
 use crate::sim::integrator::IntegrationError;
 
 #[derive(Debug, thiserror::Error)]
@@ -8,6 +9,8 @@ pub enum SimError {
     /// would print it twice.)
     #[error("the flight could not be integrated: {0}")]
     Integration(IntegrationError),
+    #[error("the track comes down to {altitude_m:.0} m at {lat_deg:.4}° N, {lon_deg:.4}° E, {t_s:.0} s after launch, over ground the DEM does not cover: {miss} (the scenario's `terrain.outside` is \"error\"; add the tile, or choose \"sea_level\")")]
+    Terrain { t_s: f64, altitude_m: f64, lat_deg: f64, lon_deg: f64, miss: DemMiss },
     #[error("internal error: `{field}` came out non-finite ({value}); please report this scenario")]
     NonFinite { field: &'static str, value: f64 },
 }

@@ -6,12 +6,13 @@ use crate::control::controller::{Action, Controller};
 use crate::control::strategy::Strategy;
 use crate::environment::atmosphere::CEILING_M;
 use crate::environment::earth::{self, MAX_LATITUDE_DEG};
-use crate::sim::integrator::{
-    integrate, Direction, Event, EventFn, IntegrationError, Settings, StepLimits, Stop, Tolerances,
-};
+use crate::environment::terrain::TERRAIN_CEILING_M;
+use crate::environment::Environment;
+use crate::sim::integrator::{integrate, Direction, Event, EventFn, Settings, StepLimits, Stop, Tolerances};
 use crate::sim::model::{evaluate, fullness, Modes};
 use crate::sim::setup::FlightSetup;
 use crate::sim::state::{FlightState, STATE_LEN};
+use crate::sim::SimError;
 use serde::{Deserialize, Serialize};
 
 /// How a flight ended.
@@ -192,8 +193,13 @@ impl Watch {
         }
         let (g, direction): (EventFn<'a, STATE_LEN>, Direction) = match self {
             Watch::Touchdown => {
-                let ground_m = seg.setup.environment.ground.elevation_m;
-                (Box::new(move |_, y| state(y).altitude_m - ground_m), Direction::Falling)
+                let env = &seg.setup.environment;
+                if env.terrain.is_some() {
+                    (Box::new(move |_, y| height_above_terrain_m(env, &state(y))), Direction::Falling)
+                } else {
+                    let ground_m = env.ground.elevation_m;
+                    (Box::new(move |_, y| state(y).altitude_m - ground_m), Direction::Falling)
+                }
             }
             Watch::Ceiling => (Box::new(|_, y| state(y).altitude_m - CEILING_M), Direction::Rising),
             Watch::Gas => (Box::new(move |_, y| state(y).helium_mass_kg - seg.gas_floor_kg), Direction::Falling),
@@ -231,6 +237,35 @@ impl Watch {
     }
 }
 
+/// Height above the terrain for the touchdown event when the scenario gives a DEM, m: the altitude
+/// minus the DEM's ground elevation under the point. Above [`TERRAIN_CEILING_M`] it is the altitude
+/// itself (positive, as the true height is; the DEM is not read up there). Where the DEM has no
+/// elevation (`outside: error`) it is −1, so that the event is located where the track comes down
+/// over such ground, and the flight stops there with [`SimError::Terrain`].
+pub fn height_above_terrain_m(env: &Environment, s: &FlightState) -> f64 {
+    if s.altitude_m >= TERRAIN_CEILING_M {
+        return s.altitude_m;
+    }
+    match env.ground_elevation_m(s.latitude_rad, s.longitude_rad) {
+        Ok(z) => s.altitude_m - z,
+        Err(_) => -1.0,
+    }
+}
+
+/// A touchdown located where the DEM has no elevation is the error of `outside: error`.
+fn check_terrain(env: &Environment, t_s: f64, s: &FlightState) -> Result<(), SimError> {
+    match env.ground_elevation_m(s.latitude_rad, s.longitude_rad) {
+        Err(miss) if env.terrain.is_some() => Err(SimError::Terrain {
+            t_s,
+            altitude_m: s.altitude_m,
+            lat_deg: s.latitude_deg(),
+            lon_deg: earth::normalize_lon_deg(s.longitude_deg()),
+            miss,
+        }),
+        _ => Ok(()),
+    }
+}
+
 /// How one integration segment ended.
 enum SegmentEnd {
     /// The flight is over.
@@ -240,7 +275,7 @@ enum SegmentEnd {
 }
 
 /// Flies `setup` under `strategy`.
-pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> Result<Flight, IntegrationError> {
+pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> Result<Flight, SimError> {
     let mut state = setup.initial;
     let mut modes = Modes { full: false, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
     let first = evaluate(setup, 0.0, &state, &modes);
@@ -344,7 +379,7 @@ impl Run<'_> {
         flight: &mut Flight,
         state: &mut FlightState,
         modes: &mut Modes,
-    ) -> Result<SegmentEnd, IntegrationError> {
+    ) -> Result<SegmentEnd, SimError> {
         let setup = self.setup;
         if self.controller.sample_due(self.t) {
             self.controller.sample(&self.measure(state));
@@ -387,6 +422,9 @@ impl Run<'_> {
             Stop::Event(j) => events[j].tag,
         };
         drop(events);
+        if matches!(watch, Watch::Touchdown) {
+            check_terrain(&setup.environment, t, state)?;
+        }
         Ok(self.handle(watch, flight, state, modes))
     }
 
@@ -400,7 +438,7 @@ impl Run<'_> {
         m: Modes,
         flight: &mut Flight,
         state: &mut FlightState,
-    ) -> Result<Stop, IntegrationError>
+    ) -> Result<Stop, SimError>
     where
         F: FnMut(f64, &[f64; STATE_LEN]) -> [f64; STATE_LEN],
     {
@@ -446,7 +484,7 @@ impl Run<'_> {
         flight: &mut Flight,
         state: &mut FlightState,
         modes: &mut Modes,
-    ) -> Result<SegmentEnd, IntegrationError> {
+    ) -> Result<SegmentEnd, SimError> {
         let setup = self.setup;
         modes.valve_open = false;
         modes.ballast_gate_open = false;
@@ -459,6 +497,9 @@ impl Run<'_> {
             |t: f64, y: &[f64; STATE_LEN]| parachute_rates(setup, t, &FlightState::from_vector(y), &m).to_vector();
         let stop = self.advance(rhs, setup.time_limit_s, &events, m, flight, state)?;
         let kind = if matches!(stop, Stop::Event(_)) { EventKind::Touchdown } else { EventKind::TimeLimit };
+        if kind == EventKind::Touchdown {
+            check_terrain(&setup.environment, self.t, state)?;
+        }
         flight.events.push(EventRecord { t_s: self.t, kind, state: *state });
         Ok(SegmentEnd::Over(if kind == EventKind::Touchdown {
             FlightOutcome::Terminated

@@ -3,6 +3,7 @@
 
 use crate::control::controller::Action;
 use crate::environment::earth;
+use crate::environment::surface::{self, Surface};
 use crate::sim::flight::{EventKind, Flight, FlightOutcome};
 use crate::sim::setup::FlightSetup;
 use crate::sim::SimError;
@@ -41,6 +42,9 @@ pub struct Summary {
     pub descent_time_s: Option<f64>,
     pub landing_lat_deg: Option<f64>,
     pub landing_lon_deg: Option<f64>,
+    /// Land or water at the landing point (Natural Earth 1:50m land; lakes count as land); null
+    /// unless landed.
+    pub landing_surface: Option<Surface>,
     pub final_lat_deg: f64,
     pub final_lon_deg: f64,
     pub final_altitude_m: f64,
@@ -160,6 +164,7 @@ impl Summary {
             descent_time_s,
             landing_lat_deg: landed.then_some(fin_lat),
             landing_lon_deg: landed.then_some(fin_lon),
+            landing_surface: landed.then(|| surface::surface_at(fin_lat, fin_lon)),
             final_lat_deg: fin_lat,
             final_lon_deg: fin_lon,
             final_altitude_m: fin.altitude_m,

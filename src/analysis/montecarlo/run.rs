@@ -5,6 +5,7 @@ use crate::analysis::montecarlo::stats::{footprint, percentiles, Footprint, Perc
 use crate::config::dispersions::Dispersions;
 use crate::config::mission::Mission;
 use crate::control::strategy::Strategy;
+use crate::environment::surface::Surface;
 use crate::error::ZpbError;
 use crate::planner::assess::{assess, RequirementKind};
 use crate::planner::chance::{judge, ChanceReport, RunJudgement};
@@ -21,6 +22,8 @@ pub struct RunResult {
     pub outcome: FlightOutcome,
     pub landing_lat_deg: Option<f64>,
     pub landing_lon_deg: Option<f64>,
+    /// Land or water at the landing point (null unless it landed).
+    pub landing_surface: Option<Surface>,
     pub landing_speed_m_s: Option<f64>,
     pub flight_time_s: f64,
     pub ballast_left_kg: f64,
@@ -75,6 +78,7 @@ pub fn run_one(
             outcome: summary.outcome,
             landing_lat_deg: summary.landing_lat_deg,
             landing_lon_deg: summary.landing_lon_deg,
+            landing_surface: summary.landing_surface,
             landing_speed_m_s: summary.landing_speed_m_s,
             flight_time_s: summary.flight_time_s,
             ballast_left_kg: summary.ballast_final_kg,
@@ -168,6 +172,8 @@ pub struct Report {
     pub probability_inside_airspace: f64,
     /// Fraction of runs meeting every requirement.
     pub probability_feasible: f64,
+    /// Fraction of runs that landed (or came down under the parachute) in water.
+    pub probability_water_landing: f64,
     pub landing_speed_m_s: Option<Percentiles>,
     pub flight_time_s: Option<Percentiles>,
     pub ballast_left_kg: Option<Percentiles>,
@@ -242,6 +248,7 @@ pub fn run(
         clusters: clusters(&results),
         probability_inside_airspace: frac(&|r| r.airspace_clearance_km >= 0.0),
         probability_feasible: frac(&|r| r.feasible),
+        probability_water_landing: frac(&|r| r.landing_surface == Some(Surface::Water)),
         landing_speed_m_s: percentiles(results.iter().filter_map(|r| r.landing_speed_m_s)),
         flight_time_s: percentiles(results.iter().map(|r| r.flight_time_s)),
         ballast_left_kg: percentiles(results.iter().map(|r| r.ballast_left_kg)),

@@ -1,0 +1,71 @@
+//! Land or water at real places, on the vendored Natural Earth 1:50m land polygons. Expected answers
+//! are geography (atlas facts named per point), not outputs of the code.
+
+use zpb::environment::surface::{surface_at, LandPolygons, Surface};
+
+fn land(lat: f64, lon: f64) -> bool {
+    surface_at(lat, lon) == Surface::Land
+}
+
+#[test]
+fn the_vendored_file_decodes() {
+    // world-atlas 2.0.2 land-50m.json: one MultiPolygon of 1419 polygons (counted in the file by
+    // `python3 -c "import json; …"`, see data/natural-earth/README.md); each has its outer ring.
+    let l = LandPolygons::natural_earth_50m();
+    assert!(l.ring_count() >= 1419, "{} rings", l.ring_count());
+}
+
+#[test]
+fn peaks_and_inland_cities_are_land() {
+    assert!(land(27.9881, 86.9250), "Mount Everest summit");
+    assert!(land(45.8326, 6.8652), "Mont Blanc summit");
+    assert!(land(39.7392, -104.9903), "Denver");
+    assert!(land(-15.7939, -47.8828), "Brasília");
+    assert!(land(-23.6980, 133.8807), "Alice Springs");
+    // The paper's launch point, 39 N 105 E (Inner Mongolia / Ningxia), and where its flight lands.
+    assert!(land(39.0, 105.0));
+}
+
+#[test]
+fn open_sea_is_water() {
+    assert!(!land(30.0, -140.0), "North Pacific, 2000 km off California");
+    assert!(!land(-40.0, -120.0), "South Pacific");
+    assert!(!land(0.0, -25.0), "equatorial Atlantic");
+    assert!(!land(-30.0, 80.0), "Indian Ocean");
+    // The GFS example's landing (issue 13): the Yellow Sea, between Shandong and Korea.
+    assert!(!land(35.95, 122.06), "Yellow Sea");
+}
+
+#[test]
+fn both_sides_of_a_straight_coast() {
+    // The Landes coast of France runs north–south at about 1.25° W between 44 and 45 N (Biscarrosse
+    // Plage 44.45 N 1.25 W): 0.25° of longitude at 44.5 N is 19.8 km.
+    assert!(!land(44.5, -1.50), "Bay of Biscay, ~20 km offshore");
+    assert!(land(44.5, -1.00), "Landes forest, ~20 km inland");
+    // The Chilean coast near Valparaíso (33.05 S 71.62 W) runs north–south at about 71.6–71.7° W:
+    // 0.25° of longitude at 33 S is 23 km.
+    assert!(!land(-33.3, -71.95), "Pacific, ~25 km off Chile");
+    assert!(land(-33.3, -71.40), "Chile, ~20 km inland");
+}
+
+#[test]
+fn antimeridian_points_agree_on_both_sides() {
+    // The Chukotka Peninsula spans the antimeridian (land from about 65.5 to 68.8 N along 180°); the
+    // Pacific at the equator on 180° is open sea (between the Gilbert and Phoenix Islands).
+    for lon in [179.95, 180.0, -179.95, -180.0, 540.0, -540.0] {
+        assert!(land(67.5, lon), "Chukotka at {lon}");
+        assert!(!land(0.0, lon), "equatorial Pacific at {lon}");
+        assert!(land(-88.0, lon), "Antarctica (the polar plateau, 88 S) at {lon}");
+    }
+    assert!(land(-89.5, 0.0) && land(-75.0, 0.0), "Antarctica (Queen Maud Land, 75 S 0 E)");
+    assert!(!land(-60.0, 0.0), "Southern Ocean");
+}
+
+#[test]
+fn lakes_are_not_carved_but_the_caspian_is_water() {
+    // Natural Earth's land file keeps lakes as land (its lakes are a separate layer, not vendored).
+    assert!(land(47.7, -87.5), "Lake Superior: land in this data set");
+    assert!(land(46.45, 6.55), "Lake Geneva: land in this data set");
+    // The Caspian Sea is not a lake of the land file but water: a hole in Eurasia's polygon.
+    assert!(!land(42.0, 50.5), "Caspian Sea");
+}

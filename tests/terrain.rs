@@ -1,0 +1,258 @@
+//! Terrain from SRTM `.hgt` tiles: the reader on tiles built with known values (analytic bilinear
+//! checks, voids, tile edges, the south-west-corner naming, 1″/3″/30″ sizes), real GLOBE elevations
+//! against published heights, and touchdown on the terrain in whole flights.
+
+use std::path::{Path, PathBuf};
+use zpb::config::scenario_file::TerrainFile;
+use zpb::environment::terrain::{tile_name, Dem, DemMiss, OutsideDem, VOID};
+use zpb::sim::SimError;
+use zpb::{fly, FlightOutcome, Scenario, Strategy, ZpbError};
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("zpb-terrain-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Writes tile (lat, lon) with n samples per side; `z(row, col)` gives each height (row 0 = north).
+fn write_tile(dir: &Path, lat: i32, lon: i32, n: usize, z: impl Fn(usize, usize) -> i16) {
+    let mut bytes = Vec::with_capacity(2 * n * n);
+    for i in 0..n {
+        for j in 0..n {
+            bytes.extend_from_slice(&z(i, j).to_be_bytes());
+        }
+    }
+    std::fs::write(dir.join(format!("{}.hgt", tile_name(lat, lon))), bytes).unwrap();
+}
+
+/// A plane sampled on every tile's nodes: h = 2 k + 3 m for the node k steps north of `lat_ref`
+/// and m steps east of `lon_ref` (1/`per_deg` degree a step). Bilinear interpolation of a plane is
+/// the plane itself, so between nodes the expected value is 2 per_deg (lat − lat_ref) +
+/// 3 per_deg (lon − lon_ref) exactly.
+fn plane_tile(dir: &Path, lat: i32, lon: i32, n: usize, lat_ref: i32, lon_ref: i32) {
+    let per = (n - 1) as i64;
+    write_tile(dir, lat, lon, n, |i, j| {
+        let k = (lat + 1 - lat_ref) as i64 * per - i as i64;
+        let m = (lon - lon_ref) as i64 * per + j as i64;
+        (2 * k + 3 * m) as i16
+    });
+}
+
+fn plane(lat: f64, lon: f64, per_deg: f64, lat_ref: f64, lon_ref: f64) -> f64 {
+    2.0 * per_deg * (lat - lat_ref) + 3.0 * per_deg * (lon - lon_ref)
+}
+
+#[test]
+fn bilinear_is_exact_on_a_plane_across_tile_edges_3_arcsec() {
+    // Four 3″ tiles (1201 samples) around 10 N 10 E.
+    let dir = scratch("plane3");
+    for (la, lo) in [(9, 9), (9, 10), (10, 9), (10, 10)] {
+        plane_tile(&dir, la, lo, 1201, 9, 9);
+    }
+    let dem = Dem::open(&dir, OutsideDem::Error).unwrap();
+    assert_eq!(dem.tile_count(), 4);
+    for &(lat, lon) in &[
+        (9.5, 9.5),
+        (9.123_456, 10.987_654),
+        (10.0, 10.0),        // the corner shared by all four tiles
+        (10.0, 9.3),         // on an edge shared by two tiles
+        (9.999_999_9, 9.3),  // just south of it
+        (10.000_000_1, 9.3), // just north of it
+        (10.999_999, 10.999_999),
+    ] {
+        let want = plane(lat, lon, 1200.0, 9.0, 9.0);
+        let got = dem.elevation_m(lat, lon).unwrap();
+        assert!((got - want).abs() < 1e-6, "({lat}, {lon}): {got} vs {want}");
+    }
+    // Outside the four tiles: named by its south-west corner.
+    match dem.elevation_m(11.2, 9.5) {
+        Err(DemMiss::NoTile { tile, .. }) => assert_eq!(tile, "N11E009"),
+        other => panic!("{other:?}"),
+    }
+}
+
+#[test]
+fn one_arcsec_tiles_and_south_west_naming() {
+    // A 1″ tile (3601 samples) south of the equator and west of Greenwich: S01W078 covers 1–0° S,
+    // 78–77° W, so −0.25, −77.75 lies in it, 0.75 of the way north and 0.25 east.
+    let dir = scratch("plane1");
+    plane_tile(&dir, -1, -78, 3601, -1, -78);
+    let dem = Dem::open(&dir, OutsideDem::Error).unwrap();
+    let got = dem.elevation_m(-0.25, -77.75).unwrap();
+    assert!((got - plane(-0.25, -77.75, 3600.0, -1.0, -78.0)).abs() < 1e-6, "{got}");
+    // Row 0 is the north edge: the NW corner holds k = 3600 (2 × 3600 = 7200 m).
+    assert!((dem.elevation_m(0.0 - 1e-12, -78.0).unwrap() - 7200.0).abs() < 1e-3);
+    // Longitude 282.25 is −77.75.
+    assert!((dem.elevation_m(-0.25, 282.25).unwrap() - got).abs() < 1e-6);
+    assert!(matches!(dem.elevation_m(0.25, -77.75), Err(DemMiss::NoTile { tile, .. }) if tile == "N00W078"));
+}
+
+#[test]
+fn voids_are_left_out_and_a_cell_of_voids_has_no_elevation() {
+    let dir = scratch("voids");
+    // 30″ tile (121 samples), 100 m everywhere, a void at node (10, 10) and a 2 × 2 block of voids at
+    // rows 50–51, columns 60–61.
+    write_tile(&dir, 45, 7, 121, |i, j| {
+        if (i, j) == (10, 10) || ((50..=51).contains(&i) && (60..=61).contains(&j)) {
+            VOID
+        } else {
+            100
+        }
+    });
+    let node = |i: f64, j: f64| (46.0 - i / 120.0, 7.0 + j / 120.0);
+    let dem = Dem::open(&dir, OutsideDem::Error).unwrap();
+    // Next to the single void the other three corners still give 100 (weights renormalised).
+    let (la, lo) = node(10.3, 10.6);
+    assert!((dem.elevation_m(la, lo).unwrap() - 100.0).abs() < 1e-9);
+    // Inside the cell of four voids: none.
+    let (la, lo) = node(50.5, 60.5);
+    assert!(matches!(dem.elevation_m(la, lo), Err(DemMiss::Void { .. })));
+    assert!(matches!(dem.ground_m(la, lo), Err(DemMiss::Void { .. })));
+    let sea = Dem::open(&dir, OutsideDem::SeaLevel).unwrap();
+    assert_eq!(sea.ground_m(la, lo).unwrap(), 0.0);
+    assert_eq!(sea.ground_m(10.0, 10.0).unwrap(), 0.0, "no tile: sea level");
+    assert_eq!(sea.ground_m(45.5, 7.5).unwrap(), 100.0);
+}
+
+#[test]
+fn bad_tiles_are_refused_by_name_and_size() {
+    let dir = scratch("bad-size");
+    std::fs::write(dir.join("N10E010.hgt"), vec![0u8; 2 * 1200 * 1200]).unwrap();
+    let e = Dem::open(&dir, OutsideDem::Error).unwrap_err().to_string();
+    assert!(e.contains("N10E010.hgt") && e.contains("2880000 bytes") && e.contains("1201²"), "{e}");
+    let dir = scratch("bad-name");
+    std::fs::write(dir.join("tile.hgt"), vec![0u8; 2 * 121 * 121]).unwrap();
+    let e = Dem::open(&dir, OutsideDem::Error).unwrap_err().to_string();
+    assert!(e.contains("tile.hgt") && e.contains("N35E122"), "{e}");
+    let dir = scratch("empty");
+    assert!(Dem::open(&dir, OutsideDem::Error).unwrap_err().to_string().contains("no .hgt tiles"));
+}
+
+fn globe() -> Dem {
+    Dem::open(&Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/data/dem/globe"), OutsideDem::Error).unwrap()
+}
+
+#[test]
+fn globe_everest_is_the_highest_point_near_its_published_summit() {
+    // Mount Everest: 27.9881 N, 86.9250 E, 8848.86 m (2020 China–Nepal survey). GLOBE's 30″ cells
+    // (~0.9 km) are area values and our 30″ nodes the mean of the four cells around each, so a
+    // summit comes out lower: GLOBE's own maximum of tile g10g is 8752 m (its documentation), and
+    // the nodes average it with the slopes around it. Accept 400 m below the summit, none above.
+    let dem = globe();
+    let at_summit = dem.elevation_m(27.9881, 86.9250).unwrap();
+    assert!(at_summit < 8848.86 && at_summit > 8848.86 - 400.0, "{at_summit}");
+    // The highest node of the tile lies within 2 km of the summit.
+    let mut best = (f64::MIN, 0.0, 0.0);
+    for i in 0..=120 {
+        for j in 0..=120 {
+            let (la, lo) = (28.0 - i as f64 / 120.0, 86.0 + j as f64 / 120.0);
+            let z = dem.elevation_m(la.min(27.999_999_9), lo.min(86.999_999_9)).unwrap();
+            if z > best.0 {
+                best = (z, la, lo);
+            }
+        }
+    }
+    let d_km = ((best.1 - 27.9881) * 111.0).hypot((best.2 - 86.9250) * 111.0 * 27.99f64.to_radians().cos());
+    assert!(d_km < 2.0, "highest node {best:?} is {d_km:.1} km from the summit");
+    // Lhasa (29.65 N) is not in this tile; Kathmandu (27.70 N, 85.32 E) neither: 86 E only.
+    assert!(dem.elevation_m(27.70, 85.32).is_err());
+}
+
+#[test]
+fn globe_lake_issyk_kul_is_at_its_published_surface() {
+    // Issyk-Kul, Kyrgyzstan: a lake surface of 1607 m (published; it varies by a metre or two). A
+    // lake is flat, so the DEM should meet it within GLOBE's vertical accuracy (tens of metres).
+    let dem = globe();
+    for (la, lo) in [(42.45, 77.25), (42.40, 77.40), (42.55, 77.10)] {
+        let z = dem.elevation_m(la, lo).unwrap();
+        assert!((z - 1607.0).abs() < 30.0, "({la}, {lo}): {z}");
+    }
+    // The Terskey Alatau south of the lake rises above 4000 m (peaks to 5216 m).
+    let ridge = (0..=120).map(|j| dem.elevation_m(42.02, 77.0 + j as f64 / 121.0).unwrap()).fold(0.0, f64::max);
+    assert!(ridge > 4000.0, "{ridge}");
+}
+
+/// The paper's Table 1 with a DEM folder: the tiles 37–41 N, 100–106 E, each `height(lat, lon)`.
+fn paper_with_dem(
+    name: &str,
+    outside: OutsideDem,
+    ground_m: f64,
+    tiles: &[(i32, i32)],
+    z: impl Fn(i32, i32, usize, usize) -> i16,
+) -> Result<Scenario, ZpbError> {
+    let dir = scratch(name);
+    for &(la, lo) in tiles {
+        write_tile(&dir, la, lo, 121, |i, j| z(la, lo, i, j));
+    }
+    let mut f = Scenario::embedded_default().file;
+    f.ground.elevation_m = ground_m;
+    f.terrain = Some(TerrainFile { hgt_dir: dir.to_string_lossy().to_string(), outside });
+    Scenario::from_file("<test>", f)
+}
+
+fn region() -> Vec<(i32, i32)> {
+    (37..=40).flat_map(|la| (100..=106).map(move |lo| (la, lo))).collect()
+}
+
+#[test]
+fn a_flat_dem_at_the_ground_elevation_changes_nothing() {
+    // The same ground, given twice: once as ground.elevation_m, once as tiles of 0 m. The touchdown
+    // event then has the same value at every point, so the flights are identical.
+    let base = fly(&Scenario::embedded_default(), &Strategy::None {}).unwrap().1;
+    let sc = paper_with_dem("flat0", OutsideDem::Error, 0.0, &region(), |_, _, _, _| 0).unwrap();
+    let with_dem = fly(&sc, &Strategy::None {}).unwrap().1;
+    assert_eq!(base, with_dem);
+}
+
+#[test]
+fn touchdown_is_where_the_track_meets_a_sloping_terrain() {
+    // A plane rising 3 × 120 m per degree east and 2 × 120 m per degree north from 0 m at 37 N
+    // 100 E: at the launch (39 N 105 E) 480 + 1800 = 2280 m.
+    let launch_m = plane(39.0, 105.0, 120.0, 37.0, 100.0);
+    let tiles = region();
+    let sc = paper_with_dem("slope", OutsideDem::Error, launch_m, &tiles, |la, lo, i, j| {
+        let k = (la + 1 - 37) as i64 * 120 - i as i64;
+        let m = (lo - 100) as i64 * 120 + j as i64;
+        (2 * k + 3 * m) as i16
+    })
+    .unwrap();
+    let (flight, s) = fly(&sc, &Strategy::None {}).unwrap();
+    assert_eq!(s.outcome, FlightOutcome::Landed);
+    let ground = plane(s.final_lat_deg, s.final_lon_deg, 120.0, 37.0, 100.0);
+    // The event is located to ~1e-7 s; at ~10 m/s that is a micrometre (plus the interpolant's error).
+    assert!((s.final_altitude_m - ground).abs() < 1e-3, "landed at {} m, terrain {ground} m", s.final_altitude_m);
+    // It drifts west (paper baseline: 268°), onto ground lower than the launch by ~3 × 120 m per
+    // degree of longitude.
+    assert!(s.final_altitude_m > 1000.0 && s.final_altitude_m < launch_m, "{}", s.final_altitude_m);
+    assert!(flight.events.iter().any(|e| e.kind == zpb::sim::flight::EventKind::Touchdown));
+}
+
+#[test]
+fn a_missing_tile_under_the_descent_is_a_clear_error_or_sea_level() {
+    // Only the launch tile: the flight drifts west out of it, and comes down over 102 E where there
+    // is none.
+    let z = |_: i32, _: i32, _: usize, _: usize| 0i16;
+    let sc = paper_with_dem("missing", OutsideDem::Error, 0.0, &[(39, 105), (38, 105)], z).unwrap();
+    let e = fly(&sc, &Strategy::None {}).unwrap_err();
+    let text = e.to_string();
+    assert!(matches!(e, ZpbError::Sim(SimError::Terrain { .. })), "{e:?}");
+    assert!(
+        text.contains("no tile N38E10") && text.contains("terrain.outside") && text.contains("sea_level"),
+        "{text}"
+    );
+    if let ZpbError::Sim(SimError::Terrain { altitude_m, .. }) = e {
+        // Located where the track comes below the terrain ceiling over the missing tile.
+        assert!((altitude_m - zpb::environment::terrain::TERRAIN_CEILING_M).abs() < 1.0, "{altitude_m}");
+    }
+    // With sea level outside the tiles the same flight lands as on the flat ground.
+    let sc = paper_with_dem("missing-sea", OutsideDem::SeaLevel, 0.0, &[(39, 105), (38, 105)], z).unwrap();
+    let base = fly(&Scenario::embedded_default(), &Strategy::None {}).unwrap().1;
+    assert_eq!(fly(&sc, &Strategy::None {}).unwrap().1, base);
+}
+
+#[test]
+fn the_launch_point_must_be_covered_when_outside_is_error() {
+    let e = paper_with_dem("nolaunch", OutsideDem::Error, 0.0, &[(10, 10)], |_, _, _, _| 0).unwrap_err().to_string();
+    assert!(e.contains("terrain.hgt_dir") && e.contains("launch point") && e.contains("N39E105"), "{e}");
+}
