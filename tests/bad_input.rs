@@ -85,6 +85,30 @@ fn bad_scenarios_are_rejected_with_file_and_field() {
             Box::new(|v| v["wind"] = serde_json::json!({"kind": "sounding", "path": "missing.csv"})),
             "missing.csv",
         ),
+        (
+            "dem-dir.json",
+            Box::new(|v| v["terrain"] = serde_json::json!({"hgt_dir": "no-such-dem", "outside": "error"})),
+            "terrain.hgt_dir",
+        ),
+        (
+            "dem-outside.json",
+            Box::new(|v| v["terrain"] = serde_json::json!({"hgt_dir": "dem", "outside": "nearest"})),
+            "nearest",
+        ),
+        (
+            "dem-field.json",
+            Box::new(|v| v["terrain"] = serde_json::json!({"hgt_dir": "dem", "outside": "error", "cache": true})),
+            "cache",
+        ),
+        (
+            // The GLOBE test tiles (Everest, Issyk-Kul) do not cover the launch at 39 N 105 E.
+            "dem-launch.json",
+            Box::new(|v| {
+                let dir = root().join("tests/data/dem/globe").to_string_lossy().to_string();
+                v["terrain"] = serde_json::json!({"hgt_dir": dir, "outside": "error"});
+            }),
+            "N39E105",
+        ),
     ];
     for (name, change, field) in cases {
         let path = scenario_with(&d, name, change);

@@ -51,6 +51,24 @@ fn flight_plots_have_labelled_axes_and_legends() {
 }
 
 #[test]
+fn ground_track_draws_the_coastline_and_a_scale_bar() {
+    // The GFS example flies from 40 N 105 E to the Yellow Sea (issue 13): its box holds the coasts
+    // of Shandong and the Bohai. Its width, ~1600 km, gives a bar of 200 km (a fifth, rounded down
+    // to 1, 2 or 5 × 10^k).
+    let sc = zpb::Scenario::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/gfs-2011-01-15.json")).unwrap();
+    let (f, s) = fly(&sc, &Strategy::None {}).unwrap();
+    assert_eq!(s.landing_surface, Some(zpb::environment::surface::Surface::Water));
+    let series = [Series { label: "gfs".into(), scenario: &sc, flight: &f }];
+    let dir = std::env::temp_dir().join(format!("zpb-coast-{}", std::process::id()));
+    plots::write_pictures(&dir, "gfs", &series, None).unwrap();
+    let svg = std::fs::read_to_string(dir.join("ground_track.svg")).unwrap();
+    assert!(svg.contains("coastline (Natural Earth 1:50m)"), "no coastline legend");
+    assert!(svg.lines().any(|l| l.trim() == "200 km"), "no 200 km scale bar");
+    assert!(svg.matches("<polygon").count() >= 2, "land not filled");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
 fn montecarlo_scatter_and_footprint_kml() {
     let m = Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json")).unwrap();
     let s = Strategy::Paper { float_duration_s: 1800.0, ballast_drop_altitude_m: 10_000.0, ballast_rate_kg_s: 1.0 };

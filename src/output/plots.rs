@@ -4,6 +4,8 @@
 use crate::analysis::montecarlo::{ClusterKind, Ellipse, Report};
 use crate::analysis::sweeps::{Cell, Table};
 use crate::environment::airspace::{Airspace, LocalPlane};
+use crate::environment::earth;
+use crate::environment::surface::{on_box_edge, LandPolygons};
 use crate::error::ZpbError;
 use crate::output::files::write_file;
 use crate::output::Series;
@@ -217,6 +219,8 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
             y1 += extra;
         }
         let mut chart = axes(&root, "Ground track", (x0, x1), (y0, y1), ("longitude (° E)", "latitude (° N)"), 70)?;
+        draw_land(&mut chart, (x0, x1), (y0, y1))?;
+        draw_scale_bar(&mut chart, (x0, x1), (y0, y1))?;
         for (i, (label, pts)) in lines.iter().enumerate() {
             let c = if label == "airspace" { RGBColor(120, 120, 120) } else { COLOURS[i % COLOURS.len()] };
             chart
@@ -246,6 +250,100 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
+}
+
+/// Land inside the plot's box filled, and its coastline (Natural Earth 1:50m), under the tracks.
+fn draw_land<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<(), String> {
+    let rings = LandPolygons::natural_earth_50m().rings_in_box(y0, y1, x0, x1);
+    let (fill, coast) = (RGBColor(236, 229, 206), RGBColor(70, 110, 160));
+    chart
+        .draw_series(rings.iter().map(|r| Polygon::new(r.clone(), fill.mix(0.75).filled())))
+        .map_err(|e| e.to_string())?;
+    // The coast: each ring's edges, less those the clipping laid along the box.
+    let mut paths: Vec<Vec<(f64, f64)>> = Vec::new();
+    for r in &rings {
+        let mut run: Vec<(f64, f64)> = Vec::new();
+        for w in r.windows(2) {
+            if on_box_edge(w[0], w[1], y0, y1, x0, x1) {
+                if run.len() > 1 {
+                    paths.push(std::mem::take(&mut run));
+                }
+                run.clear();
+            } else {
+                if run.is_empty() {
+                    run.push(w[0]);
+                }
+                run.push(w[1]);
+            }
+        }
+        if run.len() > 1 {
+            paths.push(run);
+        }
+    }
+    if paths.is_empty() {
+        return Ok(());
+    }
+    chart
+        .draw_series(paths.into_iter().map(|p| PathElement::new(p, coast.stroke_width(1))))
+        .map_err(|e| e.to_string())?
+        .label("coastline (Natural Earth 1:50m)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], coast.stroke_width(1)));
+    Ok(())
+}
+
+/// The largest 1, 2 or 5 × 10^k not above `x` (x > 0).
+fn nice_below(x: f64) -> f64 {
+    let p = 10f64.powf(x.log10().floor());
+    [5.0, 2.0, 1.0].into_iter().map(|m| m * p).find(|&v| v <= x).unwrap_or(p)
+}
+
+/// A scale bar in the lower left corner: a round length near a fifth of the plot's width, in km at
+/// the plot's middle latitude (WGS-84 prime-vertical radius).
+fn draw_scale_bar<'a, DB: DrawingBackend + 'a>(
+    chart: &mut ChartContext<
+        'a,
+        DB,
+        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+    >,
+    (x0, x1): (f64, f64),
+    (y0, y1): (f64, f64),
+) -> Result<(), String> {
+    let lat = (0.5 * (y0 + y1)).to_radians();
+    let km_per_deg = earth::normal_radius_m(lat) * lat.cos() * std::f64::consts::PI / 180.0 / 1000.0;
+    let width_km = (x1 - x0) * km_per_deg;
+    if !(width_km.is_finite() && width_km > 0.0) {
+        return Ok(());
+    }
+    let bar_km = nice_below(width_km / 5.0);
+    let (xa, y) = (x0 + 0.04 * (x1 - x0), y0 + 0.05 * (y1 - y0));
+    let xb = xa + bar_km / km_per_deg;
+    let tick = 0.015 * (y1 - y0);
+    let label = if bar_km >= 1.0 { format!("{bar_km:.0} km") } else { format!("{:.0} m", bar_km * 1000.0) };
+    let black = BLACK.stroke_width(2);
+    chart
+        .draw_series([
+            PathElement::new(vec![(xa, y), (xb, y)], black),
+            PathElement::new(vec![(xa, y - tick), (xa, y + tick)], black),
+            PathElement::new(vec![(xb, y - tick), (xb, y + tick)], black),
+        ])
+        .map_err(|e| e.to_string())?;
+    chart
+        // The text hangs below its anchor: lift it by its height (14 px of the ~400 px plot) over the bar.
+        .draw_series(std::iter::once(Text::new(
+            label,
+            (xa, y + tick + 0.045 * (y1 - y0)),
+            ("sans-serif", 14).into_font(),
+        )))
+        .map_err(|e| e.to_string())?;
+    Ok(())
 }
 
 /// The Monte Carlo landing scatter (km east/north of the mean landing point), coloured by outcome
