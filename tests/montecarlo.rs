@@ -231,3 +231,28 @@ fn outcome_clusters_partition_the_runs_and_the_map_carries_them() {
     }
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn water_landings_are_counted() {
+    // Mission A lands in Ningxia/Gansu, ~1000 km from any sea: no run lands in water. The GFS example
+    // (issue 13) comes down in the Yellow Sea, ~100 km off Shandong.
+    let m = mission_a();
+    let r = montecarlo::run(&m, &paper_a(), &Dispersions::default(), 12, 3, &zpb::progress::Quiet).unwrap();
+    assert_eq!(r.probability_water_landing, 0.0);
+    assert!(r.results.iter().all(|x| x.landing_surface.is_none() == x.landing_lat_deg.is_none()));
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json");
+    let mut v: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap();
+    v["scenario"] = "../scenarios/gfs-2011-01-15.json".into();
+    v["requirements"]["airspace"] =
+        serde_json::json!({"kind": "circle", "center_lat_deg": 40.0, "center_lon_deg": 105.0, "radius_km": 3000.0});
+    v["requirements"]["max_flight_time_s"] = 200_000.0.into();
+    v.as_object_mut().unwrap().remove("paper_mission");
+    let file: zpb::config::mission::MissionFile = serde_json::from_value(v).unwrap();
+    let gfs = Mission::from_file("gfs-mission.json", file, std::path::Path::new(path).parent().unwrap()).unwrap();
+    let d = Dispersions::none();
+    let r = montecarlo::run(&gfs, &Strategy::None {}, &d, 3, 1, &zpb::progress::Quiet).unwrap();
+    // Without dispersion every run is the nominal flight, which lands at 35.95 N 122.06 E: water.
+    assert_eq!(r.probability_water_landing, 1.0);
+    let wet = r.results.iter().filter(|x| x.landing_surface == Some(zpb::environment::surface::Surface::Water));
+    assert_eq!(wet.count(), 3);
+}

@@ -69,3 +69,22 @@ fn lakes_are_not_carved_but_the_caspian_is_water() {
     // The Caspian Sea is not a lake of the land file but water: a hole in Eurasia's polygon.
     assert!(!land(42.0, 50.5), "Caspian Sea");
 }
+
+#[test]
+fn land_covers_29_percent_of_the_sphere() {
+    // Land (inland water included) is 148.94 million km² of the Earth's 510.07 million km², 29.2 %
+    // (CIA World Factbook, "World: geography"). An equal-area Fibonacci lattice of 20 000 points
+    // samples the sphere evenly; its counting error is far below the 1.5 % allowed, which a lost
+    // hole, a broken Antarctica or a ring across the antimeridian would exceed.
+    let n = 20_000;
+    let golden_deg = 180.0 * (3.0 - 5f64.sqrt());
+    let land_count = (0..n)
+        .filter(|&i| {
+            let lat = (2.0 * (i as f64 + 0.5) / n as f64 - 1.0).asin().to_degrees();
+            let lon = (i as f64 * golden_deg).rem_euclid(360.0) - 180.0;
+            land(lat, lon)
+        })
+        .count();
+    let share = land_count as f64 / n as f64;
+    assert!((share - 0.292).abs() < 0.015, "land share {share}");
+}
