@@ -26,6 +26,10 @@ fn points_of(e: &Ellipse, cx: f64, cy: f64) -> Vec<(f64, f64)> {
     e.points(120).into_iter().map(|(x, y)| (cx + x, cy + y)).collect()
 }
 
+/// A chart on plain f64 axes.
+type Chart2d<'a, DB> =
+    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
+
 /// A titled chart with labelled axes on `root`: the frame every chart here uses.
 fn axes<'a, DB: DrawingBackend + 'a>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
@@ -34,10 +38,7 @@ fn axes<'a, DB: DrawingBackend + 'a>(
     y: (f64, f64),
     desc: (&str, &str),
     y_label_area: u32,
-) -> Result<
-    ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>,
-    String,
-> {
+) -> Result<Chart2d<'a, DB>, String> {
     let mut chart = ChartBuilder::on(root)
         .caption(title, ("sans-serif", 22))
         .margin(15)
@@ -254,11 +255,7 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
 
 /// Land inside the plot's box filled, and its coastline (Natural Earth 1:50m), under the tracks.
 fn draw_land<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut Chart2d<'a, DB>,
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
 ) -> Result<(), String> {
@@ -308,11 +305,7 @@ fn nice_below(x: f64) -> f64 {
 /// A scale bar in the lower left corner: a round length near a fifth of the plot's width, in km at
 /// the plot's middle latitude (WGS-84 prime-vertical radius).
 fn draw_scale_bar<'a, DB: DrawingBackend + 'a>(
-    chart: &mut ChartContext<
-        'a,
-        DB,
-        Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
-    >,
+    chart: &mut Chart2d<'a, DB>,
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
 ) -> Result<(), String> {
