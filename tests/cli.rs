@@ -422,3 +422,20 @@ fn robust_plan_json_carries_the_validation_and_the_monte_carlo_reproduces_it() {
     assert_eq!(m["probability_inside_airspace"], val["p_inside_airspace"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_water_landing_is_reported_and_warned_about() {
+    // The GFS example lands in the Yellow Sea (issue 13); the paper baseline inland (39 N 102 E).
+    let out = zpb(&["simulate", "scenarios/gfs-2011-01-15.json", "--json"]);
+    assert!(out.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["landing_surface"], "water");
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("warning: the landing point") && err.contains("is in water"), "{err}");
+    let out = zpb(&["simulate", "--json"]);
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["landing_surface"], "land");
+    assert!(!String::from_utf8_lossy(&out.stderr).contains("in water"));
+    let text = String::from_utf8_lossy(&zpb(&["simulate"]).stdout).to_string();
+    assert!(text.contains("(land, ground 0 m)"), "{text}");
+}

@@ -284,6 +284,9 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
         return robust_plan(&mission, json, out, quiet);
     }
     let result = optimize::plan(&mission, wanted(quiet))?;
+    if let Some(w) = text::landing_warning(&result.summary) {
+        eprintln!("warning: the plan's {w}");
+    }
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
@@ -307,6 +310,9 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
 
 fn robust_plan(mission: &Mission, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
     let result = robust::plan(mission, wanted(quiet))?;
+    if let Some(w) = text::landing_warning(&result.plan.summary) {
+        eprintln!("warning: the plan's {w}");
+    }
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
