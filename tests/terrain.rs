@@ -256,3 +256,19 @@ fn the_launch_point_must_be_covered_when_outside_is_error() {
     let e = paper_with_dem("nolaunch", OutsideDem::Error, 0.0, &[(10, 10)], |_, _, _, _| 0).unwrap_err().to_string();
     assert!(e.contains("terrain.hgt_dir") && e.contains("launch point") && e.contains("N39E105"), "{e}");
 }
+
+#[test]
+fn hgt_dir_is_relative_to_the_scenario_file_and_made_absolute_for_copies() {
+    let dir = scratch("relative");
+    std::fs::create_dir_all(dir.join("tiles")).unwrap();
+    write_tile(&dir.join("tiles"), 39, 105, 121, |_, _| 0);
+    let mut v: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    v["terrain"] = serde_json::json!({"hgt_dir": "tiles", "outside": "sea_level"});
+    let path = dir.join("scenario.json");
+    std::fs::write(&path, v.to_string()).unwrap();
+    let sc = Scenario::from_path(&path.to_string_lossy()).unwrap();
+    assert!(sc.setup.environment.terrain.is_some());
+    let copy = sc.portable_file();
+    let hgt = copy.terrain.unwrap().hgt_dir;
+    assert!(Path::new(&hgt).is_absolute() && hgt.ends_with("tiles"), "{hgt}");
+}
