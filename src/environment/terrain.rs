@@ -178,7 +178,11 @@ impl Dem {
         let (ty, tx) = (lat_deg.floor(), lon_deg.floor());
         let (r, c) = (ty as i64 - self.lat0 as i64, tx as i64 - self.lon0 as i64);
         let no_tile = || DemMiss::NoTile { tile: tile_name(ty as i32, tx as i32), dir: self.dir.display().to_string() };
-        if !(0..self.rows as i64).contains(&r) || !(0..self.cols as i64).contains(&c) || !lat_deg.is_finite() {
+        if !(0..self.rows as i64).contains(&r)
+            || !(0..self.cols as i64).contains(&c)
+            || !lat_deg.is_finite()
+            || !lon_deg.is_finite()
+        {
             return Err(no_tile());
         }
         let Some(slot) = &self.slots[r as usize * self.cols + c as usize] else { return Err(no_tile()) };
