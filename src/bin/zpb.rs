@@ -254,7 +254,7 @@ fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, ou
     let scenario = load_scenario(&scenario)?;
     let strategy = load_strategy_for(&strategy, &scenario)?;
     let (flight, summary) = zpb::fly(&scenario, &strategy)?;
-    for w in &flight.warnings {
+    for w in flight.warnings.iter().cloned().chain(text::landing_warning(&summary)) {
         eprintln!("warning: {w}");
     }
     if let Some(target) = &out {
@@ -284,6 +284,9 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
         return robust_plan(&mission, json, out, quiet);
     }
     let result = optimize::plan(&mission, wanted(quiet))?;
+    if let Some(w) = text::landing_warning(&result.summary) {
+        eprintln!("warning: the plan's {w}");
+    }
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
@@ -307,6 +310,9 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
 
 fn robust_plan(mission: &Mission, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
     let result = robust::plan(mission, wanted(quiet))?;
+    if let Some(w) = text::landing_warning(&result.plan.summary) {
+        eprintln!("warning: the plan's {w}");
+    }
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
@@ -427,6 +433,9 @@ fn replay(
     let p = montecarlo::run_inputs(&mission.scenario, strategy, d, seed, k);
     let (sc, st) = (p.scenario, p.strategy);
     let (flight, summary) = zpb::fly(&sc, &st)?;
+    if let Some(w) = text::landing_warning(&summary) {
+        eprintln!("warning: {w}");
+    }
     if let Some(target) = out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
