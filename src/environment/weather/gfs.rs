@@ -35,12 +35,17 @@ const UGRD: (u8, u8) = (2, 2);
 const VGRD: (u8, u8) = (2, 3);
 /// Fixed surface type 100: isobaric surface (Pa).
 const ISOBARIC: u8 = 100;
+/// Fixed surface type 1: ground or water surface (WMO GRIB2 code table 4.5); HGT there is the model's
+/// surface geopotential height (its terrain).
+const GROUND_SURFACE: u8 = 1;
 
-/// One forecast time: per level (ascending altitude), four grids: geometric altitude, T, u, v.
+/// One forecast time: per level (ascending altitude), four grids: geometric altitude, T, u, v; and
+/// the model's ground (geometric altitude of the surface geopotential) when the file has it.
 #[derive(Debug, Clone, PartialEq)]
 struct Slice {
     unix_s: f64,
     levels: Vec<[Vec<f32>; 4]>,
+    surface_m: Option<Vec<f32>>,
 }
 
 /// A decoded GFS field.
@@ -100,6 +105,7 @@ fn read_slice(bytes: Vec<u8>, name: &str) -> Result<(Slice, Vec<f64>, Grid), Gri
     let mut fields: std::collections::BTreeMap<(i64, usize), Vec<f32>> = Default::default();
     let mut grid: Option<Grid> = None;
     let mut valid: Option<i64> = None;
+    let mut surface_m: Option<Vec<f32>> = None;
     for (index, sub) in g.iter() {
         if sub.indicator().discipline != 0 {
             continue;
@@ -115,7 +121,8 @@ fn read_slice(bytes: Vec<u8>, name: &str) -> Result<(Slice, Vec<f64>, Grid), Gri
             _ => continue,
         };
         let Some((surface, _)) = sub.prod_def().fixed_surfaces() else { continue };
-        if surface.surface_type != ISOBARIC {
+        let ground = var == 0 && surface.surface_type == GROUND_SURFACE;
+        if surface.surface_type != ISOBARIC && !ground {
             continue;
         }
         let level_pa = surface.value();
@@ -161,6 +168,15 @@ fn read_slice(bytes: Vec<u8>, name: &str) -> Result<(Slice, Vec<f64>, Grid), Gri
         if (ni, nj) != (g0.nlon, g0.nlat) {
             return Err(fail(format!("message {index:?} is on a different grid ({ni}×{nj})")));
         }
+        if ground {
+            // Optional: a surface height that cannot be decoded is left out, not an error.
+            if let Ok(decoder) = grib::Grib2SubmessageDecoder::from(sub) {
+                if let Ok(values) = decoder.dispatch() {
+                    surface_m = Some(values.map(|h| geometric_from_geopotential_m(f64::from(h)) as f32).collect());
+                }
+            }
+            continue;
+        }
         let decoder = grib::Grib2SubmessageDecoder::from(sub)
             .map_err(|e| fail(format!("message {index:?} at {level_pa} Pa cannot be decoded: {e}")))?;
         let values: Vec<f32> = decoder.dispatch().map_err(|e| fail(format!("message {index:?} at {level_pa} Pa cannot be decoded: {e} (bitmap indicator 254, reuse of the previous bitmap, is not supported)")))?.collect();
@@ -187,7 +203,8 @@ fn read_slice(bytes: Vec<u8>, name: &str) -> Result<(Slice, Vec<f64>, Grid), Gri
         slice_levels.push([z, take(1), take(2), take(3)]);
     }
     let pressures = ordered.iter().map(|l| *l as f64 / 1000.0).collect();
-    Ok((Slice { unix_s: valid.unwrap_or(0) as f64, levels: slice_levels }, pressures, grid))
+    let surface_m = surface_m.filter(|s| s.len() == grid.nlat * grid.nlon);
+    Ok((Slice { unix_s: valid.unwrap_or(0) as f64, levels: slice_levels, surface_m }, pressures, grid))
 }
 
 impl GfsField {
@@ -270,6 +287,7 @@ impl GfsField {
                         grids
                     })
                     .collect(),
+                surface_m: None,
             })
             .collect();
         GfsField {
@@ -391,6 +409,16 @@ impl GfsField {
             },
             WindVector { east_m_s: mix(wa.east_m_s, wb.east_m_s), north_m_s: mix(wa.north_m_s, wb.north_m_s) },
         )
+    }
+
+    /// The model's ground (geometric altitude of the surface geopotential, bilinear between grid
+    /// points) at a place, from the forecast slice at or before `unix_s`; `None` when the file has no
+    /// surface height.
+    pub fn surface_altitude_m(&self, unix_s: f64, lat_deg: f64, lon_deg: f64) -> Option<f64> {
+        let c = self.corners(lat_deg, lon_deg);
+        let k = self.slices.partition_point(|s| s.unix_s <= unix_s).clamp(1, self.slices.len()) - 1;
+        let s = self.slices[k].surface_m.as_ref()?;
+        Some(c.iter().map(|&(i, w)| w * f64::from(s[i])).sum())
     }
 
     /// The level heights and values at a grid-exact or interpolated point, per level: (pressure Pa,

@@ -1,0 +1,567 @@
+//! Downloading GFS forecasts for a flight (`zpb weather fetch`): the fields the GFS reader uses
+//! ([`super::gfs`]: HGT, TMP, UGRD, VGRD on isobaric levels, plus the surface geopotential for the
+//! ground) for a latitude/longitude box, one model run and a list of forecast hours, through the NOMADS
+//! GRIB filter (`filter_gfs_0p25.pl?dir=%2Fgfs.YYYYMMDD%2FHH%2Fatmos&file=gfs.tHHz.pgrb2.0p25.fFFF&var_…=on&lev_…=on&subregion=&toplat=…`).
+//!
+//! Resumable and verified: each file is streamed into `NAME.part` and renamed to `NAME` only when it is
+//! complete and verified (it decodes as GRIB2, holds every field on every level asked for, is valid at
+//! run + hour, and its grid covers the launch and the box); a file already in place that verifies is
+//! skipped, one that does not is fetched again. Timeouts, dropped connections, 5xx answers and bad
+//! bodies are retried with a doubling wait; a 404 (or NOMADS' "data file is not present" page) is not.
+
+use crate::environment::earth;
+use crate::environment::time::UtcInstant;
+use crate::environment::weather::gfs::GfsField;
+use crate::progress::Observer;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Duration;
+
+/// The NOMADS GRIB filter CGI folder (NCEP, https://nomads.ncep.noaa.gov/, "grib filter" service).
+pub const NOMADS_FILTER_BASE: &str = "https://nomads.ncep.noaa.gov/cgi-bin";
+
+/// Isobaric levels of the GFS pressure-level files, hPa, 1000 to 1 hPa (NCEP GFS pgrb2 product
+/// inventory; the 1 hPa surface is at about 48 km, above any zero-pressure balloon's float).
+pub const GFS_LEVELS_HPA: [f64; 31] = [
+    1000.0, 975.0, 950.0, 925.0, 900.0, 850.0, 800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0, 450.0, 400.0, 350.0,
+    300.0, 250.0, 200.0, 150.0, 100.0, 70.0, 50.0, 30.0, 20.0, 10.0, 7.0, 5.0, 3.0, 2.0, 1.0,
+];
+
+/// The four variables the GFS reader uses (NOMADS `var_` names).
+pub const GFS_VARIABLES: [&str; 4] = ["HGT", "TMP", "UGRD", "VGRD"];
+
+/// Longest forecast hour of the GFS, h (NCEP: 384 h, 16 days).
+pub const MAX_FORECAST_HOUR: u32 = 384;
+
+/// Largest file accepted from the server, bytes (the GRIB2 reader's own cap).
+const MAX_DOWNLOAD_BYTES: u64 = 1 << 30;
+
+/// Mean length of one degree of latitude, km (mean Earth radius × π/180).
+fn km_per_degree() -> f64 {
+    earth::MEAN_RADIUS_M / 1000.0 * std::f64::consts::PI / 180.0
+}
+
+/// GFS grid spacing, one NOMADS filter each.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Resolution {
+    /// 0.25° (`filter_gfs_0p25.pl`, files `gfs.tHHz.pgrb2.0p25.fFFF`).
+    Deg0p25,
+    /// 0.5° (`filter_gfs_0p50.pl`, files `gfs.tHHz.pgrb2full.0p50.fFFF`).
+    Deg0p50,
+    /// 1° (`filter_gfs_1p00.pl`, files `gfs.tHHz.pgrb2.1p00.fFFF`).
+    Deg1p00,
+}
+
+impl Resolution {
+    pub fn step_deg(self) -> f64 {
+        match self {
+            Resolution::Deg0p25 => 0.25,
+            Resolution::Deg0p50 => 0.5,
+            Resolution::Deg1p00 => 1.0,
+        }
+    }
+    fn tag(self) -> &'static str {
+        match self {
+            Resolution::Deg0p25 => "0p25",
+            Resolution::Deg0p50 => "0p50",
+            Resolution::Deg1p00 => "1p00",
+        }
+    }
+    /// The file name on the server for a run hour and forecast hour.
+    fn server_file(self, run_hour: u32, forecast_hour: u32) -> String {
+        let product = if self == Resolution::Deg0p50 { "pgrb2full" } else { "pgrb2" };
+        format!("gfs.t{run_hour:02}z.{product}.{}.f{forecast_hour:03}", self.tag())
+    }
+}
+
+/// A latitude/longitude box, degrees (west ≤ east, longitudes as given, may exceed ±180 by one turn).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct GeoBox {
+    pub south_deg: f64,
+    pub north_deg: f64,
+    pub west_deg: f64,
+    pub east_deg: f64,
+}
+
+impl GeoBox {
+    /// The box reaching `radius_km` from a point in every direction (a degree of latitude is
+    /// [`km_per_degree`]; of longitude that times the cosine of the box's latitude farthest from the
+    /// equator), widened outward to whole grid steps and clipped to the poles. A box that would span
+    /// the globe in longitude becomes the whole circle.
+    pub fn around(lat_deg: f64, lon_deg: f64, radius_km: f64, step_deg: f64) -> Self {
+        let dlat = radius_km / km_per_degree();
+        let south = ((lat_deg - dlat) / step_deg).floor() * step_deg;
+        let north = ((lat_deg + dlat) / step_deg).ceil() * step_deg;
+        let (south, north) = (south.max(-90.0), north.min(90.0));
+        let widest = south.abs().max(north.abs()).to_radians().cos();
+        let dlon = if widest > 1e-9 { radius_km / (km_per_degree() * widest) } else { 360.0 };
+        if 2.0 * dlon >= 360.0 - step_deg {
+            return GeoBox { south_deg: south, north_deg: north, west_deg: 0.0, east_deg: 360.0 - step_deg };
+        }
+        let west = ((lon_deg - dlon) / step_deg).floor() * step_deg;
+        let east = ((lon_deg + dlon) / step_deg).ceil() * step_deg;
+        GeoBox { south_deg: south, north_deg: north, west_deg: west, east_deg: east }
+    }
+
+    /// Checks the box's ranges; `option` names it in the message.
+    pub fn check(&self, option: &'static str) -> Result<(), FetchError> {
+        let ok = [self.south_deg, self.north_deg, self.west_deg, self.east_deg].iter().all(|v| v.is_finite())
+            && (-90.0..=90.0).contains(&self.south_deg)
+            && (-90.0..=90.0).contains(&self.north_deg)
+            && self.south_deg < self.north_deg
+            && (-180.0..=360.0).contains(&self.west_deg)
+            && (-180.0..=360.0).contains(&self.east_deg)
+            && self.west_deg < self.east_deg
+            && self.east_deg - self.west_deg <= 360.0;
+        if ok {
+            Ok(())
+        } else {
+            Err(FetchError::Invalid {
+                option,
+                value: format!("{self}"),
+                rule: "south < north in [-90, 90], west < east in [-180, 360], at most 360° wide".into(),
+            })
+        }
+    }
+
+    fn contains(&self, lat_deg: f64, lon_deg: f64) -> bool {
+        let dlon = earth::lon_difference_deg(lon_deg, self.west_deg).rem_euclid(360.0);
+        (self.south_deg..=self.north_deg).contains(&lat_deg) && dlon <= self.east_deg - self.west_deg
+    }
+}
+
+impl std::fmt::Display for GeoBox {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{},{},{},{}", self.south_deg, self.north_deg, self.west_deg, self.east_deg)
+    }
+}
+
+/// What to download and where.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FetchRequest {
+    /// Folder of the filter CGI, e.g. [`NOMADS_FILTER_BASE`] (a test server's `http://127.0.0.1:…`).
+    pub base_url: String,
+    pub resolution: Resolution,
+    /// Model run (cycle) time: 00, 06, 12 or 18 UTC.
+    pub run: UtcInstant,
+    pub hours: Vec<u32>,
+    /// Isobaric levels, hPa.
+    pub levels_hpa: Vec<f64>,
+    pub area: GeoBox,
+    /// The launch point: the files must cover it.
+    pub launch_lat_deg: f64,
+    pub launch_lon_deg: f64,
+    pub out_dir: PathBuf,
+    /// Extra attempts after a failed one.
+    pub retries: u32,
+    /// Wait before the first retry, s; doubled before each next one.
+    pub retry_wait_s: f64,
+    /// Connect, response and per-read timeout, s.
+    pub timeout_s: f64,
+}
+
+/// One file of a fetch.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FetchedFile {
+    pub forecast_hour: u32,
+    pub valid_utc: String,
+    pub url: String,
+    /// The file's name in the output folder.
+    pub name: String,
+    pub bytes: u64,
+    /// Already in place and verified: not downloaded again.
+    pub skipped: bool,
+}
+
+/// Why a fetch failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FetchError {
+    #[error("{option} = {value}: {rule}")]
+    Invalid { option: &'static str, value: String, rule: String },
+    #[error("downloading {url}: {message}")]
+    Http { url: String, message: String },
+    #[error("{url} (for `{path}`) is refused: {message}")]
+    Verify { url: String, path: String, message: String },
+    #[error("cannot write `{path}`: {cause}")]
+    Io { path: String, cause: std::io::Error },
+}
+
+/// Reads a model run: `2026-12-13T00Z` (or a full RFC 3339 time) at 00, 06, 12 or 18 UTC.
+pub fn parse_run(text: &str) -> Result<UtcInstant, FetchError> {
+    let invalid = |rule: String| FetchError::Invalid { option: "--run", value: text.to_string(), rule };
+    let t = text.trim();
+    let full = match t.strip_suffix('Z').or_else(|| t.strip_suffix('z')) {
+        Some(head) if head.len() == 13 => format!("{head}:00Z"),
+        _ => t.to_string(),
+    };
+    let run = UtcInstant::parse(&full).map_err(|e| invalid(format!("{e}; write a GFS cycle like 2026-12-13T00Z")))?;
+    let seconds_of_day = run.unix_seconds().rem_euclid(86_400.0);
+    if seconds_of_day % (6.0 * 3600.0) != 0.0 {
+        return Err(invalid("GFS runs start at 00, 06, 12 and 18 UTC".into()));
+    }
+    Ok(run)
+}
+
+/// Reads forecast hours: `START:END:STEP` (END included), a list `0,3,6`, or one hour; each in
+/// [0, [`MAX_FORECAST_HOUR`]], strictly increasing.
+pub fn parse_hours(text: &str) -> Result<Vec<u32>, FetchError> {
+    let invalid = |rule: &str| FetchError::Invalid { option: "--hours", value: text.to_string(), rule: rule.into() };
+    let rule = "whole hours in [0, 384]: START:END:STEP (e.g. 0:24:3) or a list like 0,3,6";
+    let number = |s: &str| s.trim().parse::<u32>().map_err(|_| invalid(rule));
+    let hours: Vec<u32> = if text.contains(':') {
+        let parts: Vec<&str> = text.split(':').collect();
+        let [a, b, s] = parts[..] else { return Err(invalid(rule)) };
+        let (a, b, s) = (number(a)?, number(b)?, number(s)?);
+        if s == 0 || b < a {
+            return Err(invalid("START:END:STEP needs STEP ≥ 1 and END ≥ START"));
+        }
+        (a..=b).step_by(s as usize).collect()
+    } else {
+        text.split(',').map(number).collect::<Result<_, _>>()?
+    };
+    if hours.is_empty() || hours.iter().any(|h| *h > MAX_FORECAST_HOUR) {
+        return Err(invalid(rule));
+    }
+    if hours.windows(2).any(|w| w[1] <= w[0]) {
+        return Err(invalid("hours must be strictly increasing"));
+    }
+    Ok(hours)
+}
+
+/// Formats a level for the filter's `lev_…_mb` names (`500`, `0.4`).
+fn level_name(hpa: f64) -> String {
+    format!("{hpa}")
+}
+
+impl FetchRequest {
+    /// Checks the request's values (launch, levels, box, timing); the messages name the options.
+    pub fn check(&self) -> Result<(), FetchError> {
+        let invalid = |option, value: String, rule: &str| Err(FetchError::Invalid { option, value, rule: rule.into() });
+        if !(self.launch_lat_deg.is_finite() && self.launch_lat_deg.abs() <= 90.0) {
+            return invalid("--lat", self.launch_lat_deg.to_string(), "latitude in [-90, 90] degrees");
+        }
+        if !(self.launch_lon_deg.is_finite() && (-180.0..=360.0).contains(&self.launch_lon_deg)) {
+            return invalid("--lon", self.launch_lon_deg.to_string(), "longitude in [-180, 360] degrees");
+        }
+        if self.levels_hpa.is_empty()
+            || self.levels_hpa.len() < 2
+            || self.levels_hpa.iter().any(|l| !(l.is_finite() && *l > 0.0 && *l <= 1100.0))
+        {
+            return invalid(
+                "--levels",
+                format!("{:?}", self.levels_hpa),
+                "at least 2 isobaric levels, each in (0, 1100] hPa",
+            );
+        }
+        self.area.check("--box")?;
+        if !self.area.contains(self.launch_lat_deg, self.launch_lon_deg) {
+            return invalid("--box", self.area.to_string(), "the box must contain the launch point (--lat, --lon)");
+        }
+        if self.hours.is_empty() {
+            return invalid("--hours", "(none)".into(), "at least one forecast hour");
+        }
+        if !(self.timeout_s.is_finite() && self.timeout_s > 0.0 && self.timeout_s <= 3600.0) {
+            return invalid("--timeout-s", self.timeout_s.to_string(), "seconds in (0, 3600]");
+        }
+        if !(self.retry_wait_s.is_finite() && (0.0..=600.0).contains(&self.retry_wait_s)) {
+            return invalid("--retry-wait-s", self.retry_wait_s.to_string(), "seconds in [0, 600]");
+        }
+        if self.retries > 20 {
+            return invalid("--retries", self.retries.to_string(), "at most 20");
+        }
+        Ok(())
+    }
+
+    fn run_fields(&self) -> (String, u32) {
+        let (y, m, d, secs) = self.run.civil();
+        (format!("{y:04}{m:02}{d:02}"), (secs / 3600.0).round() as u32)
+    }
+
+    /// The filter URL of one forecast hour.
+    pub fn url(&self, forecast_hour: u32) -> String {
+        let (day, hour) = self.run_fields();
+        let base = self.base_url.trim_end_matches('/');
+        let mut url = format!(
+            "{base}/filter_gfs_{}.pl?dir=%2Fgfs.{day}%2F{hour:02}%2Fatmos&file={}",
+            self.resolution.tag(),
+            self.resolution.server_file(hour, forecast_hour)
+        );
+        for v in GFS_VARIABLES {
+            url.push_str(&format!("&var_{v}=on"));
+        }
+        for l in &self.levels_hpa {
+            url.push_str(&format!("&lev_{}_mb=on", level_name(*l)));
+        }
+        // The surface geopotential (HGT at the surface), so that levels below the ground can be told.
+        url.push_str("&lev_surface=on");
+        let a = &self.area;
+        url.push_str(&format!(
+            "&subregion=&toplat={}&leftlon={}&rightlon={}&bottomlat={}",
+            a.north_deg, a.west_deg, a.east_deg, a.south_deg
+        ));
+        url
+    }
+
+    /// The name of one forecast hour's file in the output folder.
+    pub fn file_name(&self, forecast_hour: u32) -> String {
+        let (day, hour) = self.run_fields();
+        format!("gfs.{day}.t{hour:02}z.{}.f{forecast_hour:03}.grib2", self.resolution.tag())
+    }
+
+    fn valid_time(&self, forecast_hour: u32) -> UtcInstant {
+        self.run.plus_seconds(f64::from(forecast_hour) * 3600.0)
+    }
+
+    /// Checks a downloaded file: GRIB2, every level asked for with all four fields, valid at run +
+    /// hour, covering the launch and the box (within one grid step). The message says what is wrong.
+    pub fn verify(&self, bytes: &[u8], forecast_hour: u32) -> Result<(), String> {
+        if bytes.len() < 4 || &bytes[..4] != b"GRIB" {
+            return Err(not_grib(bytes));
+        }
+        let field = GfsField::from_files(vec![(String::new(), bytes.to_vec())]).map_err(|e| e.message)?;
+        let have = field.levels_pa();
+        let missing: Vec<String> = self
+            .levels_hpa
+            .iter()
+            .filter(|l| !have.iter().any(|p| (p - **l * 100.0).abs() < 1e-3))
+            .map(|l| format!("{l}"))
+            .collect();
+        if !missing.is_empty() {
+            return Err(format!(
+                "no complete HGT, TMP, UGRD and VGRD on the level(s) {} hPa (the file has {} complete levels)",
+                missing.join(", "),
+                have.len()
+            ));
+        }
+        let want = self.valid_time(forecast_hour).unix_seconds();
+        let (t0, t1) = field.time_span_unix_s();
+        if t0 != want || t1 != want {
+            return Err(format!(
+                "valid at {}, not at run + {forecast_hour} h = {}",
+                UtcInstant::from_unix_seconds(t0),
+                UtcInstant::from_unix_seconds(want)
+            ));
+        }
+        if !field.covers(self.launch_lat_deg, self.launch_lon_deg) {
+            return Err(format!(
+                "the grid does not cover the launch point {}, {}",
+                self.launch_lat_deg, self.launch_lon_deg
+            ));
+        }
+        // The box's corners, one grid step inside (the server snaps the box to its grid).
+        let step = self.resolution.step_deg();
+        let a = &self.area;
+        let (s, n) = ((a.south_deg + step).min(self.launch_lat_deg), (a.north_deg - step).max(self.launch_lat_deg));
+        let (w, e) = ((a.west_deg + step).min(self.launch_lon_deg), (a.east_deg - step).max(self.launch_lon_deg));
+        for (lat, lon) in [(s, w), (s, e), (n, w), (n, e)] {
+            if !field.covers(lat, lon) {
+                return Err(format!("the grid does not cover the box {a} (point {lat}, {lon} is outside)"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The message for a body that is not GRIB2: NOMADS answers a missing run with an HTML page.
+fn not_grib(bytes: &[u8]) -> String {
+    if bytes.is_empty() {
+        return "the server sent an empty file (nothing matched the request)".into();
+    }
+    let head = String::from_utf8_lossy(&bytes[..bytes.len().min(600)]).to_string();
+    let text = head
+        .split("<title>")
+        .nth(1)
+        .and_then(|t| t.split("</title>").next())
+        .unwrap_or(&head)
+        .split_whitespace()
+        .collect::<Vec<_>>()
+        .join(" ");
+    let text: String = text.chars().take(200).collect();
+    if text.to_lowercase().contains("not present") {
+        format!("the server has no such file: the run or forecast hour is not published (yet), or was removed ({text})")
+    } else if head.chars().all(|c| !c.is_control() || c.is_whitespace()) {
+        format!("not a GRIB2 file: the server sent text: {text}")
+    } else {
+        "not a GRIB2 file (it does not start with `GRIB`)".into()
+    }
+}
+
+/// How one attempt failed: the transfer (retried), the body's verification (retried: a body cut
+/// short without a length looks like a bad file), or for good.
+enum Attempt {
+    Transfer(String),
+    Refused(String),
+    Fatal(FetchError),
+}
+
+/// The HTTP(S) client: rustls on *ring* with Mozilla's roots. (rustls 0.23.48 deprecates the *ring*
+/// provider only because it has no post-quantum key exchange; classic TLS 1.2/1.3 is what a public
+/// data server needs, and aws-lc-rs, which has it, would add a cmake-built C library to every build.)
+#[allow(deprecated)]
+fn agent(timeout_s: f64) -> ureq::Agent {
+    let t = Some(Duration::from_secs_f64(timeout_s));
+    let ring = rustls::crypto::ring::default_provider();
+    let tls = ureq::tls::TlsConfig::builder().unversioned_rustls_crypto_provider(Arc::new(ring)).build();
+    ureq::Agent::config_builder()
+        .http_status_as_error(false)
+        .user_agent(concat!("zpb/", env!("CARGO_PKG_VERSION")))
+        .timeout_connect(t)
+        .timeout_recv_response(t)
+        .timeout_per_read(t)
+        .tls_config(tls)
+        .build()
+        .into()
+}
+
+fn describe(e: &ureq::Error, timeout_s: f64) -> String {
+    match e {
+        ureq::Error::Timeout(what) => format!("timed out after {timeout_s} s ({what:?})"),
+        ureq::Error::HostNotFound => "host not found (no network, or a wrong --base-url)".into(),
+        ureq::Error::Io(io) if io.kind() == std::io::ErrorKind::ConnectionRefused => {
+            "connection refused (nothing listens there: check --base-url)".into()
+        }
+        ureq::Error::Io(io)
+            if matches!(io.kind(), std::io::ErrorKind::UnexpectedEof | std::io::ErrorKind::ConnectionReset) =>
+        {
+            format!("the server closed the connection before answering ({io})")
+        }
+        other => other.to_string(),
+    }
+}
+
+/// Progress in whole MiB while a file streams in.
+struct Counting<'a, R> {
+    inner: R,
+    read: u64,
+    shown_mib: u64,
+    report: &'a dyn Fn(u64),
+}
+
+impl<R: Read> Read for Counting<'_, R> {
+    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
+        let n = self.inner.read(buf)?;
+        self.read += n as u64;
+        if self.read >> 20 > self.shown_mib {
+            self.shown_mib = self.read >> 20;
+            (self.report)(self.read);
+        }
+        Ok(n)
+    }
+}
+
+/// One attempt at one file: download into `part`, verify, rename to `path`.
+fn attempt(
+    req: &FetchRequest,
+    agent: &ureq::Agent,
+    hour: u32,
+    part: &Path,
+    path: &Path,
+    report: &dyn Fn(u64),
+) -> Result<u64, Attempt> {
+    let url = req.url(hour);
+    let http = |message: String| Attempt::Fatal(FetchError::Http { url: url.clone(), message });
+    let io = |p: &Path, cause| Attempt::Fatal(FetchError::Io { path: p.display().to_string(), cause });
+    let mut response = agent.get(&url).call().map_err(|e| Attempt::Transfer(describe(&e, req.timeout_s)))?;
+    let status = response.status().as_u16();
+    match status {
+        200 => {}
+        404 => {
+            return Err(http(format!(
+                "HTTP 404 Not Found: the run {} or forecast hour {hour} is not published (yet) or no longer kept (NOMADS keeps about 10 days)",
+                req.run
+            )))
+        }
+        500..=599 => return Err(Attempt::Transfer(format!("HTTP {status} (server error)"))),
+        _ => return Err(http(format!("HTTP {status}"))),
+    }
+    let body = response.body_mut().with_config().limit(MAX_DOWNLOAD_BYTES).reader();
+    let mut reader = Counting { inner: body, read: 0, shown_mib: 0, report };
+    let mut file = std::fs::File::create(part).map_err(|e| io(part, e))?;
+    let copied = std::io::copy(&mut reader, &mut file);
+    let bytes = match copied {
+        Ok(n) => n,
+        Err(e) if e.kind() == std::io::ErrorKind::WriteZero || e.kind() == std::io::ErrorKind::StorageFull => {
+            return Err(io(part, e))
+        }
+        Err(e) => return Err(Attempt::Transfer(format!("the transfer broke off after {} bytes: {e}", reader.read))),
+    };
+    file.flush().and_then(|_| file.sync_all()).map_err(|e| io(part, e))?;
+    drop(file);
+    let data = std::fs::read(part).map_err(|e| io(part, e))?;
+    req.verify(&data, hour).map_err(Attempt::Refused)?;
+    std::fs::rename(part, path).map_err(|e| io(path, e))?;
+    Ok(bytes)
+}
+
+/// Downloads every forecast hour of the request into its folder, skipping files already complete and
+/// verified. `observer` sees `files done/total` and the bytes of the file in flight.
+pub fn fetch(req: &FetchRequest, observer: &dyn Observer) -> Result<Vec<FetchedFile>, FetchError> {
+    req.check()?;
+    let dir = &req.out_dir;
+    std::fs::create_dir_all(dir).map_err(|cause| FetchError::Io { path: dir.display().to_string(), cause })?;
+    let agent = agent(req.timeout_s);
+    let total = req.hours.len();
+    let what = "GFS files";
+    let mut out = Vec::with_capacity(total);
+    for (k, &hour) in req.hours.iter().enumerate() {
+        let name = req.file_name(hour);
+        let path = dir.join(&name);
+        let part = dir.join(format!("{name}.part"));
+        let url = req.url(hour);
+        let valid_utc = req.valid_time(hour).to_string();
+        if let Ok(existing) = std::fs::read(&path) {
+            if req.verify(&existing, hour).is_ok() {
+                observer.progress(what, k + 1, Some(total), &format!("f{hour:03} already here"));
+                out.push(FetchedFile {
+                    forecast_hour: hour,
+                    valid_utc,
+                    url,
+                    name,
+                    bytes: existing.len() as u64,
+                    skipped: true,
+                });
+                continue;
+            }
+        }
+        let report = |bytes: u64| {
+            observer.progress(what, k, Some(total), &format!("f{hour:03} {:.1} MiB", bytes as f64 / 1048576.0))
+        };
+        observer.progress(what, k, Some(total), &format!("f{hour:03}"));
+        let mut wait = req.retry_wait_s;
+        let mut tries = 0;
+        let bytes = loop {
+            match attempt(req, &agent, hour, &part, &path, &report) {
+                Ok(n) => break n,
+                Err(Attempt::Fatal(e)) => {
+                    let _ = std::fs::remove_file(&part);
+                    return Err(e);
+                }
+                Err(Attempt::Transfer(message)) if tries >= req.retries => {
+                    let _ = std::fs::remove_file(&part);
+                    return Err(FetchError::Http { url, message: format!("{message} (after {} attempts)", tries + 1) });
+                }
+                Err(Attempt::Refused(message)) if tries >= req.retries => {
+                    let _ = std::fs::remove_file(&part);
+                    let message = format!("{message} (after {} attempts)", tries + 1);
+                    return Err(FetchError::Verify { url, path: path.display().to_string(), message });
+                }
+                Err(Attempt::Transfer(message) | Attempt::Refused(message)) => {
+                    tries += 1;
+                    observer.progress(
+                        what,
+                        k,
+                        Some(total),
+                        &format!("f{hour:03}: {message}; retry {tries}/{} in {wait} s", req.retries),
+                    );
+                    std::thread::sleep(Duration::from_secs_f64(wait));
+                    wait *= 2.0;
+                }
+            }
+        };
+        observer.progress(what, k + 1, Some(total), &format!("f{hour:03} done"));
+        out.push(FetchedFile { forecast_hour: hour, valid_utc, url, name, bytes, skipped: false });
+    }
+    observer.finished(what);
+    Ok(out)
+}

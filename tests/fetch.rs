@@ -1,0 +1,355 @@
+//! `zpb weather fetch` against an HTTP server on 127.0.0.1 started by each test (a std TcpListener in a
+//! thread) that answers the NOMADS GRIB filter's URL layout with the shipped real GFS file
+//! (`scenarios/data/gfs-2p5deg-2011011012-f120.grib2`), cut down as the filter does: only the GRIB2
+//! messages of the variables and levels asked for, re-stamped with the run of `dir=` and the forecast
+//! hour of `file=` (its grid is global, so it covers any box). Failures are scripted per request.
+
+use std::collections::HashMap;
+use std::io::{Read, Write};
+use std::net::{TcpListener, TcpStream};
+use std::path::{Path, PathBuf};
+use std::sync::{Arc, Mutex};
+use zpb::environment::time::UtcInstant;
+use zpb::environment::weather::fetch::{self, FetchError, FetchRequest, GeoBox, Resolution};
+use zpb::environment::weather::gfs::GfsField;
+use zpb::progress::Quiet;
+
+const GRIB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/data/gfs-2p5deg-2011011012-f120.grib2");
+
+/// The 26 isobaric levels of the shipped file, hPa (scenarios/data/README.md: 1000–10 hPa).
+const FILE_LEVELS_HPA: [f64; 26] = [
+    1000.0, 975.0, 950.0, 925.0, 900.0, 850.0, 800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0, 450.0, 400.0, 350.0,
+    300.0, 250.0, 200.0, 150.0, 100.0, 70.0, 50.0, 30.0, 20.0, 10.0,
+];
+
+fn be(b: &[u8]) -> u64 {
+    b.iter().fold(0, |a, x| (a << 8) | u64::from(*x))
+}
+
+/// The filter's answer: the messages of the shipped file with a wanted (discipline 0) field, each
+/// section 1 stamped with the run and each section 4 (template 4.0, hours) with the forecast hour.
+fn filtered(file: &[u8], query: &HashMap<String, String>) -> Vec<u8> {
+    let dir = &query["dir"]; // %2Fgfs.YYYYMMDD%2FHH%2Fatmos
+    let day = &dir[7..15];
+    let run_hour: u8 = dir[18..20].parse().unwrap();
+    let hour: u32 = query["file"].rsplit(".f").next().unwrap().parse().unwrap();
+    let vars: Vec<(u8, u8)> = [("HGT", (3, 5)), ("TMP", (0, 0)), ("UGRD", (2, 2)), ("VGRD", (2, 3))]
+        .into_iter()
+        .filter(|(n, _)| query.contains_key(&format!("var_{n}")))
+        .map(|(_, c)| c)
+        .collect();
+    let wanted_level = |st: u8, pa: f64| {
+        (st == 100 && query.contains_key(&format!("lev_{}_mb", pa / 100.0)))
+            || (st == 1 && query.contains_key("lev_surface"))
+    };
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < file.len() {
+        assert_eq!(&file[i..i + 4], b"GRIB");
+        let len = be(&file[i + 8..i + 16]) as usize;
+        let mut msg = file[i..i + len].to_vec();
+        let sections = |msg: &[u8]| {
+            let (mut j, mut at) = (16, Vec::new());
+            while j < len - 4 {
+                at.push((j, msg[j + 4]));
+                j += be(&msg[j..j + 4]) as usize;
+            }
+            at
+        };
+        let keep = sections(&msg).iter().filter(|s| s.1 == 4).any(|&(j, _)| {
+            let (cat, num, st, scale) = (msg[j + 9], msg[j + 10], msg[j + 22], msg[j + 23]);
+            let pa = be(&msg[j + 24..j + 28]) as f64 / 10f64.powi(i32::from(scale));
+            msg[6] == 0 && vars.contains(&(cat, num)) && wanted_level(st, pa)
+        });
+        for (j, n) in sections(&msg) {
+            if !keep {
+                break;
+            }
+            if n == 1 {
+                let y: u16 = day[0..4].parse().unwrap();
+                msg[j + 12..j + 14].copy_from_slice(&y.to_be_bytes());
+                msg[j + 14] = day[4..6].parse().unwrap();
+                msg[j + 15] = day[6..8].parse().unwrap();
+                msg[j + 16] = run_hour;
+            } else if n == 4 {
+                assert_eq!((be(&msg[j + 7..j + 9]), msg[j + 17]), (0, 1), "template 4.0 in hours");
+                msg[j + 18..j + 22].copy_from_slice(&hour.to_be_bytes());
+            }
+        }
+        if keep {
+            out.extend_from_slice(&msg);
+        }
+        i += len;
+    }
+    out
+}
+
+/// What the server does with one request (`n` = how many requests for that file came before).
+#[derive(Clone, Copy, Debug)]
+enum Reply {
+    Grib,
+    /// Sends the header with the full length, then half the body, then closes the connection.
+    DropMidway,
+    /// A complete answer (with its length) whose GRIB2 data stops halfway.
+    Truncated,
+    Status(u16),
+    /// NOMADS' page for a run that is not there, with status 200.
+    NotPresentPage,
+    /// Accepts and never answers.
+    Hang,
+}
+
+struct Server {
+    base_url: String,
+    /// Requests seen, in order: (file= value, the request target).
+    seen: Arc<Mutex<Vec<(String, String)>>>,
+}
+
+fn serve(script: impl Fn(&str, usize) -> Reply + Send + Sync + 'static) -> Server {
+    let listener = TcpListener::bind("127.0.0.1:0").unwrap();
+    let base_url = format!("http://{}/cgi-bin", listener.local_addr().unwrap());
+    let seen: Arc<Mutex<Vec<(String, String)>>> = Arc::default();
+    let file = Arc::new(std::fs::read(GRIB).unwrap());
+    let script = Arc::new(script);
+    let log = seen.clone();
+    std::thread::spawn(move || {
+        for stream in listener.incoming() {
+            let Ok(stream) = stream else { continue };
+            let (file, script, log) = (file.clone(), script.clone(), log.clone());
+            std::thread::spawn(move || answer(stream, &file, &*script, &log));
+        }
+    });
+    Server { base_url, seen }
+}
+
+fn answer(mut s: TcpStream, file: &[u8], script: &dyn Fn(&str, usize) -> Reply, log: &Mutex<Vec<(String, String)>>) {
+    let mut head = Vec::new();
+    let mut byte = [0u8; 1];
+    while !head.ends_with(b"\r\n\r\n") {
+        if s.read(&mut byte).unwrap_or(0) == 0 {
+            return;
+        }
+        head.push(byte[0]);
+    }
+    let head = String::from_utf8(head).unwrap();
+    let target = head.split_whitespace().nth(1).unwrap().to_string();
+    let query: HashMap<String, String> = target
+        .split_once('?')
+        .map_or("", |q| q.1)
+        .split('&')
+        .map(|kv| kv.split_once('=').map_or((kv.to_string(), String::new()), |(k, v)| (k.into(), v.into())))
+        .collect();
+    let name = query.get("file").cloned().unwrap_or_default();
+    let n = {
+        let mut l = log.lock().unwrap();
+        let n = l.iter().filter(|(f, _)| *f == name).count();
+        l.push((name.clone(), target.clone()));
+        n
+    };
+    let send = |s: &mut TcpStream, status: &str, body: &[u8], sent: usize| {
+        let h = format!("HTTP/1.1 {status}\r\nContent-Length: {}\r\nConnection: close\r\n\r\n", body.len());
+        let _ = s.write_all(h.as_bytes()).and_then(|_| s.write_all(&body[..sent]));
+    };
+    let reply = if target.starts_with("/cgi-bin/filter_gfs_0p25.pl?") { script(&name, n) } else { Reply::Status(404) };
+    match reply {
+        Reply::Grib => {
+            let body = filtered(file, &query);
+            send(&mut s, "200 OK", &body, body.len());
+        }
+        Reply::DropMidway => {
+            let body = filtered(file, &query);
+            send(&mut s, "200 OK", &body, body.len() / 2);
+        }
+        Reply::Truncated => {
+            let body = filtered(file, &query);
+            let half = &body[..body.len() / 2];
+            send(&mut s, "200 OK", half, half.len());
+        }
+        Reply::Status(code) => {
+            let text = format!("<html><body>status {code}</body></html>");
+            send(&mut s, &format!("{code} Error"), text.as_bytes(), text.len());
+        }
+        Reply::NotPresentPage => {
+            let page = "<!DOCTYPE html><html><head><title>data file is not present: /common/data/model/com/gfs/prod/gfs.20110110/12/atmos/gfs.t12z.pgrb2.0p25.f120</title></head><body><p>Data file is not present</p></body></html>";
+            send(&mut s, "200 OK", page.as_bytes(), page.len());
+        }
+        Reply::Hang => std::thread::sleep(std::time::Duration::from_secs(5)),
+    }
+}
+
+fn temp_dir(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("zpb-fetch-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn request(server: &Server, hours: Vec<u32>, out: &Path) -> FetchRequest {
+    FetchRequest {
+        base_url: server.base_url.clone(),
+        resolution: Resolution::Deg0p25,
+        run: fetch::parse_run("2011-01-10T12Z").unwrap(),
+        hours,
+        levels_hpa: FILE_LEVELS_HPA.to_vec(),
+        area: GeoBox::around(40.0, 105.0, 300.0, 0.25),
+        launch_lat_deg: 40.0,
+        launch_lon_deg: 105.0,
+        out_dir: out.to_path_buf(),
+        retries: 1,
+        retry_wait_s: 0.01,
+        timeout_s: 10.0,
+    }
+}
+
+fn requests_for(server: &Server, file: &str) -> usize {
+    server.seen.lock().unwrap().iter().filter(|(f, _)| f == file).count()
+}
+
+#[test]
+fn a_full_fetch_writes_verified_files_with_the_real_values_and_a_second_run_skips_them() {
+    let server = serve(|_, _| Reply::Grib);
+    let out = temp_dir("full");
+    let req = request(&server, fetch::parse_hours("120:126:3").unwrap(), &out);
+    let files = fetch::fetch(&req, &Quiet).unwrap();
+    assert_eq!(files.len(), 3);
+    assert!(files.iter().all(|f| !f.skipped));
+    // The request target of the NOMADS filter, written out by hand from its documented scheme
+    // (filter_gfs_0p25.pl?dir=%2Fgfs.YYYYMMDD%2FHH%2Fatmos&file=gfs.tHHz.pgrb2.0p25.fFFF&var_…&lev_…&subregion=…).
+    let first = server.seen.lock().unwrap()[0].1.clone();
+    let levels: String = FILE_LEVELS_HPA.iter().map(|l| format!("&lev_{l}_mb=on")).collect();
+    let b = GeoBox::around(40.0, 105.0, 300.0, 0.25);
+    assert_eq!(
+        first,
+        format!(
+            "/cgi-bin/filter_gfs_0p25.pl?dir=%2Fgfs.20110110%2F12%2Fatmos&file=gfs.t12z.pgrb2.0p25.f120&var_HGT=on&var_TMP=on&var_UGRD=on&var_VGRD=on{levels}&lev_surface=on&subregion=&toplat={}&leftlon={}&rightlon={}&bottomlat={}",
+            b.north_deg, b.west_deg, b.east_deg, b.south_deg
+        )
+    );
+    let mut names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["gfs.20110110.t12z.0p25.f120.grib2", "gfs.20110110.t12z.0p25.f123.grib2", "gfs.20110110.t12z.0p25.f126.grib2"]
+    );
+    // The files decode together, one valid time each (run + 120, 123, 126 h), and carry the shipped
+    // file's values: ecCodes 2.50 at 40 N 105 E, 500 hPa 5465.04 gpm, 242.8 K (scenarios/data/README.md).
+    let decoded: Vec<(String, Vec<u8>)> =
+        names.iter().map(|n| (n.clone(), std::fs::read(out.join(n)).unwrap())).collect();
+    let field = GfsField::from_files(decoded).unwrap();
+    let valid = |s: &str| UtcInstant::parse(s).unwrap().unix_seconds();
+    assert_eq!(field.time_span_unix_s(), (valid("2011-01-15T12:00Z"), valid("2011-01-15T18:00Z")));
+    let l500 = field.levels_at(valid("2011-01-15T15:00Z"), 40.0, 105.0).into_iter().find(|l| l.0 == 50_000.0).unwrap();
+    let gpm = zpb::environment::atmosphere::Ussa1976::geopotential_m(l500.1);
+    assert!((gpm - 5465.04).abs() < 0.01 && (l500.2 - 242.8).abs() < 1e-3, "{gpm} {}", l500.2);
+    // The surface geopotential came along (lev_surface), so the ground is known.
+    assert!(field.surface_altitude_m(valid("2011-01-15T12:00Z"), 40.0, 105.0).is_some());
+
+    let again = fetch::fetch(&req, &Quiet).unwrap();
+    assert!(again.iter().all(|f| f.skipped));
+    assert_eq!(server.seen.lock().unwrap().len(), 3, "nothing downloaded twice");
+}
+
+#[test]
+fn an_interrupted_download_leaves_no_file_and_the_next_run_resumes_where_it_stopped() {
+    // f123: the connection drops midway on the first two requests (both attempts of the first run).
+    let server = serve(|file, n| if file.ends_with("f123") && n < 2 { Reply::DropMidway } else { Reply::Grib });
+    let out = temp_dir("resume");
+    let req = request(&server, vec![120, 123, 126], &out);
+    let e = fetch::fetch(&req, &Quiet).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, FetchError::Http { .. }), "{msg}");
+    assert!(msg.contains("file=gfs.t12z.pgrb2.0p25.f123") && msg.contains("after 2 attempts"), "{msg}");
+    assert!(out.join(req.file_name(120)).exists());
+    assert!(!out.join(req.file_name(123)).exists() && !out.join(format!("{}.part", req.file_name(123))).exists());
+    // A damaged file under a final name is not kept: the next run fetches it again.
+    std::fs::write(out.join(req.file_name(126)), b"GRIB and then nothing").unwrap();
+
+    let files = fetch::fetch(&req, &Quiet).unwrap();
+    let skipped: Vec<bool> = files.iter().map(|f| f.skipped).collect();
+    assert_eq!(skipped, [true, false, false]);
+    assert_eq!(requests_for(&server, "gfs.t12z.pgrb2.0p25.f120"), 1);
+    assert_eq!(requests_for(&server, "gfs.t12z.pgrb2.0p25.f123"), 3);
+    for h in [120, 123, 126] {
+        assert!(req.verify(&std::fs::read(out.join(req.file_name(h))).unwrap(), h).is_ok());
+    }
+}
+
+#[test]
+fn a_404_names_the_url_and_is_not_retried() {
+    let server = serve(|_, _| Reply::Status(404));
+    let out = temp_dir("404");
+    let e = fetch::fetch(&request(&server, vec![120], &out), &Quiet).unwrap_err().to_string();
+    assert!(e.contains("404") && e.contains("not published") && e.contains("filter_gfs_0p25.pl?dir="), "{e}");
+    assert_eq!(server.seen.lock().unwrap().len(), 1);
+}
+
+#[test]
+fn nomads_not_present_page_is_refused_with_its_reason() {
+    let server = serve(|_, _| Reply::NotPresentPage);
+    let out = temp_dir("absent");
+    let e = fetch::fetch(&request(&server, vec![120], &out), &Quiet).unwrap_err().to_string();
+    assert!(e.contains("not published") && e.contains("gfs.t12z.pgrb2.0p25.f120"), "{e}");
+}
+
+#[test]
+fn a_corrupt_file_is_refused_naming_the_url_and_the_file_and_is_not_kept() {
+    let server = serve(|_, _| Reply::Truncated);
+    let out = temp_dir("corrupt");
+    let req = request(&server, vec![120], &out);
+    let e = fetch::fetch(&req, &Quiet).unwrap_err();
+    let msg = e.to_string();
+    assert!(matches!(e, FetchError::Verify { .. }), "{msg}");
+    assert!(msg.contains("f120") && msg.contains(&req.file_name(120)) && msg.contains("refused"), "{msg}");
+    assert_eq!(std::fs::read_dir(&out).unwrap().count(), 0, "nothing left behind");
+}
+
+#[test]
+fn a_level_the_server_does_not_have_is_an_error_naming_it() {
+    let server = serve(|_, _| Reply::Grib);
+    let out = temp_dir("level");
+    let mut req = request(&server, vec![120], &out);
+    req.levels_hpa.push(1.0);
+    let e = fetch::fetch(&req, &Quiet).unwrap_err().to_string();
+    assert!(e.contains("level(s) 1 hPa"), "{e}");
+}
+
+#[test]
+fn server_errors_are_retried_with_backoff() {
+    let server = serve(|_, n| if n == 0 { Reply::Status(503) } else { Reply::Grib });
+    let out = temp_dir("503");
+    let files = fetch::fetch(&request(&server, vec![120], &out), &Quiet).unwrap();
+    assert_eq!(files.len(), 1);
+    assert_eq!(server.seen.lock().unwrap().len(), 2);
+    let server = serve(|_, _| Reply::Status(503));
+    let e = fetch::fetch(&request(&server, vec![120], &temp_dir("503b")), &Quiet).unwrap_err().to_string();
+    assert!(e.contains("HTTP 503") && e.contains("after 2 attempts"), "{e}");
+}
+
+#[test]
+fn a_server_that_never_answers_times_out() {
+    let server = serve(|_, _| Reply::Hang);
+    let mut req = request(&server, vec![120], &temp_dir("hang"));
+    req.timeout_s = 0.3;
+    req.retries = 0;
+    let e = fetch::fetch(&req, &Quiet).unwrap_err().to_string();
+    assert!(e.contains("timed out after 0.3 s"), "{e}");
+}
+
+#[test]
+fn runs_hours_and_boxes_are_checked() {
+    assert_eq!(fetch::parse_hours("0:24:6").unwrap(), [0, 6, 12, 18, 24]);
+    assert_eq!(fetch::parse_hours("0,3,9").unwrap(), [0, 3, 9]);
+    for bad in ["", "0:24", "6:0:3", "0:24:0", "3,0", "0:400:6", "x"] {
+        assert!(fetch::parse_hours(bad).unwrap_err().to_string().contains("--hours"), "{bad}");
+    }
+    assert_eq!(fetch::parse_run("2026-12-13T06Z").unwrap(), UtcInstant::parse("2026-12-13T06:00:00Z").unwrap());
+    assert!(fetch::parse_run("2026-12-13T03Z").unwrap_err().to_string().contains("00, 06, 12 and 18"));
+    assert!(fetch::parse_run("13/12/2026").unwrap_err().to_string().contains("--run"));
+    // Hand computation: 1° of latitude = 6371 km × π/180 = 111.195 km, so 111 km is 0.998°; snapped
+    // outward to 0.25°: 39–41 N. At 41 N (cos 0.7547) the longitude half-width is 1.3227°: 103.5–106.5 E.
+    let b = GeoBox::around(40.0, 105.0, 111.0, 0.25);
+    assert_eq!((b.south_deg, b.north_deg, b.west_deg, b.east_deg), (39.0, 41.0, 103.5, 106.5));
+    // A box reaching the pole spans every longitude: 500 km = 4.497°, so 83.5–90 N on a 0.5° grid.
+    let p = GeoBox::around(88.0, 10.0, 500.0, 0.5);
+    assert_eq!((p.south_deg, p.north_deg, p.west_deg, p.east_deg), (83.5, 90.0, 0.0, 359.5));
+}
