@@ -129,6 +129,11 @@ fn answer(mut s: TcpStream, file: &[u8], script: &dyn Fn(&str, usize) -> Reply, 
         if s.read(&mut byte).unwrap_or(0) == 0 {
             return;
         }
+        if head.is_empty() && byte[0] == 0x16 {
+            // A TLS ClientHello: answer in plain HTTP, as a plain server would.
+            let _ = s.write_all(b"HTTP/1.1 400 Bad Request\r\nConnection: close\r\n\r\n");
+            return;
+        }
         head.push(byte[0]);
     }
     let head = String::from_utf8(head).unwrap();
@@ -177,10 +182,32 @@ fn answer(mut s: TcpStream, file: &[u8], script: &dyn Fn(&str, usize) -> Reply, 
     }
 }
 
-fn temp_dir(name: &str) -> PathBuf {
+/// A scratch folder, removed when the test ends.
+struct Scratch(PathBuf);
+
+impl std::ops::Deref for Scratch {
+    type Target = Path;
+    fn deref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl AsRef<Path> for Scratch {
+    fn as_ref(&self) -> &Path {
+        &self.0
+    }
+}
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        let _ = std::fs::remove_dir_all(&self.0);
+    }
+}
+
+fn temp_dir(name: &str) -> Scratch {
     let d = std::env::temp_dir().join(format!("zpb-fetch-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
-    d
+    Scratch(d)
 }
 
 fn request(server: &Server, hours: Vec<u32>, out: &Path) -> FetchRequest {
@@ -328,7 +355,8 @@ fn server_errors_are_retried_with_backoff() {
 #[test]
 fn a_server_that_never_answers_times_out() {
     let server = serve(|_, _| Reply::Hang);
-    let mut req = request(&server, vec![120], &temp_dir("hang"));
+    let dir = temp_dir("hang");
+    let mut req = request(&server, vec![120], &dir);
     req.timeout_s = 0.3;
     req.retries = 0;
     let e = fetch::fetch(&req, &Quiet).unwrap_err().to_string();
@@ -352,4 +380,88 @@ fn runs_hours_and_boxes_are_checked() {
     // A box reaching the pole spans every longitude: 500 km = 4.497°, so 83.5–90 N on a 0.5° grid.
     let p = GeoBox::around(88.0, 10.0, 500.0, 0.5);
     assert_eq!((p.south_deg, p.north_deg, p.west_deg, p.east_deg), (83.5, 90.0, 0.0, 359.5));
+}
+
+fn zpb(args: &[&str]) -> std::process::Output {
+    std::process::Command::new(env!("CARGO_BIN_EXE_zpb"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("run zpb")
+}
+
+#[test]
+fn the_cli_fetches_writes_a_scenario_that_flies_and_refuses_bad_options() {
+    let server = serve(|_, _| Reply::Grib);
+    let out = temp_dir("cli");
+    let levels: Vec<String> = FILE_LEVELS_HPA.iter().map(|l| l.to_string()).collect();
+    let (out_s, levels) = (out.to_string_lossy().to_string(), levels.join(","));
+    let mut args = vec!["weather", "fetch", "--base-url", &server.base_url, "--run", "2011-01-10T12Z"];
+    args.extend(["--hours", "120:126:6", "--lat", "40", "--lon", "105", "--radius-km", "400"]);
+    args.extend(["--levels", &levels, "--out", &out_s, "--scenario", "scenarios/gfs-2011-01-15.json"]);
+    args.extend(["--outside-time", "hold", "--retry-wait-s", "0"]);
+    let r = zpb(&args);
+    let (stdout, stderr) = (String::from_utf8_lossy(&r.stdout), String::from_utf8_lossy(&r.stderr));
+    assert!(r.status.success(), "{stderr}");
+    assert!(stderr.is_empty(), "no progress when stderr is piped: {stderr}");
+    assert!(stdout.contains("2 file(s) downloaded") && stdout.contains("zpb simulate"), "{stdout}");
+    let source: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("gfs-source.json")).unwrap()).unwrap();
+    assert_eq!(source["wind"]["paths"][1], "gfs.20110110.t12z.0p25.f126.grib2");
+    assert_eq!(source["atmosphere"]["kind"], "gfs");
+    // The written scenario flies through the downloaded forecast.
+    let scenario = out.join("scenario.json");
+    let sim = zpb(&["simulate", &scenario.to_string_lossy(), "--json"]);
+    assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
+    let summary: serde_json::Value = serde_json::from_slice(&sim.stdout).unwrap();
+    assert_eq!(summary["outcome"], "landed");
+    // Run again: everything is already there.
+    let again = zpb(&args);
+    assert!(String::from_utf8_lossy(&again.stdout).contains("0 file(s) downloaded, 2 already in"));
+
+    // Bad options: a clear message naming the option, exit status 1, nothing on stdout.
+    for (bad, words) in [
+        (vec!["--lat", "95", "--lon", "105", "--radius-km", "100"], "--lat"),
+        (vec!["--lat", "40", "--lon", "105", "--radius-km", "-3"], "--radius-km"),
+        (vec!["--lat", "40", "--lon", "105", "--box", "30,50,110,120"], "contain the launch"),
+    ] {
+        let mut a = vec!["weather", "fetch", "--base-url", &server.base_url, "--run", "2011-01-10T12Z"];
+        a.extend(["--hours", "120", "--out", &out_s]);
+        a.extend(bad.iter().copied());
+        let r = zpb(&a);
+        assert_eq!(r.status.code(), Some(1));
+        assert!(r.stdout.is_empty() && String::from_utf8_lossy(&r.stderr).contains(words), "{words}");
+    }
+    // Neither --radius-km nor --box: a usage error (clap, status 2).
+    let r = zpb(&[
+        "weather",
+        "fetch",
+        "--run",
+        "2011-01-10T12Z",
+        "--hours",
+        "0",
+        "--lat",
+        "1",
+        "--lon",
+        "1",
+        "--out",
+        &out_s,
+    ]);
+    assert_eq!(r.status.code(), Some(2));
+    // `zpb weather FILE` still shows a file.
+    assert!(zpb(&["weather", "scenarios/data/sounding-boise-2010120911.csv"]).status.success());
+}
+
+#[test]
+fn https_is_set_up_and_a_tls_failure_is_an_error_not_a_panic() {
+    // The test server speaks plain HTTP: an https:// base URL must fail in the TLS handshake with a
+    // message (the client's TLS provider is configured; no panic for a missing one).
+    let server = serve(|_, _| Reply::Grib);
+    let dir = temp_dir("tls");
+    let mut req = request(&server, vec![120], &dir);
+    req.base_url = server.base_url.replace("http://", "https://");
+    req.retries = 0;
+    let e = fetch::fetch(&req, &Quiet).unwrap_err().to_string();
+    assert!(e.starts_with("downloading https://127.0.0.1:") && e.contains("after 1 attempt"), "{e}");
+    assert!(!e.contains("timed out"), "the handshake fails at once: {e}");
 }

@@ -81,10 +81,15 @@ enum Command {
         scenario: Option<PathBuf>,
     },
     /// Show the weather profile the simulator will use (altitude, pressure, temperature, u, v, speed,
-    /// direction) from a sounding or a GFS GRIB2 file, so that the data can be checked before a flight.
+    /// direction) from a sounding or a GFS GRIB2 file, so that the data can be checked before a flight;
+    /// `zpb weather fetch` downloads a GFS forecast.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Weather {
+        #[command(subcommand)]
+        fetch: Option<WeatherCommand>,
         /// University of Wyoming CSV (.csv), IGRA2 (starts with `#`) or GRIB2 (starts with `GRIB`).
-        file: PathBuf,
+        #[arg(required = true)]
+        file: Option<PathBuf>,
         /// GRIB2: latitude of the column, degrees.
         #[arg(long, allow_hyphen_values = true)]
         lat: Option<f64>,
@@ -145,6 +150,101 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+}
+
+#[derive(Subcommand)]
+enum WeatherCommand {
+    /// Download the GFS fields zpb flies through (HGT, TMP, UGRD, VGRD on isobaric levels, and the
+    /// surface height) for a box around the launch, one model run and its forecast hours, from the
+    /// NOMADS GRIB filter. Resumable: files already in DIR and verified are kept; each new file is
+    /// verified (GRIB2, the fields and levels asked for, valid at run + hour, covering the launch and
+    /// the box) before it takes its name. Writes DIR/gfs-source.json (the scenario block) and, with
+    /// --scenario, DIR/scenario.json ready for `zpb simulate`.
+    Fetch(FetchArgs),
+}
+
+/// GFS grid spacing (one NOMADS filter each).
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum GfsGrid {
+    /// 0.25° (filter_gfs_0p25.pl)
+    #[value(name = "0p25")]
+    Deg0p25,
+    /// 0.5° (filter_gfs_0p50.pl)
+    #[value(name = "0p50")]
+    Deg0p50,
+    /// 1° (filter_gfs_1p00.pl)
+    #[value(name = "1p00")]
+    Deg1p00,
+}
+
+/// What the written GFS source does when the flight outlasts the downloaded forecast hours.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum OutsideTimeArg {
+    /// Refuse a scenario that may fly outside the valid times.
+    Error,
+    /// Hold the nearest forecast.
+    Hold,
+}
+
+/// The options of `zpb weather fetch`.
+#[derive(clap::Args)]
+struct FetchArgs {
+    /// Model run (cycle) in UTC: 2026-12-13T00Z (runs start at 00, 06, 12 and 18 UTC).
+    #[arg(long)]
+    run: String,
+    /// Forecast hours: START:END:STEP with END included (0:24:3), or a list (0,3,6); each 0–384.
+    #[arg(long)]
+    hours: String,
+    /// Launch latitude, degrees north; every file must cover the launch.
+    #[arg(long, allow_hyphen_values = true)]
+    lat: f64,
+    /// Launch longitude, degrees east.
+    #[arg(long, allow_hyphen_values = true)]
+    lon: f64,
+    /// Download the box reaching this far from the launch in every direction, km (widened to whole
+    /// grid steps). Give it or --box.
+    #[arg(
+        long,
+        value_name = "KM",
+        allow_hyphen_values = true,
+        required_unless_present = "area",
+        conflicts_with = "area"
+    )]
+    radius_km: Option<f64>,
+    /// Download this box instead of --radius-km: SOUTH,NORTH,WEST,EAST in degrees.
+    #[arg(long = "box", value_name = "S,N,W,E", allow_hyphen_values = true)]
+    area: Option<String>,
+    /// Grid spacing of the forecast.
+    #[arg(long, value_enum, default_value_t = GfsGrid::Deg0p25)]
+    grid: GfsGrid,
+    /// Isobaric levels, hPa, comma-separated; the default is the 31 GFS levels 1000–1 hPa.
+    #[arg(long, value_name = "HPA,…")]
+    levels: Option<String>,
+    /// Folder for the files (created if needed).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// A scenario to copy to DIR/scenario.json with its atmosphere and wind taken from the downloaded
+    /// files (checked as `zpb simulate` would).
+    #[arg(long, value_name = "FILE")]
+    scenario: Option<PathBuf>,
+    /// What the written GFS source does outside the downloaded valid times.
+    #[arg(long, value_enum, default_value_t = OutsideTimeArg::Error)]
+    outside_time: OutsideTimeArg,
+    /// Folder of the filter CGI (a mirror, or a test server on 127.0.0.1).
+    #[arg(long, value_name = "URL", default_value = zpb::environment::weather::fetch::NOMADS_FILTER_BASE)]
+    base_url: String,
+    /// Attempts after a failed one (timeouts, dropped connections, 5xx, bad files), per file.
+    #[arg(long, default_value_t = 3)]
+    retries: u32,
+    /// Wait before the first retry, s; doubled before each next one.
+    #[arg(long, value_name = "S", default_value_t = 2.0)]
+    retry_wait_s: f64,
+    /// Connect, response and per-read timeout, s.
+    #[arg(long, value_name = "S", default_value_t = 60.0)]
+    timeout_s: f64,
+    /// No progress on stderr.
+    #[arg(long)]
+    quiet: bool,
 }
 
 #[derive(Subcommand)]
@@ -365,6 +465,114 @@ fn weather(
     })
 }
 
+/// `zpb weather fetch`: downloads, then writes the GFS source block (and the scenario) into DIR.
+fn weather_fetch(a: FetchArgs) -> Result<String> {
+    use zpb::environment::weather::fetch::{self, FetchRequest, GeoBox, Resolution, GFS_LEVELS_HPA};
+    let resolution = match a.grid {
+        GfsGrid::Deg0p25 => Resolution::Deg0p25,
+        GfsGrid::Deg0p50 => Resolution::Deg0p50,
+        GfsGrid::Deg1p00 => Resolution::Deg1p00,
+    };
+    let area = match (&a.area, a.radius_km) {
+        (Some(text), _) => {
+            let v: Vec<f64> =
+                text.split(',').map(|x| x.trim().parse::<f64>()).collect::<Result<_, _>>().map_err(|_| {
+                    anyhow::anyhow!("--box = {text}: give four numbers SOUTH,NORTH,WEST,EAST in degrees")
+                })?;
+            let [s, n, w, e] = v[..] else {
+                anyhow::bail!("--box = {text}: give four numbers SOUTH,NORTH,WEST,EAST in degrees")
+            };
+            GeoBox { south_deg: s, north_deg: n, west_deg: w, east_deg: e }
+        }
+        (None, Some(r)) => {
+            if !(r.is_finite() && r > 0.0 && r <= 20_000.0) {
+                anyhow::bail!("--radius-km = {r}: must be in (0, 20000] km");
+            }
+            GeoBox::around(a.lat, a.lon, r, resolution.step_deg())
+        }
+        (None, None) => anyhow::bail!("give --radius-km or --box"),
+    };
+    let levels_hpa = match &a.levels {
+        Some(text) => text
+            .split(',')
+            .map(|x| x.trim().parse::<f64>())
+            .collect::<Result<Vec<_>, _>>()
+            .map_err(|_| anyhow::anyhow!("--levels = {text}: give pressures in hPa separated by commas"))?,
+        None => GFS_LEVELS_HPA.to_vec(),
+    };
+    let req = FetchRequest {
+        base_url: a.base_url.clone(),
+        resolution,
+        run: fetch::parse_run(&a.run)?,
+        hours: fetch::parse_hours(&a.hours)?,
+        levels_hpa,
+        area,
+        launch_lat_deg: a.lat,
+        launch_lon_deg: a.lon,
+        out_dir: a.out.clone(),
+        retries: a.retries,
+        retry_wait_s: a.retry_wait_s,
+        timeout_s: a.timeout_s,
+    };
+    req.check()?;
+    // Read the scenario before the download, so that a wrong path fails at once.
+    let scenario_text = match &a.scenario {
+        Some(p) => Some(zpb::config::validate::read_file(&p.to_string_lossy())?),
+        None => None,
+    };
+    let files = fetch::fetch(&req, wanted(a.quiet))?;
+    let outside_time = match a.outside_time {
+        OutsideTimeArg::Error => zpb::environment::weather::gfs::OutsideTime::Error,
+        OutsideTimeArg::Hold => zpb::environment::weather::gfs::OutsideTime::Hold,
+    };
+    let source =
+        zpb::config::scenario_file::GfsSource { paths: files.iter().map(|f| f.name.clone()).collect(), outside_time };
+    let mut block = serde_json::to_value(&source)?;
+    block.as_object_mut().expect("a struct is an object").insert("kind".into(), "gfs".into());
+    let block_text = serde_json::to_string_pretty(&serde_json::json!({ "atmosphere": block, "wind": block }))?;
+    write_file(&a.out, "gfs-source.json", &(block_text.clone() + "\n"))?;
+    let mut shown = String::new();
+    let fetched = files.iter().filter(|f| !f.skipped).count();
+    shown.push_str(&format!(
+        "GFS run {} ({}° grid), box {} (S,N,W,E): {} file(s) downloaded, {} already in {} and verified\n",
+        req.run,
+        resolution.step_deg(),
+        req.area,
+        fetched,
+        files.len() - fetched,
+        a.out.display()
+    ));
+    for f in &files {
+        shown.push_str(&format!("  {}  valid {}  {} bytes\n", f.name, f.valid_utc, f.bytes));
+    }
+    shown.push_str(&format!(
+        "{} holds the scenario's `atmosphere` and `wind` for these files (paths relative to the scenario file, as written for a scenario saved in {}):\n{block_text}\n",
+        a.out.join("gfs-source.json").display(),
+        a.out.display()
+    ));
+    if let (Some(original), Some(text)) = (&a.scenario, scenario_text) {
+        let mut value: serde_json::Value = serde_json::from_str(&text)
+            .map_err(|e| anyhow::anyhow!("`{}` is not a valid JSON file: {e}", original.display()))?;
+        let Some(object) = value.as_object_mut() else {
+            anyhow::bail!("`{}` is not a scenario: the file is not one JSON object", original.display())
+        };
+        object.insert("atmosphere".into(), block.clone());
+        object.insert("wind".into(), block);
+        let written = serde_json::to_string_pretty(&value)? + "\n";
+        let target = a.out.join("scenario.json");
+        Scenario::from_json(&target.to_string_lossy(), &written).with_context(|| {
+            format!(
+                "the files are in {}, but {} with this forecast is not a valid scenario",
+                a.out.display(),
+                original.display()
+            )
+        })?;
+        write_file(&a.out, "scenario.json", &written)?;
+        shown.push_str(&format!("wrote {}: fly it with `zpb simulate {}`\n", target.display(), target.display()));
+    }
+    Ok(shown)
+}
+
 /// The options of `zpb montecarlo`.
 struct MonteCarloArgs {
     mission: PathBuf,
@@ -523,7 +731,10 @@ fn run(cli: Cli) -> Result<String> {
         Command::CalibrateValve { target_rate, drop_altitude, float_min, scenario } => {
             calibrate_valve(target_rate, drop_altitude, float_min, scenario)
         }
-        Command::Weather { file, lat, lon, time, format } => weather(file, lat, lon, time, format),
+        Command::Weather { fetch: Some(WeatherCommand::Fetch(a)), .. } => weather_fetch(a),
+        Command::Weather { file, lat, lon, time, format, .. } => {
+            weather(file.context("give a weather FILE (or `zpb weather fetch`)")?, lat, lon, time, format)
+        }
         Command::Montecarlo { mission, runs, seed, strategy, replay, json, out, quiet } => {
             montecarlo(MonteCarloArgs { mission, runs, seed, strategy, replay, json, out, quiet })
         }

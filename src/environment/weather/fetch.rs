@@ -395,6 +395,14 @@ enum Attempt {
     Fatal(FetchError),
 }
 
+fn attempts(n: u32) -> String {
+    if n == 1 {
+        "after 1 attempt".into()
+    } else {
+        format!("after {n} attempts")
+    }
+}
+
 /// The HTTP(S) client: rustls on *ring* with Mozilla's roots. (rustls 0.23.48 deprecates the *ring*
 /// provider only because it has no post-quantum key exchange; classic TLS 1.2/1.3 is what a public
 /// data server needs, and aws-lc-rs, which has it, would add a cmake-built C library to every build.)
@@ -420,6 +428,9 @@ fn describe(e: &ureq::Error, timeout_s: f64) -> String {
         ureq::Error::HostNotFound => "host not found (no network, or a wrong --base-url)".into(),
         ureq::Error::Io(io) if io.kind() == std::io::ErrorKind::ConnectionRefused => {
             "connection refused (nothing listens there: check --base-url)".into()
+        }
+        ureq::Error::Io(io) if io.to_string().contains("lookup address") => {
+            format!("cannot resolve the host (no network, or a wrong --base-url): {io}")
         }
         ureq::Error::Io(io)
             if matches!(io.kind(), std::io::ErrorKind::UnexpectedEof | std::io::ErrorKind::ConnectionReset) =>
@@ -539,11 +550,11 @@ pub fn fetch(req: &FetchRequest, observer: &dyn Observer) -> Result<Vec<FetchedF
                 }
                 Err(Attempt::Transfer(message)) if tries >= req.retries => {
                     let _ = std::fs::remove_file(&part);
-                    return Err(FetchError::Http { url, message: format!("{message} (after {} attempts)", tries + 1) });
+                    return Err(FetchError::Http { url, message: format!("{message} ({})", attempts(tries + 1)) });
                 }
                 Err(Attempt::Refused(message)) if tries >= req.retries => {
                     let _ = std::fs::remove_file(&part);
-                    let message = format!("{message} (after {} attempts)", tries + 1);
+                    let message = format!("{message} ({})", attempts(tries + 1));
                     return Err(FetchError::Verify { url, path: path.display().to_string(), message });
                 }
                 Err(Attempt::Transfer(message) | Attempt::Refused(message)) => {
