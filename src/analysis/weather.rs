@@ -1,6 +1,7 @@
 //! The weather profile a flight will see, for checking data before a flight (`zpb weather`):
 //! the levels of a sounding or of a GFS column as the simulator interpolates them.
 
+use crate::config::scenario::GROUND_ELEVATION_RANGE_M;
 use crate::config::validate::{read_bytes, read_text};
 use crate::config::weather_source::{MAX_GRIB_BYTES, MAX_SOUNDING_BYTES};
 use crate::environment::time::UtcInstant;
@@ -21,6 +22,9 @@ pub struct ProfileRow {
     pub speed_m_s: Option<f64>,
     /// Meteorological direction: where the wind blows from, degrees.
     pub direction_from_deg: Option<f64>,
+    /// The level lies below the ground ([`Profile::ground_m`]); left out when the ground is unknown.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub below_ground: Option<bool>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -31,7 +35,26 @@ pub struct Profile {
     pub latitude_deg: f64,
     pub longitude_deg: f64,
     pub rows: Vec<ProfileRow>,
+    /// The ground the levels are compared with, m (`--ground-m`, else a GFS file's surface height).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_m: Option<f64>,
+    /// Where [`Profile::ground_m`] comes from.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ground_source: Option<String>,
     pub notes: Vec<String>,
+}
+
+impl Profile {
+    /// Flags the rows below `ground_m` and notes how many there are.
+    fn set_ground(&mut self, ground_m: f64, source: String) {
+        for r in &mut self.rows {
+            r.below_ground = Some(r.altitude_m < ground_m);
+        }
+        let below = self.rows.iter().filter(|r| r.below_ground == Some(true)).count();
+        self.notes.push(format!("ground at {ground_m:.1} m ({source}): {below} level(s) below it, flagged"));
+        self.ground_m = Some(ground_m);
+        self.ground_source = Some(source);
+    }
 }
 
 /// The profile of a GFS GRIB2 file at a point and time: one row per isobaric level, with the level's
@@ -82,24 +105,62 @@ fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str>) -
                 v_m_s: Some(v),
                 speed_m_s: Some(speed),
                 direction_from_deg: Some(from),
+                below_ground: None,
             }
         })
         .collect();
-    Ok(Profile {
+    let mut p = Profile {
         source: path.to_string(),
         station: "GFS".into(),
         time_utc: Some(UtcInstant::from_unix_seconds(t.clamp(t0, t1)).to_string()),
         latitude_deg: lat_deg,
         longitude_deg: lon_deg,
         rows,
+        ground_m: None,
+        ground_source: None,
         notes,
-    })
+    };
+    if let Some(z) = field.surface_altitude_m(t, lat_deg, lon_deg) {
+        p.set_ground(z, "the forecast's surface height at the point".into());
+    }
+    Ok(p)
 }
 
 /// The profile of a weather file: a GRIB2 file (it starts with `GRIB`) needs the column's `lat`/`lon`;
 /// a sounding is one column (the position, if given, is noted as ignored). `time` picks a sounding of
-/// an IGRA2 file or the valid time of a forecast.
+/// an IGRA2 file or the valid time of a forecast. Levels below the ground are flagged: the ground is
+/// `ground_m` (the launch elevation) when given, else a GFS file's surface height if it has one.
 pub fn profile(
+    path: &str,
+    lat_deg: Option<f64>,
+    lon_deg: Option<f64>,
+    time_utc: Option<&str>,
+    ground_m: Option<f64>,
+) -> Result<Profile, ZpbError> {
+    let mut p = profile_of_file(path, lat_deg, lon_deg, time_utc)?;
+    match ground_m {
+        Some(z) => {
+            let (lo, hi) = GROUND_ELEVATION_RANGE_M;
+            if !(z.is_finite() && (lo..=hi).contains(&z)) {
+                return Err(ZpbError::Invalid {
+                    path: path.into(),
+                    field: "--ground-m".into(),
+                    value: z.to_string(),
+                    rule: format!("the ground elevation must be in [{lo}, {hi}] m"),
+                });
+            }
+            p.notes.retain(|n| !n.starts_with("ground at "));
+            p.set_ground(z, "--ground-m".into());
+        }
+        None if p.ground_m.is_none() && p.station == "GFS" => {
+            p.notes.push("ground unknown: give --ground-m (the launch elevation) to flag levels below it".into())
+        }
+        None => {}
+    }
+    Ok(p)
+}
+
+fn profile_of_file(
     path: &str,
     lat_deg: Option<f64>,
     lon_deg: Option<f64>,
@@ -186,6 +247,7 @@ fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, ZpbEr
                 v_m_s: w.map(|w| w.north_m_s),
                 speed_m_s: sd.map(|x| x.0),
                 direction_from_deg: sd.map(|x| x.1),
+                below_ground: None,
             }
         })
         .collect();
@@ -208,6 +270,8 @@ fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, ZpbEr
         latitude_deg: s.latitude_deg,
         longitude_deg: s.longitude_deg,
         rows,
+        ground_m: None,
+        ground_source: None,
         notes,
     })
 }

@@ -10,6 +10,7 @@ use zpb::output::files::{
     write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan, OutDir,
 };
 use zpb::output::progress::wanted;
+use zpb::output::weather_table::Units;
 use zpb::output::{text, Series};
 use zpb::planner::{ballast_rate, calibrate, optimize};
 use zpb::{Scenario, Strategy};
@@ -102,6 +103,13 @@ enum Command {
         /// Output layout.
         #[arg(long, value_enum, default_value_t = TableFormat::Md)]
         format: TableFormat,
+        /// Units: `si` (Pa, K, m/s) or `operator` (hPa, °C, knots); altitude in metres either way.
+        #[arg(long, value_enum, default_value_t = WeatherUnits::Si)]
+        units: WeatherUnits,
+        /// The ground (launch elevation), m: levels below it are flagged. Default: a GFS file's
+        /// surface height at the point, when the file has one.
+        #[arg(long, value_name = "M", allow_hyphen_values = true)]
+        ground_m: Option<f64>,
     },
     /// Monte Carlo dispersion of a mission's plan: landing footprint, probability of staying inside
     /// the airspace, percentiles, worst runs with their seeds.
@@ -160,7 +168,16 @@ enum WeatherCommand {
     /// verified (GRIB2, the fields and levels asked for, valid at run + hour, covering the launch and
     /// the box) before it takes its name. Writes DIR/gfs-source.json (the scenario block) and, with
     /// --scenario, DIR/scenario.json ready for `zpb simulate`.
-    Fetch(FetchArgs),
+    Fetch(Box<FetchArgs>),
+}
+
+/// Units of the `zpb weather` table.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum WeatherUnits {
+    /// Pa, K, m/s
+    Si,
+    /// hPa, °C, knots
+    Operator,
 }
 
 /// GFS grid spacing (one NOMADS filter each).
@@ -447,21 +464,30 @@ fn calibrate_valve(target_rate: f64, drop_altitude: f64, float_min: f64, scenari
     Ok(shown)
 }
 
-fn weather(
+/// The options of `zpb weather FILE`.
+struct WeatherArgs {
     file: PathBuf,
     lat: Option<f64>,
     lon: Option<f64>,
     time: Option<String>,
     format: TableFormat,
-) -> Result<String> {
-    let profile = weather::profile(&file.to_string_lossy(), lat, lon, time.as_deref())?;
+    units: WeatherUnits,
+    ground_m: Option<f64>,
+}
+
+fn weather(a: WeatherArgs) -> Result<String> {
+    let profile = weather::profile(&a.file.to_string_lossy(), a.lat, a.lon, a.time.as_deref(), a.ground_m)?;
     for n in &profile.notes {
         eprintln!("note: {n}");
     }
-    Ok(match format {
-        TableFormat::Md => profile.markdown(),
-        TableFormat::Csv => profile.csv(),
-        TableFormat::Json => serde_json::to_string(&profile)? + "\n",
+    let units = match a.units {
+        WeatherUnits::Si => Units::Si,
+        WeatherUnits::Operator => Units::Operator,
+    };
+    Ok(match a.format {
+        TableFormat::Md => profile.markdown(units),
+        TableFormat::Csv => profile.csv(units),
+        TableFormat::Json => profile.json(units) + "\n",
     })
 }
 
@@ -731,9 +757,10 @@ fn run(cli: Cli) -> Result<String> {
         Command::CalibrateValve { target_rate, drop_altitude, float_min, scenario } => {
             calibrate_valve(target_rate, drop_altitude, float_min, scenario)
         }
-        Command::Weather { fetch: Some(WeatherCommand::Fetch(a)), .. } => weather_fetch(a),
-        Command::Weather { file, lat, lon, time, format, .. } => {
-            weather(file.context("give a weather FILE (or `zpb weather fetch`)")?, lat, lon, time, format)
+        Command::Weather { fetch: Some(WeatherCommand::Fetch(a)), .. } => weather_fetch(*a),
+        Command::Weather { file, lat, lon, time, format, units, ground_m, .. } => {
+            let file = file.context("give a weather FILE (or `zpb weather fetch`)")?;
+            weather(WeatherArgs { file, lat, lon, time, format, units, ground_m })
         }
         Command::Montecarlo { mission, runs, seed, strategy, replay, json, out, quiet } => {
             montecarlo(MonteCarloArgs { mission, runs, seed, strategy, replay, json, out, quiet })

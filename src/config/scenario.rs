@@ -274,9 +274,14 @@ fn launch_time(v: &Validator<'_>, f: &ScenarioFile) -> Result<UtcInstant, ZpbErr
     })
 }
 
+/// Allowed ground elevations, m: from the Dead Sea shore (−430 m) to the highest launch sites, with
+/// margin.
+pub const GROUND_ELEVATION_RANGE_M: (f64, f64) = (-500.0, 6000.0);
+
 fn ground(v: &Validator<'_>, f: &ScenarioFile) -> Result<Ground, ZpbError> {
     let g = &f.ground;
-    v.range("ground.elevation_m", g.elevation_m, Interval::closed(-500.0, 6000.0), "m")?;
+    let (lo, hi) = GROUND_ELEVATION_RANGE_M;
+    v.range("ground.elevation_m", g.elevation_m, Interval::closed(lo, hi), "m")?;
     v.range("ground.temperature_K", g.temperature_k, Interval::closed(180.0, 340.0), "K")?;
     v.range("ground.albedo", g.albedo, Interval::closed(0.0, 1.0), "")?;
     v.range("ground.ir_emissivity", g.ir_emissivity, Interval::left_open(0.0, 1.0), "")?;
