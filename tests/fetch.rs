@@ -377,6 +377,14 @@ fn runs_hours_and_boxes_are_checked() {
     // outward to 0.25°: 39–41 N. At 41 N (cos 0.7547) the longitude half-width is 1.3227°: 103.5–106.5 E.
     let b = GeoBox::around(40.0, 105.0, 111.0, 0.25);
     assert_eq!((b.south_deg, b.north_deg, b.west_deg, b.east_deg), (39.0, 41.0, 103.5, 106.5));
+    // Boxes across 0° E (given in 0–360) and across 180° (given in ±180) change convention. At the
+    // equator 111 km is 0.998° of longitude (cos 1° at the box's edge: 0.9985°): 358.5–360.5 → −1.5–0.5,
+    // and −180.5 to −178.5 → 179.5–181.5.
+    let b = GeoBox::around(0.0, 359.5, 111.0, 0.25);
+    assert_eq!((b.west_deg, b.east_deg), (-1.5, 0.5));
+    let b = GeoBox::around(0.0, -179.5, 111.0, 0.25);
+    assert_eq!((b.west_deg, b.east_deg), (179.5, 181.5));
+    assert!(b.check("--box").is_ok());
     // A box reaching the pole spans every longitude: 500 km = 4.497°, so 83.5–90 N on a 0.5° grid.
     let p = GeoBox::around(88.0, 10.0, 500.0, 0.5);
     assert_eq!((p.south_deg, p.north_deg, p.west_deg, p.east_deg), (83.5, 90.0, 0.0, 359.5));

@@ -162,9 +162,10 @@ enum Command {
 
 #[derive(Subcommand)]
 enum WeatherCommand {
-    /// Download the GFS fields zpb flies through (HGT, TMP, UGRD, VGRD on isobaric levels, and the
-    /// surface height) for a box around the launch, one model run and its forecast hours, from the
-    /// NOMADS GRIB filter. Resumable: files already in DIR and verified are kept; each new file is
+    /// Download a GFS forecast for a flight from the NOMADS GRIB filter.
+    ///
+    /// The fields zpb flies through (HGT, TMP, UGRD, VGRD on isobaric levels, and the surface height)
+    /// for a box around the launch, one model run and its forecast hours. Resumable: files already in DIR and verified are kept; each new file is
     /// verified (GRIB2, the fields and levels asked for, valid at run + hour, covering the launch and
     /// the box) before it takes its name. Writes DIR/gfs-source.json (the scenario block) and, with
     /// --scenario, DIR/scenario.json ready for `zpb simulate`.

@@ -101,7 +101,16 @@ impl GeoBox {
         }
         let west = ((lon_deg - dlon) / step_deg).floor() * step_deg;
         let east = ((lon_deg + dlon) / step_deg).ceil() * step_deg;
-        GeoBox { south_deg: south, north_deg: north, west_deg: west, east_deg: east }
+        // Keep both edges in [-180, 360]: a box across 0° E in the 0–360 convention or across 180° in
+        // the ±180 one is written in the other convention.
+        let shift = if east > 360.0 {
+            -360.0
+        } else if west < -180.0 {
+            360.0
+        } else {
+            0.0
+        };
+        GeoBox { south_deg: south, north_deg: north, west_deg: west + shift, east_deg: east + shift }
     }
 
     /// Checks the box's ranges; `option` names it in the message.
