@@ -294,6 +294,7 @@ fn an_interrupted_download_leaves_no_file_and_the_next_run_resumes_where_it_stop
     let files = fetch::fetch(&req, &Quiet).unwrap();
     let skipped: Vec<bool> = files.iter().map(|f| f.skipped).collect();
     assert_eq!(skipped, [true, false, false]);
+    assert!(files[2].replaced.is_some() && files[0].replaced.is_none() && files[1].replaced.is_none());
     assert_eq!(requests_for(&server, "gfs.t12z.pgrb2.0p25.f120"), 1);
     assert_eq!(requests_for(&server, "gfs.t12z.pgrb2.0p25.f123"), 3);
     for h in [120, 123, 126] {
@@ -417,6 +418,14 @@ fn the_cli_fetches_writes_a_scenario_that_flies_and_refuses_bad_options() {
         serde_json::from_str(&std::fs::read_to_string(out.join("gfs-source.json")).unwrap()).unwrap();
     assert_eq!(source["wind"]["paths"][1], "gfs.20110110.t12z.0p25.f126.grib2");
     assert_eq!(source["atmosphere"]["kind"], "gfs");
+    let mut names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+    names.sort();
+    assert_eq!(
+        names,
+        ["gfs-source.json", "gfs.20110110.t12z.0p25.f120.grib2", "gfs.20110110.t12z.0p25.f126.grib2", "scenario.json"],
+        "no lock, staging folder or .part left"
+    );
     // The written scenario flies through the downloaded forecast.
     let scenario = out.join("scenario.json");
     let sim = zpb(&["simulate", &scenario.to_string_lossy(), "--json"]);

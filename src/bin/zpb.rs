@@ -547,7 +547,15 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
         Some(p) => Some(zpb::config::validate::read_file(&p.to_string_lossy())?),
         None => None,
     };
+    // The folder's lock keeps a second fetch out; the two JSON files are staged and appear together
+    // only when every download has succeeded (the GRIB2 files go straight in: each is complete).
+    let staged = OutDir::open(&a.out)?;
     let files = fetch::fetch(&req, wanted(a.quiet))?;
+    for f in &files {
+        if let Some(why) = &f.replaced {
+            eprintln!("note: {} was in {} but did not verify ({why}); downloaded again", f.name, a.out.display());
+        }
+    }
     let outside_time = match a.outside_time {
         OutsideTimeArg::Error => zpb::environment::weather::gfs::OutsideTime::Error,
         OutsideTimeArg::Hold => zpb::environment::weather::gfs::OutsideTime::Hold,
@@ -557,7 +565,7 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
     let mut block = serde_json::to_value(&source)?;
     block.as_object_mut().expect("a struct is an object").insert("kind".into(), "gfs".into());
     let block_text = serde_json::to_string_pretty(&serde_json::json!({ "atmosphere": block, "wind": block }))?;
-    write_file(&a.out, "gfs-source.json", &(block_text.clone() + "\n"))?;
+    write_file(staged.path(), "gfs-source.json", &(block_text.clone() + "\n"))?;
     let mut shown = String::new();
     let fetched = files.iter().filter(|f| !f.skipped).count();
     shown.push_str(&format!(
@@ -594,9 +602,10 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
                 original.display()
             )
         })?;
-        write_file(&a.out, "scenario.json", &written)?;
+        write_file(staged.path(), "scenario.json", &written)?;
         shown.push_str(&format!("wrote {}: fly it with `zpb simulate {}`\n", target.display(), target.display()));
     }
+    staged.commit()?;
     Ok(shown)
 }
 

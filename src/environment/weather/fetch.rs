@@ -13,7 +13,7 @@ use crate::environment::earth;
 use crate::environment::time::UtcInstant;
 use crate::environment::weather::gfs::GfsField;
 use crate::progress::Observer;
-use std::io::{Read, Write};
+use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
@@ -181,6 +181,8 @@ pub struct FetchedFile {
     pub bytes: u64,
     /// Already in place and verified: not downloaded again.
     pub skipped: bool,
+    /// A file of that name was in place but did not verify (why); it was downloaded again.
+    pub replaced: Option<String>,
 }
 
 /// Why a fetch failed.
@@ -450,26 +452,6 @@ fn describe(e: &ureq::Error, timeout_s: f64) -> String {
     }
 }
 
-/// Progress in whole MiB while a file streams in.
-struct Counting<'a, R> {
-    inner: R,
-    read: u64,
-    shown_mib: u64,
-    report: &'a dyn Fn(u64),
-}
-
-impl<R: Read> Read for Counting<'_, R> {
-    fn read(&mut self, buf: &mut [u8]) -> std::io::Result<usize> {
-        let n = self.inner.read(buf)?;
-        self.read += n as u64;
-        if self.read >> 20 > self.shown_mib {
-            self.shown_mib = self.read >> 20;
-            (self.report)(self.read);
-        }
-        Ok(n)
-    }
-}
-
 /// One attempt at one file: download into `part`, verify, rename to `path`.
 fn attempt(
     req: &FetchRequest,
@@ -495,17 +477,26 @@ fn attempt(
         500..=599 => return Err(Attempt::Transfer(format!("HTTP {status} (server error)"))),
         _ => return Err(http(format!("HTTP {status}"))),
     }
-    let body = response.body_mut().with_config().limit(MAX_DOWNLOAD_BYTES).reader();
-    let mut reader = Counting { inner: body, read: 0, shown_mib: 0, report };
+    let mut body = response.body_mut().with_config().limit(MAX_DOWNLOAD_BYTES + 1).reader();
     let mut file = std::fs::File::create(part).map_err(|e| io(part, e))?;
-    let copied = std::io::copy(&mut reader, &mut file);
-    let bytes = match copied {
-        Ok(n) => n,
-        Err(e) if e.kind() == std::io::ErrorKind::WriteZero || e.kind() == std::io::ErrorKind::StorageFull => {
-            return Err(io(part, e))
+    let (mut bytes, mut buf, mut shown_mib) = (0u64, vec![0u8; 1 << 16], 0u64);
+    loop {
+        let n = match body.read(&mut buf) {
+            Ok(0) => break,
+            Ok(n) => n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err(Attempt::Transfer(format!("the transfer broke off after {bytes} bytes: {e}"))),
+        };
+        bytes += n as u64;
+        if bytes > MAX_DOWNLOAD_BYTES {
+            return Err(http(format!("the answer is larger than {MAX_DOWNLOAD_BYTES} bytes; ask for a smaller box")));
         }
-        Err(e) => return Err(Attempt::Transfer(format!("the transfer broke off after {} bytes: {e}", reader.read))),
-    };
+        file.write_all(&buf[..n]).map_err(|e| io(part, e))?;
+        if bytes >> 20 > shown_mib {
+            shown_mib = bytes >> 20;
+            report(bytes);
+        }
+    }
     file.flush().and_then(|_| file.sync_all()).map_err(|e| io(part, e))?;
     drop(file);
     let data = std::fs::read(part).map_err(|e| io(part, e))?;
@@ -530,18 +521,16 @@ pub fn fetch(req: &FetchRequest, observer: &dyn Observer) -> Result<Vec<FetchedF
         let part = dir.join(format!("{name}.part"));
         let url = req.url(hour);
         let valid_utc = req.valid_time(hour).to_string();
+        let mut replaced = None;
         if let Ok(existing) = std::fs::read(&path) {
-            if req.verify(&existing, hour).is_ok() {
-                observer.progress(what, k + 1, Some(total), &format!("f{hour:03} already here"));
-                out.push(FetchedFile {
-                    forecast_hour: hour,
-                    valid_utc,
-                    url,
-                    name,
-                    bytes: existing.len() as u64,
-                    skipped: true,
-                });
-                continue;
+            match req.verify(&existing, hour) {
+                Ok(()) => {
+                    observer.progress(what, k + 1, Some(total), &format!("f{hour:03} already here"));
+                    let bytes = existing.len() as u64;
+                    out.push(FetchedFile { forecast_hour: hour, valid_utc, url, name, bytes, skipped: true, replaced });
+                    continue;
+                }
+                Err(why) => replaced = Some(why),
             }
         }
         let report = |bytes: u64| {
@@ -580,7 +569,7 @@ pub fn fetch(req: &FetchRequest, observer: &dyn Observer) -> Result<Vec<FetchedF
             }
         };
         observer.progress(what, k + 1, Some(total), &format!("f{hour:03} done"));
-        out.push(FetchedFile { forecast_hour: hour, valid_utc, url, name, bytes, skipped: false });
+        out.push(FetchedFile { forecast_hour: hour, valid_utc, url, name, bytes, skipped: false, replaced });
     }
     observer.finished(what);
     Ok(out)
