@@ -388,7 +388,8 @@ fn runs_hours_and_boxes_are_checked() {
     assert!(b.check("--box").is_ok());
     // A box reaching the pole spans every longitude: 500 km = 4.497°, so 83.5–90 N on a 0.5° grid.
     let p = GeoBox::around(88.0, 10.0, 500.0, 0.5);
-    assert_eq!((p.south_deg, p.north_deg, p.west_deg, p.east_deg), (83.5, 90.0, 0.0, 359.5));
+    assert_eq!((p.south_deg, p.north_deg, p.west_deg, p.east_deg), (83.5, 90.0, 0.0, 360.0));
+    assert!(p.check("--box").is_ok());
 }
 
 fn zpb(args: &[&str]) -> std::process::Output {

@@ -86,9 +86,9 @@ pub struct GeoBox {
 
 impl GeoBox {
     /// The box reaching `radius_km` from a point in every direction (a degree of latitude is
-    /// [`km_per_degree`]; of longitude that times the cosine of the box's latitude farthest from the
-    /// equator), widened outward to whole grid steps and clipped to the poles. A box that would span
-    /// the globe in longitude becomes the whole circle.
+    /// 111.19 km on the mean sphere; of longitude that times the cosine of the box's latitude
+    /// farthest from the equator), widened outward to whole grid steps and clipped to the poles. A
+    /// box that would span the globe in longitude becomes the whole circle, 0–360.
     pub fn around(lat_deg: f64, lon_deg: f64, radius_km: f64, step_deg: f64) -> Self {
         let dlat = radius_km / km_per_degree();
         let south = ((lat_deg - dlat) / step_deg).floor() * step_deg;
@@ -97,7 +97,8 @@ impl GeoBox {
         let widest = south.abs().max(north.abs()).to_radians().cos();
         let dlon = if widest > 1e-9 { radius_km / (km_per_degree() * widest) } else { 360.0 };
         if 2.0 * dlon >= 360.0 - step_deg {
-            return GeoBox { south_deg: south, north_deg: north, west_deg: 0.0, east_deg: 360.0 - step_deg };
+            // The filter's whole circle (leftlon=0&rightlon=360).
+            return GeoBox { south_deg: south, north_deg: north, west_deg: 0.0, east_deg: 360.0 };
         }
         let west = ((lon_deg - dlon) / step_deg).floor() * step_deg;
         let east = ((lon_deg + dlon) / step_deg).ceil() * step_deg;
@@ -255,10 +256,7 @@ impl FetchRequest {
         if !(self.launch_lon_deg.is_finite() && (-180.0..=360.0).contains(&self.launch_lon_deg)) {
             return invalid("--lon", self.launch_lon_deg.to_string(), "longitude in [-180, 360] degrees");
         }
-        if self.levels_hpa.is_empty()
-            || self.levels_hpa.len() < 2
-            || self.levels_hpa.iter().any(|l| !(l.is_finite() && *l > 0.0 && *l <= 1100.0))
-        {
+        if self.levels_hpa.len() < 2 || self.levels_hpa.iter().any(|l| !(l.is_finite() && *l > 0.0 && *l <= 1100.0)) {
             return invalid(
                 "--levels",
                 format!("{:?}", self.levels_hpa),
