@@ -18,7 +18,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Duration;
 
-/// The NOMADS GRIB filter CGI folder (NCEP, https://nomads.ncep.noaa.gov/, "grib filter" service).
+/// The NOMADS GRIB filter CGI folder (NCEP, <https://nomads.ncep.noaa.gov/>, "grib filter" service).
 pub const NOMADS_FILTER_BASE: &str = "https://nomads.ncep.noaa.gov/cgi-bin";
 
 /// Isobaric levels of the GFS pressure-level files, hPa, 1000 to 1 hPa (NCEP GFS pgrb2 product
