@@ -317,6 +317,7 @@ fn nomads_not_present_page_is_refused_with_its_reason() {
     let out = temp_dir("absent");
     let e = fetch::fetch(&request(&server, vec![120], &out), &Quiet).unwrap_err().to_string();
     assert!(e.contains("not published") && e.contains("gfs.t12z.pgrb2.0p25.f120"), "{e}");
+    assert_eq!(server.seen.lock().unwrap().len(), 1, "not retried: asking again will not publish it");
 }
 
 #[test]
@@ -480,6 +481,10 @@ fn https_is_set_up_and_a_tls_failure_is_an_error_not_a_panic() {
     req.base_url = server.base_url.replace("http://", "https://");
     req.retries = 0;
     let e = fetch::fetch(&req, &Quiet).unwrap_err().to_string();
-    assert!(e.starts_with("downloading https://127.0.0.1:") && e.contains("after 1 attempt"), "{e}");
+    assert!(
+        e.starts_with("cannot download GFS run 2011-01-10T12:00:00Z +120 h") && e.contains("after 1 attempt"),
+        "{e}"
+    );
+    assert!(e.contains("from https://127.0.0.1:"), "{e}");
     assert!(!e.contains("timed out"), "the handshake fails at once: {e}");
 }

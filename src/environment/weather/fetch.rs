@@ -191,10 +191,11 @@ pub struct FetchedFile {
 pub enum FetchError {
     #[error("{option} = {value}: {rule}")]
     Invalid { option: &'static str, value: String, rule: String },
-    #[error("downloading {url}: {message}")]
-    Http { url: String, message: String },
-    #[error("{url} (for `{path}`) is refused: {message}")]
-    Verify { url: String, path: String, message: String },
+    /// `what` names the file: `GFS run 2026-12-13T00:00:00Z +3 h`.
+    #[error("cannot download {what}: {message}\n  from {url}")]
+    Http { what: String, url: String, message: String },
+    #[error("{what} is refused: {message}\n  file `{path}`\n  from {url}")]
+    Verify { what: String, url: String, path: String, message: String },
     #[error("cannot write `{path}`: {cause}")]
     Io { path: String, cause: std::io::Error },
 }
@@ -318,6 +319,11 @@ impl FetchRequest {
         format!("gfs.{day}.t{hour:02}z.{}.f{forecast_hour:03}.grib2", self.resolution.tag())
     }
 
+    /// One file in words, for messages: `GFS run 2026-12-13T00:00:00Z +3 h`.
+    fn what(&self, forecast_hour: u32) -> String {
+        format!("GFS run {} +{forecast_hour} h", self.run)
+    }
+
     fn valid_time(&self, forecast_hour: u32) -> UtcInstant {
         self.run.plus_seconds(f64::from(forecast_hour) * 3600.0)
     }
@@ -372,6 +378,12 @@ impl FetchRequest {
     }
 }
 
+/// NOMADS' answer (status 200) for a file it does not have: an HTML page "data file is not present".
+fn is_not_present_page(bytes: &[u8]) -> bool {
+    !bytes.starts_with(b"GRIB")
+        && String::from_utf8_lossy(&bytes[..bytes.len().min(600)]).to_lowercase().contains("not present")
+}
+
 /// The message for a body that is not GRIB2: NOMADS answers a missing run with an HTML page.
 fn not_grib(bytes: &[u8]) -> String {
     if bytes.is_empty() {
@@ -387,7 +399,7 @@ fn not_grib(bytes: &[u8]) -> String {
         .collect::<Vec<_>>()
         .join(" ");
     let text: String = text.chars().take(200).collect();
-    if text.to_lowercase().contains("not present") {
+    if is_not_present_page(bytes) {
         format!("the server has no such file: the run or forecast hour is not published (yet), or was removed ({text})")
     } else if head.chars().all(|c| !c.is_control() || c.is_whitespace()) {
         format!("not a GRIB2 file: the server sent text: {text}")
@@ -460,7 +472,8 @@ fn attempt(
     report: &dyn Fn(u64),
 ) -> Result<u64, Attempt> {
     let url = req.url(hour);
-    let http = |message: String| Attempt::Fatal(FetchError::Http { url: url.clone(), message });
+    let what = req.what(hour);
+    let http = |message: String| Attempt::Fatal(FetchError::Http { what: what.clone(), url: url.clone(), message });
     let io = |p: &Path, cause| Attempt::Fatal(FetchError::Io { path: p.display().to_string(), cause });
     let mut response = agent.get(&url).call().map_err(|e| Attempt::Transfer(describe(&e, req.timeout_s)))?;
     let status = response.status().as_u16();
@@ -498,6 +511,10 @@ fn attempt(
     file.flush().and_then(|_| file.sync_all()).map_err(|e| io(part, e))?;
     drop(file);
     let data = std::fs::read(part).map_err(|e| io(part, e))?;
+    if is_not_present_page(&data) {
+        // Final, as a 404: asking again will not publish the run.
+        return Err(http(not_grib(&data)));
+    }
     req.verify(&data, hour).map_err(Attempt::Refused)?;
     std::fs::rename(part, path).map_err(|e| io(path, e))?;
     Ok(bytes)
@@ -546,12 +563,14 @@ pub fn fetch(req: &FetchRequest, observer: &dyn Observer) -> Result<Vec<FetchedF
                 }
                 Err(Attempt::Transfer(message)) if tries >= req.retries => {
                     let _ = std::fs::remove_file(&part);
-                    return Err(FetchError::Http { url, message: format!("{message} ({})", attempts(tries + 1)) });
+                    let message = format!("{message} ({})", attempts(tries + 1));
+                    return Err(FetchError::Http { what: req.what(hour), url, message });
                 }
                 Err(Attempt::Refused(message)) if tries >= req.retries => {
                     let _ = std::fs::remove_file(&part);
                     let message = format!("{message} ({})", attempts(tries + 1));
-                    return Err(FetchError::Verify { url, path: path.display().to_string(), message });
+                    let path = path.display().to_string();
+                    return Err(FetchError::Verify { what: req.what(hour), url, path, message });
                 }
                 Err(Attempt::Transfer(message) | Attempt::Refused(message)) => {
                     tries += 1;
