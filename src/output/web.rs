@@ -203,6 +203,29 @@ fn page(title: &str, mut data: Value, land: &[LandRing]) -> String {
     )
 }
 
+/// The Natural Earth land rings around `points` (lat°, lon°) for a page's offline layer: the
+/// points' box widened by half its size and at least 2° each way (the whole longitude circle when
+/// the points spread over more than 180°), clipped to that box so the page embeds only what it shows.
+pub fn land_near(points: &[(f64, f64)]) -> Vec<LandRing> {
+    let finite: Vec<(f64, f64)> = points.iter().copied().filter(|(a, b)| a.is_finite() && b.is_finite()).collect();
+    if finite.is_empty() {
+        return Vec::new();
+    }
+    let (mut lat0, mut lat1, mut lon0, mut lon1) = (90.0_f64, -90.0_f64, 180.0_f64, -180.0_f64);
+    for &(la, lo) in &finite {
+        (lat0, lat1, lon0, lon1) = (lat0.min(la), lat1.max(la), lon0.min(lo), lon1.max(lo));
+    }
+    let pad_lat = (0.5 * (lat1 - lat0)).max(2.0);
+    let pad_lon = (0.5 * (lon1 - lon0)).max(2.0);
+    let (lon0, lon1) = if lon1 - lon0 > 180.0 { (-180.0, 180.0) } else { (lon0 - pad_lon, lon1 + pad_lon) };
+    crate::environment::surface::LandPolygons::natural_earth_50m().rings_in_box(
+        (lat0 - pad_lat).max(-90.0),
+        (lat1 + pad_lat).min(90.0),
+        lon0,
+        lon1,
+    )
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -231,27 +254,4 @@ mod tests {
         let html = page("t", json!({}), &[vec![(10.0, 50.0), (f64::NAN, 50.0), (10.0, 50.0)]]);
         assert!(html.contains("\"land\":[]"));
     }
-}
-
-/// The Natural Earth land rings around `points` (lat°, lon°) for a page's offline layer: the
-/// points' box widened by half its size and at least 2° each way (the whole longitude circle when
-/// the points spread over more than 180°), clipped to that box so the page embeds only what it shows.
-pub fn land_near(points: &[(f64, f64)]) -> Vec<LandRing> {
-    let finite: Vec<(f64, f64)> = points.iter().copied().filter(|(a, b)| a.is_finite() && b.is_finite()).collect();
-    if finite.is_empty() {
-        return Vec::new();
-    }
-    let (mut lat0, mut lat1, mut lon0, mut lon1) = (90.0_f64, -90.0_f64, 180.0_f64, -180.0_f64);
-    for &(la, lo) in &finite {
-        (lat0, lat1, lon0, lon1) = (lat0.min(la), lat1.max(la), lon0.min(lo), lon1.max(lo));
-    }
-    let pad_lat = (0.5 * (lat1 - lat0)).max(2.0);
-    let pad_lon = (0.5 * (lon1 - lon0)).max(2.0);
-    let (lon0, lon1) = if lon1 - lon0 > 180.0 { (-180.0, 180.0) } else { (lon0 - pad_lon, lon1 + pad_lon) };
-    crate::environment::surface::LandPolygons::natural_earth_50m().rings_in_box(
-        (lat0 - pad_lat).max(-90.0),
-        (lat1 + pad_lat).min(90.0),
-        lon0,
-        lon1,
-    )
 }
