@@ -385,15 +385,16 @@ fn every_kind_of_map_page_loads_without_errors_and_draws_its_data() {
     let shots = screenshots();
     let mut browser = Browser::start();
 
-    // A flight page as `zpb plan --out` writes it (no land polygons).
+    // A flight page as `zpb plan --out` writes it (with the Natural Earth land around it).
     zpb::output::files::write_pictures(&dir.0, "mission-a </script> plan", &series, Some(&m.airspace)).unwrap();
     let flight_page = dir.0.join("map.html");
     for (net, name) in [(Network::Offline, "flight-offline.png"), (Network::TilesBlocked, "flight-tiles-blocked.png")] {
         let got = load(&mut browser, &flight_page, net, &shots.join(name), None);
         let c = &got.counts;
-        // Two tracks, each with a launch and an end marker; the airspace; no land polygons given.
+        // Two tracks, each with a launch and an end marker; the airspace; the land around the launch
+        // (39 N 105 E, inland China: at least one land ring).
         assert_eq!((c["tracks"].as_u64(), c["markers"].as_u64(), c["airspace"].as_u64()), (Some(2), Some(4), Some(1)));
-        assert_eq!(c["land"], json!(0));
+        assert!(c["land"].as_u64().unwrap() >= 1, "{c}");
         // Mission A climbs through several 2.5 km altitude classes: several coloured pieces per track.
         assert!(c["track_lines"].as_u64().unwrap() >= 2 * 4, "{c}");
         // Every track piece, the four markers and the airspace are drawn inside the window.
