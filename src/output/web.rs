@@ -204,7 +204,7 @@ fn page(title: &str, mut data: Value, land: &[LandRing]) -> String {
 }
 
 /// The Natural Earth land rings around `points` (lat°, lon°) for a page's offline layer: the
-/// points' box widened by half its size and at least 2° each way (the whole longitude circle when
+/// points' box widened each way by its larger span, at least 3° (the whole longitude circle when
 /// the points spread over more than 180°), clipped to that box so the page embeds only what it shows.
 pub fn land_near(points: &[(f64, f64)]) -> Vec<LandRing> {
     let finite: Vec<(f64, f64)> = points.iter().copied().filter(|(a, b)| a.is_finite() && b.is_finite()).collect();
@@ -215,8 +215,10 @@ pub fn land_near(points: &[(f64, f64)]) -> Vec<LandRing> {
     for &(la, lo) in &finite {
         (lat0, lat1, lon0, lon1) = (lat0.min(la), lat1.max(la), lon0.min(lo), lon1.max(lo));
     }
-    let pad_lat = (0.5 * (lat1 - lat0)).max(2.0);
-    let pad_lon = (0.5 * (lon1 - lon0)).max(2.0);
+    // The view is wider than tall or taller than wide, whatever the data: pad both ways by the larger
+    // span so that the box's cut edges stay outside the window.
+    let pad = (lat1 - lat0).max(lon1 - lon0).max(3.0);
+    let (pad_lat, pad_lon) = (pad, pad);
     let (lon0, lon1) = if lon1 - lon0 > 180.0 { (-180.0, 180.0) } else { (lon0 - pad_lon, lon1 + pad_lon) };
     crate::environment::surface::LandPolygons::natural_earth_50m().rings_in_box(
         (lat0 - pad_lat).max(-90.0),
