@@ -136,17 +136,28 @@ impl UtcInstant {
     pub fn civil(self) -> (i64, u32, u32, f64) {
         let days = (self.unix_s / SECONDS_PER_DAY).floor();
         let sod = self.unix_s - days * SECONDS_PER_DAY;
-        // Inverse of days_from_civil (H. Hinnant's civil_from_days).
-        let z = days as i64 + 719_468;
-        let era = if z >= 0 { z } else { z - 146_096 } / 146_097;
-        let doe = z - era * 146_097;
-        let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-        let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-        let mp = (5 * doy + 2) / 153;
-        let day = (doy - (153 * mp + 2) / 5 + 1) as u32;
-        let month = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-        let year = yoe + era * 400 + i64::from(month <= 2);
+        let (year, month, day) = civil_from_days(days as i64);
         (year, month, day, sod)
+    }
+
+    /// ISO 8601 / RFC 3339 text with `decimals` (0 to 6) decimals of the second, e.g.
+    /// `2026-12-13T06:00:12Z` or, with 1, `2026-12-13T06:00:12.4Z`. The instant is rounded to that
+    /// resolution first, so a time a hair before midnight prints as the next day's `00:00:00Z`, never
+    /// as `…:60Z`.
+    pub fn format(self, decimals: usize) -> String {
+        let decimals = decimals.min(6);
+        let scale = 10i64.pow(decimals as u32);
+        let ticks = (self.unix_s * scale as f64).round() as i64;
+        let per_day = 86_400 * scale;
+        let (days, tod) = (ticks.div_euclid(per_day), ticks.rem_euclid(per_day));
+        let (y, m, d) = civil_from_days(days);
+        let (whole, frac) = (tod / scale, tod % scale);
+        let (h, mi, s) = (whole / 3600, whole / 60 % 60, whole % 60);
+        if decimals == 0 {
+            format!("{y:04}-{m:02}-{d:02}T{h:02}:{mi:02}:{s:02}Z")
+        } else {
+            format!("{y:04}-{m:02}-{d:02}T{h:02}:{mi:02}:{s:02}.{frac:0decimals$}Z")
+        }
     }
 
     /// Continuous day of the year: 1.0 at 00:00 UTC on 1 January, 1.5 at its noon.
@@ -163,13 +174,59 @@ impl UtcInstant {
 }
 
 impl fmt::Display for UtcInstant {
+    /// Whole seconds, rounded (see [`UtcInstant::format`]).
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        let (y, m, d, sod) = self.civil();
-        let h = (sod / 3600.0).floor();
-        let mi = ((sod - h * 3600.0) / 60.0).floor();
-        let s = sod - h * 3600.0 - mi * 60.0;
-        write!(f, "{y:04}-{m:02}-{d:02}T{h:02}:{mi:02}:{s:02.0}Z")
+        f.write_str(&self.format(0))
     }
+}
+
+/// Calendar date of a day count since 1970-01-01 (inverse of `days_from_civil`, H. Hinnant's
+/// `civil_from_days`).
+fn civil_from_days(days: i64) -> (i64, u32, u32) {
+    let z = days + 719_468;
+    let era = if z >= 0 { z } else { z - 146_096 } / 146_097;
+    let doe = z - era * 146_097;
+    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
+    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
+    let mp = (5 * doy + 2) / 153;
+    let day = (doy - (153 * mp + 2) / 5 + 1) as u32;
+    let month = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
+    (yoe + era * 400 + i64::from(month <= 2), month, day)
+}
+
+/// Parses a duration written as whole numbers with units `d`, `h`, `m`, `s` in that order, each at
+/// most once, e.g. `3h`, `30m`, `90m`, `1h30m`, `45s`, `1d`; returns seconds. The error says what is
+/// wrong.
+pub fn parse_duration_s(text: &str) -> Result<f64, String> {
+    const UNITS: [(char, f64); 4] = [('d', 86_400.0), ('h', 3600.0), ('m', 60.0), ('s', 1.0)];
+    let t = text.trim();
+    if t.is_empty() {
+        return Err("empty duration; write e.g. 3h, 30m, 1h30m".into());
+    }
+    let (mut total, mut digits, mut next_unit) = (0.0, String::new(), 0);
+    for c in t.chars() {
+        if c.is_ascii_digit() {
+            digits.push(c);
+            continue;
+        }
+        let Some(k) = UNITS.iter().position(|(u, _)| *u == c.to_ascii_lowercase()) else {
+            return Err(format!("`{c}` is not a unit; use d, h, m, s (e.g. 1h30m)"));
+        };
+        if digits.is_empty() {
+            return Err(format!("a number must come before `{c}` (e.g. 1h30m)"));
+        }
+        if k < next_unit {
+            return Err("units must come in the order d, h, m, s, each once (e.g. 1h30m)".into());
+        }
+        let n: f64 = digits.parse().map_err(|_| format!("`{digits}` is not a whole number"))?;
+        total += n * UNITS[k].1;
+        digits.clear();
+        next_unit = k + 1;
+    }
+    if !digits.is_empty() {
+        return Err(format!("`{digits}` has no unit; write e.g. {digits}m or {digits}h"));
+    }
+    Ok(total)
 }
 
 fn parse_num<T: std::str::FromStr>(part: Option<&str>, digits: usize) -> Option<T> {
@@ -221,5 +278,34 @@ mod tests {
             assert!(UtcInstant::parse(bad).is_err(), "{bad} should be rejected");
         }
         assert!(UtcInstant::parse("2020-02-29T00:00Z").is_ok());
+    }
+
+    #[test]
+    fn durations_in_hours_and_minutes() {
+        // Hand counts: 1 h 30 min = 5400 s = 90 min; 1 d = 86 400 s.
+        assert_eq!(parse_duration_s("1h30m"), Ok(5400.0));
+        assert_eq!(parse_duration_s("90m"), Ok(5400.0));
+        assert_eq!(parse_duration_s("3h"), Ok(10_800.0));
+        assert_eq!(parse_duration_s("1d"), Ok(86_400.0));
+        assert_eq!(parse_duration_s("45s"), Ok(45.0));
+        for bad in ["", "h", "30", "1.5h", "30m1h", "1h1h", "3x", "-1h"] {
+            assert!(parse_duration_s(bad).is_err(), "{bad} should be rejected");
+        }
+    }
+
+    #[test]
+    fn rounding_up_carries_into_the_minute_and_the_day() {
+        // 59.6 s past 23:59 on 31 December rounds to the next year's midnight (hand count: the
+        // carry goes second → minute → hour → day → month → year), never to `23:59:60Z`.
+        let t = UtcInstant::parse("2026-12-31T23:59:59.6Z").unwrap();
+        assert_eq!(t.to_string(), "2027-01-01T00:00:00Z");
+        let t = UtcInstant::parse("2026-12-13T06:00:59.5Z").unwrap();
+        assert_eq!(t.to_string(), "2026-12-13T06:01:00Z");
+        // Finer resolution keeps the tenths; 12.44 s rounds to 12.4 s.
+        let t = UtcInstant::parse("2026-12-13T06:00:12.44Z").unwrap();
+        assert_eq!(t.format(1), "2026-12-13T06:00:12.4Z");
+        assert_eq!(t.format(0), "2026-12-13T06:00:12Z");
+        // Before 1970 (negative Unix time): 1969-12-31T23:59:59Z is −1 s.
+        assert_eq!(UtcInstant::from_unix_seconds(-1.0).to_string(), "1969-12-31T23:59:59Z");
     }
 }
