@@ -52,9 +52,18 @@ fn simulate_json_is_one_object_with_every_field() {
     }
     assert_eq!(v["outcome"], "landed");
     assert!(v["landing_speed_m_s"].as_f64().unwrap() > 0.0);
-    // The same scenario and the uncontrolled strategy from files give the same object.
+    // The same scenario and the uncontrolled strategy from files give the same object, except for
+    // the echo of the inputs, which names the files.
     let again = zpb(&["simulate", "scenarios/paper-table1.json", "--strategy", "strategies/none.json", "--json"]);
-    assert_eq!(serde_json::from_slice::<serde_json::Value>(&again.stdout).unwrap(), v);
+    let mut again: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(again["inputs"]["scenario_path"], "scenarios/paper-table1.json");
+    assert_eq!(again["inputs"]["strategy_path"], "strategies/none.json");
+    assert_eq!(v["inputs"]["strategy_path"], serde_json::Value::Null);
+    assert_eq!(v["inputs"]["strategy_kind"], again["inputs"]["strategy_kind"]);
+    let mut v = v;
+    v.as_object_mut().unwrap().remove("inputs");
+    again.as_object_mut().unwrap().remove("inputs");
+    assert_eq!(again, v);
 }
 
 #[test]
@@ -98,10 +107,29 @@ fn out_dir_gets_summary_trajectory_and_geojson() {
     ] {
         assert!(header.contains(&col), "no column {col}");
     }
-    let rows: Vec<Vec<f64>> = lines.map(|l| l.split(',').map(|c| c.parse::<f64>().unwrap()).collect()).collect();
+    // time_utc is launch + time_s: the embedded scenario launches at 2019-08-08T16:00:00Z (paper
+    // Table 1), so the sample at 10 s is 16:00:10Z, and the last row is the summary's end.
+    let utc_col = header.iter().position(|c| *c == "time_utc").expect("a time_utc column");
+    let lines: Vec<&str> = lines.collect();
+    let utc: Vec<&str> = lines.iter().map(|l| l.split(',').nth(utc_col).unwrap()).collect();
+    assert_eq!(&utc[..2], ["2019-08-08T16:00:00Z", "2019-08-08T16:00:10Z"]);
+    assert_eq!(utc.last().copied(), summary["final_utc"].as_str());
+    assert_eq!(summary["launch_utc"], "2019-08-08T16:00:00Z");
+    assert_eq!(summary["landing_utc"], summary["final_utc"]);
+    assert_eq!(summary["schema_version"], 1);
+    assert_eq!(summary["zpb_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(summary["inputs"]["strategy_path"], "strategies/paper-mission-a.json");
+    assert_eq!(summary["inputs"]["strategy_kind"], "paper");
+    assert_eq!(summary["inputs"]["wind"], "paper_fit");
+    let rows: Vec<Vec<f64>> = lines
+        .iter()
+        .map(|l| {
+            l.split(',').enumerate().filter(|(i, _)| *i != utc_col).map(|(_, c)| c.parse::<f64>().unwrap()).collect()
+        })
+        .collect();
     let flight_time = summary["flight_time_s"].as_f64().unwrap();
     assert!(rows.len() as f64 <= flight_time / 10.0 + 2.0, "{} rows for {flight_time} s", rows.len());
-    assert!(rows.iter().all(|r| r.len() == header.len() && r.iter().all(|x| x.is_finite())));
+    assert!(rows.iter().all(|r| r.len() == header.len() - 1 && r.iter().all(|x| x.is_finite())));
     assert!(rows.windows(2).all(|w| w[1][0] > w[0][0]));
     // The valve was used and ballast dropped in this strategy; the CSV shows both.
     assert!(rows.iter().any(|r| r[12] < 0.0) && rows.iter().any(|r| r[13] < 0.0));
@@ -312,6 +340,20 @@ fn montecarlo_reports_and_replays() {
     assert_eq!(v["runs"], 20);
     for f in ["montecarlo.json", "landings.csv", "landings.geojson"] {
         assert!(dir.join(f).exists(), "{f} not written");
+    }
+    // Each run's landing UTC is its launch plus its flight time (the columns of the same row).
+    let csv = std::fs::read_to_string(dir.join("landings.csv")).unwrap();
+    let head: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|c| *c == name).unwrap();
+    for line in csv.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells[col("outcome")] != "landed" {
+            continue;
+        }
+        let secs = |c: &str| zpb::environment::time::UtcInstant::parse(c).unwrap().unix_seconds();
+        let flown = secs(cells[col("landing_utc")]) - secs(cells[col("launch_utc")]);
+        let t: f64 = cells[col("flight_time_s")].parse().unwrap();
+        assert!((flown - t).abs() <= 1.0, "{line}");
     }
     // The worst run replays alone with the same landing speed.
     let worst = &v["worst_runs"][0];

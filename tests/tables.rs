@@ -34,8 +34,7 @@ fn launch_time_trends_follow_the_paper() {
     // Paper §4.2.1: earlier launch → more helium vented, slower ascent, longer flight and distance,
     // all under 24 h, the same float altitude and landing speed.
     let sc = Scenario::embedded_default();
-    let times: Vec<String> =
-        ["2019-08-08T16:00Z", "2019-08-08T22:00Z", "2019-08-09T04:00Z"].iter().map(|s| s.to_string()).collect();
+    let times = sweeps::parse_times("2019-08-08T16:00Z,2019-08-08T22:00Z,2019-08-09T04:00Z", "--times").unwrap();
     let (t, cases) = sweeps::launch_time(&sc, &times, &Strategy::None {}, &zpb::progress::Quiet).unwrap();
     assert_eq!(cases.len(), 3);
     let (vented, ascent, hours, range) =
@@ -92,11 +91,83 @@ fn formats_and_value_lists() {
     let sc = Scenario::embedded_default();
     let t = sweeps::ballast(&sc, &[25_000.0], &[30.0], &zpb::progress::Quiet).unwrap();
     // A drop above the float altitude is a row that says so, not an error for the whole table.
-    assert!(matches!(&t.rows[0][9], Cell::Text(s) if s.starts_with("no drop")));
+    assert!(matches!(t.rows[0].last().unwrap(), Cell::Text(s) if s.starts_with("no drop")));
     let csv = t.csv();
     assert!(csv.starts_with("float_min,drop_altitude_m,rate_kg_s,"));
     let md = t.markdown();
     assert!(md.contains("|---:|") && !md.contains("||"));
     let json = t.json();
     assert!(json["rows"][0]["rate_kg_s"].is_null());
+}
+
+#[test]
+fn launch_times_as_a_range_or_a_list() {
+    let secs = |t: &str| zpb::environment::time::UtcInstant::parse(t).unwrap().unix_seconds();
+    // 00:00 to 24:00 every 3 h: 0, 3, …, 24 h, nine times (hand count).
+    let t = sweeps::parse_times("2026-12-13T00:00Z:2026-12-14T00:00Z:3h", "--times").unwrap();
+    assert_eq!(t.len(), 9);
+    assert_eq!(t[0].to_string(), "2026-12-13T00:00:00Z");
+    assert_eq!(t[8].to_string(), "2026-12-14T00:00:00Z");
+    // 1h30m = 90m: 06:00, 07:30, 09:00 (09:30 is not reached by a whole step).
+    for step in ["1h30m", "90m"] {
+        let t = sweeps::parse_times(&format!("2026-12-13T06:00Z:2026-12-13T09:30Z:{step}"), "--times").unwrap();
+        let got: Vec<String> = t.iter().map(|x| x.to_string()).collect();
+        assert_eq!(got, ["2026-12-13T06:00:00Z", "2026-12-13T07:30:00Z", "2026-12-13T09:00:00Z"]);
+    }
+    // Zone offsets and seconds inside a range: 01:00+01:00 is 00:00Z.
+    let t = sweeps::parse_times("2026-12-13T01:00:00+01:00:2026-12-13T00:30Z:30m", "--times").unwrap();
+    assert_eq!(t.len(), 2);
+    assert_eq!(t[1].unix_seconds() - t[0].unix_seconds(), 1800.0);
+    // The comma list keeps working.
+    let t = sweeps::parse_times("2019-08-08T16:00Z, 2019-08-08T22:00Z", "--times").unwrap();
+    assert_eq!(t[1].unix_seconds() - secs("2019-08-08T16:00Z"), 6.0 * 3600.0);
+    for (bad, says) in [
+        ("2026-12-14T00:00Z:2026-12-13T00:00Z:3h", "before START"),
+        ("2026-12-13T00:00Z:2026-12-14T00:00Z:0h", "longer than 0"),
+        ("2026-12-13T00:00Z:2026-12-14T00:00Z:3", "no unit"),
+        ("2026-12-13T00:00Z:2026-12-14T00:00Z:1m", "at most 500"),
+        ("2026-12-13T00:00Z:tomorrow T:3h", "RFC 3339"),
+        ("2026-12-13T25:00Z", "out of range"),
+    ] {
+        let e = sweeps::parse_times(bad, "--times").unwrap_err().to_string();
+        assert!(e.contains("--times") && e.contains(says), "{bad}: {e}");
+    }
+}
+
+#[test]
+fn tables_carry_the_landing_point_and_time() {
+    let sc = Scenario::embedded_default();
+    let (t, _) = sweeps::helium(&sc, &[676.0], &Strategy::None {}, &zpb::progress::Quiet).unwrap();
+    let i = |name: &str| t.columns.iter().position(|c| c.0 == name).unwrap();
+    let row = &t.rows[0];
+    let Cell::Text(landing) = &row[i("landing_utc")] else { panic!("no landing time") };
+    // Landing UTC = launch (2019-08-08T16:00:00Z, paper Table 1) + the flight time of the same row.
+    let secs = |t: &str| zpb::environment::time::UtcInstant::parse(t).unwrap().unix_seconds();
+    let hours = col(&t, "flight_time_h")[0];
+    assert!((secs(landing) - secs("2019-08-08T16:00:00Z") - hours * 3600.0).abs() < 0.01 * 3600.0);
+    // The landing point lies range_km from the launch (haversine on a 6371 km sphere agrees with
+    // the WGS-84 geodesic to 0.5 %).
+    let (la, lo) = (col(&t, "landing_lat_deg")[0].to_radians(), col(&t, "landing_lon_deg")[0].to_radians());
+    let (la0, lo0) = (39f64.to_radians(), 105f64.to_radians());
+    let h = ((la - la0) / 2.0).sin().powi(2) + la.cos() * la0.cos() * ((lo - lo0) / 2.0).sin().powi(2);
+    let d_km = 2.0 * 6371.0 * h.sqrt().asin();
+    assert!((d_km / col(&t, "range_km")[0] - 1.0).abs() < 0.005, "{d_km}");
+    assert_eq!(t.landings.len(), 1);
+    assert_eq!(t.landings[0].label, "helium 676 kg");
+}
+
+#[test]
+fn launch_window_at_the_missions_own_launch_is_its_plan() {
+    // Two launch times keep the test short. The first is Mission A's own launch: its row must be
+    // what `zpb plan` gives for the mission as written (an independent path through the planner).
+    let m = zpb::config::mission::Mission::from_path("strategies/mission-a.json").unwrap();
+    let own = zpb::planner::optimize::plan(&m, &zpb::progress::Quiet).unwrap();
+    let times = sweeps::parse_times("2019-08-08T16:00Z:2019-08-08T22:00Z:6h", "--times").unwrap();
+    let t = sweeps::launch_window(&m, &times, &zpb::progress::Quiet).unwrap();
+    assert_eq!(t.rows.len(), 2);
+    assert_eq!(t.rows[0][1], Cell::Text(if own.feasible { "yes" } else { "no" }.into()));
+    assert_eq!(col(&t, "landing_lat_deg")[0], own.summary.landing_lat_deg.unwrap());
+    assert_eq!(col(&t, "range_km")[0], own.summary.range_km);
+    assert_eq!(t.landings[1].label, "launch 2019-08-08T22:00:00Z");
+    assert!(t.landings[1].landing_utc.is_some());
 }

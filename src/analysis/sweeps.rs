@@ -1,15 +1,22 @@
 //! Briefing tables: ballast rate by drop altitude and float time, and the paper's launch-time and
-//! helium-mass studies (§4.2.1–4.2.2). Cases run in parallel (rayon) and in order.
+//! helium-mass studies (§4.2.1–4.2.2), and the launch window of a mission (re-planned per launch
+//! time). Cases run in parallel (rayon) and in order.
 
+use crate::config::mission::Mission;
 use crate::config::scenario::Scenario;
 use crate::control::strategy::Strategy;
-use crate::environment::time::UtcInstant;
+use crate::environment::time::{parse_duration_s, UtcInstant};
 use crate::error::ZpbError;
 use crate::paper;
 use crate::planner::ballast_rate::softest_rate;
-use crate::progress::{Counter, Observer};
+use crate::planner::optimize;
+use crate::progress::{Counter, Observer, Quiet};
 use crate::sim::flight::Flight;
+use crate::sim::summary::Summary;
 use rayon::prelude::*;
+
+/// The most cases one sweep may hold (a typo in a range step should not start hours of work).
+pub const MAX_SWEEP_CASES: usize = 500;
 
 /// A table: named columns (units in the names), one value per cell (`None` = not applicable).
 #[derive(Debug, Clone, PartialEq)]
@@ -18,6 +25,41 @@ pub struct Table {
     pub columns: Vec<(&'static str, usize)>,
     pub rows: Vec<Vec<Cell>>,
     pub notes: Vec<String>,
+    /// Each case's landing point (in row order), for the sweep's map of landings.
+    pub landings: Vec<SweepLanding>,
+}
+
+/// Where one case of a sweep came down.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SweepLanding {
+    /// The case in words: launch time, helium mass, float time and drop altitude…
+    pub label: String,
+    /// Touchdown (none unless the flight landed, or was cut down and its payload landed).
+    pub lat_deg: Option<f64>,
+    pub lon_deg: Option<f64>,
+    pub landing_utc: Option<String>,
+    pub landing_speed_m_s: Option<f64>,
+    pub outcome: String,
+}
+
+impl SweepLanding {
+    fn of(label: String, s: &Summary) -> Self {
+        Self {
+            label,
+            lat_deg: s.landing_lat_deg,
+            lon_deg: s.landing_lon_deg,
+            landing_utc: s.landing_utc.clone(),
+            landing_speed_m_s: s.landing_speed_m_s,
+            outcome: s.outcome.as_str().into(),
+        }
+    }
+}
+
+/// The landing columns every table carries (UTC, latitude, longitude; empty unless landed).
+const LANDING_COLUMNS: [(&str, usize); 3] = [("landing_utc", 0), ("landing_lat_deg", 4), ("landing_lon_deg", 4)];
+
+fn landing_cells(s: &Summary) -> [Cell; 3] {
+    [s.landing_utc.clone().map_or(Cell::Empty, Cell::Text), opt(s.landing_lat_deg), opt(s.landing_lon_deg)]
 }
 
 /// A table cell.
@@ -46,16 +88,17 @@ pub fn ballast(
     let cases: Vec<(f64, f64)> =
         float_mins.iter().flat_map(|&f| drop_altitudes_m.iter().map(move |&z| (f, z))).collect();
     let p = Counter::new(progress, "ballast table cases", Some(cases.len()), 1);
-    let rows: Vec<Vec<Cell>> = cases
+    let rows: Vec<(Vec<Cell>, SweepLanding)> = cases
         .par_iter()
         .map(|&(fm, z)| {
             let r = softest_rate(scenario, z, fm * 60.0);
             p.tick(String::new);
             let paper = paper::table2_row(fm, z).map(|row| row.rate_kg_s);
+            let label = format!("float {fm:.0} min, drop at {z:.0} m");
             match r {
                 Ok(a) => {
-                    let max_distance = crate::fly(scenario, &a.strategy).map(|(_, s)| s.max_distance_km)?;
-                    Ok(vec![
+                    let (_, s) = crate::fly(scenario, &a.strategy)?;
+                    let mut row = vec![
                         num(fm),
                         num(z),
                         num(a.rate_kg_s),
@@ -63,32 +106,49 @@ pub fn ballast(
                         num(a.ballast_used_kg),
                         opt(a.landing_speed_m_s),
                         num(a.range_km),
-                        num(max_distance),
+                        num(s.max_distance_km),
                         num(a.flight_time_s / 3600.0),
-                        Cell::Text(a.outcome.as_str().into()),
-                    ])
+                    ];
+                    row.extend(landing_cells(&s));
+                    row.push(Cell::Text(a.outcome.as_str().into()));
+                    Ok((row, SweepLanding::of(format!("{label}, {:.3} kg/s", a.rate_kg_s), &s)))
                 }
-                Err(ZpbError::Invalid { rule, .. }) => Ok(vec![
-                    num(fm),
-                    num(z),
-                    Cell::Empty,
-                    opt(paper),
-                    Cell::Empty,
-                    Cell::Empty,
-                    Cell::Empty,
-                    Cell::Empty,
-                    Cell::Empty,
-                    Cell::Text(format!("no drop: {rule}")),
-                ]),
+                Err(ZpbError::Invalid { rule, .. }) => Ok((
+                    vec![
+                        num(fm),
+                        num(z),
+                        Cell::Empty,
+                        opt(paper),
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Empty,
+                        Cell::Text(format!("no drop: {rule}")),
+                    ],
+                    SweepLanding {
+                        label,
+                        lat_deg: None,
+                        lon_deg: None,
+                        landing_utc: None,
+                        landing_speed_m_s: None,
+                        outcome: "no drop".into(),
+                    },
+                )),
                 Err(e) => Err(e),
             }
         })
         .collect::<Result<_, ZpbError>>()?;
+    let (rows, landings) = rows.into_iter().unzip();
     Ok(Table {
         title: format!("Ballast rate for the paper's strategy — {}", scenario.file.name),
-        columns: vec![("float_min", 0), ("drop_altitude_m", 0), ("rate_kg_s", 4), ("paper_rate_kg_s", 3), ("ballast_used_kg", 1), ("landing_speed_m_s", 3), ("range_km", 2), ("max_distance_km", 2), ("flight_time_h", 2), ("outcome", 0)],
+        columns: vec![("float_min", 0), ("drop_altitude_m", 0), ("rate_kg_s", 4), ("paper_rate_kg_s", 3), ("ballast_used_kg", 1), ("landing_speed_m_s", 3), ("range_km", 2), ("max_distance_km", 2), ("flight_time_h", 2), LANDING_COLUMNS[0], LANDING_COLUMNS[1], LANDING_COLUMNS[2], ("outcome", 0)],
         rows,
         notes: vec!["Rate: the softest-landing rate (largest rate that does not make the balloon climb back after the drop starts). Paper rate: Tang et al. 2022, Table 2, where the case is one of its missions.".into()],
+        landings,
     })
 }
 
@@ -99,9 +159,14 @@ pub struct SweepCase {
     pub flight: Flight,
 }
 
-fn flight_row(lead: Cell, scenario: &Scenario, strategy: &Strategy) -> Result<(Vec<Cell>, Flight), ZpbError> {
+fn flight_row(
+    lead: Cell,
+    label: &str,
+    scenario: &Scenario,
+    strategy: &Strategy,
+) -> Result<(Vec<Cell>, Flight, SweepLanding), ZpbError> {
     let (flight, s) = crate::fly(scenario, strategy)?;
-    let row = vec![
+    let mut row = vec![
         lead,
         num(s.helium_vented_kg),
         num(s.helium_final_kg),
@@ -112,12 +177,13 @@ fn flight_row(lead: Cell, scenario: &Scenario, strategy: &Strategy) -> Result<(V
         num(s.range_km),
         num(s.azimuth_deg),
         opt(s.landing_speed_m_s),
-        Cell::Text(s.outcome.as_str().into()),
     ];
-    Ok((row, flight))
+    row.extend(landing_cells(&s));
+    row.push(Cell::Text(s.outcome.as_str().into()));
+    Ok((row, flight, SweepLanding::of(label.to_string(), &s)))
 }
 
-const FLIGHT_COLUMNS: [(&str, usize); 10] = [
+const FLIGHT_COLUMNS: [(&str, usize); 13] = [
     ("helium_vented_kg", 1),
     ("helium_final_kg", 1),
     ("max_ascent_speed_m_s", 3),
@@ -127,36 +193,110 @@ const FLIGHT_COLUMNS: [(&str, usize); 10] = [
     ("range_km", 1),
     ("azimuth_deg", 1),
     ("landing_speed_m_s", 3),
+    LANDING_COLUMNS[0],
+    LANDING_COLUMNS[1],
+    LANDING_COLUMNS[2],
     ("outcome", 0),
 ];
 
 /// The launch-time study: one flight per launch time.
 pub fn launch_time(
     scenario: &Scenario,
-    times_utc: &[String],
+    times_utc: &[UtcInstant],
     strategy: &Strategy,
     progress: &dyn Observer,
 ) -> Result<(Table, Vec<SweepCase>), ZpbError> {
     let p = Counter::new(progress, "launch-time table cases", Some(times_utc.len()), 1);
     let rows = times_utc
         .par_iter()
-        .map(|t| {
-            let parsed = UtcInstant::parse(t).map_err(|e| ZpbError::Invalid {
-                path: "--times".into(),
-                field: "time".into(),
-                value: t.clone(),
-                rule: e.reason,
-            })?;
-            let sc = scenario.derive(&format!("launch at {parsed}"), |f| f.launch.time_utc = parsed.to_string())?;
-            let (row, flight) = flight_row(Cell::Text(parsed.to_string()), &sc, strategy)?;
+        .map(|&t| {
+            let sc = launched_at(scenario, t)?;
+            let label = format!("launch {t}");
+            let (row, flight, landing) = flight_row(Cell::Text(t.to_string()), &label, &sc, strategy)?;
             p.tick(String::new);
-            Ok((row, SweepCase { label: format!("launch {parsed}"), scenario: sc, flight }))
+            Ok((row, landing, SweepCase { label, scenario: sc, flight }))
         })
         .collect::<Result<Vec<_>, ZpbError>>()?;
     let mut columns = vec![("launch_utc", 0)];
     columns.extend(FLIGHT_COLUMNS);
-    let (rows, cases) = rows.into_iter().unzip();
-    Ok((Table { title: format!("Launch time — {}", scenario.file.name), columns, rows, notes: vec![] }, cases))
+    let (rows, landings, cases) = unzip3(rows);
+    let title = format!("Launch time — {}", scenario.file.name);
+    Ok((Table { title, columns, rows, notes: vec![], landings }, cases))
+}
+
+/// The scenario launched at `t` instead.
+fn launched_at(scenario: &Scenario, t: UtcInstant) -> Result<Scenario, ZpbError> {
+    scenario.derive(&format!("launch at {t}"), |f| f.launch.time_utc = t.to_string())
+}
+
+fn unzip3<A, B, C>(v: Vec<(A, B, C)>) -> (Vec<A>, Vec<B>, Vec<C>) {
+    let (mut a, mut b, mut c) = (Vec::with_capacity(v.len()), Vec::with_capacity(v.len()), Vec::with_capacity(v.len()));
+    for (x, y, z) in v {
+        a.push(x);
+        b.push(y);
+        c.push(z);
+    }
+    (a, b, c)
+}
+
+/// The launch window of a mission: for each launch time the mission is planned afresh (its
+/// `decisions`, open loop, as `zpb plan` does; a `robust` block is not re-planned), as a crew
+/// would before a launch at that hour, since the float time, the sun and the weather the descent
+/// meets all change with it. Per launch time: feasible or not (and the missed requirements), range,
+/// landing point, UTC and speed, ballast used, flight time. The launch times are planned in
+/// parallel (each plan is deterministic, so the table is the same with one thread and many).
+pub fn launch_window(mission: &Mission, times_utc: &[UtcInstant], progress: &dyn Observer) -> Result<Table, ZpbError> {
+    let p = Counter::new(progress, "launch-window plans", Some(times_utc.len()), 1);
+    let rows = times_utc
+        .par_iter()
+        .map(|&t| {
+            let m = Mission { scenario: launched_at(&mission.scenario, t)?, ..mission.clone() };
+            let plan = optimize::plan(&m, &Quiet)?;
+            p.tick(String::new);
+            let s = &plan.summary;
+            let mut row = vec![
+                Cell::Text(t.to_string()),
+                Cell::Text(if plan.feasible { "yes" } else { "no" }.into()),
+                num(s.range_km),
+                opt(s.landing_speed_m_s),
+            ];
+            row.extend(landing_cells(s));
+            row.extend([
+                num(s.ballast_dropped_kg),
+                num(s.flight_time_s / 3600.0),
+                Cell::Text(s.outcome.as_str().into()),
+                Cell::Text(plan.binding.join("; ")),
+            ]);
+            Ok((row, SweepLanding::of(format!("launch {t}"), s)))
+        })
+        .collect::<Result<Vec<_>, ZpbError>>()?;
+    let (rows, landings) = rows.into_iter().unzip();
+    let mut notes = vec![format!(
+        "Each launch time is planned afresh (`zpb plan` of {} with the launch moved; open loop). feasible: every requirement met; missed: the requirements the best plan misses, worst first.",
+        mission.path
+    )];
+    if mission.file.robust.is_some() {
+        notes.push("The mission's robust block is not re-planned here: these are its open-loop plans.".into());
+    }
+    Ok(Table {
+        title: format!("Launch window — {}", mission.file.name),
+        columns: vec![
+            ("launch_utc", 0),
+            ("feasible", 0),
+            ("range_km", 1),
+            ("landing_speed_m_s", 2),
+            LANDING_COLUMNS[0],
+            LANDING_COLUMNS[1],
+            LANDING_COLUMNS[2],
+            ("ballast_used_kg", 1),
+            ("flight_time_h", 2),
+            ("outcome", 0),
+            ("missed", 0),
+        ],
+        rows,
+        notes,
+        landings,
+    })
 }
 
 /// The helium-mass study: one flight per initial helium mass (the table and each case's flight).
@@ -171,15 +311,17 @@ pub fn helium(
         .par_iter()
         .map(|&m| {
             let sc = scenario.with_helium_mass(m)?;
-            let (row, flight) = flight_row(num(m), &sc, strategy)?;
+            let label = format!("helium {m:.0} kg");
+            let (row, flight, landing) = flight_row(num(m), &label, &sc, strategy)?;
             p.tick(String::new);
-            Ok((row, SweepCase { label: format!("helium {m:.0} kg"), scenario: sc, flight }))
+            Ok((row, landing, SweepCase { label, scenario: sc, flight }))
         })
         .collect::<Result<Vec<_>, ZpbError>>()?;
     let mut columns = vec![("helium_initial_kg", 1)];
     columns.extend(FLIGHT_COLUMNS);
-    let (rows, cases) = rows.into_iter().unzip();
-    Ok((Table { title: format!("Initial helium mass — {}", scenario.file.name), columns, rows, notes: vec![] }, cases))
+    let (rows, landings, cases) = unzip3(rows);
+    let title = format!("Initial helium mass — {}", scenario.file.name);
+    Ok((Table { title, columns, rows, notes: vec![], landings }, cases))
 }
 
 /// Parses `a:b:step` (inclusive) or `a,b,c` into numbers; `what` names the option in errors.
@@ -208,8 +350,49 @@ pub fn parse_values(text: &str, what: &str) -> Result<Vec<f64>, ZpbError> {
     } else {
         nums
     };
-    if values.is_empty() || values.len() > 500 {
-        return Err(bad("give 1 to 500 values"));
+    if values.is_empty() || values.len() > MAX_SWEEP_CASES {
+        return Err(bad(&format!("give 1 to {MAX_SWEEP_CASES} values")));
     }
     Ok(values)
+}
+
+/// Parses launch times: a list `T1,T2,…` or a range `START:END:STEP` (inclusive of END when the
+/// steps reach it), with RFC 3339 times (`2026-12-13T00:00Z`) and a step like `3h`, `30m`, `90m` or
+/// `1h30m`; `what` names the option in errors. At most [`MAX_SWEEP_CASES`] times.
+pub fn parse_times(text: &str, what: &str) -> Result<Vec<UtcInstant>, ZpbError> {
+    let bad =
+        |rule: String| ZpbError::Invalid { path: "command line".into(), field: what.into(), value: text.into(), rule };
+    let time = |t: &str| UtcInstant::parse(t).map_err(|e| bad(format!("`{}`: {}", t.trim(), e.reason)));
+    // Two dates (two `T`s) without a comma: a range.
+    let is_range = !text.contains(',') && text.matches(['T', 't']).count() >= 2;
+    let times = if is_range {
+        let form = "a range is START:END:STEP, e.g. 2026-12-13T00:00Z:2026-12-14T00:00Z:3h";
+        let (span, step) = text.rsplit_once(':').ok_or_else(|| bad(form.into()))?;
+        let step_s = parse_duration_s(step).map_err(|e| bad(format!("step `{}`: {e} ({form})", step.trim())))?;
+        // START and END are split at the one `:` where both sides are timestamps.
+        let (start, end) = span
+            .match_indices(':')
+            .find_map(|(i, _)| Some((UtcInstant::parse(&span[..i]).ok()?, UtcInstant::parse(&span[i + 1..]).ok()?)))
+            .ok_or_else(|| bad(format!("START and END must be RFC 3339 times ({form})")))?;
+        if step_s <= 0.0 {
+            return Err(bad("the step must be longer than 0 s".into()));
+        }
+        let span_s = end.unix_seconds() - start.unix_seconds();
+        if span_s < 0.0 {
+            return Err(bad(format!("END ({end}) is before START ({start})")));
+        }
+        let n = (span_s / step_s + 1e-9).floor() + 1.0;
+        if n > MAX_SWEEP_CASES as f64 {
+            return Err(bad(format!(
+                "{n:.0} launch times; at most {MAX_SWEEP_CASES}: use a longer step or a shorter range"
+            )));
+        }
+        (0..n as usize).map(|k| start.plus_seconds(k as f64 * step_s)).collect()
+    } else {
+        text.split(',').map(str::trim).filter(|t| !t.is_empty()).map(time).collect::<Result<Vec<_>, _>>()?
+    };
+    if times.is_empty() || times.len() > MAX_SWEEP_CASES {
+        return Err(bad(format!("give 1 to {MAX_SWEEP_CASES} launch times")));
+    }
+    Ok(times)
 }

@@ -7,7 +7,8 @@ use std::process::ExitCode;
 use zpb::analysis::{bench, montecarlo, robust, sweeps, weather};
 use zpb::config::mission::Mission;
 use zpb::output::files::{
-    write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan, OutDir,
+    write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan,
+    write_sweep_landings, OutDir,
 };
 use zpb::output::progress::wanted;
 use zpb::output::{text, Series};
@@ -179,6 +180,18 @@ enum TableKind {
         #[command(flatten)]
         common: TableOptions,
     },
+    /// Per launch time, the mission planned afresh: feasible or not, range, landing point, UTC and speed.
+    LaunchWindow {
+        mission: PathBuf,
+        #[arg(long)]
+        times: Option<String>,
+        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
+        format: TableFormat,
+        #[arg(long)]
+        quiet: bool,
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+    },
 }
 
 /// Options every table takes.
@@ -252,8 +265,10 @@ fn print_notes(s: &Scenario) {
 fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, out: Option<PathBuf>) -> Result<String> {
     let mut shown = String::new();
     let scenario = load_scenario(&scenario)?;
+    let strategy_path = strategy.as_ref().map(|p| p.to_string_lossy().to_string());
     let strategy = load_strategy_for(&strategy, &scenario)?;
-    let (flight, summary) = zpb::fly(&scenario, &strategy)?;
+    let (flight, mut summary) = zpb::fly(&scenario, &strategy)?;
+    summary.inputs = Some(scenario.inputs_echo(&strategy, strategy_path.as_deref()));
     for w in &flight.warnings {
         eprintln!("warning: {w}");
     }
@@ -283,7 +298,8 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
     if mission.file.robust.is_some() {
         return robust_plan(&mission, json, out, quiet);
     }
-    let result = optimize::plan(&mission, wanted(quiet))?;
+    let mut result = optimize::plan(&mission, wanted(quiet))?;
+    result.summary.inputs = Some(mission_inputs(&mission, &result.strategy, None));
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
@@ -305,8 +321,16 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
     Ok(shown)
 }
 
+/// The inputs echo of a flight of a mission's scenario.
+fn mission_inputs(mission: &Mission, strategy: &Strategy, strategy_path: Option<&str>) -> zpb::sim::summary::Inputs {
+    let mut i = mission.scenario.inputs_echo(strategy, strategy_path);
+    i.mission_path = Some(mission.path.clone());
+    i
+}
+
 fn robust_plan(mission: &Mission, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
-    let result = robust::plan(mission, wanted(quiet))?;
+    let mut result = robust::plan(mission, wanted(quiet))?;
+    result.plan.summary.inputs = Some(mission_inputs(mission, &result.plan.strategy, None));
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
@@ -394,7 +418,7 @@ fn montecarlo(a: MonteCarloArgs) -> Result<String> {
     )?;
     let d = mission.dispersions();
     if let Some(k) = a.replay {
-        return replay(&mission, &strategy, &d, a.seed, k, a.json, a.out.as_deref());
+        return replay(&mission, &strategy, &d, &a, k);
     }
     let r = montecarlo::run(&mission, &strategy, &d, a.runs, a.seed, wanted(a.quiet))?;
     if let Some(target) = &a.out {
@@ -418,15 +442,16 @@ fn replay(
     mission: &Mission,
     strategy: &Strategy,
     d: &zpb::config::dispersions::Dispersions,
-    seed: u64,
+    a: &MonteCarloArgs,
     k: u64,
-    json: bool,
-    out: Option<&std::path::Path>,
 ) -> Result<String> {
+    let (seed, json, out) = (a.seed, a.json, a.out.as_deref());
+    let inputs = mission_inputs(mission, strategy, a.strategy.as_ref().map(|p| p.to_string_lossy()).as_deref());
     let mut shown = String::new();
     let p = montecarlo::run_inputs(&mission.scenario, strategy, d, seed, k);
     let (sc, st) = (p.scenario, p.strategy);
-    let (flight, summary) = zpb::fly(&sc, &st)?;
+    let (flight, mut summary) = zpb::fly(&sc, &st)?;
+    summary.inputs = Some(inputs);
     if let Some(target) = out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
@@ -450,7 +475,8 @@ fn replay(
 }
 
 fn table(kind: TableKind) -> Result<String> {
-    let (table, cases, common) = match kind {
+    let ballast_chart = matches!(kind, TableKind::Ballast { .. });
+    let (table, cases, common, launch_deg) = match kind {
         TableKind::Ballast { drop_altitudes, float_min, common } => {
             let z = sweeps::parse_values(&drop_altitudes, "--drop-altitudes")?;
             let f = sweeps::parse_values(&float_min, "--float-min")?;
@@ -458,19 +484,32 @@ fn table(kind: TableKind) -> Result<String> {
                 anyhow::bail!("--drop-altitudes and --float-min must be >= 0 (got {bad})");
             }
             let sc = load_scenario(&common.scenario)?;
-            (sweeps::ballast(&sc, &z, &f, wanted(common.quiet))?, Vec::new(), common)
+            (sweeps::ballast(&sc, &z, &f, wanted(common.quiet))?, Vec::new(), common, sc.launch_deg())
         }
         TableKind::LaunchTime { times, strategy, common } => {
-            let times: Vec<String> = times.split(',').map(|t| t.trim().to_string()).filter(|t| !t.is_empty()).collect();
+            let times = sweeps::parse_times(&times, "--times")?;
             let sc = load_scenario(&common.scenario)?;
             let (t, c) = sweeps::launch_time(&sc, &times, &load_strategy_for(&strategy, &sc)?, wanted(common.quiet))?;
-            (t, c, common)
+            (t, c, common, sc.launch_deg())
         }
         TableKind::Helium { masses, strategy, common } => {
             let m = sweeps::parse_values(&masses, "--masses")?;
             let sc = load_scenario(&common.scenario)?;
             let (t, c) = sweeps::helium(&sc, &m, &load_strategy_for(&strategy, &sc)?, wanted(common.quiet))?;
-            (t, c, common)
+            (t, c, common, sc.launch_deg())
+        }
+        TableKind::LaunchWindow { mission, times, format, quiet, out } => {
+            let mission = load_mission(&mission)?;
+            let times = match times {
+                Some(t) => sweeps::parse_times(&t, "--times")?,
+                None => {
+                    let t0 = mission.scenario.setup.environment.launch_time;
+                    (0..8).map(|k| t0.plus_seconds(k as f64 * 3.0 * 3600.0)).collect()
+                }
+            };
+            let t = sweeps::launch_window(&mission, &times, wanted(quiet))?;
+            let common = TableOptions { scenario: None, format, quiet, out };
+            (t, Vec::new(), common, mission.scenario.launch_deg())
         }
     };
     if let Some(target) = &common.out {
@@ -478,9 +517,10 @@ fn table(kind: TableKind) -> Result<String> {
         let dir = staged.path();
         write_file(dir, "table.md", &table.markdown())?;
         write_file(dir, "table.csv", &table.csv())?;
-        if cases.is_empty() {
+        write_sweep_landings(dir, &table, launch_deg)?;
+        if ballast_chart {
             write_file(dir, "ballast_rate.svg", &zpb::output::plots::ballast_chart(&table)?)?;
-        } else {
+        } else if !cases.is_empty() {
             let series: Vec<Series> = cases
                 .iter()
                 .map(|c| Series { label: c.label.clone(), scenario: &c.scenario, flight: &c.flight })

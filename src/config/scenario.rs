@@ -8,6 +8,7 @@ use crate::balloon::system::{BalloonParameters, BalloonSystem};
 use crate::config::scenario_file::{AtmosphereFile, ScenarioFile, WindFile};
 use crate::config::validate::{read_file, read_json, Interval, Validator};
 use crate::config::weather_source::{load_sounding, GfsCache};
+use crate::control::strategy::Strategy;
 use crate::environment::atmosphere::Ussa1976;
 use crate::environment::earth::{self, normalize_lon_deg, MAX_LATITUDE_DEG};
 use crate::environment::sun::SunEphemeris;
@@ -20,6 +21,7 @@ use crate::error::ZpbError;
 use crate::sim::model::fullness;
 use crate::sim::setup::{FlightSetup, TermScales};
 use crate::sim::state::FlightState;
+use crate::sim::summary::Inputs;
 use std::path::{Path, PathBuf};
 
 /// The paper's Table 1 scenario, built into the binary.
@@ -123,6 +125,48 @@ impl Scenario {
         let mut f = self.file.clone();
         change(&mut f);
         Self::from_file_in(&format!("{} ({what})", self.path), f, &self.base_dir)
+    }
+
+    /// The echo of the inputs for a summary: this scenario, the strategy flown (and its file, if
+    /// any) and the weather source with the files it reads (as found from the working folder).
+    pub fn inputs_echo(&self, strategy: &Strategy, strategy_path: Option<&str>) -> Inputs {
+        let f = &self.file;
+        let at = |p: &str| self.base_dir.join(p).display().to_string();
+        let mut weather_files: Vec<String> = Vec::new();
+        let atmosphere = match &f.atmosphere {
+            AtmosphereFile::Ussa1976 { .. } => "ussa1976",
+            AtmosphereFile::Sounding(s) => {
+                weather_files.push(at(&s.path));
+                "sounding"
+            }
+            AtmosphereFile::Gfs(g) => {
+                weather_files.extend(g.paths.iter().map(|p| at(p)));
+                "gfs"
+            }
+        };
+        let wind = match &f.wind {
+            WindFile::PaperFit {} => "paper_fit",
+            WindFile::Table { .. } => "table",
+            WindFile::Sounding(s) => {
+                weather_files.push(at(&s.path));
+                "sounding"
+            }
+            WindFile::Gfs(g) => {
+                weather_files.extend(g.paths.iter().map(|p| at(p)));
+                "gfs"
+            }
+        };
+        weather_files.dedup();
+        Inputs {
+            scenario_name: f.name.clone(),
+            scenario_path: self.path.clone(),
+            mission_path: None,
+            strategy_kind: strategy.kind_name().to_string(),
+            strategy_path: strategy_path.map(str::to_string),
+            atmosphere: atmosphere.to_string(),
+            wind: wind.to_string(),
+            weather_files,
+        }
     }
 
     /// The scenario file with every file it names (soundings, GRIB2) as an absolute path, so that a

@@ -66,6 +66,16 @@ pub enum Strategy {
 }
 
 impl Strategy {
+    /// The strategy's `kind` as written in its file.
+    pub fn kind_name(&self) -> &'static str {
+        match self {
+            Strategy::None {} => "none",
+            Strategy::Paper { .. } => "paper",
+            Strategy::Timed { .. } => "timed",
+            Strategy::ClosedLoop(_) => "closed_loop",
+        }
+    }
+
     /// The same strategy with every ballast rate multiplied by `factor` (a ballast-rate error).
     pub fn with_ballast_scaled(&self, factor: f64) -> Strategy {
         match self.clone() {

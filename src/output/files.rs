@@ -2,6 +2,7 @@
 //! plans, Monte Carlo reports, and the pictures and maps beside them. Every file is written atomically.
 
 use crate::analysis::montecarlo::{ClusterKind, Report};
+use crate::analysis::sweeps::Table;
 use crate::config::mission::Mission;
 use crate::config::scenario::Scenario;
 use crate::environment::airspace::Airspace;
@@ -15,8 +16,9 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// Column names of `trajectory.csv`, with units.
-pub const TRAJECTORY_COLUMNS: [&str; 18] = [
+pub const TRAJECTORY_COLUMNS: [&str; 19] = [
     "time_s",
+    "time_utc",
     "altitude_m",
     "vertical_speed_m_s",
     "latitude_deg",
@@ -46,6 +48,8 @@ pub fn trajectory_csv(scenario: &Scenario, flight: &Flight) -> String {
         .iter()
         .map(|s| (s.t_s, s.state, Some(s.modes)))
         .chain(last.filter(|(t, _, _)| flight.samples.last().is_none_or(|s| *t > s.t_s)));
+    let launch = scenario.setup.environment.launch_time;
+    let decimals = utc_decimals(flight);
     for (t, s, modes) in rows {
         let Some(modes) = modes else { continue };
         let ev = evaluate(&scenario.setup, t, &s, &modes);
@@ -53,14 +57,23 @@ pub fn trajectory_csv(scenario: &Scenario, flight: &Flight) -> String {
         let _ =
             writeln!(
             out,
-            "{:.1},{:.2},{:.4},{:.6},{:.6},{:.3},{:.3},{:.3},{:.4},{:.3},{:.1},{:.6},{:.6},{:.4},{:.4},{:.3},{:.4},{}",
-            t, s.altitude_m, s.vertical_speed_m_s, s.latitude_deg(), s.longitude_deg(),
+            "{:.1},{},{:.2},{:.4},{:.6},{:.6},{:.3},{:.3},{:.3},{:.4},{:.3},{:.1},{:.6},{:.6},{:.4},{:.4},{:.3},{:.4},{}",
+            t, launch.plus_seconds(t).format(decimals), s.altitude_m, s.vertical_speed_m_s, s.latitude_deg(), s.longitude_deg(),
             s.film_temperature_k, s.gas_temperature_k, d.ambient.air.temperature_k, s.helium_mass_kg, s.ballast_mass_kg,
             d.gas.volume_m3, d.duct_flow_kg_s, d.valve_flow_kg_s, d.ballast_flow_kg_s, s.helium_valved_kg,
             d.ambient.radiative.solar_elevation_rad.to_degrees(), d.drag_coefficient, u8::from(modes.valve_open)
         );
     }
     out
+}
+
+/// Decimals of the second for the `time_utc` column: whole seconds unless the samples are less than
+/// a second apart (then enough decimals to tell them apart, at most 3).
+fn utc_decimals(flight: &Flight) -> usize {
+    match flight.samples.as_slice() {
+        [a, b, ..] if b.t_s - a.t_s < 1.0 => (-(b.t_s - a.t_s).log10()).ceil().clamp(1.0, 3.0) as usize,
+        _ => 0,
+    }
 }
 
 /// `v` rounded to `digits` decimals.
@@ -111,15 +124,17 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
     write_file(dir, "montecarlo.json", &pretty(r))?;
     // The variant column only when the runs drew model variants (the file is unchanged otherwise).
     let with_variant = !r.by_variant.is_empty();
-    let mut csv = String::from("run,outcome,landing_lat_deg,landing_lon_deg,landing_speed_m_s,flight_time_s,ballast_left_kg,airspace_clearance_km,feasible");
+    let mut csv = String::from("run,outcome,launch_utc,landing_utc,landing_lat_deg,landing_lon_deg,landing_speed_m_s,flight_time_s,ballast_left_kg,airspace_clearance_km,feasible");
     csv.push_str(if with_variant { ",variant\n" } else { "\n" });
     let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
     for x in &r.results {
         let _ = write!(
             csv,
-            "{},{},{},{},{},{:.1},{:.3},{:.3},{}",
+            "{},{},{},{},{},{},{},{:.1},{:.3},{:.3},{}",
             x.run,
             x.outcome.as_str(),
+            x.launch_utc,
+            x.landing_utc.as_deref().unwrap_or(""),
             o(x.landing_lat_deg),
             o(x.landing_lon_deg),
             o(x.landing_speed_m_s),
@@ -138,7 +153,7 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
         .results
         .iter()
         .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
-        .map(|(x, la, lo)| serde_json::json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1)}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
+        .map(|(x, la, lo)| serde_json::json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "launch_utc": x.launch_utc, "landing_utc": x.landing_utc, "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1)}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
         .collect();
     if let Some(f) = &r.footprint {
         features.push(serde_json::json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": f.radius95_km}, "geometry": {"type": "Point", "coordinates": [round(f.mean_lon_deg, 6), round(f.mean_lat_deg, 6)]}}));
@@ -148,6 +163,14 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
         "landings.geojson",
         &pretty(&serde_json::json!({"type": "FeatureCollection", "features": features})),
     )
+}
+
+/// Writes a sweep's landing points (`landings.kml`, `landings.geojson`) into `dir`, with the launch
+/// point at `launch_deg` (latitude, longitude).
+pub fn write_sweep_landings(dir: &Path, table: &Table, launch_deg: (f64, f64)) -> Result<Vec<PathBuf>, ZpbError> {
+    write_file(dir, "landings.kml", &maps::sweep_landings_kml(&table.title, launch_deg, &table.landings))?;
+    write_file(dir, "landings.geojson", &maps::sweep_landings_geojson(launch_deg, &table.landings))?;
+    Ok(vec![dir.join("landings.kml"), dir.join("landings.geojson")])
 }
 
 /// Writes the flight plots and `trajectory.kml` for `series` into `dir`.

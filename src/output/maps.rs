@@ -1,6 +1,7 @@
 //! Maps: KML for Google Earth and GeoJSON (RFC 7946) of flights, airspace and landing footprints.
 
 use crate::analysis::montecarlo::Footprint;
+use crate::analysis::sweeps::SweepLanding;
 use crate::config::scenario::Scenario;
 use crate::environment::airspace::{Airspace, LocalPlane};
 use crate::output::files::round;
@@ -124,4 +125,49 @@ pub fn trajectory_geojson(scenario: &Scenario, flight: &Flight, summary: &Summar
         ]
     });
     serde_json::to_string_pretty(&doc).unwrap_or_default()
+}
+
+/// KML of a sweep's landing points (`landings.kml`): one placemark per case that landed, named by
+/// its case (launch time, mass, drop altitude…), stamped with its touchdown time (Google Earth's
+/// time slider), with the landing UTC, speed and outcome in its description; plus the launch point.
+pub fn sweep_landings_kml(title: &str, launch_deg: (f64, f64), landings: &[SweepLanding]) -> String {
+    let mut o = String::from(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<kml xmlns=\"http://www.opengis.net/kml/2.2\">\n<Document>\n",
+    );
+    let _ = writeln!(o, "<name>{} — landings</name>", xml_escape(title));
+    let (la, lo) = launch_deg;
+    let _ = writeln!(
+        o,
+        "<Placemark><name>launch</name><Point><coordinates>{lo:.6},{la:.6},0</coordinates></Point></Placemark>"
+    );
+    for l in landings {
+        let (Some(la), Some(lo)) = (l.lat_deg, l.lon_deg) else { continue };
+        let when =
+            l.landing_utc.as_deref().map_or(String::new(), |t| format!("<TimeStamp><when>{t}</when></TimeStamp>"));
+        let speed = l.landing_speed_m_s.map_or("—".into(), |v| format!("{v:.2} m/s"));
+        let desc = format!("landing {} UTC, {speed}, {}", l.landing_utc.as_deref().unwrap_or("—"), l.outcome);
+        let _ = writeln!(
+            o,
+            "<Placemark><name>{}</name>{when}<description>{}</description><Point><coordinates>{lo:.6},{la:.6},0</coordinates></Point></Placemark>",
+            xml_escape(&l.label),
+            xml_escape(&desc)
+        );
+    }
+    o.push_str("</Document>\n</kml>\n");
+    o
+}
+
+/// The same landing points as GeoJSON (`landings.geojson`): a Point per landed case with its `case`,
+/// `landing_utc`, `landing_speed_m_s` and `outcome`, and the launch point.
+pub fn sweep_landings_geojson(launch_deg: (f64, f64), landings: &[SweepLanding]) -> String {
+    use serde_json::json;
+    let point = |la: f64, lo: f64| json!({"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]});
+    let mut features = vec![
+        json!({"type": "Feature", "properties": {"name": "launch"}, "geometry": point(launch_deg.0, launch_deg.1)}),
+    ];
+    for l in landings {
+        let (Some(la), Some(lo)) = (l.lat_deg, l.lon_deg) else { continue };
+        features.push(json!({"type": "Feature", "properties": {"case": l.label, "landing_utc": l.landing_utc, "landing_speed_m_s": l.landing_speed_m_s.map(|v| round(v, 3)), "outcome": l.outcome}, "geometry": point(la, lo)}));
+    }
+    serde_json::to_string_pretty(&json!({"type": "FeatureCollection", "features": features})).unwrap_or_default() + "\n"
 }

@@ -4,6 +4,15 @@ use crate::analysis::sweeps::{Cell, Table};
 use serde_json::{Map, Value};
 use std::fmt::Write as _;
 
+/// A CSV field, quoted (RFC 4180) when it holds a comma, a quote or a line break.
+fn csv_field(text: String) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text
+    }
+}
+
 impl Table {
     fn cell_text(&self, c: &Cell, col: usize) -> String {
         match c {
@@ -33,7 +42,7 @@ impl Table {
     pub fn csv(&self) -> String {
         let mut o = self.columns.iter().map(|c| c.0).collect::<Vec<_>>().join(",") + "\n";
         for r in &self.rows {
-            let cells: Vec<String> = r.iter().enumerate().map(|(i, c)| self.cell_text(c, i)).collect();
+            let cells: Vec<String> = r.iter().enumerate().map(|(i, c)| csv_field(self.cell_text(c, i))).collect();
             o += &(cells.join(",") + "\n");
         }
         o

@@ -4,7 +4,7 @@ use crate::analysis::sweeps;
 use crate::config::scenario::Scenario;
 use crate::control::strategy::Strategy;
 use crate::error::ZpbError;
-use crate::output::files::{write_file, write_pictures};
+use crate::output::files::{write_file, write_pictures, write_sweep_landings};
 use crate::output::plots::ballast_chart;
 use crate::output::Series;
 use crate::paper;
@@ -24,7 +24,7 @@ pub fn reproduce(out: &Path, progress: &dyn Observer) -> Result<(Vec<PathBuf>, S
     let dir = out.join("sweeps");
     let sc = Scenario::embedded_default();
     let drops: Vec<f64> = (6..=12).map(|k| k as f64 * 1000.0).collect();
-    let times: Vec<String> = paper::LAUNCH_TIMES_UTC.iter().map(|s| s.to_string()).collect();
+    let times = sweeps::parse_times(&paper::LAUNCH_TIMES_UTC.join(","), "paper::LAUNCH_TIMES_UTC")?;
     let ballast = sweeps::ballast(&sc, &drops, &[30.0, 60.0], progress)?;
     let (lt, lt_cases) = sweeps::launch_time(&sc, &times, &Strategy::None {}, progress)?;
     let (he, he_cases) = sweeps::helium(&sc, &paper::HELIUM_MASSES_KG, &Strategy::None {}, progress)?;
@@ -35,10 +35,13 @@ pub fn reproduce(out: &Path, progress: &dyn Observer) -> Result<(Vec<PathBuf>, S
         written.push(dir.join(format!("{name}.md")));
     }
     write_file(&dir, "ballast_rate.svg", &ballast_chart(&ballast)?)?;
+    written.extend(write_sweep_landings(&dir.join("ballast"), &ballast, sc.launch_deg())?);
     for (name, cases, title) in [("launch-time", &lt_cases, &lt.title), ("helium", &he_cases, &he.title)] {
         let series: Vec<Series> =
             cases.iter().map(|c| Series { label: c.label.clone(), scenario: &c.scenario, flight: &c.flight }).collect();
         written.extend(write_pictures(&dir.join(name), title, &series, None)?);
+        let table = if name == "helium" { &he } else { &lt };
+        written.extend(write_sweep_landings(&dir.join(name), table, sc.launch_deg())?);
     }
     let summaries = |cases: &[sweeps::SweepCase]| {
         cases.iter().map(|c| Summary::new(&c.scenario.setup, &c.flight)).collect::<Result<Vec<_>, _>>()

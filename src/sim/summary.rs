@@ -12,10 +12,48 @@ use serde::{Deserialize, Serialize};
 /// this far below the altitude at which float was reached.
 pub const FLOAT_BAND_M: f64 = 500.0;
 
+/// Version of the summary's layout (`schema_version` in `summary.json`): raised whenever a field is
+/// renamed, removed or changes meaning (adding a field does not raise it). 1: the first versioned
+/// layout (launch, landing and end UTC, launch position, `zpb_version`, `inputs`).
+pub const SUMMARY_SCHEMA_VERSION: u32 = 1;
+
+/// The version of zpb that wrote a summary (Cargo.toml's `version`).
+pub const ZPB_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// What a summary was computed from, echoed so that a `summary.json` names its inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Inputs {
+    /// The scenario's `name` and the file it was read from (`<embedded paper-table1.json>` for the
+    /// built-in one).
+    pub scenario_name: String,
+    pub scenario_path: String,
+    /// The mission file, for a planned or dispersed flight.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub mission_path: Option<String>,
+    /// The strategy's `kind` and its file (null: none given, or chosen by the planner).
+    pub strategy_kind: String,
+    pub strategy_path: Option<String>,
+    /// The weather source: the atmosphere's and the wind's `kind`, and the data files they read.
+    pub atmosphere: String,
+    pub wind: String,
+    pub weather_files: Vec<String>,
+}
+
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct Summary {
+    /// [`SUMMARY_SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// [`ZPB_VERSION`].
+    pub zpb_version: String,
+    /// The inputs, when the caller knows them (the CLI always sets them).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub inputs: Option<Inputs>,
     pub outcome: FlightOutcome,
     pub message: String,
+    /// Launch instant, ISO 8601 UTC to the second (e.g. `2019-08-08T16:00:00Z`).
+    pub launch_utc: String,
+    pub launch_lat_deg: f64,
+    pub launch_lon_deg: f64,
     pub launch_free_lift_kg: f64,
     pub flight_time_s: f64,
     pub float_reached_s: Option<f64>,
@@ -39,8 +77,13 @@ pub struct Summary {
     pub ascent_time_s: Option<f64>,
     /// Last time within the float band to touchdown; null unless landed after float.
     pub descent_time_s: Option<f64>,
+    /// Touchdown instant, ISO 8601 UTC to the second; null unless landed (or terminated: the
+    /// payload's touchdown).
+    pub landing_utc: Option<String>,
     pub landing_lat_deg: Option<f64>,
     pub landing_lon_deg: Option<f64>,
+    /// End of the simulation, ISO 8601 UTC to the second, whatever the outcome.
+    pub final_utc: String,
     pub final_lat_deg: f64,
     pub final_lon_deg: f64,
     pub final_altitude_m: f64,
@@ -138,9 +181,17 @@ impl Summary {
             }
             _ => None,
         };
+        let launch = env.launch_time;
+        let final_utc = launch.plus_seconds(flight.final_time_s).to_string();
         let summary = Summary {
+            schema_version: SUMMARY_SCHEMA_VERSION,
+            zpb_version: ZPB_VERSION.to_string(),
+            inputs: None,
             outcome: flight.outcome,
             message: flight.message.clone(),
+            launch_utc: launch.to_string(),
+            launch_lat_deg: lat0,
+            launch_lon_deg: lon0,
             launch_free_lift_kg: flight.launch_free_lift_kg,
             flight_time_s: flight.final_time_s,
             float_reached_s: flight.float_reached_s,
@@ -158,8 +209,10 @@ impl Summary {
             max_gas_minus_air_k: dmax,
             ascent_time_s: flight.float_reached_s,
             descent_time_s,
+            landing_utc: landed.then(|| final_utc.clone()),
             landing_lat_deg: landed.then_some(fin_lat),
             landing_lon_deg: landed.then_some(fin_lon),
+            final_utc,
             final_lat_deg: fin_lat,
             final_lon_deg: fin_lon,
             final_altitude_m: fin.altitude_m,

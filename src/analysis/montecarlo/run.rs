@@ -19,6 +19,10 @@ use serde::{Deserialize, Serialize};
 pub struct RunResult {
     pub run: u64,
     pub outcome: FlightOutcome,
+    /// The run's launch (the mission's, plus its dispersed delay), ISO 8601 UTC.
+    pub launch_utc: String,
+    /// Touchdown, ISO 8601 UTC (null unless landed).
+    pub landing_utc: Option<String>,
     pub landing_lat_deg: Option<f64>,
     pub landing_lon_deg: Option<f64>,
     pub landing_speed_m_s: Option<f64>,
@@ -73,6 +77,8 @@ pub fn run_one(
         RunResult {
             run,
             outcome: summary.outcome,
+            launch_utc: summary.launch_utc.clone(),
+            landing_utc: summary.landing_utc.clone(),
             landing_lat_deg: summary.landing_lat_deg,
             landing_lon_deg: summary.landing_lon_deg,
             landing_speed_m_s: summary.landing_speed_m_s,
