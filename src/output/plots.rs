@@ -69,6 +69,62 @@ where
         .map_err(|e| e.to_string())
 }
 
+/// Where the legend goes: of the corners and edge middles of the plot area, the one whose legend box
+/// would cover the fewest points of the curves (each segment cut into 1 %-of-the-axes steps, so a
+/// line crossing the box counts even between its samples); ties go to the first in the list, upper
+/// right first. `plot_px` is the plot area in pixels, `labels` the legend's entries.
+fn legend_spot(
+    curves: &[&[(f64, f64)]],
+    x: (f64, f64),
+    y: (f64, f64),
+    labels: &[&str],
+    plot_px: (f64, f64),
+) -> SeriesLabelPosition {
+    use SeriesLabelPosition as P;
+    // The legend box as drawn by plotters with a 14 px font: a 20 px marker, about 7.5 px per
+    // character, 20 px per row, plus its padding and its 10 px distance from the frame.
+    let chars = labels.iter().map(|l| l.chars().count()).max().unwrap_or(0) as f64;
+    let (w, h) =
+        (((chars * 7.5 + 55.0) / plot_px.0).min(1.0), ((labels.len() as f64 * 20.0 + 25.0) / plot_px.1).min(1.0));
+    let norm = |p: (f64, f64)| ((p.0 - x.0) / (x.1 - x.0), (p.1 - y.0) / (y.1 - y.0));
+    let mut points: Vec<(f64, f64)> = Vec::new();
+    for c in curves {
+        for pair in c.windows(2) {
+            let (a, b) = (norm(pair[0]), norm(pair[1]));
+            let steps = (((b.0 - a.0).abs().max((b.1 - a.1).abs())) / 0.01).ceil().clamp(1.0, 1000.0) as usize;
+            points.extend((0..steps).map(|k| {
+                let f = k as f64 / steps as f64;
+                (a.0 + f * (b.0 - a.0), a.1 + f * (b.1 - a.1))
+            }));
+        }
+        points.extend(c.last().map(|&p| norm(p)));
+    }
+    // (position, box left edge, box bottom edge) in plot fractions.
+    let (left, mid_x, right) = (0.0, (1.0 - w) / 2.0, 1.0 - w);
+    let (bottom, mid_y, top) = (0.0, (1.0 - h) / 2.0, 1.0 - h);
+    let spots = [
+        (P::UpperRight, right, top),
+        (P::UpperLeft, left, top),
+        (P::LowerRight, right, bottom),
+        (P::LowerLeft, left, bottom),
+        (P::UpperMiddle, mid_x, top),
+        (P::LowerMiddle, mid_x, bottom),
+        (P::MiddleRight, right, mid_y),
+        (P::MiddleLeft, left, mid_y),
+    ];
+    let covered = |(x0, y0): (f64, f64)| {
+        points.iter().filter(|p| p.0 >= x0 && p.0 <= x0 + w && p.1 >= y0 && p.1 <= y0 + h).count()
+    };
+    let mut best = (usize::MAX, P::UpperRight);
+    for (pos, x0, y0) in spots {
+        let n = covered((x0, y0));
+        if n < best.0 {
+            best = (n, pos);
+        }
+    }
+    best.1
+}
+
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     let (lo, hi) = values.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
     if !lo.is_finite() {
@@ -79,13 +135,7 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
 }
 
 /// A line chart of several named (x, y) series.
-fn line_chart(
-    title: &str,
-    x_desc: &str,
-    y_desc: &str,
-    lines: &[(String, Vec<(f64, f64)>)],
-    legend: SeriesLabelPosition,
-) -> Result<String, String> {
+fn line_chart(title: &str, x_desc: &str, y_desc: &str, lines: &[(String, Vec<(f64, f64)>)]) -> Result<String, String> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
@@ -101,15 +151,24 @@ fn line_chart(
                 .label(label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        draw_legend(&mut chart, legend)?;
+        let curves: Vec<&[(f64, f64)]> = lines.iter().map(|l| l.1.as_slice()).collect();
+        let labels: Vec<&str> = lines.iter().map(|l| l.0.as_str()).collect();
+        let spot = legend_spot(&curves, (x0, x1), (y0, y1), &labels, plot_area_px(SIZE, 70));
+        draw_legend(&mut chart, spot)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
 }
 
-/// A line chart of named (x, y) series with the legend at the upper right, as SVG.
+/// The plot area inside a chart of `size` pixels drawn by [`axes`] with a y-label area of
+/// `y_label_area` pixels (margins 15, caption about 30, x-label area 45).
+fn plot_area_px(size: (u32, u32), y_label_area: u32) -> (f64, f64) {
+    (f64::from(size.0) - f64::from(y_label_area) - 30.0, f64::from(size.1) - 45.0 - 30.0 - 30.0)
+}
+
+/// A line chart of named (x, y) series with the legend where it covers the fewest curve points, as SVG.
 pub fn chart(title: &str, x_desc: &str, y_desc: &str, lines: &[(String, Vec<(f64, f64)>)]) -> Result<String, ZpbError> {
-    line_chart(title, x_desc, y_desc, lines, SeriesLabelPosition::UpperRight).map_err(|e| plot_error(e, title))
+    line_chart(title, x_desc, y_desc, lines).map_err(|e| plot_error(e, title))
 }
 
 /// Time series of the flights: altitude, vertical speed, film/gas/air temperature of the first flight,
@@ -125,13 +184,7 @@ pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspac
     let mut charts: Vec<(&str, Result<String, String>)> = vec![
         (
             "altitude.svg",
-            line_chart(
-                "Altitude",
-                "time since launch (h)",
-                "altitude (km)",
-                &by(&|p| p.state.altitude_m / 1000.0),
-                SeriesLabelPosition::MiddleMiddle,
-            ),
+            line_chart("Altitude", "time since launch (h)", "altitude (km)", &by(&|p| p.state.altitude_m / 1000.0)),
         ),
         (
             "vertical_speed.svg",
@@ -140,20 +193,13 @@ pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspac
                 "time since launch (h)",
                 "vertical speed (m/s, up positive)",
                 &by(&|p| p.state.vertical_speed_m_s),
-                SeriesLabelPosition::LowerLeft,
             ),
         ),
     ];
     let helium = per_series(&|s, p| (hours(p.t_s), s.flight.initial.helium_mass_kg - p.state.helium_mass_kg));
     charts.push((
         "helium_vented.svg",
-        line_chart(
-            "Helium vented (ducts and valve)",
-            "time since launch (h)",
-            "helium vented (kg)",
-            &helium,
-            SeriesLabelPosition::LowerRight,
-        ),
+        line_chart("Helium vented (ducts and valve)", "time since launch (h)", "helium vented (kg)", &helium),
     ));
     if let Some(s) = series.first() {
         let env = &s.scenario.setup.environment;
@@ -177,7 +223,6 @@ pub fn flight_plots(dir: &Path, series: &[Series<'_>], airspace: Option<&Airspac
                 "time since launch (h)",
                 "temperature (K)",
                 &temps,
-                SeriesLabelPosition::LowerRight,
             ),
         ));
     }
@@ -242,7 +287,11 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
             .map_err(|e| e.to_string())?
             .label("landing / end")
             .legend(|(x, y)| Cross::new((x + 10, y), 6, BLACK.stroke_width(2)));
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight)?;
+        let curves: Vec<&[(f64, f64)]> = lines.iter().map(|l| l.1.as_slice()).collect();
+        let mut labels: Vec<&str> = lines.iter().map(|l| l.0.as_str()).collect();
+        labels.extend(["launch", "landing / end"]);
+        let spot = legend_spot(&curves, (x0, x1), (y0, y1), &labels, plot_area_px(SIZE, 70));
+        draw_legend(&mut chart, spot)?;
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(svg)
@@ -269,6 +318,7 @@ pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> R
         .unwrap_or_default();
     let e1 = points_of(&f.sigma1, 0.0, 0.0);
     let e2 = points_of(&f.sigma2, 0.0, 0.0);
+    let (e1_pts, e2_pts) = (e1.clone(), e2.clone());
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (700, 700)).into_drawing_area();
@@ -330,7 +380,13 @@ pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> R
             .map_err(|e| plot_error(e, name))?
             .label("2σ ellipse (all; thin: per cluster)")
             .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], COLOURS[2].stroke_width(2)));
-        draw_legend(&mut chart, SeriesLabelPosition::UpperRight).map_err(|e| plot_error(e, name))?;
+        let mut curves: Vec<&[(f64, f64)]> = vec![&boundary, &e1_pts, &e2_pts];
+        curves.extend(clusters.iter().flat_map(|c| c.1.chunks(1)));
+        // One legend row per drawn series; the longest label sets the width.
+        let rows = 2 + clusters.iter().filter(|c| !c.1.is_empty()).count() + usize::from(!boundary.is_empty());
+        let labels = vec!["2σ ellipse (all; thin: per cluster)"; rows];
+        let spot = legend_spot(&curves, (-half, half), (-half, half), &labels, plot_area_px((700, 700), 60));
+        draw_legend(&mut chart, spot).map_err(|e| plot_error(e, name))?;
         root.present().map_err(|e| plot_error(e, name))?;
     }
     write_file(dir, name, &svg)?;
@@ -354,4 +410,23 @@ pub fn ballast_chart(t: &Table) -> Result<String, ZpbError> {
         }
     }
     chart("Softest-landing ballast rate", "ballast drop altitude (km)", "ballast flow rate (kg/s)", &lines)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn legend_goes_where_no_curve_is() {
+        let (x, y, px) = ((0.0, 10.0), (0.0, 10.0), (800.0, 400.0));
+        let labels = ["a curve label"];
+        // A line along the top of the plot covers both upper corners: the lower right is free.
+        let top = [(0.0, 9.9), (10.0, 9.9)];
+        assert_eq!(legend_spot(&[&top], x, y, &labels, px), SeriesLabelPosition::LowerRight);
+        // A line down the right edge (two samples only: the segment between them counts): upper left.
+        let right = [(9.9, 0.0), (9.9, 10.0)];
+        assert_eq!(legend_spot(&[&right], x, y, &labels, px), SeriesLabelPosition::UpperLeft);
+        // Nothing drawn: the first choice, upper right.
+        assert_eq!(legend_spot(&[], x, y, &labels, px), SeriesLabelPosition::UpperRight);
+    }
 }
