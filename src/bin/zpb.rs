@@ -24,35 +24,58 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Fly one scenario (default: the paper's Table 1 baseline, embedded) and summarise the flight.
+    /// Flies a scenario (default: the embedded `scenarios/paper-table1.json`) under a strategy (default:
+    /// uncontrolled) and prints a readable summary, or with `--json` exactly one JSON object on stdout.
+    ///
+    /// `--out DIR` writes `summary.json`, `trajectory.csv`, `trajectory.geojson`, the plots
+    /// `altitude.svg`, `vertical_speed.svg`, `temperatures.svg`, `helium_vented.svg`, `ground_track.svg`,
+    /// and the maps `trajectory.kml` and `map.geojson`.
     Simulate {
         /// Scenario file (JSON); the embedded paper-table1 scenario when left out.
         scenario: Option<PathBuf>,
         /// Strategy file (JSON); uncontrolled flight when left out.
-        #[arg(long)]
+        #[arg(long, value_name = "FILE")]
         strategy: Option<PathBuf>,
         /// Print exactly one JSON object (the summary) on stdout.
         #[arg(long)]
         json: bool,
-        /// Also write summary.json, trajectory.csv and trajectory.geojson into DIR.
+        /// Also write the summary, the trajectory (CSV, GeoJSON), five SVG plots, trajectory.kml and
+        /// map.geojson into DIR.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
-    /// Plan a mission: choose valve timing, ballast drop altitude and rates within the mission's limits.
+    /// Plans a mission file: chooses valve timing, ballast drop altitude and ballast rates within the
+    /// mission's limits, and prints the strategy (in words), the simulated outcome, every requirement
+    /// with its margin, and the optimiser's iterations and evaluations.
+    ///
+    /// `--json` prints one object with `strategy`, `summary` (the `simulate --json` object),
+    /// `requirements` (`name, limit, value, margin, satisfied`), `feasible`, `binding`, `objective`,
+    /// `iterations`, `evaluations`. `--out DIR` writes `strategy.json`, `scenario.json` (the
+    /// mission's scenario with its ballast), `plan.json`, `summary.json`, the trajectory and the
+    /// plots and maps of `simulate --out` (planned and uncontrolled flights); `zpb simulate
+    /// DIR/scenario.json --strategy DIR/strategy.json` reproduces the plan exactly. For a mission with
+    /// a `robust` block the robust planner chooses the closed-loop controller's gains and reference
+    /// (and optionally the valve opening) over the mission's N dispersed samples, then validates the
+    /// plan on a fresh Monte Carlo: `--json` adds `in_sample_success_probability` and `validation`,
+    /// `feasible` is the validation's verdict, and `zpb montecarlo MISSION --strategy
+    /// DIR/strategy.json --runs N --seed S` with the validation's runs and seed reproduces its numbers.
     Plan {
         /// Mission file (JSON), e.g. strategies/mission-a.json.
         mission: PathBuf,
-        /// Print one JSON object: strategy, summary, requirements, feasible, iterations, evaluations.
+        /// Print one JSON object: strategy, summary, requirements, feasible, binding, objective, iterations, evaluations.
         #[arg(long)]
         json: bool,
-        /// Also write strategy.json, scenario.json, summary.json and the trajectory into DIR.
+        /// Also write strategy.json, scenario.json, plan.json, summary.json, the trajectory, plots and maps into DIR.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
-        /// No progress on stderr.
+        /// No progress on stderr (there is none when stderr is not a terminal either).
         #[arg(long)]
         quiet: bool,
     },
-    /// The softest-landing ballast rate for the paper's strategy with a drop at the given altitude.
+    /// "Which ballast rate for a drop at M metres?": with the paper's strategy (float MIN minutes,
+    /// valve open until descending through M, then ballast), the rate with the softest landing, and
+    /// its landing speed, ballast used, range, flight time, outcome, and the rate from which the
+    /// balloon would climb back.
     BallastRate {
         /// Start dropping ballast (and close the valve) when descending through this altitude, m.
         #[arg(long, value_name = "M")]
@@ -66,129 +89,178 @@ enum Command {
         #[arg(long)]
         json: bool,
     },
-    /// Calibrate the apex-valve diameter (count and coefficient fixed) so that the softest ballast rate
-    /// of a reference mission equals a target (default: the paper's Mission A, 1.023 kg/s).
+    /// Finds the valve diameter (count and coefficient fixed) for which `ballast-rate` gives K (default:
+    /// the paper's Mission A, 1.023 kg/s at 10 km after 30 min). Used once for
+    /// `scenarios/paper-table1.json`; prints the answer as JSON.
     CalibrateValve {
         /// The softest-landing rate to reach, kg/s (default: the paper's Mission A).
-        #[arg(long, default_value_t = calibrate::CALIBRATION_MISSION.row().rate_kg_s)]
+        #[arg(long, value_name = "K", default_value_t = calibrate::CALIBRATION_MISSION.row().rate_kg_s)]
         target_rate: f64,
         /// Ballast drop altitude of the reference mission, m.
-        #[arg(long, default_value_t = calibrate::CALIBRATION_MISSION.row().drop_altitude_m)]
+        #[arg(long, value_name = "M", default_value_t = calibrate::CALIBRATION_MISSION.row().drop_altitude_m)]
         drop_altitude: f64,
         /// Float time of the reference mission, minutes.
-        #[arg(long, default_value_t = calibrate::CALIBRATION_MISSION.row().float_min)]
+        #[arg(long, value_name = "MIN", default_value_t = calibrate::CALIBRATION_MISSION.row().float_min)]
         float_min: f64,
         /// Scenario file; the embedded paper-table1 scenario when left out.
         scenario: Option<PathBuf>,
     },
-    /// Show the weather profile the simulator will use (altitude, pressure, temperature, u, v, speed,
-    /// direction) from a sounding or a GFS GRIB2 file, so that the data can be checked before a flight.
+    /// The weather profile the simulator will use (altitude, pressure, temperature, u, v, speed,
+    /// direction from), so that the data can be checked before a flight.
+    ///
+    /// For a sounding at each level, with the count of missing values skipped on stderr (`--time`
+    /// picks one sounding of an IGRA2 file); for a GFS GRIB2 file at each isobaric level of the column
+    /// at `--lat`/`--lon` (required) and `--time`.
     Weather {
         /// University of Wyoming CSV (.csv), IGRA2 (starts with `#`) or GRIB2 (starts with `GRIB`).
         file: PathBuf,
-        /// GRIB2: latitude of the column, degrees.
-        #[arg(long, allow_hyphen_values = true)]
+        /// GRIB2: latitude of the column, degrees north.
+        #[arg(long, value_name = "D", allow_hyphen_values = true)]
         lat: Option<f64>,
-        /// GRIB2: longitude of the column, degrees.
-        #[arg(long, allow_hyphen_values = true)]
+        /// GRIB2: longitude of the column, degrees east.
+        #[arg(long, value_name = "D", allow_hyphen_values = true)]
         lon: Option<f64>,
-        /// IGRA2: the nominal time of the sounding to show; GRIB2: the valid time.
-        #[arg(long)]
+        /// IGRA2: the nominal time of the sounding to show; GRIB2: the valid time (RFC 3339).
+        #[arg(long, value_name = "T")]
         time: Option<String>,
-        /// Output layout.
+        /// Output layout: Markdown table, CSV or one JSON object.
         #[arg(long, value_enum, default_value_t = TableFormat::Md)]
         format: TableFormat,
     },
-    /// Monte Carlo dispersion of a mission's plan: landing footprint, probability of staying inside
-    /// the airspace, percentiles, worst runs with their seeds.
+    /// Disperses the mission's plan (or `--strategy`): landing footprint (mean point, 1σ/2σ covariance
+    /// ellipses, 95 % radius), probability that the whole trajectory stays inside the airspace and
+    /// that every requirement is met, landing-speed, flight-time and ballast-left percentiles
+    /// (5/50/95, nearest rank), outcome counts, the outcome `clusters` (`direct_landing`, `reascent` —
+    /// climbed back after the drop or never landed —, `terminated`), each with its probability and its
+    /// own footprint, for a robust mission the `chance` report (as in `validation`), and the five worst
+    /// runs.
+    ///
+    /// `--replay RUN` flies one run alone (same seed). `--out` writes `montecarlo.json`,
+    /// `landings.csv` (per run: launch and landing UTC, landing point and speed, …), `landings.geojson`,
+    /// `landing_scatter.svg`, `footprint.kml` and `footprint.geojson`. With
+    /// `dispersions.model_variants` each run also draws a model variant and the report gives
+    /// per-variant statistics (`by_variant`).
     Montecarlo {
         /// Mission file; its `dispersions` (or the defaults) set the uncertainties.
         mission: PathBuf,
-        #[arg(long, default_value_t = 1000)]
+        /// Number of dispersed runs, 1 to 1 000 000.
+        #[arg(long, value_name = "N", default_value_t = 1000)]
         runs: usize,
+        /// Seed of the dispersions (run k draws from stream k of this seed).
         #[arg(long, default_value_t = 1)]
         seed: u64,
         /// Strategy to disperse; without it the mission is planned first.
-        #[arg(long)]
+        #[arg(long, value_name = "FILE")]
         strategy: Option<PathBuf>,
         /// Fly run RUN of seed SEED alone and print its summary (replays a worst run).
         #[arg(long, value_name = "RUN")]
         replay: Option<u64>,
+        /// Print one JSON object (the report, or with --replay the run's summary).
         #[arg(long)]
         json: bool,
-        /// Write montecarlo.json, landings.csv and landings.geojson (or, with --replay, the run's flight files) into DIR.
+        /// Write montecarlo.json, landings.csv, landings.geojson, landing_scatter.svg and the footprint
+        /// maps (or, with --replay, the run's flight files) into DIR.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// No progress on stderr (there is none when stderr is not a terminal either).
         #[arg(long)]
         quiet: bool,
     },
-    /// Briefing tables: ballast rate by drop altitude and float time; launch-time and helium studies.
+    /// Briefing tables: ballast rate by drop altitude and float time; launch-time and helium studies;
+    /// a mission's launch window.
     Table {
         #[command(subcommand)]
         kind: TableKind,
     },
-    /// Time the full baseline flight (release build: `cargo run --release -- bench`).
+    /// Times the full baseline flight on one thread (use the release build: `cargo run --release -- bench`).
     Bench {
         /// Number of timed flights.
-        #[arg(long, default_value_t = 200)]
+        #[arg(long, value_name = "N", default_value_t = 200)]
         runs: usize,
     },
-    /// Regenerate the tables and files under results/ (baseline, missions, sweeps). Run from the
-    /// repository root: the mission files are read from strategies/.
+    /// Regenerates results/ (baseline, model variants, missions, sweeps, Monte Carlo, robust
+    /// recovery, with their plots and maps, and results/README.md). Run from the repository root
+    /// (about 4–5 min on 2 cores).
     Reproduce {
         /// Output folder.
-        #[arg(long, default_value = "results")]
+        #[arg(long, value_name = "DIR", default_value = "results")]
         out: PathBuf,
-        /// Folder with mission-a … mission-d and mission-free.json.
-        #[arg(long, default_value = "strategies")]
+        /// Folder with the mission files (mission-a … mission-d, mission-free, the robust missions).
+        #[arg(long, value_name = "DIR", default_value = "strategies")]
         missions: PathBuf,
-        /// No progress on stderr.
+        /// No progress on stderr (there is none when stderr is not a terminal either).
         #[arg(long)]
         quiet: bool,
     },
+    /// Prints the README's command and option tables, generated from these definitions (a test keeps
+    /// the README equal to it).
+    #[command(hide = true)]
+    HelpMarkdown,
 }
 
 #[derive(Subcommand)]
 enum TableKind {
-    /// Softest-landing ballast rate, ballast used, landing speed, range, farthest distance and flight
-    /// time for each float time and drop altitude (the paper's strategy).
+    /// The briefing table "which ballast rate for a drop at z after m minutes of float": per case the
+    /// softest-landing rate (and the paper's Table 2 rate where the case is one of its missions),
+    /// ballast used, landing speed, range, farthest distance, flight time, landing UTC and point,
+    /// outcome. A drop above the float altitude is a row that says so. `--out DIR` writes `table.md`,
+    /// `table.csv`, `ballast_rate.svg`, `landings.kml` and `landings.geojson`.
     Ballast {
         /// Drop altitudes, m: from:to:step or a,b,c.
-        #[arg(long, default_value = "6000:12000:1000")]
+        #[arg(long, value_name = "LIST", default_value = "6000:12000:1000")]
         drop_altitudes: String,
-        /// Float times, minutes: a,b,c.
-        #[arg(long, default_value = "30,60")]
+        /// Float times, minutes: from:to:step or a,b,c.
+        #[arg(long, value_name = "LIST", default_value = "30,60")]
         float_min: String,
         #[command(flatten)]
         common: TableOptions,
     },
-    /// One flight per launch time (UTC, comma-separated).
+    /// One flight per launch time (UTC): helium vented and left, peak ascent speed, float and maximum
+    /// altitude, flight time, range, azimuth, landing speed, landing UTC and point (the paper's
+    /// §4.2.1). `--out DIR` writes `table.md`, `table.csv`, the plots and maps of `simulate --out`
+    /// with one curve per case, `landings.kml` and `landings.geojson`.
     LaunchTime {
-        #[arg(long, default_value = "2019-08-08T16:00Z,2019-08-08T22:00Z,2019-08-09T04:00Z")]
+        /// Launch times: T1,T2,… or START:END:STEP, e.g. 2026-12-13T00:00Z:2026-12-14T00:00Z:3h
+        /// (steps like 30m, 1h, 90m, 1h30m; at most 500 times).
+        #[arg(long, value_name = "TIMES", default_value = "2019-08-08T16:00Z,2019-08-08T22:00Z,2019-08-09T04:00Z")]
         times: String,
-        #[arg(long)]
+        /// Strategy file flown at every launch time; uncontrolled when left out.
+        #[arg(long, value_name = "FILE")]
         strategy: Option<PathBuf>,
         #[command(flatten)]
         common: TableOptions,
     },
-    /// One flight per initial helium mass (kg, comma-separated or from:to:step).
+    /// One flight per initial helium mass (the paper's §4.2.2), with the columns of `launch-time`;
+    /// `--out DIR` writes the same files.
     Helium {
-        #[arg(long, default_value = "626,676,726")]
+        /// Initial helium masses, kg: from:to:step or a,b,c.
+        #[arg(long, value_name = "LIST", default_value = "626,676,726")]
         masses: String,
-        #[arg(long)]
+        /// Strategy file flown for every mass; uncontrolled when left out.
+        #[arg(long, value_name = "FILE")]
         strategy: Option<PathBuf>,
         #[command(flatten)]
         common: TableOptions,
     },
-    /// Per launch time, the mission planned afresh: feasible or not, range, landing point, UTC and speed.
+    /// The launch window of a mission: per launch time the mission is planned afresh (as `zpb plan`
+    /// does, open loop), as a crew would re-plan for the hour it launches; the row says whether the
+    /// plan meets every requirement (and which it misses), its range, landing UTC, point and speed,
+    /// ballast used and flight time. The times are planned in parallel. `--out DIR` writes
+    /// `table.md`, `table.csv`, `landings.kml` and `landings.geojson`.
     LaunchWindow {
+        /// Mission file (JSON), e.g. strategies/mission-a.json.
         mission: PathBuf,
-        #[arg(long)]
+        /// Launch times: T1,T2,… or START:END:STEP (as for launch-time); default: the mission's launch
+        /// time and every 3 h for the next 21 h.
+        #[arg(long, value_name = "TIMES")]
         times: Option<String>,
+        /// Output layout: Markdown table, CSV or one JSON object.
         #[arg(long, value_enum, default_value_t = TableFormat::Md)]
         format: TableFormat,
+        /// No progress on stderr (there is none when stderr is not a terminal either).
         #[arg(long)]
         quiet: bool,
+        /// Also write table.md, table.csv, landings.kml and landings.geojson into DIR.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
     },
@@ -199,12 +271,13 @@ enum TableKind {
 struct TableOptions {
     /// Scenario file; the embedded paper-table1 scenario when left out.
     scenario: Option<PathBuf>,
+    /// Output layout: Markdown table, CSV or one JSON object.
     #[arg(long, value_enum, default_value_t = TableFormat::Md)]
     format: TableFormat,
-    /// No progress on stderr.
+    /// No progress on stderr (there is none when stderr is not a terminal either).
     #[arg(long)]
     quiet: bool,
-    /// Also write table.md, table.csv and SVG plots (and KML/GeoJSON for flights) into DIR.
+    /// Also write table.md, table.csv, the plots, maps and the landings (KML, GeoJSON) into DIR.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }
@@ -553,6 +626,79 @@ fn reproduce(out: PathBuf, missions: PathBuf, quiet: bool) -> Result<String> {
     Ok(shown)
 }
 
+/// Markers around the generated part of README.md.
+const README_BEGIN: &str =
+    "<!-- begin: generated by `zpb help-markdown` from src/bin/zpb.rs; edit the doc comments there -->\n";
+const README_END: &str = "<!-- end: generated by `zpb help-markdown` -->\n";
+
+/// The README's command table and per-command option tables, generated from the clap definitions
+/// (the same text `--help` shows), between the README markers.
+fn help_markdown() -> String {
+    use clap::CommandFactory;
+    fn leaves(prefix: &str, c: &clap::Command, out: &mut Vec<(String, clap::Command)>) {
+        for sub in c.get_subcommands().filter(|s| !s.is_hide_set() && s.get_name() != "help") {
+            let path = format!("{prefix} {}", sub.get_name());
+            if sub.has_subcommands() {
+                leaves(&path, sub, out);
+            } else {
+                out.push((path, sub.clone()));
+            }
+        }
+    }
+    let cell = |text: String| text.split_whitespace().collect::<Vec<_>>().join(" ").replace('|', "\\|");
+    let mut commands = Vec::new();
+    leaves("zpb", &Cli::command(), &mut commands);
+    let args = |c: &clap::Command| -> Vec<clap::Arg> {
+        c.get_arguments().filter(|a| !matches!(a.get_id().as_str(), "help" | "version")).cloned().collect()
+    };
+    let synopsis = |a: &clap::Arg| -> String {
+        let value = {
+            let pv: Vec<String> = a.get_possible_values().iter().map(|v| v.get_name().to_string()).collect();
+            if !pv.is_empty() {
+                pv.join("|")
+            } else {
+                a.get_value_names()
+                    .and_then(|v| v.first())
+                    .map_or(a.get_id().as_str().to_uppercase(), |v| v.to_string())
+            }
+        };
+        let text = match a.get_long() {
+            None => value,
+            Some(long) if matches!(a.get_action(), clap::ArgAction::SetTrue) => format!("--{long}"),
+            Some(long) => format!("--{long} {value}"),
+        };
+        if a.is_required_set() {
+            text
+        } else {
+            format!("[{text}]")
+        }
+    };
+    let mut o = String::from(README_BEGIN);
+    o.push_str("| command | what it does |\n|---|---|\n");
+    for (path, c) in &commands {
+        let usage: Vec<String> = std::iter::once(path.clone()).chain(args(c).iter().map(synopsis)).collect();
+        let about = c.get_long_about().or(c.get_about()).map(|t| t.to_string()).unwrap_or_default();
+        o.push_str(&format!("| `{}` | {} |\n", cell(usage.join(" ")), cell(about)));
+    }
+    o.push_str("\n### Options\n\n| command | option | meaning |\n|---|---|---|\n");
+    for (path, c) in &commands {
+        for a in args(c) {
+            let help = a.get_long_help().or(a.get_help()).map(|t| t.to_string()).unwrap_or_default();
+            let defaults: Vec<String> =
+                a.get_default_values().iter().map(|v| v.to_string_lossy().to_string()).collect();
+            let default = if defaults.is_empty() || matches!(a.get_action(), clap::ArgAction::SetTrue) {
+                String::new()
+            } else {
+                format!(" (default: `{}`)", defaults.join(","))
+            };
+            let name = synopsis(&a).trim_start_matches('[').trim_end_matches(']').to_string();
+            o.push_str(&format!("| `{path}` | `{}` | {}{default} |\n", cell(name), cell(help)));
+        }
+    }
+    o.push_str(README_END);
+    o
+}
+
 fn run(cli: Cli) -> Result<String> {
     match cli.command {
         Command::Simulate { scenario, strategy, json, out } => simulate(scenario, strategy, json, out),
@@ -570,6 +716,7 @@ fn run(cli: Cli) -> Result<String> {
         Command::Table { kind } => table(kind),
         Command::Bench { runs } => bench(runs),
         Command::Reproduce { out, missions, quiet } => reproduce(out, missions, quiet),
+        Command::HelpMarkdown => Ok(help_markdown()),
     }
 }
 
@@ -598,5 +745,40 @@ fn emit(shown: &str) -> ExitCode {
             eprintln!("error: cannot write the output to stdout: {e}");
             ExitCode::FAILURE
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn every_command_and_option_has_help() {
+        fn check(path: &str, c: &clap::Command) {
+            assert!(c.get_about().is_some(), "{path} has no about text");
+            for a in c.get_arguments().filter(|a| !matches!(a.get_id().as_str(), "help" | "version")) {
+                assert!(a.get_help().is_some(), "{path}: option {} has no help text", a.get_id());
+            }
+            for sub in c.get_subcommands() {
+                check(&format!("{path} {}", sub.get_name()), sub);
+            }
+        }
+        Cli::command().debug_assert();
+        check("zpb", &Cli::command());
+    }
+
+    #[test]
+    fn readme_command_tables_are_the_generated_ones() {
+        // The README's tables and `--help` come from the same doc comments: regenerate the README part
+        // with `cargo run -- help-markdown` when this fails.
+        let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/README.md")).unwrap();
+        let start = readme.find(README_BEGIN).expect("README has the begin marker");
+        let end = readme.find(README_END).expect("README has the end marker") + README_END.len();
+        assert_eq!(
+            readme[start..end],
+            help_markdown(),
+            "README.md's command tables are stale: run `zpb help-markdown`"
+        );
     }
 }

@@ -2,6 +2,7 @@
 
 use crate::analysis::montecarlo::{Percentiles, Report};
 use crate::config::scenario::Scenario;
+use crate::control::strategy::{Strategy, TerminationRule, Trigger, ValveAction, ValveRule};
 use crate::planner::ballast_rate::BallastRateAnswer;
 use crate::planner::optimize::PlanResult;
 use crate::sim::summary::Summary;
@@ -16,10 +17,7 @@ pub fn readable_summary(scenario: &Scenario, s: &Summary) -> String {
     let _ = writeln!(
         o,
         "scenario    {} — launch {} at {:.4}°, {:.4}°",
-        scenario.file.name,
-        scenario.file.launch.time_utc,
-        scenario.file.launch.latitude_deg,
-        scenario.file.launch.longitude_deg
+        scenario.file.name, s.launch_utc, s.launch_lat_deg, s.launch_lon_deg
     );
     let form = &scenario.setup.system.form;
     if !form.is_default() {
@@ -36,10 +34,10 @@ pub fn readable_summary(scenario: &Scenario, s: &Summary) -> String {
     );
     let _ = writeln!(
         o,
-        "altitude    max {:.1} m; float reached {} at {}",
-        s.max_altitude_m,
+        "altitude    max {} m; float reached {} at {}",
+        grouped(s.max_altitude_m),
         opt(s.float_reached_s, 1.0 / 60.0, "min", 1),
-        opt(s.float_altitude_m, 1.0, "m", 1)
+        s.float_altitude_m.map_or("—".into(), |z| format!("{} m", grouped(z)))
     );
     let _ = writeln!(
         o,
@@ -71,8 +69,13 @@ pub fn readable_summary(scenario: &Scenario, s: &Summary) -> String {
     let end = if s.landing_lat_deg.is_some() { "landing" } else { "end point" };
     let _ = writeln!(
         o,
-        "{end:<11} {:.4}°, {:.4}°: {:.2} km at azimuth {:.1}°; farthest {:.2} km",
-        s.final_lat_deg, s.final_lon_deg, s.range_km, s.azimuth_deg, s.max_distance_km
+        "{end:<11} {} at {:.4}°, {:.4}°: {:.2} km at azimuth {:.1}°; farthest {:.2} km",
+        s.landing_utc.as_deref().unwrap_or(&s.final_utc),
+        s.final_lat_deg,
+        s.final_lon_deg,
+        s.range_km,
+        s.azimuth_deg,
+        s.max_distance_km
     );
     o
 }
@@ -167,17 +170,18 @@ pub fn readable_plan(scenario: &Scenario, p: &PlanResult) -> String {
         p.mission,
         if p.feasible { "feasible plan found" } else { "NO FEASIBLE PLAN" }
     );
-    let _ = writeln!(o, "strategy    {}", serde_json::to_string(&p.strategy).unwrap_or_default());
+    let _ = writeln!(o, "strategy    {}", strategy_words(&p.strategy));
     o.push_str(&readable_summary(scenario, &p.summary));
     let _ = writeln!(o, "requirements");
     for r in &p.requirements {
+        let name = r.kind.as_str();
         let _ = writeln!(
             o,
-            "  {:<32} limit {:>10.3}  value {:>10.3}  margin {:>10.3}  {}",
-            r.kind.as_str(),
-            r.limit,
-            r.value,
-            r.margin,
+            "  {:<32} limit {:>12}  value {:>12}  margin {:>12}  {}",
+            name,
+            with_unit(name, r.limit),
+            with_unit(name, r.value),
+            with_unit(name, r.margin),
             if r.satisfied { "ok" } else { "MISSED" }
         );
     }
@@ -257,4 +261,169 @@ fn chance_lines(c: &crate::planner::chance::ChanceReport) -> String {
         );
     }
     o
+}
+
+/// A number rounded to whole units with a space between thousands (`10 000`, `-1 250`).
+pub fn grouped(v: f64) -> String {
+    let n = v.round() as i64;
+    let digits = n.unsigned_abs().to_string();
+    let mut out = String::new();
+    for (i, c) in digits.chars().enumerate() {
+        if i > 0 && (digits.len() - i) % 3 == 0 {
+            out.push(' ');
+        }
+        out.push(c);
+    }
+    if n < 0 {
+        format!("-{out}")
+    } else {
+        out
+    }
+}
+
+/// A duration in words: seconds below 2 min, minutes below 2 h, hours above.
+pub fn duration_words(s: f64) -> String {
+    if s.abs() < 120.0 {
+        format!("{s:.0} s")
+    } else if s.abs() < 7200.0 {
+        let min = s / 60.0;
+        if (min - min.round()).abs() < 0.05 {
+            format!("{min:.0} min")
+        } else {
+            format!("{min:.1} min")
+        }
+    } else {
+        format!("{:.2} h", s / 3600.0)
+    }
+}
+
+/// A requirement's number rounded with the unit its name ends in (`…_m_s`, `…_km`, `…_kg`, `…_s`).
+fn with_unit(name: &str, v: f64) -> String {
+    if name.ends_with("_m_s") {
+        format!("{v:.3} m/s")
+    } else if name.ends_with("_km") {
+        format!("{v:.2} km")
+    } else if name.ends_with("_kg") {
+        format!("{v:.1} kg")
+    } else if name.ends_with("_s") {
+        format!("{} s", grouped(v))
+    } else {
+        format!("{v:.0}")
+    }
+}
+
+fn trigger_words(t: &Trigger) -> String {
+    match *t {
+        Trigger::Time(s) => format!("{} after launch", duration_words(s)),
+        Trigger::AfterFloat(s) => format!("{} after reaching float", duration_words(s)),
+        Trigger::DescendingThrough(z) => format!("descending through {} m", grouped(z)),
+    }
+}
+
+fn valve_words(v: &ValveAction) -> String {
+    let close = match (&v.close, v.duration_s) {
+        (Some(c), _) => format!(", closed {}", trigger_words(c)),
+        (None, Some(d)) => format!(" for {}", duration_words(d)),
+        (None, None) => String::new(),
+    };
+    format!("valve open {}{close}", trigger_words(&v.open))
+}
+
+/// A strategy in words, with rounded numbers and units, e.g. "valve open 30 min after reaching
+/// float, closed descending through 10 000 m; ballast 1.023 kg/s from descending through 10 000 m".
+pub fn strategy_words(strategy: &Strategy) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    match strategy {
+        Strategy::None {} => parts.push("uncontrolled (no valve, no ballast)".into()),
+        Strategy::Paper { float_duration_s, ballast_drop_altitude_m, ballast_rate_kg_s } => {
+            parts.push(format!(
+                "valve open {} after reaching float, closed descending through {} m",
+                duration_words(*float_duration_s),
+                grouped(*ballast_drop_altitude_m)
+            ));
+            parts.push(format!(
+                "ballast {ballast_rate_kg_s:.3} kg/s from {} m descending until touchdown or empty",
+                grouped(*ballast_drop_altitude_m)
+            ));
+        }
+        Strategy::Timed { valve, ballast } => {
+            parts.extend(valve.iter().map(valve_words));
+            let drops: Vec<String> = ballast
+                .iter()
+                .map(|b| {
+                    let dur = b.duration_s.map_or(String::new(), |d| format!(" for {}", duration_words(d)));
+                    format!("{:.3} kg/s from {}{dur}", b.rate_kg_s, trigger_words(&b.start))
+                })
+                .collect();
+            if !drops.is_empty() {
+                parts.push(format!("ballast {}", drops.join(", then ")));
+            }
+            if parts.is_empty() {
+                parts.push("no commands".into());
+            }
+        }
+        Strategy::ClosedLoop(c) => {
+            parts.extend(c.valve.iter().map(valve_words));
+            for r in &c.valve_rules {
+                parts.push(match *r {
+                    ValveRule::CloseAboveDescentSpeedMS(v) => format!("valve closed above {v:.1} m/s descent"),
+                    ValveRule::CloseBelowAltitudeM(z) => format!("valve closed below {} m", grouped(z)),
+                });
+            }
+            let reference: Vec<String> =
+                c.reference.iter().map(|[z, v]| format!("{v:.1} m/s at {} m", grouped(*z))).collect();
+            parts.push(format!(
+                "ballast by feedback from {}: PI law kp {:.3} (kg/s)/(m/s), ki {:.4} (kg/s)/m, dead band {:.2} m/s, up to {:.3} kg/s, towards a descent of {}; samples every {}, latency {}",
+                trigger_words(&c.ballast_start),
+                c.law.kp_kg_s_per_m_s,
+                c.law.ki_kg_s_per_m,
+                c.law.dead_band_m_s,
+                c.actuators.max_ballast_rate_kg_s,
+                reference.join(", "),
+                duration_words(c.sensing.sample_period_s),
+                duration_words(c.sensing.latency_s)
+            ));
+            for t in &c.termination {
+                parts.push(match t {
+                    TerminationRule::TimeS(s) => format!("cut down {} after launch", duration_words(*s)),
+                    TerminationRule::AboveAltitudeM(z) => format!("cut down above {} m", grouped(*z)),
+                    TerminationRule::DistanceFromLaunchKm(d) => format!("cut down beyond {d:.1} km from launch"),
+                    TerminationRule::AirspaceClearance { min_clearance_km, .. } => {
+                        format!("cut down within {min_clearance_km:.1} km of the airspace boundary")
+                    }
+                    TerminationRule::ClimbAfterBallastM(h) => {
+                        format!("cut down after climbing {} m during the ballast drop", grouped(*h))
+                    }
+                });
+            }
+        }
+    }
+    parts.join("; ")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strategies_read_as_words_with_rounded_numbers() {
+        // The paper's Mission A (Tang et al. 2022, §4.3): 30 min float, drop at 10 km, 1.023 kg/s.
+        let a = Strategy::Paper {
+            float_duration_s: 1800.0,
+            ballast_drop_altitude_m: 10_000.0,
+            ballast_rate_kg_s: 1.0230712890624503,
+        };
+        assert_eq!(
+            strategy_words(&a),
+            "valve open 30 min after reaching float, closed descending through 10 000 m; ballast 1.023 kg/s from 10 000 m descending until touchdown or empty"
+        );
+        let t: Strategy = serde_json::from_str(r#"{"kind":"timed","valve":[{"open":{"after_float_s":4960.262889454096},"duration_s":600}],"ballast":[{"start":{"descending_through_m":6729.95},"rate_kg_s":1.88262939453125},{"start":{"time_s":9000},"rate_kg_s":0.5,"duration_s":90}]}"#).unwrap();
+        // 4960.26 s = 82.67 min; 9000 s = 2.50 h.
+        assert_eq!(
+            strategy_words(&t),
+            "valve open 82.7 min after reaching float for 10 min; ballast 1.883 kg/s from descending through 6 730 m, then 0.500 kg/s from 2.50 h after launch for 90 s"
+        );
+        assert_eq!(grouped(-1250.4), "-1 250");
+        assert_eq!(grouped(999.6), "1 000");
+    }
 }
