@@ -372,7 +372,7 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
         return robust_plan(&mission, json, out, quiet);
     }
     let mut result = optimize::plan(&mission, wanted(quiet))?;
-    result.summary.inputs = Some(mission_inputs(&mission, &result.strategy, None));
+    result.summary.inputs = Some(mission.inputs_echo(&result.strategy, None));
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
@@ -394,16 +394,9 @@ fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Resu
     Ok(shown)
 }
 
-/// The inputs echo of a flight of a mission's scenario.
-fn mission_inputs(mission: &Mission, strategy: &Strategy, strategy_path: Option<&str>) -> zpb::sim::summary::Inputs {
-    let mut i = mission.scenario.inputs_echo(strategy, strategy_path);
-    i.mission_path = Some(mission.path.clone());
-    i
-}
-
 fn robust_plan(mission: &Mission, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
     let mut result = robust::plan(mission, wanted(quiet))?;
-    result.plan.summary.inputs = Some(mission_inputs(mission, &result.plan.strategy, None));
+    result.plan.summary.inputs = Some(mission.inputs_echo(&result.plan.strategy, None));
     if let Some(target) = &out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
@@ -519,7 +512,7 @@ fn replay(
     k: u64,
 ) -> Result<String> {
     let (seed, json, out) = (a.seed, a.json, a.out.as_deref());
-    let inputs = mission_inputs(mission, strategy, a.strategy.as_ref().map(|p| p.to_string_lossy()).as_deref());
+    let inputs = mission.inputs_echo(strategy, a.strategy.as_ref().map(|p| p.to_string_lossy()).as_deref());
     let mut shown = String::new();
     let p = montecarlo::run_inputs(&mission.scenario, strategy, d, seed, k);
     let (sc, st) = (p.scenario, p.strategy);

@@ -285,6 +285,18 @@ impl Mission {
         Ok(Self { file, path: path.to_string(), scenario, airspace })
     }
 
+    /// The echo of the inputs for a summary of a flight of this mission's scenario under `strategy`
+    /// (from `strategy_path`, if it came from a file).
+    pub fn inputs_echo(&self, strategy: &Strategy, strategy_path: Option<&str>) -> crate::sim::summary::Inputs {
+        let mut i = self.scenario.inputs_echo(strategy, strategy_path);
+        i.mission_path = Some(self.path.clone());
+        // A scenario named by path: that file (relative to the mission's folder); inline: the mission.
+        if let ScenarioRef::Path(p) = &self.file.scenario {
+            i.scenario_path = Path::new(&self.path).parent().unwrap_or(Path::new(".")).join(p).display().to_string();
+        }
+        i
+    }
+
     /// The point drift is measured from, degrees.
     pub fn drift_origin_deg(&self) -> (f64, f64) {
         match self.file.objective.drift_from {

@@ -112,7 +112,9 @@ fn pretty<T: serde::Serialize>(value: &T) -> String {
 /// ballast included, so that `zpb simulate DIR/scenario.json --strategy DIR/strategy.json` reproduces
 /// the plan) and `plan.json`.
 pub fn write_plan(dir: &Path, mission: &Mission, plan: &PlanResult, flight: &Flight) -> Result<(), ZpbError> {
-    write_flight(dir, &mission.scenario, flight, &plan.summary)?;
+    let mut summary = plan.summary.clone();
+    summary.inputs.get_or_insert_with(|| mission.inputs_echo(&plan.strategy, None));
+    write_flight(dir, &mission.scenario, flight, &summary)?;
     write_file(dir, "strategy.json", &pretty(&plan.strategy))?;
     write_file(dir, "scenario.json", &pretty(&mission.scenario.portable_file()))?;
     write_file(dir, "plan.json", &pretty(plan))

@@ -98,7 +98,8 @@ fn causes(s: &Summary, runs: &[(String, Summary)], peak_at_m: f64) -> [String; 5
 pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     let dir = out.join("baseline");
     let scenario = Scenario::embedded_default();
-    let (flight, s) = crate::fly(&scenario, &Strategy::None {})?;
+    let (flight, mut s) = crate::fly(&scenario, &Strategy::None {})?;
+    s.inputs = Some(scenario.inputs_echo(&Strategy::None {}, None));
     write_flight(&dir, &scenario, &flight, &s)?;
     let series = [Series { label: "uncontrolled".into(), scenario: &scenario, flight: &flight }];
     write_pictures(&dir, "paper-table1 baseline", &series, None)?;

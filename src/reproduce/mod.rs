@@ -25,7 +25,7 @@ pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<V
     written.extend(variants::reproduce(dir)?);
     let (files, missions) = missions::reproduce(dir, missions_dir, progress)?;
     written.extend(files);
-    let (files, sweeps) = sweeps::reproduce(dir, progress)?;
+    let (files, sweeps) = sweeps::reproduce(dir, missions_dir, progress)?;
     written.extend(files);
     written.extend(montecarlo::reproduce(dir, missions_dir, progress)?);
     written.extend(robust::reproduce(dir, missions_dir, progress)?);

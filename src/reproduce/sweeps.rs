@@ -1,6 +1,7 @@
 //! results/sweeps: the ballast table and the paper's launch-time and helium studies.
 
 use crate::analysis::sweeps;
+use crate::config::mission::Mission;
 use crate::config::scenario::Scenario;
 use crate::control::strategy::Strategy;
 use crate::error::ZpbError;
@@ -20,7 +21,15 @@ pub struct SweepFigures {
     pub helium: Vec<Summary>,
 }
 
-pub fn reproduce(out: &Path, progress: &dyn Observer) -> Result<(Vec<PathBuf>, SweepFigures), ZpbError> {
+/// The launch window written into results/sweeps: Mission A re-planned every 3 h for a day from its
+/// own launch time.
+pub const LAUNCH_WINDOW_TIMES: &str = "2019-08-08T16:00Z:2019-08-09T13:00Z:3h";
+
+pub fn reproduce(
+    out: &Path,
+    missions_dir: &Path,
+    progress: &dyn Observer,
+) -> Result<(Vec<PathBuf>, SweepFigures), ZpbError> {
     let dir = out.join("sweeps");
     let sc = Scenario::embedded_default();
     let drops: Vec<f64> = (6..=12).map(|k| k as f64 * 1000.0).collect();
@@ -28,8 +37,11 @@ pub fn reproduce(out: &Path, progress: &dyn Observer) -> Result<(Vec<PathBuf>, S
     let ballast = sweeps::ballast(&sc, &drops, &[30.0, 60.0], progress)?;
     let (lt, lt_cases) = sweeps::launch_time(&sc, &times, &Strategy::None {}, progress)?;
     let (he, he_cases) = sweeps::helium(&sc, &paper::HELIUM_MASSES_KG, &Strategy::None {}, progress)?;
-    let mut written = Vec::new();
-    for (name, t) in [("ballast", &ballast), ("launch-time", &lt), ("helium", &he)] {
+    let mission = Mission::from_path(&missions_dir.join("mission-a.json").to_string_lossy())?;
+    let window =
+        sweeps::launch_window(&mission, &sweeps::parse_times(LAUNCH_WINDOW_TIMES, "launch window")?, progress)?;
+    let mut written = write_sweep_landings(&dir.join("launch-window"), &window, mission.scenario.launch_deg())?;
+    for (name, t) in [("ballast", &ballast), ("launch-time", &lt), ("helium", &he), ("launch-window", &window)] {
         write_file(&dir, &format!("{name}.md"), &t.markdown())?;
         write_file(&dir, &format!("{name}.csv"), &t.csv())?;
         written.push(dir.join(format!("{name}.md")));
