@@ -262,10 +262,17 @@ fn plan_writes_a_strategy_that_simulate_reproduces() {
         "--json",
     ]);
     assert!(again.status.success(), "{}", String::from_utf8_lossy(&again.stderr));
-    assert_eq!(serde_json::from_slice::<serde_json::Value>(&again.stdout).unwrap(), v["summary"]);
     let written: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(written, v["summary"]);
+    assert_eq!(v["summary"]["inputs"]["mission_path"], "strategies/mission-a.json");
+    // The flight is reproduced exactly; only the echo of the inputs names other files.
+    let mut again: serde_json::Value = serde_json::from_slice(&again.stdout).unwrap();
+    assert_eq!(again["inputs"]["strategy_path"], dir.join("strategy.json").to_str().unwrap());
+    let mut planned = v["summary"].clone();
+    again.as_object_mut().unwrap().remove("inputs");
+    planned.as_object_mut().unwrap().remove("inputs");
+    assert_eq!(again, planned);
     let _ = std::fs::remove_dir_all(&dir);
 }
 
