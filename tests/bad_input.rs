@@ -135,6 +135,21 @@ fn bad_strategies_missions_and_options_are_rejected() {
     // Options with values out of range.
     rejected(&["ballast-rate", "--drop-altitude", "10000", "--float-min=-3"], &out, &["--float-min"]);
     rejected(&["table", "helium", "--masses", "1,x"], &out, &["--masses"]);
+    rejected(
+        &["table", "launch-time", "--times", "2026-12-14T00:00Z:2026-12-13T00:00Z:3h"],
+        &out,
+        &["--times", "before START"],
+    );
+    rejected(
+        &["table", "launch-window", "strategies/mission-a.json", "--times", "2026-12-13T00:00Z:2026-12-14T00:00Z:1m"],
+        &out,
+        &["--times", "1441 launch times", "at most 500"],
+    );
+    rejected(
+        &["table", "launch-window", "strategies/mission-a.json", "--times", "2026-12-13T00:00Z:2026-12-14T00:00Z:1x"],
+        &out,
+        &["--times", "`x` is not a unit"],
+    );
     rejected(&["weather", "scenarios/data/gfs-2p5deg-2011011012-f120.grib2"], &out, &["--lat"]);
     std::fs::write(d.join("random.grib2"), b"\x00\x01not a grib file at all").unwrap();
     rejected(&["weather", &d.join("random.grib2").to_string_lossy()], &out, &["random.grib2", "not a GRIB2 file"]);
