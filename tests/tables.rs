@@ -165,7 +165,8 @@ fn launch_window_at_the_missions_own_launch_is_its_plan() {
     let times = sweeps::parse_times("2019-08-08T16:00Z:2019-08-08T22:00Z:6h", "--times").unwrap();
     let t = sweeps::launch_window(&m, &times, &zpb::progress::Quiet).unwrap();
     assert_eq!(t.rows.len(), 2);
-    assert_eq!(t.rows[0][1], Cell::Text(if own.feasible { "yes" } else { "no" }.into()));
+    assert_eq!(t.rows[0][1], Cell::Flag(own.feasible));
+    assert_eq!(t.json()["rows"][0]["feasible"], own.feasible);
     assert_eq!(col(&t, "landing_lat_deg")[0], own.summary.landing_lat_deg.unwrap());
     assert_eq!(col(&t, "range_km")[0], own.summary.range_km);
     assert_eq!(t.landings[1].label, "launch 2019-08-08T22:00:00Z");

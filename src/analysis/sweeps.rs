@@ -67,6 +67,8 @@ fn landing_cells(s: &Summary) -> [Cell; 3] {
 pub enum Cell {
     Number(f64),
     Text(String),
+    /// Yes or no (`yes`/`no` in Markdown and CSV, a boolean in JSON).
+    Flag(bool),
     Empty,
 }
 
@@ -254,12 +256,8 @@ pub fn launch_window(mission: &Mission, times_utc: &[UtcInstant], progress: &dyn
             let plan = optimize::plan(&m, &Quiet)?;
             p.tick(String::new);
             let s = &plan.summary;
-            let mut row = vec![
-                Cell::Text(t.to_string()),
-                Cell::Text(if plan.feasible { "yes" } else { "no" }.into()),
-                num(s.range_km),
-                opt(s.landing_speed_m_s),
-            ];
+            let mut row =
+                vec![Cell::Text(t.to_string()), Cell::Flag(plan.feasible), num(s.range_km), opt(s.landing_speed_m_s)];
             row.extend(landing_cells(s));
             row.extend([
                 num(s.ballast_dropped_kg),

@@ -18,6 +18,7 @@ impl Table {
         match c {
             Cell::Number(v) => format!("{:.*}", self.columns[col].1, v),
             Cell::Text(t) => t.clone(),
+            Cell::Flag(b) => if *b { "yes" } else { "no" }.to_string(),
             Cell::Empty => String::new(),
         }
     }
@@ -60,6 +61,7 @@ impl Table {
                         match cell {
                             Cell::Number(v) if v.is_finite() => Value::from(*v),
                             Cell::Text(t) => Value::from(t.clone()),
+                            Cell::Flag(b) => Value::from(*b),
                             _ => Value::Null,
                         },
                     );
