@@ -80,6 +80,18 @@ fn legend_spot(
     labels: &[&str],
     plot_px: (f64, f64),
 ) -> SeriesLabelPosition {
+    legend_spot_counted(curves, x, y, labels, plot_px).0
+}
+
+/// [`legend_spot`] with the number of curve points its box covers and the box height as a fraction
+/// of the plot height.
+fn legend_spot_counted(
+    curves: &[&[(f64, f64)]],
+    x: (f64, f64),
+    y: (f64, f64),
+    labels: &[&str],
+    plot_px: (f64, f64),
+) -> (SeriesLabelPosition, usize, f64) {
     use SeriesLabelPosition as P;
     // The legend box as drawn by plotters with a 14 px font: a 20 px marker, about 7.5 px per
     // character, 20 px per row, plus its padding and its 10 px distance from the frame.
@@ -122,7 +134,7 @@ fn legend_spot(
             best = (n, pos);
         }
     }
-    best.1
+    (best.1, best.0, h)
 }
 
 fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
@@ -141,7 +153,17 @@ fn line_chart(title: &str, x_desc: &str, y_desc: &str, lines: &[(String, Vec<(f6
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
         root.fill(&WHITE).map_err(|e| e.to_string())?;
         let (x0, x1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
-        let (y0, y1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
+        let (y0, mut y1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
+        let curves: Vec<&[(f64, f64)]> = lines.iter().map(|l| l.1.as_slice()).collect();
+        let labels: Vec<&str> = lines.iter().map(|l| l.0.as_str()).collect();
+        let px = plot_area_px(SIZE, 70);
+        let (mut spot, covered, h) = legend_spot_counted(&curves, (x0, x1), (y0, y1), &labels, px);
+        if covered > 0 {
+            // No free spot: raise the top of the y axis by the legend's height, so that the band
+            // above the curves is free, and put the legend there.
+            y1 += (y1 - y0) * h / (1.0 - h).max(0.2);
+            spot = legend_spot(&curves, (x0, x1), (y0, y1), &labels, px);
+        }
         let mut chart = axes(&root, title, (x0, x1), (y0, y1), (x_desc, y_desc), 70)?;
         for (i, (label, pts)) in lines.iter().enumerate() {
             let c = COLOURS[i % COLOURS.len()];
@@ -151,9 +173,6 @@ fn line_chart(title: &str, x_desc: &str, y_desc: &str, lines: &[(String, Vec<(f6
                 .label(label.as_str())
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
         }
-        let curves: Vec<&[(f64, f64)]> = lines.iter().map(|l| l.1.as_slice()).collect();
-        let labels: Vec<&str> = lines.iter().map(|l| l.0.as_str()).collect();
-        let spot = legend_spot(&curves, (x0, x1), (y0, y1), &labels, plot_area_px(SIZE, 70));
         draw_legend(&mut chart, spot)?;
         root.present().map_err(|e| e.to_string())?;
     }
