@@ -471,3 +471,28 @@ fn robust_plan_json_carries_the_validation_and_the_monte_carlo_reproduces_it() {
     assert_eq!(m["probability_inside_airspace"], val["p_inside_airspace"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn sweep_out_maps_every_landing_with_its_case_and_time() {
+    let dir = temp_dir("sweep-landings");
+    let out = zpb(&["table", "helium", "--masses", "626,726", "--format", "json", "--out", dir.to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let t: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let gj: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("landings.geojson")).unwrap()).unwrap();
+    let feats = gj["features"].as_array().unwrap();
+    // The launch (39 N 105 E, paper Table 1) and one point per case, at the table's landing point.
+    assert_eq!(feats.len(), 3);
+    assert_eq!(feats[0]["geometry"]["coordinates"], serde_json::json!([105.0, 39.0]));
+    for (f, row) in feats[1..].iter().zip(t["rows"].as_array().unwrap()) {
+        assert_eq!(f["properties"]["landing_utc"], row["landing_utc"]);
+        let lat = f["geometry"]["coordinates"][1].as_f64().unwrap();
+        assert!((lat - row["landing_lat_deg"].as_f64().unwrap()).abs() < 1e-6);
+    }
+    assert_eq!(feats[1]["properties"]["case"], "helium 626 kg");
+    let kml = std::fs::read_to_string(dir.join("landings.kml")).unwrap();
+    assert!(kml.contains("<name>helium 726 kg</name>"), "{kml}");
+    let when = format!("<TimeStamp><when>{}</when></TimeStamp>", t["rows"][1]["landing_utc"].as_str().unwrap());
+    assert!(kml.contains(&when), "{kml}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
