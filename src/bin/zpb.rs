@@ -254,30 +254,31 @@ enum TableKind {
         /// time and every 3 h for the next 21 h.
         #[arg(long, value_name = "TIMES")]
         times: Option<String>,
-        /// Output layout: Markdown table, CSV or one JSON object.
-        #[arg(long, value_enum, default_value_t = TableFormat::Md)]
-        format: TableFormat,
-        /// No progress on stderr (there is none when stderr is not a terminal either).
-        #[arg(long)]
-        quiet: bool,
-        /// Also write table.md, table.csv, landings.kml and landings.geojson into DIR.
-        #[arg(long, value_name = "DIR")]
-        out: Option<PathBuf>,
+        #[command(flatten)]
+        output: TableOutput,
     },
 }
 
-/// Options every table takes.
+/// Options every table of flights of a scenario takes.
 #[derive(clap::Args)]
 struct TableOptions {
     /// Scenario file; the embedded paper-table1 scenario when left out.
     scenario: Option<PathBuf>,
+    #[command(flatten)]
+    output: TableOutput,
+}
+
+/// Options every table takes: its layout, progress and files.
+#[derive(clap::Args)]
+struct TableOutput {
     /// Output layout: Markdown table, CSV or one JSON object.
     #[arg(long, value_enum, default_value_t = TableFormat::Md)]
     format: TableFormat,
     /// No progress on stderr (there is none when stderr is not a terminal either).
     #[arg(long)]
     quiet: bool,
-    /// Also write table.md, table.csv, the plots, maps and the landings (KML, GeoJSON) into DIR.
+    /// Also write table.md, table.csv and the landings (KML, GeoJSON) into DIR, and for launch-time and
+    /// helium the flights' plots and maps, for ballast ballast_rate.svg.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
 }
@@ -542,7 +543,7 @@ fn replay(
 
 fn table(kind: TableKind) -> Result<String> {
     let ballast_chart = matches!(kind, TableKind::Ballast { .. });
-    let (table, cases, common, launch_deg) = match kind {
+    let (table, cases, output, launch_deg) = match kind {
         TableKind::Ballast { drop_altitudes, float_min, common } => {
             let z = sweeps::parse_values(&drop_altitudes, "--drop-altitudes")?;
             let f = sweeps::parse_values(&float_min, "--float-min")?;
@@ -550,21 +551,23 @@ fn table(kind: TableKind) -> Result<String> {
                 anyhow::bail!("--drop-altitudes and --float-min must be >= 0 (got {bad})");
             }
             let sc = load_scenario(&common.scenario)?;
-            (sweeps::ballast(&sc, &z, &f, wanted(common.quiet))?, Vec::new(), common, sc.launch_deg())
+            (sweeps::ballast(&sc, &z, &f, wanted(common.output.quiet))?, Vec::new(), common.output, sc.launch_deg())
         }
         TableKind::LaunchTime { times, strategy, common } => {
             let times = sweeps::parse_times(&times, "--times")?;
             let sc = load_scenario(&common.scenario)?;
-            let (t, c) = sweeps::launch_time(&sc, &times, &load_strategy_for(&strategy, &sc)?, wanted(common.quiet))?;
-            (t, c, common, sc.launch_deg())
+            let strategy = load_strategy_for(&strategy, &sc)?;
+            let (t, c) = sweeps::launch_time(&sc, &times, &strategy, wanted(common.output.quiet))?;
+            (t, c, common.output, sc.launch_deg())
         }
         TableKind::Helium { masses, strategy, common } => {
             let m = sweeps::parse_values(&masses, "--masses")?;
             let sc = load_scenario(&common.scenario)?;
-            let (t, c) = sweeps::helium(&sc, &m, &load_strategy_for(&strategy, &sc)?, wanted(common.quiet))?;
-            (t, c, common, sc.launch_deg())
+            let strategy = load_strategy_for(&strategy, &sc)?;
+            let (t, c) = sweeps::helium(&sc, &m, &strategy, wanted(common.output.quiet))?;
+            (t, c, common.output, sc.launch_deg())
         }
-        TableKind::LaunchWindow { mission, times, format, quiet, out } => {
+        TableKind::LaunchWindow { mission, times, output } => {
             let mission = load_mission(&mission)?;
             let times = match times {
                 Some(t) => sweeps::parse_times(&t, "--times")?,
@@ -573,12 +576,11 @@ fn table(kind: TableKind) -> Result<String> {
                     (0..8).map(|k| t0.plus_seconds(k as f64 * 3.0 * 3600.0)).collect()
                 }
             };
-            let t = sweeps::launch_window(&mission, &times, wanted(quiet))?;
-            let common = TableOptions { scenario: None, format, quiet, out };
-            (t, Vec::new(), common, mission.scenario.launch_deg())
+            let t = sweeps::launch_window(&mission, &times, wanted(output.quiet))?;
+            (t, Vec::new(), output, mission.scenario.launch_deg())
         }
     };
-    if let Some(target) = &common.out {
+    if let Some(target) = &output.out {
         let staged = OutDir::open(target)?;
         let dir = staged.path();
         write_file(dir, "table.md", &table.markdown())?;
@@ -595,7 +597,7 @@ fn table(kind: TableKind) -> Result<String> {
         }
         staged.commit()?;
     }
-    print_table(&table, common.format)
+    print_table(&table, output.format)
 }
 
 fn bench(runs: usize) -> Result<String> {

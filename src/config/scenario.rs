@@ -131,31 +131,25 @@ impl Scenario {
     /// any) and the weather source with the files it reads (as found from the working folder).
     pub fn inputs_echo(&self, strategy: &Strategy, strategy_path: Option<&str>) -> Inputs {
         let f = &self.file;
-        let at = |p: &str| self.base_dir.join(p).display().to_string();
-        let mut weather_files: Vec<String> = Vec::new();
-        let atmosphere = match &f.atmosphere {
-            AtmosphereFile::Ussa1976 { .. } => "ussa1976",
-            AtmosphereFile::Sounding(s) => {
-                weather_files.push(at(&s.path));
-                "sounding"
-            }
-            AtmosphereFile::Gfs(g) => {
-                weather_files.extend(g.paths.iter().map(|p| at(p)));
-                "gfs"
-            }
+        let (atmosphere, mut files): (&str, Vec<&String>) = match &f.atmosphere {
+            AtmosphereFile::Ussa1976 { .. } => ("ussa1976", vec![]),
+            AtmosphereFile::Sounding(s) => ("sounding", vec![&s.path]),
+            AtmosphereFile::Gfs(g) => ("gfs", g.paths.iter().collect()),
         };
         let wind = match &f.wind {
             WindFile::PaperFit {} => "paper_fit",
             WindFile::Table { .. } => "table",
             WindFile::Sounding(s) => {
-                weather_files.push(at(&s.path));
+                files.push(&s.path);
                 "sounding"
             }
             WindFile::Gfs(g) => {
-                weather_files.extend(g.paths.iter().map(|p| at(p)));
+                files.extend(&g.paths);
                 "gfs"
             }
         };
+        let mut weather_files: Vec<String> =
+            files.iter().map(|p| self.base_dir.join(p).display().to_string()).collect();
         weather_files.dedup();
         Inputs {
             scenario_name: f.name.clone(),

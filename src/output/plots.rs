@@ -72,20 +72,9 @@ where
 /// Where the legend goes: of the corners and edge middles of the plot area, the one whose legend box
 /// would cover the fewest points of the curves (each segment cut into 1 %-of-the-axes steps, so a
 /// line crossing the box counts even between its samples); ties go to the first in the list, upper
-/// right first. `plot_px` is the plot area in pixels, `labels` the legend's entries.
+/// right first. `plot_px` is the plot area in pixels, `labels` the legend's entries. Returns the spot, the
+/// number of curve points its box covers and the box height as a fraction of the plot height.
 fn legend_spot(
-    curves: &[&[(f64, f64)]],
-    x: (f64, f64),
-    y: (f64, f64),
-    labels: &[&str],
-    plot_px: (f64, f64),
-) -> SeriesLabelPosition {
-    legend_spot_counted(curves, x, y, labels, plot_px).0
-}
-
-/// [`legend_spot`] with the number of curve points its box covers and the box height as a fraction
-/// of the plot height.
-fn legend_spot_counted(
     curves: &[&[(f64, f64)]],
     x: (f64, f64),
     y: (f64, f64),
@@ -157,12 +146,12 @@ fn line_chart(title: &str, x_desc: &str, y_desc: &str, lines: &[(String, Vec<(f6
         let curves: Vec<&[(f64, f64)]> = lines.iter().map(|l| l.1.as_slice()).collect();
         let labels: Vec<&str> = lines.iter().map(|l| l.0.as_str()).collect();
         let px = plot_area_px(SIZE, 70);
-        let (mut spot, covered, h) = legend_spot_counted(&curves, (x0, x1), (y0, y1), &labels, px);
+        let (mut spot, covered, h) = legend_spot(&curves, (x0, x1), (y0, y1), &labels, px);
         if covered > 0 {
             // No free spot: raise the top of the y axis by the legend's height, so that the band
             // above the curves is free, and put the legend there.
             y1 += (y1 - y0) * h / (1.0 - h).max(0.2);
-            spot = legend_spot(&curves, (x0, x1), (y0, y1), &labels, px);
+            spot = legend_spot(&curves, (x0, x1), (y0, y1), &labels, px).0;
         }
         let mut chart = axes(&root, title, (x0, x1), (y0, y1), (x_desc, y_desc), 70)?;
         for (i, (label, pts)) in lines.iter().enumerate() {
@@ -309,7 +298,7 @@ fn ground_track(lines: &[(String, Vec<(f64, f64)>)], series: &[Series<'_>]) -> R
         let curves: Vec<&[(f64, f64)]> = lines.iter().map(|l| l.1.as_slice()).collect();
         let mut labels: Vec<&str> = lines.iter().map(|l| l.0.as_str()).collect();
         labels.extend(["launch", "landing / end"]);
-        let spot = legend_spot(&curves, (x0, x1), (y0, y1), &labels, plot_area_px(SIZE, 70));
+        let spot = legend_spot(&curves, (x0, x1), (y0, y1), &labels, plot_area_px(SIZE, 70)).0;
         draw_legend(&mut chart, spot)?;
         root.present().map_err(|e| e.to_string())?;
     }
@@ -404,7 +393,7 @@ pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> R
         // One legend row per drawn series; the longest label sets the width.
         let rows = 2 + clusters.iter().filter(|c| !c.1.is_empty()).count() + usize::from(!boundary.is_empty());
         let labels = vec!["2σ ellipse (all; thin: per cluster)"; rows];
-        let spot = legend_spot(&curves, (-half, half), (-half, half), &labels, plot_area_px((700, 700), 60));
+        let spot = legend_spot(&curves, (-half, half), (-half, half), &labels, plot_area_px((700, 700), 60)).0;
         draw_legend(&mut chart, spot).map_err(|e| plot_error(e, name))?;
         root.present().map_err(|e| plot_error(e, name))?;
     }
@@ -441,11 +430,11 @@ mod tests {
         let labels = ["a curve label"];
         // A line along the top of the plot covers both upper corners: the lower right is free.
         let top = [(0.0, 9.9), (10.0, 9.9)];
-        assert_eq!(legend_spot(&[&top], x, y, &labels, px), SeriesLabelPosition::LowerRight);
+        assert_eq!(legend_spot(&[&top], x, y, &labels, px).0, SeriesLabelPosition::LowerRight);
         // A line down the right edge (two samples only: the segment between them counts): upper left.
         let right = [(9.9, 0.0), (9.9, 10.0)];
-        assert_eq!(legend_spot(&[&right], x, y, &labels, px), SeriesLabelPosition::UpperLeft);
+        assert_eq!(legend_spot(&[&right], x, y, &labels, px).0, SeriesLabelPosition::UpperLeft);
         // Nothing drawn: the first choice, upper right.
-        assert_eq!(legend_spot(&[], x, y, &labels, px), SeriesLabelPosition::UpperRight);
+        assert_eq!(legend_spot(&[], x, y, &labels, px).0, SeriesLabelPosition::UpperRight);
     }
 }
