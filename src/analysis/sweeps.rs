@@ -252,7 +252,28 @@ pub fn launch_window(mission: &Mission, times_utc: &[UtcInstant], progress: &dyn
     let rows = times_utc
         .par_iter()
         .map(|&t| {
-            let m = Mission { scenario: launched_at(&mission.scenario, t)?, ..mission.clone() };
+            // A launch the inputs cannot fly (e.g. outside a forecast's valid times) is a row that
+            // says why, not an error for the whole window.
+            let scenario = match launched_at(&mission.scenario, t) {
+                Ok(s) => s,
+                Err(ZpbError::Invalid { field, rule, .. }) => {
+                    p.tick(String::new);
+                    let mut row = vec![Cell::Text(t.to_string()), Cell::Flag(false)];
+                    row.extend(std::iter::repeat_n(Cell::Empty, 8));
+                    row.push(Cell::Text(format!("not planned: {field}: {rule}")));
+                    let landing = SweepLanding {
+                        label: format!("launch {t}"),
+                        lat_deg: None,
+                        lon_deg: None,
+                        landing_utc: None,
+                        landing_speed_m_s: None,
+                        outcome: "not planned".into(),
+                    };
+                    return Ok((row, landing));
+                }
+                Err(e) => return Err(e),
+            };
+            let m = Mission { scenario, ..mission.clone() };
             let plan = optimize::plan(&m, &Quiet)?;
             p.tick(String::new);
             let s = &plan.summary;

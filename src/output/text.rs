@@ -199,7 +199,7 @@ pub fn readable_plan(scenario: &Scenario, p: &PlanResult) -> String {
 /// A ballast-rate answer as text.
 pub fn readable_ballast_rate(a: &BallastRateAnswer) -> String {
     let mut o = String::new();
-    let _ = writeln!(o, "drop at {:.0} m after {:.0} min float (paper strategy)", a.drop_altitude_m, a.float_min);
+    let _ = writeln!(o, "drop at {} m after {:.0} min float (paper strategy)", grouped(a.drop_altitude_m), a.float_min);
     let _ = writeln!(o, "rate        {:.4} kg/s (softest landing)", a.rate_kg_s);
     let _ = writeln!(
         o,
