@@ -171,4 +171,8 @@ fn launch_window_at_the_missions_own_launch_is_its_plan() {
     assert_eq!(col(&t, "range_km")[0], own.summary.range_km);
     assert_eq!(t.landings[1].label, "launch 2019-08-08T22:00:00Z");
     assert!(t.landings[1].landing_utc.is_some());
+    // The same table with one thread.
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let t1 = one.install(|| sweeps::launch_window(&m, &times, &zpb::progress::Quiet).unwrap());
+    assert_eq!(t1.csv(), t.csv());
 }
