@@ -4,11 +4,21 @@ use crate::analysis::sweeps::{Cell, Table};
 use serde_json::{Map, Value};
 use std::fmt::Write as _;
 
+/// A CSV field, quoted (RFC 4180) when it holds a comma, a quote or a line break.
+fn csv_field(text: String) -> String {
+    if text.contains([',', '"', '\n']) {
+        format!("\"{}\"", text.replace('"', "\"\""))
+    } else {
+        text
+    }
+}
+
 impl Table {
     fn cell_text(&self, c: &Cell, col: usize) -> String {
         match c {
             Cell::Number(v) => format!("{:.*}", self.columns[col].1, v),
             Cell::Text(t) => t.clone(),
+            Cell::Flag(b) => if *b { "yes" } else { "no" }.to_string(),
             Cell::Empty => String::new(),
         }
     }
@@ -33,7 +43,7 @@ impl Table {
     pub fn csv(&self) -> String {
         let mut o = self.columns.iter().map(|c| c.0).collect::<Vec<_>>().join(",") + "\n";
         for r in &self.rows {
-            let cells: Vec<String> = r.iter().enumerate().map(|(i, c)| self.cell_text(c, i)).collect();
+            let cells: Vec<String> = r.iter().enumerate().map(|(i, c)| csv_field(self.cell_text(c, i))).collect();
             o += &(cells.join(",") + "\n");
         }
         o
@@ -51,6 +61,7 @@ impl Table {
                         match cell {
                             Cell::Number(v) if v.is_finite() => Value::from(*v),
                             Cell::Text(t) => Value::from(t.clone()),
+                            Cell::Flag(b) => Value::from(*b),
                             _ => Value::Null,
                         },
                     );

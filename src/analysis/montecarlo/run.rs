@@ -20,6 +20,10 @@ use serde::{Deserialize, Serialize};
 pub struct RunResult {
     pub run: u64,
     pub outcome: FlightOutcome,
+    /// The run's launch (the mission's, plus its dispersed delay), ISO 8601 UTC.
+    pub launch_utc: String,
+    /// Touchdown, ISO 8601 UTC (null unless landed).
+    pub landing_utc: Option<String>,
     pub landing_lat_deg: Option<f64>,
     pub landing_lon_deg: Option<f64>,
     /// Land or water at the landing point (null unless it landed).
@@ -76,6 +80,8 @@ pub fn run_one(
         RunResult {
             run,
             outcome: summary.outcome,
+            launch_utc: summary.launch_utc.clone(),
+            landing_utc: summary.landing_utc.clone(),
             landing_lat_deg: summary.landing_lat_deg,
             landing_lon_deg: summary.landing_lon_deg,
             landing_surface: summary.landing_surface,
