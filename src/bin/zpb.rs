@@ -195,7 +195,7 @@ enum Command {
     },
     /// Regenerates results/ (baseline, model variants, missions, sweeps, Monte Carlo, robust
     /// recovery, with their plots and maps, and results/README.md). Run from the repository root
-    /// (about 4–5 min on 2 cores).
+    /// (about 1 min on 2 cores).
     Reproduce {
         /// Output folder.
         #[arg(long, value_name = "DIR", default_value = "results")]
