@@ -306,3 +306,69 @@ fn an_airspace_the_ascent_leaves_is_found_with_one_flight() {
     }
     assert!(p.binding[0].contains("uncontrollable ascent"), "{:?}", p.binding);
 }
+
+fn linear(v: f64, g: f64, m: f64, h: f64) -> zpb::planner::scenario_step::LinearSample {
+    zpb::planner::scenario_step::LinearSample {
+        touchdown_m_s: v,
+        grad_touchdown: vec![g],
+        slowest_descent_m_s: m,
+        grad_slowest_descent: vec![h],
+        ballast_fraction: 0.5,
+        grad_ballast_fraction: vec![0.0],
+    }
+}
+
+#[test]
+fn scenario_step_matches_hand_solutions() {
+    use zpb::planner::scenario_step::{solve, ScenarioStep};
+    // One parameter at x = 0.5, limit 3 m/s, the score counting above 0.8 of it (2.4 m/s). Sample A
+    // lands at 2 − δ (under the knee), sample B at 2.9 − 2δ: its hinge vanishes at δ = 0.25, and
+    // the regularisation picks the smallest such step. B's slowest descent 0.8 − δ must stay ≥ 0.5
+    // (δ ≤ 0.3, not binding). By hand: every δ in [0.25, 0.3] zeroes the score; the tiny
+    // regularisation prefers 0.25, which the interior-point solver reaches only to its tolerance on
+    // such a flat objective.
+    let mut s = ScenarioStep {
+        x: vec![0.5],
+        trust: 1.0,
+        samples: vec![linear(2.0, -1.0, 1.0, -1.0), linear(2.9, -2.0, 0.8, -1.0)],
+        touchdown_limit_m_s: 3.0,
+        touchdown_knee: 0.8,
+        min_slowest_descent_m_s: 0.5,
+        touchdown_weight: 1.0,
+        ballast_weight: 0.0,
+    };
+    let d = solve(&s).unwrap()[0];
+    assert!((0.25 - 1e-4..0.26).contains(&d), "δ = {d}");
+    // B's re-ascent margin binds first when it is smaller: 0.7 − δ ≥ 0.5 gives δ = 0.2.
+    s.samples[1] = linear(2.9, -2.0, 0.7, -1.0);
+    let d = solve(&s).unwrap()[0];
+    assert!((d - 0.2).abs() < 1e-4, "δ = {d}");
+    // A smaller trust region binds before either.
+    s.trust = 0.1;
+    let d = solve(&s).unwrap()[0];
+    assert!((d - 0.1).abs() < 1e-4, "δ = {d}");
+    // The parameter bound binds when the knee is far: x = 0.9, x + δ ≤ 1.
+    s.trust = 1.0;
+    s.x = vec![0.9];
+    s.samples = vec![linear(2.9, -0.1, 5.0, -1.0)];
+    let d = solve(&s).unwrap()[0];
+    assert!((d - 0.1).abs() < 1e-4, "δ = {d}");
+    // Two parameters, touchdown falling equally in both, a Euclidean trust region of 0.2 that binds
+    // (the knee needs δ₁ + δ₂ = 0.5): the step goes along the diagonal, 0.2/√2 each.
+    let two = zpb::planner::scenario_step::LinearSample {
+        touchdown_m_s: 2.9,
+        grad_touchdown: vec![-1.0, -1.0],
+        slowest_descent_m_s: 5.0,
+        grad_slowest_descent: vec![0.0, 0.0],
+        ballast_fraction: 0.5,
+        grad_ballast_fraction: vec![0.0, 0.0],
+    };
+    let s2 = ScenarioStep { x: vec![0.5, 0.5], trust: 0.2, samples: vec![two], ..s.clone() };
+    let d = solve(&s2).unwrap();
+    let e = 0.2 / 2f64.sqrt();
+    assert!((d[0] - e).abs() < 1e-4 && (d[1] - e).abs() < 1e-4, "δ = {d:?}");
+    // A sample below its re-ascent margin with no way back: no feasible step.
+    s.x = vec![0.5];
+    s.samples = vec![linear(2.9, -2.0, 0.2, 0.0)];
+    assert!(solve(&s).is_none());
+}

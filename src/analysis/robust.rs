@@ -1,5 +1,6 @@
 //! The robust planner: Nelder–Mead over the closed-loop controller's free parameters, each candidate
-//! flown over the same N dispersed samples (common random numbers), then validated out of sample by a
+//! flown over the same N dispersed samples (common random numbers), then scenario-approach convex
+//! steps (`planner::scenario_step`, Clarabel) over the same samples, then validated out of sample by a
 //! fresh Monte Carlo on another seed. `feasible` comes from the validation, never from the samples
 //! the plan was tuned on.
 //!
@@ -18,6 +19,7 @@ use crate::error::ZpbError;
 use crate::planner::assess::assess;
 use crate::planner::chance::{judge, ChanceReport};
 use crate::planner::optimize::{PlanResult, Termination};
+use crate::planner::scenario_step::{self, LinearSample, ScenarioStep};
 use crate::progress::{Counter, Observer};
 use crate::sim::flight::{simulate, SimOptions};
 use crate::sim::summary::Summary;
@@ -29,6 +31,19 @@ use std::sync::Mutex;
 
 /// Nelder–Mead iterations of the robust planner.
 const MAX_ITERS: u64 = 40;
+/// Weights of the in-sample score's graded terms (see the module comment): per unit of touchdown
+/// speed over its limit above 80 % of it, and per unit of ballast fraction used.
+const TOUCHDOWN_WEIGHT: f64 = 0.3;
+/// The touchdown term counts above this fraction of the limit.
+const TOUCHDOWN_KNEE: f64 = 0.8;
+const BALLAST_WEIGHT: f64 = 0.01;
+/// A descent that slows below this after the drop began is drifting towards re-ascent, m/s.
+const MIN_SLOWEST_DESCENT_M_S: f64 = 0.5;
+/// Scenario-approach convex steps after Nelder–Mead, their first trust radius and their
+/// finite-difference step (scaled units: fractions of each parameter's range).
+const SCENARIO_STEPS: usize = 3;
+const SCENARIO_TRUST: f64 = 0.1;
+const SCENARIO_FD_STEP: f64 = 0.02;
 
 /// The out-of-sample check of a robust plan.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -52,7 +67,17 @@ pub struct RobustPlan {
     pub plan: PlanResult,
     /// The in-sample success fraction of the chosen controller on the planner's N samples.
     pub in_sample_success_probability: f64,
+    /// The scenario-approach convex steps after Nelder–Mead.
+    pub convex_steps: ConvexSteps,
     pub validation: Validation,
+}
+
+/// The scenario-approach steps (Clarabel) after Nelder–Mead: how many were flown and how many
+/// lowered the in-sample cost and were kept.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ConvexSteps {
+    pub tried: usize,
+    pub kept: usize,
 }
 
 /// Number of parameters the robust planner can choose.
@@ -138,14 +163,13 @@ impl Problem<'_> {
         p
     }
 
-    /// Mean score over the planner's samples (the same samples for every candidate) and the
-    /// in-sample success fraction.
-    fn score(&self, p: [f64; N_PARAMS]) -> Result<(f64, f64), ZpbError> {
+    /// Every planner sample (the same samples for every candidate) flown with parameters `p`.
+    fn samples(&self, p: [f64; N_PARAMS]) -> Result<Vec<SampleOutcome>, ZpbError> {
         let strategy = Strategy::ClosedLoop(controller_with(&self.rb.controller, p));
         let d = self.mission.dispersions();
         let r = &self.mission.file.requirements;
         let v_limit = self.rb.chance.touchdown_speed_m_s.value;
-        let per_run: Vec<Result<(f64, bool), ZpbError>> = (0..self.rb.samples as u64)
+        (0..self.rb.samples as u64)
             .into_par_iter()
             .map(|k| {
                 let run = run_inputs(&self.mission.scenario, &strategy, &d, self.rb.sample_seed, k);
@@ -161,23 +185,115 @@ impl Problem<'_> {
                     v_limit
                 };
                 let v_min = slowest_descent_after_drop_m_s(&flight);
-                let s = f64::from(u8::from(!j.success))
-                    + 0.3 * (v / v_limit - 0.8).max(0.0)
-                    + 0.3 * ((0.5 - v_min).max(0.0) / 0.5).min(1.0)
-                    + 0.01 * a.ballast_used_kg / r.ballast_kg.max(1.0);
-                Ok((s, j.success))
+                let ballast_fraction = a.ballast_used_kg / r.ballast_kg.max(1.0);
+                let score = f64::from(u8::from(!j.success))
+                    + TOUCHDOWN_WEIGHT * (v / v_limit - TOUCHDOWN_KNEE).max(0.0)
+                    + 0.3 * ((MIN_SLOWEST_DESCENT_M_S - v_min).max(0.0) / MIN_SLOWEST_DESCENT_M_S).min(1.0)
+                    + BALLAST_WEIGHT * ballast_fraction;
+                Ok(SampleOutcome {
+                    score,
+                    success: j.success,
+                    touchdown_m_s: v,
+                    slowest_descent_m_s: v_min,
+                    ballast_fraction,
+                })
+            })
+            .collect()
+    }
+
+    /// Mean score over the planner's samples and the in-sample success fraction.
+    fn score(&self, p: [f64; N_PARAMS]) -> Result<(f64, f64, Vec<SampleOutcome>), ZpbError> {
+        let per_run = self.samples(p)?;
+        let n = self.rb.samples as f64;
+        let total: f64 = per_run.iter().map(|o| o.score).sum();
+        let wins = per_run.iter().filter(|o| o.success).count();
+        Ok((total / n, wins as f64 / n, per_run))
+    }
+
+    /// The scenario-approach convex steps after Nelder–Mead (see `planner::scenario_step`): from the
+    /// best parameters, each free parameter is moved by [`SCENARIO_FD_STEP`] over the same samples,
+    /// Clarabel solves the linearised program, and the step is kept if the re-flown in-sample cost
+    /// falls (otherwise the trust region halves). Returns (steps tried, steps kept).
+    fn scenario_steps(&self) -> Result<(usize, usize), ZpbError> {
+        let Some((mut cost, p0, _)) = *self.best.lock().unwrap_or_else(|e| e.into_inner()) else { return Ok((0, 0)) };
+        let dec = decisions(self.rb);
+        let mut x: Vec<f64> = self
+            .free
+            .iter()
+            .map(|&i| {
+                let [a, b] = dec[i].bounds();
+                ((p0[i] - a) / (b - a)).clamp(0.0, 1.0)
             })
             .collect();
-        let mut total = 0.0;
-        let mut wins = 0;
-        for x in per_run {
-            let (s, ok) = x?;
-            total += s;
-            wins += usize::from(ok);
+        let mut base = self.score(self.params(&x))?.2;
+        let (mut tried, mut kept, mut trust) = (0, 0, SCENARIO_TRUST);
+        let v_limit = self.rb.chance.touchdown_speed_m_s.value;
+        for _ in 0..SCENARIO_STEPS {
+            // One-sided differences away from the nearer bound.
+            let steps: Vec<f64> = x
+                .iter()
+                .map(|&xi| if xi + SCENARIO_FD_STEP <= 1.0 { SCENARIO_FD_STEP } else { -SCENARIO_FD_STEP })
+                .collect();
+            let mut moved = Vec::with_capacity(x.len());
+            for j in 0..x.len() {
+                let mut xj = x.clone();
+                xj[j] += steps[j];
+                moved.push(self.samples(self.params(&xj))?);
+            }
+            let samples: Vec<LinearSample> = base
+                .iter()
+                .enumerate()
+                .filter(|(_, o)| o.success)
+                .map(|(i, o)| {
+                    let grad = |f: fn(&SampleOutcome) -> f64| -> Vec<f64> {
+                        (0..x.len()).map(|j| (f(&moved[j][i]) - f(o)) / steps[j]).collect()
+                    };
+                    LinearSample {
+                        touchdown_m_s: o.touchdown_m_s,
+                        grad_touchdown: grad(|s| s.touchdown_m_s),
+                        slowest_descent_m_s: o.slowest_descent_m_s,
+                        grad_slowest_descent: grad(|s| s.slowest_descent_m_s),
+                        ballast_fraction: o.ballast_fraction,
+                        grad_ballast_fraction: grad(|s| s.ballast_fraction),
+                    }
+                })
+                .collect();
+            let step = ScenarioStep {
+                x: x.clone(),
+                trust,
+                samples,
+                touchdown_limit_m_s: v_limit,
+                touchdown_knee: TOUCHDOWN_KNEE,
+                min_slowest_descent_m_s: MIN_SLOWEST_DESCENT_M_S,
+                touchdown_weight: TOUCHDOWN_WEIGHT,
+                ballast_weight: BALLAST_WEIGHT,
+            };
+            let Some(delta) = scenario_step::solve(&step) else { break };
+            if delta.iter().all(|d| d.abs() < 1e-6) {
+                break;
+            }
+            tried += 1;
+            let xc: Vec<f64> = x.iter().zip(&delta).map(|(a, d)| (a + d).clamp(0.0, 1.0)).collect();
+            let (c, success, per_run) = self.score(self.params(&xc))?;
+            self.offer(c, self.params(&xc), success);
+            if c < cost {
+                (x, cost, base) = (xc, c, per_run);
+                kept += 1;
+            } else {
+                trust *= 0.5;
+            }
         }
-        let n = self.rb.samples as f64;
-        Ok((total / n, wins as f64 / n))
+        Ok((tried, kept))
     }
+}
+
+/// One planner sample's outcome under a candidate.
+struct SampleOutcome {
+    score: f64,
+    success: bool,
+    touchdown_m_s: f64,
+    slowest_descent_m_s: f64,
+    ballast_fraction: f64,
 }
 
 /// Nelder–Mead's view of the problem: x ∈ [0, 1]ⁿ scales the free parameters between their bounds.
@@ -197,12 +313,17 @@ impl Problem<'_> {
     fn candidate(&self, x: &[f64]) -> Result<f64, argmin::core::Error> {
         let outside: f64 = x.iter().map(|v| (v - v.clamp(0.0, 1.0)).abs()).sum();
         let p = self.params(x);
-        let (cost, success) = self.score(p)?;
+        let (cost, success, _) = self.score(p)?;
+        self.offer(cost, p, success);
+        Ok(cost + 10.0 * outside)
+    }
+
+    /// Keeps the candidate if it is the best so far.
+    fn offer(&self, cost: f64, p: [f64; N_PARAMS], success: f64) {
         let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
         if best.as_ref().is_none_or(|b| cost < b.0) {
             *best = Some((cost, p, success));
         }
-        Ok(cost + 10.0 * outside)
     }
 }
 
@@ -263,6 +384,7 @@ pub fn plan_and_report(mission: &Mission, progress: &dyn Observer) -> Result<(Ro
             other => Termination::Other(format!("{other:?}")),
         };
     }
+    let (convex_tried, convex_kept) = problem.scenario_steps()?;
     let evaluations = problem.flights.count();
     drop(problem.flights);
     let (objective, p, in_sample) = problem
@@ -321,6 +443,7 @@ pub fn plan_and_report(mission: &Mission, progress: &dyn Observer) -> Result<(Ro
             rate_search: None,
         },
         in_sample_success_probability: in_sample,
+        convex_steps: ConvexSteps { tried: convex_tried, kept: convex_kept },
         validation,
     };
     Ok((plan, report))

@@ -56,8 +56,9 @@ enum Command {
     /// plots and maps of `simulate --out` (planned and uncontrolled flights); `zpb simulate
     /// DIR/scenario.json --strategy DIR/strategy.json` reproduces the plan exactly. For a mission with
     /// a `robust` block the robust planner chooses the closed-loop controller's gains and reference
-    /// (and optionally the valve opening) over the mission's N dispersed samples, then validates the
-    /// plan on a fresh Monte Carlo: `--json` adds `in_sample_success_probability` and `validation`,
+    /// (and optionally the valve opening) over the mission's N dispersed samples (Nelder–Mead, then
+    /// scenario-approach convex steps), then validates the plan on a fresh Monte Carlo: `--json` adds
+    /// `in_sample_success_probability`, `convex_steps` and `validation`,
     /// `feasible` is the validation's verdict, and `zpb montecarlo MISSION --strategy
     /// DIR/strategy.json --runs N --seed S` with the validation's runs and seed reproduces its numbers.
     Plan {

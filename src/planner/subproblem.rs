@@ -56,7 +56,7 @@ pub struct StepSolution {
 }
 
 /// A dense nalgebra matrix as Clarabel's compressed-column matrix (structural zeros dropped).
-fn csc(m: &DMatrix<f64>) -> CscMatrix<f64> {
+pub(crate) fn csc(m: &DMatrix<f64>) -> CscMatrix<f64> {
     let (mut rows, mut cols, mut vals) = (Vec::new(), Vec::new(), Vec::new());
     for c in 0..m.ncols() {
         for (r, &v) in m.column(c).iter().enumerate() {
