@@ -109,9 +109,11 @@ fn mission_rows(
     };
     let _ = writeln!(
         notes,
-        "- **{label}** robust plan: {law}; {} Nelder–Mead iterations ({:?}), {} planner flights on {} samples (in-sample success {:.3}); validation {} runs, seed {}: feasible **{}**{}.",
+        "- **{label}** robust plan: {law}; {} Nelder–Mead iterations ({:?}), {} of {} scenario-approach convex steps kept, {} planner flights on {} samples (in-sample success {:.3}); validation {} runs, seed {}: feasible **{}**{}.",
         plan.plan.iterations,
         plan.plan.termination,
+        plan.convex_steps.kept,
+        plan.convex_steps.tried,
         plan.plan.evaluations,
         rb.samples,
         plan.in_sample_success_probability,
