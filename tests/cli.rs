@@ -1,14 +1,7 @@
 //! The `zpb` binary end to end: output contracts, files, and errors with non-zero exits.
 
-use std::process::Command;
-
-fn zpb(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_zpb"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run zpb")
-}
+mod common;
+use common::zpb;
 
 const SUMMARY_FIELDS: [&str; 21] = [
     "outcome",

@@ -4,6 +4,9 @@
 //! messages of the variables and levels asked for, re-stamped with the run of `dir=` and the forecast
 //! hour of `file=` (its grid is global, so it covers any box). Failures are scripted per request.
 
+mod common;
+use common::zpb;
+
 use std::collections::HashMap;
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
@@ -391,14 +394,6 @@ fn runs_hours_and_boxes_are_checked() {
     let p = GeoBox::around(88.0, 10.0, 500.0, 0.5);
     assert_eq!((p.south_deg, p.north_deg, p.west_deg, p.east_deg), (83.5, 90.0, 0.0, 360.0));
     assert!(p.check("--box").is_ok());
-}
-
-fn zpb(args: &[&str]) -> std::process::Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_zpb"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run zpb")
 }
 
 #[test]

@@ -1,17 +1,10 @@
 //! `zpb weather --units operator` and levels below the ground, through the binary on the shipped GFS
 //! file (scenarios/data/gfs-2p5deg-2011011012-f120.grib2; 40 N 105 E is one of its grid points).
 
-use std::process::Command;
+mod common;
+use common::zpb;
 
 const GFS: &str = "scenarios/data/gfs-2p5deg-2011011012-f120.grib2";
-
-fn zpb(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_zpb"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run zpb")
-}
 
 fn stdout(args: &[&str]) -> String {
     let r = zpb(args);

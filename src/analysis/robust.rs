@@ -148,6 +148,19 @@ struct Problem<'a> {
 }
 
 impl Problem<'_> {
+    /// The free parameters of `p` scaled into [0, 1] between their bounds: the inverse of
+    /// [`Self::params`].
+    fn scaled(&self, p: [f64; N_PARAMS]) -> Vec<f64> {
+        let dec = decisions(self.rb);
+        self.free
+            .iter()
+            .map(|&i| {
+                let [a, b] = dec[i].bounds();
+                ((p[i] - a) / (b - a)).clamp(0.0, 1.0)
+            })
+            .collect()
+    }
+
     fn params(&self, x: &[f64]) -> [f64; N_PARAMS] {
         let dec = decisions(self.rb);
         let t = template_values(&self.rb.controller);
@@ -216,15 +229,7 @@ impl Problem<'_> {
     /// falls (otherwise the trust region halves). Returns (steps tried, steps kept).
     fn scenario_steps(&self) -> Result<(usize, usize), ZpbError> {
         let Some((mut cost, p0, _)) = *self.best.lock().unwrap_or_else(|e| e.into_inner()) else { return Ok((0, 0)) };
-        let dec = decisions(self.rb);
-        let mut x: Vec<f64> = self
-            .free
-            .iter()
-            .map(|&i| {
-                let [a, b] = dec[i].bounds();
-                ((p0[i] - a) / (b - a)).clamp(0.0, 1.0)
-            })
-            .collect();
+        let mut x = self.scaled(p0);
         let mut base = self.score(self.params(&x))?.2;
         let (mut tried, mut kept, mut trust) = (0, 0, SCENARIO_TRUST);
         let v_limit = self.rb.chance.touchdown_speed_m_s.value;
@@ -348,14 +353,7 @@ pub fn plan_and_report(mission: &Mission, progress: &dyn Observer) -> Result<(Ro
     };
     let (mut iterations, mut termination) = (0, Termination::RatesOnly);
     // The template's own values, scaled into [0, 1] (the simplex starts there).
-    let t = template_values(&rb.controller);
-    let x0: Vec<f64> = free
-        .iter()
-        .map(|&i| {
-            let [a, b] = dec[i].bounds();
-            ((t[i] - a) / (b - a)).clamp(0.0, 1.0)
-        })
-        .collect();
+    let x0 = problem.scaled(template_values(&rb.controller));
     if free.is_empty() {
         problem.candidate(&x0).map_err(|e| match e.downcast::<ZpbError>() {
             Ok(z) => z,

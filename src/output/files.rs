@@ -202,11 +202,8 @@ pub fn write_pictures(
     let mut files = plots::flight_plots(dir, series, airspace)?;
     write_file(dir, "trajectory.kml", &maps::kml(name, series, airspace, None))?;
     write_file(dir, "map.geojson", &maps::geojson(series, airspace, None))?;
-    let mut near: Vec<(f64, f64)> = series
-        .iter()
-        .flat_map(|s| s.flight.samples.iter().map(|p| p.state).chain(std::iter::once(s.flight.final_state)))
-        .map(|st| (st.latitude_deg(), st.longitude_deg()))
-        .collect();
+    let mut near: Vec<(f64, f64)> =
+        series.iter().flat_map(|s| maps::track_points(s.flight)).map(|p| (p.lat_deg, p.lon_deg)).collect();
     near.extend(airspace.map(|a| a.boundary()).unwrap_or_default());
     write_file(dir, "map.html", &web::flight_page(name, series, airspace, &web::land_near(&near)))?;
     files.push(dir.join("trajectory.kml"));
@@ -241,7 +238,7 @@ pub fn write_montecarlo_pictures(
     )?;
     let mut near: Vec<(f64, f64)> =
         r.results.iter().filter_map(|x| Some((x.landing_lat_deg?, x.landing_lon_deg?))).collect();
-    near.extend(nominal.flight.samples.iter().map(|p| (p.state.latitude_deg(), p.state.longitude_deg())));
+    near.extend(maps::track_points(nominal.flight).iter().map(|p| (p.lat_deg, p.lon_deg)));
     near.extend(airspace.map(|a| a.boundary()).unwrap_or_default());
     write_file(dir, "map.html", &web::montecarlo_page(r, nominal, airspace, &web::land_near(&near)))?;
     files.push(dir.join("footprint.kml"));

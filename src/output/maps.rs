@@ -4,7 +4,6 @@ use crate::analysis::montecarlo::{Ellipse, Footprint};
 use crate::analysis::sweeps::SweepLanding;
 use crate::config::scenario::Scenario;
 use crate::environment::airspace::{Airspace, LocalPlane};
-use crate::environment::time::UtcInstant;
 use crate::output::files::round;
 use crate::output::Series;
 use crate::sim::flight::Flight;
@@ -41,8 +40,8 @@ pub fn track_points(f: &Flight) -> Vec<TrackPoint> {
 
 /// The UTC instant `t_s` after the scenario's launch, to the second (RFC 3339, `…Z`).
 pub fn utc_after_launch(scenario: &Scenario, t_s: f64) -> String {
-    let launch = scenario.setup.environment.launch_time;
-    UtcInstant::from_unix_seconds((launch.unix_seconds() + t_s).round()).to_string()
+    // Display rounds to the whole second before splitting into fields (no ":60Z").
+    scenario.setup.environment.launch_time.plus_seconds(t_s).to_string()
 }
 
 /// What a placemark or a popup says of a moment of a flight.

@@ -63,6 +63,15 @@ pub enum ValveCloseValue {
 }
 
 impl Controls {
+    /// The timing decisions as [`Planner::controls`] takes them: valve opening, valve close
+    /// (altitude or duration), drop altitude.
+    fn timing(&self) -> [f64; 3] {
+        let close = match self.valve_close {
+            ValveCloseValue::AltitudeM(v) | ValveCloseValue::DurationS(v) => v,
+        };
+        [self.valve_open_after_float_s, close, self.ballast_drop_altitude_m]
+    }
+
     /// The strategy file these controls describe.
     pub fn strategy(&self, mission: &Mission) -> Strategy {
         let (close, duration_s) = match self.valve_close {
@@ -126,13 +135,7 @@ fn climbs(a: &Assessment) -> bool {
 /// The order in which equal-cost candidates are preferred, so that the plan does not depend on
 /// which thread finished first.
 fn tie_key(c: &Controls) -> Vec<f64> {
-    let close = match c.valve_close {
-        ValveCloseValue::AltitudeM(v) | ValveCloseValue::DurationS(v) => v,
-    };
-    [c.valve_open_after_float_s, close, c.ballast_drop_altitude_m]
-        .into_iter()
-        .chain(c.rates_kg_s.iter().copied())
-        .collect()
+    c.timing().into_iter().chain(c.rates_kg_s.iter().copied()).collect()
 }
 
 fn better(a: &Assessment, ca: &Controls, b: &Assessment, cb: &Controls) -> bool {
@@ -569,7 +572,7 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
         let flight = simulate(setup, &controls.strategy(mission), &SimOptions::default())?;
         assess(mission, &flight, Summary::new(setup, &flight)?)
     };
-    let timing = [controls.valve_open_after_float_s, tie_key(&controls)[1], controls.ballast_drop_altitude_m];
+    let timing = controls.timing();
     let rate_search = planner
         .searches
         .into_inner()
