@@ -209,7 +209,7 @@ impl Planner<'_> {
         let span_kg_s = free.iter().map(|&i| upper[i] - lower[i]).fold(0.0, f64::max);
         let at = |s: f64| -> Vec<f64> { lower.iter().zip(&upper).map(|(l, u)| l + s * (u - l)).collect() };
         let eval = |rates: &[f64]| self.evaluate(&self.controls(timing, rates.to_vec()));
-        let start = self.soft_start(&at, &eval, free.is_empty() || span_kg_s <= 0.0)?;
+        let start = self.soft_start(&at, &eval, span_kg_s)?;
         let (mut rates, mut cur) = (at(start.best_s), start.best.clone());
         // The difference step and the first trust region come from the window, not from the bounds:
         // near the threshold the landing speed changes by metres per second within a thousandth of
@@ -305,13 +305,14 @@ impl Planner<'_> {
         &self,
         at: &(dyn Fn(f64) -> Vec<f64> + Sync),
         eval: &(dyn Fn(&[f64]) -> Result<Assessment, ZpbError> + Sync),
-        fixed: bool,
+        span_kg_s: f64,
     ) -> Result<SoftStart, ZpbError> {
         let pair = |a: f64, b: f64| -> Result<[Assessment; 2], ZpbError> {
             let (x, y) = rayon::join(|| eval(&at(a)), || eval(&at(b)));
             Ok([x?, y?])
         };
-        if fixed {
+        // Nothing free (or no room): the rates as they are.
+        if span_kg_s <= 0.0 {
             let a = eval(&at(0.0))?;
             return Ok(SoftStart { best_s: 0.0, best: a, threshold_s: None, window_s: 0.0 });
         }
@@ -320,7 +321,6 @@ impl Planner<'_> {
         let mut threshold_s = None;
         if climbs(&top) {
             let (mut lo, mut hi) = (0.0, 1.0);
-            let span_kg_s = (at(1.0).iter().zip(at(0.0)).map(|(u, l)| u - l)).fold(0.0, f64::max);
             for _ in 0..MAX_SOFT_START_ROUNDS {
                 if (hi - lo) * span_kg_s <= THRESHOLD_RESOLUTION_KG_S {
                     break;
