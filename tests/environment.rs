@@ -2,7 +2,7 @@
 //! shared/reference; each file's first line names its source) and analytic limits.
 
 use zpb::environment::atmosphere::{air_viscosity_pa_s, Ussa1976};
-use zpb::environment::earth;
+use zpb::environment::earth::{self, Latitude};
 use zpb::environment::radiation;
 use zpb::environment::sun::{self, SunModel};
 use zpb::environment::time::UtcInstant;
@@ -56,16 +56,18 @@ fn ussa1976_pressure_gradient_is_hydrostatic() {
 
 #[test]
 fn tabulated_pressure_equals_the_layer_formulas() {
-    // The ln P table (100 m' Hermite) against the standard's layer formulas evaluated directly, off
+    // The P table (50 m' Hermite) against the standard's layer formulas evaluated directly, off
     // the grid, from the floor to the ceiling, for a cold, standard and warm column; its stated bound
-    // is ~2e-11 relative.
+    // is ~6e-11 relative at the coldest.
     for offset in [-50.0, 0.0, 30.0] {
         let atm = Ussa1976::with_offset(offset);
         let mut worst: f64 = 0.0;
         let mut z = -5_000.0;
         while z <= 86_000.0 {
-            let (_, p) = atm.direct(Ussa1976::geopotential_m(z));
+            let (t, p) = atm.direct(Ussa1976::geopotential_m(z));
             worst = worst.max((atm.at(z).pressure_pa / p - 1.0).abs());
+            // T is linear within each interval (no interval straddles a layer base).
+            assert!((atm.at(z).temperature_k - t).abs() < 1e-9, "T at {z} m, offset {offset} K");
             z += 37.3;
         }
         assert!(worst < 1e-10, "offset {offset} K: worst relative pressure error {worst}");
@@ -120,7 +122,7 @@ fn noaa_sun_matches_nrel_spa() {
     for r in rows("solar_positions.csv") {
         let t = UtcInstant::parse(&r[0]).unwrap();
         let p = SunModel::Noaa.position(t, num(&r[1]).to_radians(), num(&r[2]).to_radians());
-        let el = p.elevation_rad.to_degrees();
+        let el = p.elevation_rad().to_degrees();
         let want = num(&r[3]);
         let tol = if want.abs() > 10.0 { 0.1 } else { 0.4 };
         assert!((el - want).abs() < tol, "{}: elevation {el} vs {want}", r[0]);
@@ -137,7 +139,7 @@ fn paper_sun_is_about_a_degree_off_in_october() {
     // elevation there differs from SPA's true elevation by a clearly visible but bounded amount.
     let r = &rows("solar_positions.csv")[0];
     let t = UtcInstant::parse(&r[0]).unwrap();
-    let el = SunModel::Paper.position(t, num(&r[1]).to_radians(), num(&r[2]).to_radians()).elevation_rad.to_degrees();
+    let el = SunModel::Paper.position(t, num(&r[1]).to_radians(), num(&r[2]).to_radians()).elevation_rad().to_degrees();
     let err = (el - num(&r[3])).abs();
     assert!(err > 0.3 && err < 1.5, "paper model error {err}°");
 }
@@ -150,13 +152,13 @@ fn tabulated_sun_equals_direct_computation() {
         let eph = sun::SunEphemeris::new(model, start, 2.0 * 86_400.0);
         for k in 0..500 {
             let t = k as f64 * 347.3;
-            let (p, irr) = eph.at(t, 0.68, 1.83);
+            let (p, irr) = eph.at(t, &Latitude::new(0.68), 1.83);
             let q = model.position(start.plus_seconds(t), 0.68, 1.83);
-            assert!((p.elevation_rad - q.elevation_rad).abs().to_degrees() < 1e-5, "{model:?} at {t}");
+            assert!((p.elevation_rad() - q.elevation_rad()).abs().to_degrees() < 1e-5, "{model:?} at {t}");
             assert!((irr - sun::irradiance_w_m2(start.plus_seconds(t))).abs() < 1e-3);
         }
         // Beyond the table it computes directly.
-        let (p, _) = eph.at(5.0 * 86_400.0, 0.68, 1.83);
+        let (p, _) = eph.at(5.0 * 86_400.0, &Latitude::new(0.68), 1.83);
         assert_eq!(p, model.position(start.plus_seconds(5.0 * 86_400.0), 0.68, 1.83));
     }
 }

@@ -45,7 +45,6 @@ fn conditions() -> RadiativeEnvironment {
     RadiativeEnvironment {
         irradiance_w_m2: 1000.0,
         sun_visible: true,
-        solar_elevation_rad: 30f64.to_radians(),
         sin_solar_elevation: 0.5,
         air_mass: 2.0,
         direct_transmittance: 0.8,
@@ -133,8 +132,7 @@ fn solar_terms_follow_the_sun() {
     // Visible but below the horizontal (h = −2°): the terms in sin h use max(sin h, 0) = 0 (MODEL.md
     // §2.3); the direct beam still arrives: 0.5 × 50 × 1000 × 0.8 × 4/3 = 26 666.667 W.
     env.sun_visible = true;
-    env.solar_elevation_rad = (-2f64).to_radians();
-    env.sin_solar_elevation = env.solar_elevation_rad.sin();
+    env.sin_solar_elevation = (-2f64).to_radians().sin();
     let low = radiation(&env, 100.0, 50.0, 250.0);
     assert_eq!((low.albedo_w, low.diffuse_w), (0.0, 0.0));
     close(low.direct_w, 80_000.0 / 3.0, 1e-12, "Q_dir at h = −2°");
@@ -387,7 +385,7 @@ fn ambient_radiation_at_float_is_built_from_pressure_altitude_and_elevation() {
     close(noon.view_factor, 0.460_474_7, 1e-6, "VF at 20 km");
     assert!(noon.sun_visible);
     // Air mass: Gueymard's formula in degrees at the ambient's own elevation, times P/P0; then τ.
-    let h = noon.solar_elevation_rad.to_degrees();
+    let h = noon.solar_elevation_rad().to_degrees();
     assert!(h > 50.0 && h < 75.0, "noon elevation {h}°");
     let am = 0.054_569_9 / (h.to_radians().sin() + 0.45665 * (90.0 - h).powf(0.07) * (6.4836 + h).powf(-1.697));
     close(noon.air_mass, am, 2e-5, "AM at 20 km");
@@ -398,7 +396,7 @@ fn ambient_radiation_at_float_is_built_from_pressure_altitude_and_elevation() {
     close(noon.air_temperature_k, 216.65, 1e-5, "T_air at 20 km");
     // Local midnight: the Sun is far below the dipped horizon (−4.534°).
     let night = env.ambient(0.0, lat, lon, 20_000.0).radiative;
-    assert!(night.solar_elevation_rad.to_degrees() < -4.534 && !night.sun_visible);
+    assert!(night.solar_elevation_rad().to_degrees() < -4.534 && !night.sun_visible);
 }
 
 #[test]
@@ -422,7 +420,7 @@ fn radiation_in_the_model_uses_the_projected_and_surface_areas() {
     let v = d.gas.volume_m3;
     let diam = 1.383 * v.cbrt();
     let a_top = std::f64::consts::PI * diam * diam / 4.0;
-    let h = r.solar_elevation_rad;
+    let h = r.solar_elevation_rad();
     let a_proj = a_top * (0.9125 + 0.0875 * (std::f64::consts::PI - 2.0 * h).cos());
     let a_surf = 4.94 * v.powf(2.0 / 3.0);
     let (f, f_ir) = (1.0 + 0.65 * (1.0 + 0.02 / 0.98), 1.0 + 0.2 * (1.0 + 0.05 / 0.95));

@@ -144,7 +144,7 @@ fn albedo_on_the_projected_area() {
     let base = eval(ModelForm::default(), t, &s);
     let proj = eval(ModelForm { albedo_area: AlbedoArea::Projected, ..ModelForm::default() }, t, &s);
     assert_eq!(base.diagnostics.gas.volume_m3, 44_930.5, "the test state must be full");
-    let h = base.diagnostics.ambient.radiative.solar_elevation_rad;
+    let h = base.diagnostics.ambient.radiative.solar_elevation_rad();
     assert!(h.to_degrees() > 50.0, "noon sun at 39° N in August: h = {}°", h.to_degrees());
     let ratio = 0.304_093_608_856_376_9 * (0.9125 + 0.0875 * (PI - 2.0 * h).cos());
     only_changed(&base.diagnostics.heat, &proj.diagnostics.heat, &[(1, ratio)]);

@@ -19,6 +19,8 @@ pub enum DragModel {
 
 /// Half-width of the band, in log10 Re, over which the jump of eq 44 at Re = 1e6 is spread.
 pub const DRAG_JUMP_HALF_WIDTH_LOG10: f64 = 0.01;
+/// Reynolds numbers that enclose the band of [`DRAG_JUMP_HALF_WIDTH_LOG10`] (tested).
+const JUMP_BAND_HULL: (f64, f64) = (0.9e6, 1.1e6);
 
 /// Eq 44 as printed (with the 1.5 repair), branch by branch.
 fn drag_eq44(re: f64) -> f64 {
@@ -53,9 +55,11 @@ pub fn drag_coefficient(model: DragModel, re: f64) -> f64 {
         DragModel::Constant { cd } => cd,
         DragModel::Reynolds {} => {
             let re = re.max(1e-6);
-            let x = re.log10() - 6.0;
             let w = DRAG_JUMP_HALF_WIDTH_LOG10;
-            if x.abs() < w {
+            // The band 10^(6 ± w) lies inside [0.9e6, 1.1e6] (w < 0.04): the logarithm is taken
+            // only there.
+            if (JUMP_BAND_HULL.0..JUMP_BAND_HULL.1).contains(&re) && (re.log10() - 6.0).abs() < w {
+                let x = re.log10() - 6.0;
                 let below = drag_eq44(10f64.powf(6.0 - w));
                 let above = drag_eq44(10f64.powf(6.0 + w));
                 below + (above - below) * (x + w) / (2.0 * w)
@@ -96,5 +100,16 @@ impl VerticalForces {
         let virtual_mass =
             self.gross_mass_kg + self.helium_mass_kg + VIRTUAL_MASS_COEFFICIENT * self.air_density * self.volume_m3;
         (self.free_lift_n() - drag) / virtual_mass
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_hull_encloses_the_jump_band() {
+        let w = DRAG_JUMP_HALF_WIDTH_LOG10;
+        assert!(JUMP_BAND_HULL.0 < 10f64.powf(6.0 - w) && 10f64.powf(6.0 + w) < JUMP_BAND_HULL.1);
     }
 }

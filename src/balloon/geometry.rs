@@ -44,7 +44,7 @@ impl Size {
             // cos π = −1: the whole design area.
             return design.surface_area_m2();
         }
-        design.surface_area_m2() * (1.0 - (PI * l_ratio).cos()) / 2.0
+        design.surface_area_m2() * (1.0 - crate::numerics::sin_cos(PI * l_ratio).1) / 2.0
     }
     /// Effective convective area, m²: 0.65 A_surf + 0.35 A_surf1 (eq 38), for an envelope of design
     /// size `design`.

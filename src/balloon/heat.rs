@@ -3,6 +3,12 @@
 use crate::balloon::gas::{helium_conductivity_w_m_k, helium_viscosity_pa_s, PRANDTL_HE};
 use crate::environment::atmosphere::{air_conductivity_w_m_k, air_viscosity_pa_s, PRANDTL_AIR};
 use crate::environment::radiation::RadiativeEnvironment;
+use crate::numerics::{FixedPower, LazyFixedPower};
+
+/// Ra^0.34 of the turbulent free-convection correlation (tabulated, `numerics`).
+static RA_POWER: LazyFixedPower = LazyFixedPower::new(|| FixedPower::new(0.34));
+/// Re^0.8 of the turbulent forced-convection correlation (tabulated, `numerics`).
+static RE_POWER: LazyFixedPower = LazyFixedPower::new(|| FixedPower::new(0.8));
 
 /// Pr_air^(1/3) for the forced-convection correlation (0.71^(1/3)).
 const PRANDTL_AIR_CBRT: f64 = 0.892_112_140_445_634_7;
@@ -162,12 +168,12 @@ pub fn external_coefficient_w_m2_k(
         prandtl: PRANDTL_AIR,
     }
     .rayleigh(gravity_m_s2, film_temperature_k - air_temperature_k, diameter_m);
-    let nu_free = if ra < 1.5e8 { 2.0 + 0.6 * ra.sqrt().sqrt() } else { 0.1 * ra.powf(0.34) };
+    let nu_free = if ra < 1.5e8 { 2.0 + 0.6 * ra.sqrt().sqrt() } else { 0.1 * RA_POWER.at(ra) };
     let re = air_density * speed_m_s.abs() * diameter_m / mu;
     let nu_forced = if re < 5e5 {
         2.0 + 0.47 * re.sqrt() * PRANDTL_AIR_CBRT
     } else {
-        (0.0262 * re.powf(0.8) - 615.0) * PRANDTL_AIR_CBRT
+        (0.0262 * RE_POWER.at(re) - 615.0) * PRANDTL_AIR_CBRT
     };
     (k / diameter_m) * crate::numerics::cbrt(nu_free.powi(3) + nu_forced.powi(3))
 }

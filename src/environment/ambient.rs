@@ -2,7 +2,7 @@
 //! the radiative environment. Built only from the environment modules; it never sees the balloon.
 
 use crate::environment::atmosphere::{AirState, Ussa1976, P0_PA};
-use crate::environment::earth;
+use crate::environment::earth::{self, Latitude};
 use crate::environment::radiation::{self, RadiativeEnvironment};
 use crate::environment::sun::{self, SunEphemeris};
 use crate::environment::terrain::{Dem, DemMiss};
@@ -88,6 +88,9 @@ impl WindPerturbation {
 pub struct Ambient {
     pub air: AirState,
     pub gravity_m_s2: f64,
+    /// The point's latitude with its sine and cosine (for the radii of curvature and the
+    /// longitude rate).
+    pub latitude: Latitude,
     pub wind: WindVector,
     pub radiative: RadiativeEnvironment,
 }
@@ -143,19 +146,20 @@ impl Environment {
     /// Ambient conditions `t_s` seconds after launch at latitude/longitude (rad) and altitude (m).
     pub fn ambient(&self, t_s: f64, latitude_rad: f64, longitude_rad: f64, altitude_m: f64) -> Ambient {
         let (air, wind) = self.air_and_wind(t_s, latitude_rad, longitude_rad, altitude_m);
-        let (sun_pos, irradiance_w_m2) = self.sun.at(t_s, latitude_rad, longitude_rad);
-        let elevation = sun_pos.elevation_rad;
+        let latitude = Latitude::new(latitude_rad);
+        let (sun_pos, irradiance_w_m2) = self.sun.at(t_s, &latitude, longitude_rad);
+        let sin_elevation = sun_pos.sin_elevation;
         let p_ratio = air.pressure_pa / P0_PA;
-        let air_mass = radiation::air_mass_with_sine(elevation.to_degrees(), sun_pos.sin_elevation, p_ratio);
+        let air_mass = radiation::air_mass_from_sine(sin_elevation, p_ratio);
         Ambient {
             air,
-            gravity_m_s2: earth::gravity_m_s2(latitude_rad, altitude_m),
+            gravity_m_s2: earth::gravity_at(&latitude, altitude_m),
+            latitude,
             wind,
             radiative: RadiativeEnvironment {
                 irradiance_w_m2,
-                sun_visible: sun::sun_visible(elevation, altitude_m),
-                solar_elevation_rad: elevation,
-                sin_solar_elevation: sun_pos.sin_elevation,
+                sun_visible: sun::sun_visible(sin_elevation, altitude_m),
+                sin_solar_elevation: sin_elevation,
                 air_mass,
                 direct_transmittance: radiation::direct_transmittance(air_mass),
                 ir_transmittance: radiation::ir_transmittance(p_ratio),

@@ -4,7 +4,7 @@
 //! standard itself, in geopotential altitude, is what the paper says it uses, so it is implemented
 //! whole here (U.S. Standard Atmosphere 1976, NOAA-S/T 76-1562, Table 4).
 
-use crate::numerics::{power_law, LazyPowerLaw};
+use crate::numerics::{cubic, hermite_cubic, interval, power_law, LazyPowerLaw};
 
 /// Effective Earth radius of USSA-1976 for geopotential altitude, m.
 pub const R0_M: f64 = 6_356_766.0;
@@ -52,17 +52,19 @@ pub struct Ussa1976 {
     temperature_offset_k: f64,
     /// (H_b, T_b, L_b, P_b) per layer.
     layers: [(f64, f64, f64, f64); 7],
-    /// (ln P, d ln P/dH) every [`LN_P_STEP_M`] from [`LN_P_FROM_M`] (geopotential).
-    ln_p: Vec<[f64; 2]>,
+    /// Per interval of [`TABLE_STEP_M`] from [`TABLE_FROM_M`] (geopotential): the Hermite cubic of
+    /// P (`numerics::hermite_cubic`, four coefficients), then T at its start and T's rise across it.
+    table: Vec<[f64; 6]>,
 }
 
-/// Spacing of the tabulated ln P, m' (geopotential; it divides every layer base, so no interval
-/// straddles a change of lapse rate). Cubic Hermite with the exact slopes −g0/(R T) errs by at most
-/// Δ⁴/384 · max|d⁴ ln P/dH⁴| = Δ⁴/384 · 6 g0 |L|³/(R T⁴) ≈ 7e-12 (|L| = 0.0065 K/m', T ≥ 216 K;
-/// 2e-11 with a −50 K offset) — far below the integrator's tolerance — for one exp instead of a pow.
-const LN_P_STEP_M: f64 = 100.0;
+/// Spacing of the tabulated P and T, m' (geopotential; it divides every layer base, so no interval
+/// straddles a change of lapse rate and T is exactly linear within each). Cubic Hermite in P with
+/// the exact slopes dP/dH = −g0 P/(R T) errs by about Δ⁴/384 · P/H⁴ with the scale height
+/// H = R T/g0: 6e-11 relative at the coldest air a −50 K offset gives (137 K, H = 4.0 km) — far
+/// below the integrator's tolerance — with neither an exp nor a layer search per call.
+const TABLE_STEP_M: f64 = 50.0;
 /// First node of the table, m' (below the floor's geopotential, −5 004 m').
-const LN_P_FROM_M: f64 = -5_100.0;
+const TABLE_FROM_M: f64 = -5_050.0;
 
 fn layer_pressure(p_b: f64, t_b: f64, lapse: f64, dh: f64) -> f64 {
     if lapse == 0.0 {
@@ -92,13 +94,16 @@ impl Ussa1976 {
             layers[i] = (h_b, t_b, lapse, p_b);
         }
         let top = Self::geopotential_m(CEILING_M);
-        let n = ((top - LN_P_FROM_M) / LN_P_STEP_M).ceil() as usize + 1;
-        let mut s = Self { temperature_offset_k, layers, ln_p: Vec::new() };
-        s.ln_p = (0..n)
-            .map(|k| {
-                let h = LN_P_FROM_M + k as f64 * LN_P_STEP_M;
-                let (t, p) = s.direct(h);
-                [p.ln(), -G0_M_S2 / (R_AIR_J_KG_K * t)]
+        let n = ((top - TABLE_FROM_M) / TABLE_STEP_M).ceil() as usize + 1;
+        let mut s = Self { temperature_offset_k, layers, table: Vec::new() };
+        let nodes: Vec<(f64, f64)> = (0..n).map(|k| s.direct(TABLE_FROM_M + k as f64 * TABLE_STEP_M)).collect();
+        s.table = nodes
+            .windows(2)
+            .map(|w| {
+                let ((t0, p0), (t1, p1)) = (w[0], w[1]);
+                let slope = |t: f64, p: f64| -G0_M_S2 * p / (R_AIR_J_KG_K * t);
+                let [c0, c1, c2, c3] = hermite_cubic(p0, slope(t0, p0), p1, slope(t1, p1), TABLE_STEP_M);
+                [c0, c1, c2, c3, t0, t1 - t0]
             })
             .collect();
         s
@@ -135,20 +140,12 @@ impl Ussa1976 {
     pub fn at(&self, altitude_m: f64) -> AirState {
         let z = altitude_m.clamp(FLOOR_M, CEILING_M);
         let h = Self::geopotential_m(z);
-        let (h_b, t_b, lapse, _) = self.layer(h);
-        let temperature_k = t_b + lapse * (h - h_b);
-        // ln P by cubic Hermite between the table's nodes (see LN_P_STEP_M).
-        let x = (h - LN_P_FROM_M) / LN_P_STEP_M;
-        // x ≥ 0 (the table starts below the floor), so the cast is floor(x).
-        let k = (x as usize).min(self.ln_p.len() - 2);
-        let t = x - k as f64;
-        let ([f0, d0], [f1, d1]) = (self.ln_p[k], self.ln_p[k + 1]);
-        let (t2, t3) = (t * t, t * t * t);
-        let ln_p = (2.0 * t3 - 3.0 * t2 + 1.0) * f0
-            + (t3 - 2.0 * t2 + t) * LN_P_STEP_M * d0
-            + (3.0 * t2 - 2.0 * t3) * f1
-            + (t3 - t2) * LN_P_STEP_M * d1;
-        let pressure_pa = ln_p.exp();
+        // u ≥ 0 (the table starts below the floor); the top interval takes the ceiling itself.
+        let (k, t) = interval((h - TABLE_FROM_M) / TABLE_STEP_M);
+        let (k, t) = if k < self.table.len() { (k, t) } else { (self.table.len() - 1, 1.0) };
+        let row = &self.table[k];
+        let temperature_k = row[4] + t * row[5];
+        let pressure_pa = cubic(&[row[0], row[1], row[2], row[3]], t);
         let density_kg_m3 = pressure_pa / (R_AIR_J_KG_K * temperature_k);
         AirState {
             temperature_k,

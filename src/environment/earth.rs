@@ -35,16 +35,42 @@ pub fn lon_difference_deg(lon_deg: f64, from_deg: f64) -> f64 {
     (lon_deg - from_deg + 540.0).rem_euclid(360.0) - 180.0
 }
 
+/// A latitude with its sine and cosine, computed once for everything at one point (gravity, radii
+/// of curvature, the Sun's elevation, the longitude rate).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Latitude {
+    pub rad: f64,
+    pub sin: f64,
+    pub cos: f64,
+}
+
+impl Latitude {
+    pub fn new(rad: f64) -> Self {
+        let (sin, cos) = crate::numerics::sin_cos(rad);
+        Self { rad, sin, cos }
+    }
+}
+
 /// Meridian radius of curvature R_M, m (paper eq 26).
 pub fn meridian_radius_m(latitude_rad: f64) -> f64 {
-    let s = latitude_rad.sin();
+    meridian_radius_at(&Latitude::new(latitude_rad))
+}
+
+/// [`meridian_radius_m`] at a latitude whose sine is known.
+pub fn meridian_radius_at(latitude: &Latitude) -> f64 {
+    let s = latitude.sin;
     let w = 1.0 - E2 * s * s;
     A_M * (1.0 - E2) / (w * w.sqrt())
 }
 
 /// Normal (prime-vertical) radius of curvature R_N, m (paper eq 27).
 pub fn normal_radius_m(latitude_rad: f64) -> f64 {
-    let s = latitude_rad.sin();
+    normal_radius_at(&Latitude::new(latitude_rad))
+}
+
+/// [`normal_radius_m`] at a latitude whose sine is known.
+pub fn normal_radius_at(latitude: &Latitude) -> f64 {
+    let s = latitude.sin;
     A_M / (1.0 - E2 * s * s).sqrt()
 }
 
@@ -53,7 +79,12 @@ pub fn normal_radius_m(latitude_rad: f64) -> f64 {
 /// **[repair]** the paper's eq 29 is the surface value only; at 20 km that is 0.6 % too high. The
 /// height correction is NIMA TR8350.2 eq 4-3.
 pub fn gravity_m_s2(latitude_rad: f64, altitude_m: f64) -> f64 {
-    let s2 = latitude_rad.sin().powi(2);
+    gravity_at(&Latitude::new(latitude_rad), altitude_m)
+}
+
+/// [`gravity_m_s2`] at a latitude whose sine is known.
+pub fn gravity_at(latitude: &Latitude, altitude_m: f64) -> f64 {
+    let s2 = latitude.sin * latitude.sin;
     let surface = GAMMA_E * (1.0 + SOMIGLIANA_K * s2) / (1.0 - E2 * s2).sqrt();
     let h = altitude_m / A_M;
     surface * (1.0 - 2.0 * h * (1.0 + F + M_RATIO - 2.0 * F * s2) + 3.0 * h * h)

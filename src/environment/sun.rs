@@ -1,7 +1,7 @@
 //! Sun position (NOAA algorithm by default, the paper's eqs 8–13 as an option), extraterrestrial
 //! irradiance and the horizon dip seen from altitude.
 
-use crate::environment::earth::MEAN_RADIUS_M;
+use crate::environment::earth::{Latitude, MEAN_RADIUS_M};
 use crate::environment::time::UtcInstant;
 use serde::{Deserialize, Serialize};
 use std::f64::consts::PI;
@@ -21,21 +21,25 @@ pub enum SunModel {
 /// Where the Sun stands for an observer.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SunPosition {
-    /// Elevation above the local horizontal (no refraction), rad.
-    pub elevation_rad: f64,
-    /// Its sine, as computed (before the arcsine), so that the flux terms need no second sine.
+    /// Sine of the elevation above the local horizontal (no refraction): the flux terms, the air
+    /// mass and the horizon test need only the sine, so the arcsine is taken on request.
     pub sin_elevation: f64,
-    decl_rad: f64,
+    decl: Declination,
     hour_angle_rad: f64,
-    lat_rad: f64,
+    latitude: Latitude,
 }
 
 impl SunPosition {
+    /// Elevation above the local horizontal (no refraction), rad.
+    pub fn elevation_rad(&self) -> f64 {
+        self.sin_elevation.asin()
+    }
+
     /// Azimuth from north, eastward, rad (0..2π): atan2(−sin H cos δ, sin δ cos φ − cos δ sin φ cos H).
     /// Computed on request; the flight needs only the elevation.
     pub fn azimuth_rad(&self) -> f64 {
-        let (sl, cl) = self.lat_rad.sin_cos();
-        let (sd, cd) = self.decl_rad.sin_cos();
+        let (sl, cl) = (self.latitude.sin, self.latitude.cos);
+        let (sd, cd) = (self.decl.sin, self.decl.cos);
         let (sh, ch) = self.hour_angle_rad.sin_cos();
         (-sh * cd).atan2(sd * cl - cd * sl * ch).rem_euclid(2.0 * PI)
     }
@@ -47,17 +51,17 @@ const PAPER_ECCENTRICITY: f64 = 0.016_722;
 pub const SOLAR_CONSTANT_W_M2: f64 = 1367.0;
 
 /// The declination with its sine and cosine (tabulated together by [`SunEphemeris`]).
-#[derive(Debug, Clone, Copy)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 struct Declination {
     rad: f64,
     sin: f64,
     cos: f64,
 }
 
-fn position_from(decl: Declination, hour_angle_rad: f64, lat_rad: f64) -> SunPosition {
-    let (sl, cl) = lat_rad.sin_cos();
-    let sin_el = (sl * decl.sin + cl * decl.cos * hour_angle_rad.cos()).clamp(-1.0, 1.0);
-    SunPosition { elevation_rad: sin_el.asin(), sin_elevation: sin_el, decl_rad: decl.rad, hour_angle_rad, lat_rad }
+fn position_from(decl: Declination, hour_angle_rad: f64, latitude: &Latitude) -> SunPosition {
+    let cos_h = crate::numerics::sin_cos(hour_angle_rad).1;
+    let sin_el = (latitude.sin * decl.sin + latitude.cos * decl.cos * cos_h).clamp(-1.0, 1.0);
+    SunPosition { sin_elevation: sin_el, decl, hour_angle_rad, latitude: *latitude }
 }
 
 /// NOAA solar declination (rad) and equation of time (min); with the hour angle they give the
@@ -106,10 +110,10 @@ fn paper_time_terms(instant: UtcInstant) -> (f64, f64) {
 /// Position from declination, equation of time (min), UTC time of day (h) and place. True solar time
 /// is UTC + 4 min per degree of longitude + equation of time (the paper's eq 11 with the time-zone
 /// terms cancelled, MODEL.md §2.3; the NOAA algorithm's true solar time); hour angle eq 10.
-fn position_at(decl: Declination, eot_min: f64, utc_hours: f64, lat_rad: f64, lon_rad: f64) -> SunPosition {
+fn position_at(decl: Declination, eot_min: f64, utc_hours: f64, latitude: &Latitude, lon_rad: f64) -> SunPosition {
     let tst_min = utc_hours * 60.0 + 4.0 * lon_rad.to_degrees() + eot_min;
     let hour_angle = (tst_min / 4.0 - 180.0).to_radians();
-    position_from(decl, hour_angle, lat_rad)
+    position_from(decl, hour_angle, latitude)
 }
 
 fn declination(rad: f64) -> Declination {
@@ -129,7 +133,7 @@ impl SunModel {
     /// Sun position at an instant and place.
     pub fn position(self, instant: UtcInstant, lat_rad: f64, lon_rad: f64) -> SunPosition {
         let (decl, eot) = self.time_terms(instant);
-        position_at(declination(decl), eot, instant.utc_hours(), lat_rad, lon_rad)
+        position_at(declination(decl), eot, instant.utc_hours(), &Latitude::new(lat_rad), lon_rad)
     }
 }
 
@@ -172,7 +176,7 @@ impl SunEphemeris {
     }
 
     /// Sun position and extraterrestrial irradiance (W/m²) `t_s` seconds after the table's start.
-    pub fn at(&self, t_s: f64, lat_rad: f64, lon_rad: f64) -> (SunPosition, f64) {
+    pub fn at(&self, t_s: f64, latitude: &Latitude, lon_rad: f64) -> (SunPosition, f64) {
         // Hours of the UTC day, not reduced to 0–24: the hour angle enters only through sines and
         // cosines, so the calendar need not be recomputed at every evaluation.
         let x = t_s / EPHEMERIS_STEP_S;
@@ -189,7 +193,7 @@ impl SunEphemeris {
             let (d, e) = self.model.time_terms(instant);
             (declination(d), e, irradiance_w_m2(instant), instant.utc_hours())
         };
-        (position_at(decl, eot, utc_hours, lat_rad, lon_rad), irradiance)
+        (position_at(decl, eot, utc_hours, latitude, lon_rad), irradiance)
     }
 }
 
@@ -204,18 +208,15 @@ pub fn horizon_dip_rad(altitude_m: f64) -> f64 {
     (MEAN_RADIUS_M / (MEAN_RADIUS_M + altitude_m.max(0.0))).acos()
 }
 
-/// The largest horizon dip below the atmosphere model's ceiling (86 km: 9.3°), rounded up, rad.
-const MAX_DIP_RAD: f64 = 0.17;
+/// Sine of [`horizon_dip_rad`]: √(1 − (R_e/(R_e + z))²) = √(z (2R_e + z))/(R_e + z).
+pub fn horizon_dip_sine(altitude_m: f64) -> f64 {
+    let z = altitude_m.max(0.0);
+    (z * (2.0 * MEAN_RADIUS_M + z)).sqrt() / (MEAN_RADIUS_M + z)
+}
 
-/// Whether the Sun at `elevation_rad` is above the horizon dipped for `altitude_m`: the acos of the
-/// dip is only needed within [`MAX_DIP_RAD`] below the horizon (the same answer as
-/// `elevation > −horizon_dip_rad(z)` for every altitude up to the ceiling).
-pub fn sun_visible(elevation_rad: f64, altitude_m: f64) -> bool {
-    if elevation_rad > 0.0 {
-        true
-    } else if elevation_rad < -MAX_DIP_RAD {
-        false
-    } else {
-        elevation_rad > -horizon_dip_rad(altitude_m)
-    }
+/// Whether the Sun whose elevation has sine `sin_elevation` is above the horizon dipped for
+/// `altitude_m`: elevation > −dip, compared as sines (both angles lie in [−90°, 90°], where the sine
+/// increases), so that neither arcsine nor arccosine is needed.
+pub fn sun_visible(sin_elevation: f64, altitude_m: f64) -> bool {
+    sin_elevation > 0.0 || sin_elevation > -horizon_dip_sine(altitude_m)
 }

@@ -1,5 +1,7 @@
 //! Horizontal wind: the paper's sum-of-sines fit (eqs 30–32) and tabulated profiles.
 
+use crate::numerics::{cubic, hermite_cubic, interval};
+
 /// Eastward (u, "latitudinal", from the west positive) and northward (v, "longitudinal", from the
 /// south positive) wind components, m/s.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -57,8 +59,8 @@ const PAPER_TABLE_STEP_M: f64 = 10.0;
 /// lookup costs a few multiplications instead of sixteen sines.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PaperFitTable {
-    /// Per node: [u, du/dz, v, dv/dz].
-    nodes: Vec<[f64; 4]>,
+    /// Per interval: the Hermite cubics (`numerics::hermite_cubic`) of u and of v.
+    cubics: Vec<[[f64; 4]; 2]>,
 }
 
 impl Default for PaperFitTable {
@@ -89,36 +91,24 @@ impl Default for PaperFitTable {
             }
             out
         };
-        let nodes = (0..n)
-            .map(|_| {
-                let ((fu, dfu), (fv, dfv)) = (next(&mut u), next(&mut v));
-                [fu, dfu, fv, dfv]
-            })
+        let nodes: Vec<[(f64, f64); 2]> = (0..n).map(|_| [next(&mut u), next(&mut v)]).collect();
+        let h = PAPER_TABLE_STEP_M;
+        let cubics = nodes
+            .windows(2)
+            .map(|w| std::array::from_fn(|c| hermite_cubic(w[0][c].0, w[0][c].1, w[1][c].0, w[1][c].1, h)))
             .collect();
-        Self { nodes }
+        Self { cubics }
     }
 }
 
 impl PaperFitTable {
     fn at(&self, altitude_m: f64) -> WindVector {
         let z = altitude_m.clamp(PAPER_FIT_RANGE_M.0, PAPER_FIT_RANGE_M.1);
-        let x = (z - PAPER_FIT_RANGE_M.0) / PAPER_TABLE_STEP_M;
-        // x ≥ 0 (z is clamped to the fit's range), so the cast is floor(x).
-        let k = (x as usize).min(self.nodes.len() - 2);
-        let t = x - k as f64;
-        let (a, b) = (&self.nodes[k], &self.nodes[k + 1]);
-        let h = PAPER_TABLE_STEP_M;
-        // Hermite basis.
-        let t2 = t * t;
-        let t3 = t2 * t;
-        let h00 = 2.0 * t3 - 3.0 * t2 + 1.0;
-        let h10 = t3 - 2.0 * t2 + t;
-        let h01 = -2.0 * t3 + 3.0 * t2;
-        let h11 = t3 - t2;
-        WindVector {
-            east_m_s: h00 * a[0] + h10 * h * a[1] + h01 * b[0] + h11 * h * b[1],
-            north_m_s: h00 * a[2] + h10 * h * a[3] + h01 * b[2] + h11 * h * b[3],
-        }
+        // u ≥ 0 (z is clamped to the fit's range); the top of the range is the last interval's end.
+        let (k, t) = interval((z - PAPER_FIT_RANGE_M.0) / PAPER_TABLE_STEP_M);
+        let (k, t) = if k < self.cubics.len() { (k, t) } else { (self.cubics.len() - 1, 1.0) };
+        let [u, v] = &self.cubics[k];
+        WindVector { east_m_s: cubic(u, t), north_m_s: cubic(v, t) }
     }
 }
 

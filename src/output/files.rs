@@ -61,7 +61,7 @@ pub fn trajectory_csv(scenario: &Scenario, flight: &Flight) -> String {
             t, launch.plus_seconds(t).format(decimals), s.altitude_m, s.vertical_speed_m_s, s.latitude_deg(), s.longitude_deg(),
             s.film_temperature_k, s.gas_temperature_k, d.ambient.air.temperature_k, s.helium_mass_kg, s.ballast_mass_kg,
             d.gas.volume_m3, d.duct_flow_kg_s, d.valve_flow_kg_s, d.ballast_flow_kg_s, s.helium_valved_kg,
-            d.ambient.radiative.solar_elevation_rad.to_degrees(), d.drag_coefficient, u8::from(modes.valve_open)
+            d.ambient.radiative.solar_elevation_rad().to_degrees(), d.drag_coefficient, u8::from(modes.valve_open)
         );
     }
     out

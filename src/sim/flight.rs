@@ -9,7 +9,7 @@ use crate::environment::earth::{self, MAX_LATITUDE_DEG};
 use crate::environment::terrain::TERRAIN_CEILING_M;
 use crate::environment::Environment;
 use crate::sim::integrator::{integrate, Direction, Event, EventFn, Settings, StepLimits, Stop, Tolerances};
-use crate::sim::model::{evaluate, fullness, Modes};
+use crate::sim::model::{evaluate, fullness, fullness_of, Modes};
 use crate::sim::setup::FlightSetup;
 use crate::sim::state::{FlightState, STATE_LEN};
 use crate::sim::SimError;
@@ -176,14 +176,30 @@ struct Segment<'a> {
     setup: &'a FlightSetup,
     modes: Modes,
     gas_floor_kg: f64,
-    /// The right-hand side's last point and the duct demand it found there: the full → slack event
-    /// is evaluated at the end of every step, where the integrator's last stage has just evaluated
-    /// the model (same t, same y), so it reuses that instead of evaluating the model again.
+    /// The right-hand side's last point with the duct demand and fullness it found there: the
+    /// full ↔ slack events are evaluated at the end of every step, where the integrator's last stage
+    /// has just evaluated the model (same t, same y), so they reuse that instead of evaluating the
+    /// model (or the gas) again.
     last_rhs: &'a LastRhs,
 }
 
-/// (t, y, duct demand) of the latest right-hand-side evaluation.
-type LastRhs = std::cell::Cell<Option<(f64, [f64; STATE_LEN], f64)>>;
+/// The latest right-hand-side evaluation's point and what the mode events read from it.
+#[derive(Clone, Copy)]
+struct LastEvaluation {
+    t_s: f64,
+    y: [f64; STATE_LEN],
+    duct_demand_kg_s: f64,
+    fullness: f64,
+}
+
+type LastRhs = std::cell::Cell<Option<LastEvaluation>>;
+
+impl LastEvaluation {
+    /// What `read` takes from the last evaluation if it was at (t, y).
+    fn at<T>(last: &LastRhs, t: f64, y: &[f64; STATE_LEN], read: impl Fn(&Self) -> T) -> Option<T> {
+        last.get().filter(|l| l.t_s == t && l.y == *y).map(|l| read(&l))
+    }
+}
 
 impl Watch {
     /// The integrator event that watches for this.
@@ -208,11 +224,17 @@ impl Watch {
                 (Box::new(move |_, y| state(y).latitude_rad.abs() - limit_rad), Direction::Rising)
             }
             Watch::Float => (Box::new(|_, y| state(y).vertical_speed_m_s), Direction::Falling),
-            Watch::Full => (Box::new(move |t, y| fullness(seg.setup, t, &state(y))), Direction::Rising),
+            Watch::Full => (
+                Box::new(move |t, y| {
+                    LastEvaluation::at(seg.last_rhs, t, y, |l| l.fullness)
+                        .unwrap_or_else(|| fullness(seg.setup, t, &state(y)))
+                }),
+                Direction::Rising,
+            ),
             Watch::Slack => (
-                Box::new(move |t, y| match seg.last_rhs.get() {
-                    Some((tl, yl, demand)) if tl == t && yl == *y => demand,
-                    _ => evaluate(seg.setup, t, &state(y), &seg.modes).diagnostics.duct_demand_kg_s,
+                Box::new(move |t, y| {
+                    LastEvaluation::at(seg.last_rhs, t, y, |l| l.duct_demand_kg_s)
+                        .unwrap_or_else(|| evaluate(seg.setup, t, &state(y), &seg.modes).diagnostics.duct_demand_kg_s)
                 }),
                 Direction::Rising,
             ),
@@ -408,7 +430,12 @@ impl Run<'_> {
             Watch::for_segment(flight, modes, &self.controller).into_iter().map(|w| w.event(seg)).collect();
         let rhs = |t: f64, y: &[f64; STATE_LEN]| {
             let ev = evaluate(setup, t, &FlightState::from_vector(y), &m);
-            last_rhs.set(Some((t, *y, ev.diagnostics.duct_demand_kg_s)));
+            last_rhs.set(Some(LastEvaluation {
+                t_s: t,
+                y: *y,
+                duct_demand_kg_s: ev.diagnostics.duct_demand_kg_s,
+                fullness: fullness_of(setup, &ev.diagnostics.gas),
+            }));
             ev.rates.to_vector()
         };
         let stop = self.advance(rhs, t_end, &events, m, flight, state)?;

@@ -9,6 +9,11 @@
 // Index loops over several state arrays at once read more plainly than zipped iterators here.
 #![allow(clippy::needless_range_loop)]
 
+use crate::numerics::{FixedPower, LazyFixedPower};
+
+/// err^(−1/5) of the step-size controller (order 4 + 1), tabulated (`numerics`).
+static STEP_FACTOR_POWER: LazyFixedPower = LazyFixedPower::new(|| FixedPower::new(-0.2));
+
 const C2: f64 = 1.0 / 5.0;
 const C3: f64 = 3.0 / 10.0;
 const C4: f64 = 4.0 / 5.0;
@@ -244,6 +249,7 @@ where
         return Err(IntegrationError::NotFinite { t });
     }
     let mut g_prev: Vec<f64> = events.iter().map(|e| (e.g)(t, &y)).collect();
+    let mut g_new: Vec<f64> = Vec::with_capacity(events.len());
     let mut h = limits.initial_s.min(limits.max_s).max(limits.min_s);
     let (mut accepted, mut rejected) = (0usize, 0usize);
     if t_end <= t {
@@ -283,7 +289,7 @@ where
         finite &= err.is_finite();
         if !finite || err > 1.0 {
             rejected += 1;
-            let fac = if finite { (0.9 * err.powf(-0.2)).clamp(0.1, 0.9) } else { 0.25 };
+            let fac = if finite { (0.9 * STEP_FACTOR_POWER.at(err)).clamp(0.1, 0.9) } else { 0.25 };
             h = h_try * fac;
             last_rejected = true;
             if h < limits.min_s {
@@ -312,7 +318,7 @@ where
         let t1 = t + h_try;
         // Earliest event crossing in this step.
         let mut first: Option<(usize, f64)> = None;
-        let mut g_new = Vec::with_capacity(events.len());
+        g_new.clear();
         for (j, ev) in events.iter().enumerate() {
             let g1 = (ev.g)(t1, &y1);
             g_new.push(g1);
@@ -323,7 +329,7 @@ where
                 }
             }
         }
-        let mut fac = if err > 0.0 { (0.9 * err.powf(-0.2)).clamp(0.2, 5.0) } else { 5.0 };
+        let mut fac = if err > 0.0 { (0.9 * STEP_FACTOR_POWER.at(err)).clamp(0.2, 5.0) } else { 5.0 };
         if last_rejected {
             fac = fac.min(1.0);
         }
@@ -346,7 +352,7 @@ where
         t = t1;
         y = y1;
         k1 = k7;
-        g_prev = g_new;
+        std::mem::swap(&mut g_prev, &mut g_new);
         if final_step {
             return Ok(Outcome {
                 t,

@@ -130,8 +130,9 @@ pub fn evaluate(setup: &FlightSetup, t_s: f64, s: &FlightState, modes: &Modes) -
     };
 
     // Horizontal motion with the wind (eqs 45–48).
-    let lat_rate = amb.wind.north_m_s / (earth::meridian_radius_m(s.latitude_rad) + s.altitude_m);
-    let lon_rate = amb.wind.east_m_s / ((earth::normal_radius_m(s.latitude_rad) + s.altitude_m) * s.latitude_rad.cos());
+    let lat = &amb.latitude;
+    let lat_rate = amb.wind.north_m_s / (earth::meridian_radius_at(lat) + s.altitude_m);
+    let lon_rate = amb.wind.east_m_s / ((earth::normal_radius_at(lat) + s.altitude_m) * lat.cos);
 
     Evaluation {
         rates: FlightState {
@@ -165,10 +166,14 @@ pub fn evaluate(setup: &FlightSetup, t_s: f64, s: &FlightState, modes: &Modes) -
 pub fn fullness(setup: &FlightSetup, t_s: f64, s: &FlightState) -> f64 {
     let air = setup.environment.air(t_s, s.latitude_rad, s.longitude_rad, s.altitude_m);
     let g = earth::gravity_m_s2(s.latitude_rad, s.altitude_m);
-    let v_design = setup.system.design_volume_m3;
     let design = &setup.system.design_size;
-    GasBubble::solve_in(s.helium_mass_kg, s.gas_temperature_k, air.pressure_pa, air.density_kg_m3, g, design)
-        .free_volume_m3
-        / v_design
-        - 1.0
+    fullness_of(
+        setup,
+        &GasBubble::solve_in(s.helium_mass_kg, s.gas_temperature_k, air.pressure_pa, air.density_kg_m3, g, design),
+    )
+}
+
+/// [`fullness`] of a gas bubble already solved (an evaluation's).
+pub fn fullness_of(setup: &FlightSetup, gas: &GasBubble) -> f64 {
+    gas.free_volume_m3 / setup.system.design_volume_m3 - 1.0
 }
