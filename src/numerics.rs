@@ -6,9 +6,9 @@ use std::sync::LazyLock;
 /// Mantissa intervals of [`FixedPower`]'s table on [1, 2) (2⁹; the index is read from the top nine
 /// mantissa bits).
 const POWER_MANTISSA_BITS: u32 = 9;
-/// Binary exponents covered by [`FixedPower`]'s scale table (2⁻²⁰⁰ to 2²⁰⁰ ≈ 6e-61 to 2e60); other
-/// arguments go to `powf`.
-const POWER_EXPONENT_RANGE: i64 = 200;
+/// Binary exponents covered by [`FixedPower`]'s scale table (2⁻⁸⁰ to 2⁸⁰ ≈ 8e-25 to 1e24: Rayleigh
+/// numbers reach ~1e17, step errors ~1e-20); other arguments go to `powf`.
+const POWER_EXPONENT_RANGE: i64 = 80;
 
 /// x^a for one fixed exponent a, from x = m 2^e (m in [1, 2)): m^a by cubic Hermite interpolation on
 /// 512 intervals, times (2^e)^a from a table. The Hermite bound (1/512)⁴/384 · |a(a−1)(a−2)(a−3)|
@@ -19,7 +19,7 @@ pub struct FixedPower {
     exponent: f64,
     /// The Hermite cubic of m^a on each interval [1 + k/512, 1 + (k+1)/512] (see [`hermite_cubic`]).
     mantissa: Vec<[f64; 4]>,
-    /// (2^e)^a for e = −200..=200.
+    /// (2^e)^a for e = −80..=80.
     scale: Vec<f64>,
 }
 
@@ -28,7 +28,8 @@ impl FixedPower {
         let n = 1usize << POWER_MANTISSA_BITS;
         let node = |k: usize| {
             let m = 1.0 + k as f64 / n as f64;
-            [m.powf(exponent), exponent * m.powf(exponent - 1.0)]
+            let f = m.powf(exponent);
+            [f, exponent * f / m]
         };
         let mantissa = (0..n)
             .map(|k| {
@@ -251,8 +252,8 @@ mod tests {
         for a in [0.34, 0.8, -0.2, 0.66, 0.7, 0.9] {
             let p = FixedPower::new(a);
             let bound = (1.0f64 / 512.0).powi(4) / 384.0 * (a * (a - 1.0) * (a - 2.0) * (a - 3.0)).abs() + 4e-16;
-            let mut x = 1e-55;
-            while x < 1e55 {
+            let mut x = 1e-23;
+            while x < 1e23 {
                 let rel = p.at(x) / x.powf(a) - 1.0;
                 assert!(rel.abs() <= bound, "{x}^{a}: {rel:e} > {bound:e}");
                 x *= 1.000_713_7;

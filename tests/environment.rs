@@ -218,7 +218,8 @@ fn paper_wind_at_float_blows_west() {
 
 #[test]
 fn tabulated_paper_fit_equals_the_sum_of_sines() {
-    // The 10 m Hermite table against eqs 31–32 evaluated term by term, on an off-grid sweep.
+    // The 20 m Hermite table against eqs 31–32 evaluated term by term, on an off-grid sweep (its
+    // bound: 3e-8 m/s).
     let fit = WindProfile::PaperFit(Default::default());
     let mut worst: f64 = 0.0;
     let mut z = -50.0;

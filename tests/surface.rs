@@ -15,6 +15,37 @@ fn the_vendored_file_decodes() {
     assert!(l.ring_count() >= 1419, "{} rings", l.ring_count());
 }
 
+const TOPOJSON: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/natural-earth/land-50m.json");
+const PACKED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/data/natural-earth/land-50m.bin");
+
+#[test]
+fn the_packed_land_is_the_topojson() {
+    // The embedded land-50m.bin is the TopoJSON's rings packed: byte for byte what packing the
+    // vendored land-50m.json gives today, and decoding either gives the same polygons.
+    let json = std::fs::read_to_string(TOPOJSON).unwrap();
+    let packed = LandPolygons::pack_topojson(&json, "land").unwrap();
+    assert!(
+        std::fs::read(PACKED).unwrap() == packed,
+        "land-50m.bin is stale: run `cargo test --test surface -- --ignored write_packed_land`"
+    );
+    assert_eq!(
+        LandPolygons::from_packed(packed.clone().into()).unwrap(),
+        LandPolygons::from_topojson(&json, "land").unwrap()
+    );
+    assert_eq!(*LandPolygons::natural_earth_50m(), LandPolygons::from_topojson(&json, "land").unwrap());
+    // A damaged file is an error, not a panic.
+    assert!(LandPolygons::from_packed(packed[..packed.len() - 3].to_vec().into()).is_err());
+    assert!(LandPolygons::from_packed(b"ZPBLAND0".to_vec().into()).is_err());
+}
+
+/// Regenerates data/natural-earth/land-50m.bin from land-50m.json (after updating the TopoJSON).
+#[test]
+#[ignore = "writes data/natural-earth/land-50m.bin"]
+fn write_packed_land() {
+    let json = std::fs::read_to_string(TOPOJSON).unwrap();
+    std::fs::write(PACKED, LandPolygons::pack_topojson(&json, "land").unwrap()).unwrap();
+}
+
 #[test]
 fn peaks_and_inland_cities_are_land() {
     assert!(land(27.9881, 86.9250), "Mount Everest summit");

@@ -126,11 +126,7 @@ impl Environment {
                 return (air, perturb(wind));
             }
         }
-        let air = match &self.atmosphere {
-            Atmosphere::Standard(a) => a.at(altitude_m),
-            Atmosphere::Sounding(a) => a.at(altitude_m),
-            Atmosphere::Gfs(f) => f.at(unix_s, lat, lon, altitude_m).0,
-        };
+        let air = self.air(t_s, latitude_rad, longitude_rad, altitude_m);
         let wind = match &self.wind {
             Wind::Profile(p) => p.at(altitude_m),
             Wind::Gfs(f) => f.at(unix_s, lat, lon, altitude_m).1,
@@ -138,9 +134,14 @@ impl Environment {
         (air, perturb(wind))
     }
 
-    /// The air `t_s` seconds after launch at a place and altitude.
+    /// The air `t_s` seconds after launch at a place and altitude (the wind is not evaluated).
     pub fn air(&self, t_s: f64, latitude_rad: f64, longitude_rad: f64, altitude_m: f64) -> AirState {
-        self.air_and_wind(t_s, latitude_rad, longitude_rad, altitude_m).0
+        let unix_s = || self.launch_time.unix_seconds() + t_s;
+        match &self.atmosphere {
+            Atmosphere::Standard(a) => a.at(altitude_m),
+            Atmosphere::Sounding(a) => a.at(altitude_m),
+            Atmosphere::Gfs(f) => f.at(unix_s(), latitude_rad.to_degrees(), longitude_rad.to_degrees(), altitude_m).0,
+        }
     }
 
     /// Ambient conditions `t_s` seconds after launch at latitude/longitude (rad) and altitude (m).

@@ -1,6 +1,7 @@
 //! Land or water under a point: Natural Earth's 1:50m land polygons (public domain), vendored as
-//! TopoJSON from the npm package world-atlas 2.0.2 (`data/natural-earth/`, see its README), decoded
-//! once on first use.
+//! TopoJSON from the npm package world-atlas 2.0.2 (`data/natural-earth/`, see its README). The
+//! binary embeds its rings packed (`land-50m.bin`, written from the TopoJSON by [`LandPolygons::pack`]
+//! and tested equal to it), decoded once on first use.
 //!
 //! The land file does not carve lakes: a point on a lake (Lake Geneva, the Great Lakes) is land; the
 //! Caspian Sea is water (a hole in Eurasia's polygon). Point in polygon is the crossing-number test
@@ -9,10 +10,17 @@
 //! Antarctica's ring runs along its cut at ±180° and −89.999°, which closes it in the plane.
 
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use std::sync::OnceLock;
 
-/// Natural Earth 1:50m land (world-atlas 2.0.2 `land-50m.json`), TopoJSON.
-const LAND_50M_TOPOJSON: &str = include_str!("../../data/natural-earth/land-50m.json");
+/// Natural Earth 1:50m land (world-atlas 2.0.2 `land-50m.json`) packed by [`LandPolygons::pack`]:
+/// decoding its 61 000 positions costs about a million instructions at start-up, against 42 million
+/// for parsing the 545 kB of TopoJSON (issue 11). `tests/surface.rs` checks that it decodes to
+/// exactly the polygons of the TopoJSON.
+const LAND_50M_PACKED: &[u8] = include_bytes!("../../data/natural-earth/land-50m.bin");
+
+/// The first bytes of a packed land file (version 2 of the layout of [`LandPolygons::pack`]).
+const PACKED_MAGIC: &[u8; 8] = b"ZPBLAND2";
 
 /// What is under a point: land or water (sea, or a hole in the land polygons).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -88,10 +96,201 @@ impl Polygon {
     }
 }
 
-/// Land polygons.
-#[derive(Debug, Clone, PartialEq)]
+/// Land polygons, each decoded from the packed bytes the first time a point or box falls in its
+/// bounding box (a landing needs a handful of the 1419; start-up reads only their boxes).
+#[derive(Debug, Clone)]
 pub struct LandPolygons {
-    polygons: Vec<Polygon>,
+    scale: [f64; 2],
+    translate: [f64; 2],
+    data: Cow<'static, [u8]>,
+    polygons: Vec<LazyPolygon>,
+}
+
+/// One polygon of [`LandPolygons`]: its box (over all rings, in their continuous longitudes), where
+/// its rings lie in the packed bytes, and the rings once decoded.
+#[derive(Debug, Clone)]
+struct LazyPolygon {
+    /// lon_min, lon_max, lat_min, lat_max, degrees.
+    bbox: [f64; 4],
+    bytes: std::ops::Range<usize>,
+    decoded: OnceLock<Polygon>,
+}
+
+impl LazyPolygon {
+    /// Whether the point, or its copy 360° east or west, is inside the box.
+    fn may_contain(&self, lon: f64, lat: f64) -> bool {
+        let [x0, x1, y0, y1] = self.bbox;
+        lat >= y0 && lat <= y1 && [lon, lon + 360.0, lon - 360.0].into_iter().any(|x| x >= x0 && x <= x1)
+    }
+}
+
+impl PartialEq for LandPolygons {
+    /// The same polygons, decoded.
+    fn eq(&self, other: &Self) -> bool {
+        self.polygons.len() == other.polygons.len()
+            && (0..self.polygons.len()).all(|i| self.polygon(i) == other.polygon(i))
+    }
+}
+
+/// Polygons as rings of quantized positions with the transform that maps them to degrees: what
+/// both the TopoJSON and the packed file decode to, before the rings are made.
+struct Quantized {
+    scale: [f64; 2],
+    translate: [f64; 2],
+    /// Per polygon, per ring: closed rings of quantized (x, y).
+    polygons: Vec<Vec<Vec<[i32; 2]>>>,
+}
+
+impl Quantized {
+    /// Decodes the polygons of object `object` of a quantized TopoJSON topology: arcs are
+    /// delta-decoded (each position adds to the previous one); a ring joins its arcs (a negative
+    /// index ~i is arc i reversed), dropping the position each arc shares with the previous one, and
+    /// is closed if its arcs do not close it.
+    fn from_topojson(text: &str, object: &str) -> Result<Self, TopoJsonError> {
+        let topo: Topology = serde_json::from_str(text).map_err(|e| TopoJsonError::Json(e.to_string()))?;
+        let arcs: Vec<Vec<[i32; 2]>> = topo
+            .arcs
+            .iter()
+            .map(|arc| {
+                let (mut x, mut y) = (0i64, 0i64);
+                arc.iter()
+                    .map(|d| {
+                        x += d[0];
+                        y += d[1];
+                        let q = |v: i64| {
+                            i32::try_from(v).map_err(|_| TopoJsonError::Json(format!("position {v} out of range")))
+                        };
+                        Ok([q(x)?, q(y)?])
+                    })
+                    .collect::<Result<_, TopoJsonError>>()
+            })
+            .collect::<Result<_, _>>()?;
+        let ring = |indices: &[i64]| -> Result<Vec<[i32; 2]>, TopoJsonError> {
+            let mut pts: Vec<[i32; 2]> = Vec::new();
+            for &i in indices {
+                let k = if i < 0 { !i } else { i };
+                let arc = usize::try_from(k).ok().and_then(|k| arcs.get(k)).ok_or(TopoJsonError::ArcIndex(i))?;
+                let skip = usize::from(!pts.is_empty());
+                if i < 0 {
+                    pts.extend(arc.iter().rev().skip(skip));
+                } else {
+                    pts.extend(arc.iter().skip(skip));
+                }
+            }
+            if pts.first() != pts.last() {
+                if let Some(&p) = pts.first() {
+                    pts.push(p);
+                }
+            }
+            Ok(pts)
+        };
+        type Rings = Vec<Vec<[i32; 2]>>;
+        type RingOf<'a> = dyn Fn(&[i64]) -> Result<Vec<[i32; 2]>, TopoJsonError> + 'a;
+        fn walk(
+            g: &Geometry,
+            ring: &RingOf<'_>,
+            out: &mut Vec<Rings>,
+        ) -> Result<(), TopoJsonError> {
+            let polygon =
+                |rings: &[Vec<i64>]| -> Result<Rings, TopoJsonError> { rings.iter().map(|r| ring(r)).collect() };
+            match g {
+                Geometry::GeometryCollection { geometries } => {
+                    for g in geometries {
+                        walk(g, ring, out)?;
+                    }
+                }
+                Geometry::Polygon { arcs } => out.push(polygon(arcs)?),
+                Geometry::MultiPolygon { arcs } => {
+                    for p in arcs {
+                        out.push(polygon(p)?);
+                    }
+                }
+            }
+            Ok(())
+        }
+        let g = topo.objects.get(object).ok_or_else(|| TopoJsonError::NoObject(object.to_string()))?;
+        let mut polygons = Vec::new();
+        walk(g, &ring, &mut polygons)?;
+        Ok(Self { scale: topo.transform.scale, translate: topo.transform.translate, polygons })
+    }
+
+    /// The rings of one polygon in degrees (continuous in longitude), as [`LandPolygons`] keeps them.
+    fn rings(scale: [f64; 2], translate: [f64; 2], quantized: &[Vec<[i32; 2]>]) -> Polygon {
+        let ([sx, sy], [tx, ty]) = (scale, translate);
+        Polygon {
+            rings: quantized
+                .iter()
+                .map(|r| {
+                    let pts = r.iter().map(|&[x, y]| (f64::from(x) * sx + tx, f64::from(y) * sy + ty)).collect();
+                    Ring::new(unwrap_longitudes(pts))
+                })
+                .collect(),
+        }
+    }
+
+    /// The packed layout: [`PACKED_MAGIC`], the scale and translate (4 f64), the number of polygons
+    /// (u32), and per polygon its box in degrees (4 f64: lon_min, lon_max, lat_min, lat_max), its
+    /// number of rings (u32), and per ring its number of positions (u32) and the quantized positions
+    /// (2 i32 each); little-endian throughout.
+    fn pack(&self) -> Vec<u8> {
+        let mut out = PACKED_MAGIC.to_vec();
+        for v in self.scale.iter().chain(&self.translate) {
+            out.extend(v.to_le_bytes());
+        }
+        let len = |n: usize| u32::try_from(n).expect("fewer than 2³² items").to_le_bytes();
+        out.extend(len(self.polygons.len()));
+        for rings in &self.polygons {
+            let p = Self::rings(self.scale, self.translate, rings);
+            let bbox =
+                p.rings.iter().fold([f64::INFINITY, f64::NEG_INFINITY, f64::INFINITY, f64::NEG_INFINITY], |b, r| {
+                    [b[0].min(r.lon_min), b[1].max(r.lon_max), b[2].min(r.lat_min), b[3].max(r.lat_max)]
+                });
+            for v in bbox {
+                out.extend(v.to_le_bytes());
+            }
+            out.extend(len(rings.len()));
+            for r in rings {
+                out.extend(len(r.len()));
+                for q in r {
+                    out.extend(q[0].to_le_bytes());
+                    out.extend(q[1].to_le_bytes());
+                }
+            }
+        }
+        out
+    }
+}
+
+/// A cursor over packed bytes.
+struct Reader<'a> {
+    bytes: &'a [u8],
+    at: usize,
+}
+
+impl Reader<'_> {
+    fn take<const N: usize>(&mut self) -> Result<[u8; N], TopoJsonError> {
+        let b = self.bytes.get(self.at..self.at + N).ok_or_else(truncated)?;
+        self.at += N;
+        Ok(b.try_into().expect("N bytes"))
+    }
+    fn count(&mut self) -> Result<usize, TopoJsonError> {
+        Ok(u32::from_le_bytes(self.take()?) as usize)
+    }
+    fn f64(&mut self) -> Result<f64, TopoJsonError> {
+        Ok(f64::from_le_bytes(self.take()?))
+    }
+    fn i32(&mut self) -> Result<i32, TopoJsonError> {
+        Ok(i32::from_le_bytes(self.take()?))
+    }
+    fn skip(&mut self, n: usize) -> Result<(), TopoJsonError> {
+        let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len()).ok_or_else(truncated)?;
+        self.at = end;
+        Ok(())
+    }
+}
+
+fn truncated() -> TopoJsonError {
+    TopoJsonError::Json("not a packed land file, or a truncated one".into())
 }
 
 /// A TopoJSON topology (the parts this reader uses; see the TopoJSON specification §2).
@@ -135,83 +334,71 @@ impl LandPolygons {
     /// ring joins its arcs (a negative index ~i is arc i reversed), dropping the point each arc
     /// shares with the previous one.
     pub fn from_topojson(text: &str, object: &str) -> Result<Self, TopoJsonError> {
-        let topo: Topology = serde_json::from_str(text).map_err(|e| TopoJsonError::Json(e.to_string()))?;
-        let [sx, sy] = topo.transform.scale;
-        let [tx, ty] = topo.transform.translate;
-        let arcs: Vec<Vec<(f64, f64)>> = topo
-            .arcs
-            .iter()
-            .map(|arc| {
-                let (mut x, mut y) = (0i64, 0i64);
-                arc.iter()
-                    .map(|d| {
-                        x += d[0];
-                        y += d[1];
-                        (x as f64 * sx + tx, y as f64 * sy + ty)
-                    })
-                    .collect()
-            })
-            .collect();
-        let ring = |indices: &[i64]| -> Result<Ring, TopoJsonError> {
-            let mut pts: Vec<(f64, f64)> = Vec::new();
-            for &i in indices {
-                let k = if i < 0 { !i } else { i };
-                let arc = arcs.get(k as usize).ok_or(TopoJsonError::ArcIndex(i))?;
-                let skip = usize::from(!pts.is_empty());
-                if i < 0 {
-                    pts.extend(arc.iter().rev().skip(skip));
-                } else {
-                    pts.extend(arc.iter().skip(skip));
-                }
-            }
-            if pts.first() != pts.last() {
-                if let Some(&p) = pts.first() {
-                    pts.push(p);
-                }
-            }
-            Ok(Ring::new(unwrap_longitudes(pts)))
-        };
-        let mut polygons = Vec::new();
-        fn walk(
-            g: &Geometry,
-            ring: &dyn Fn(&[i64]) -> Result<Ring, TopoJsonError>,
-            out: &mut Vec<Polygon>,
-        ) -> Result<(), TopoJsonError> {
-            let polygon = |rings: &[Vec<i64>]| -> Result<Polygon, TopoJsonError> {
-                Ok(Polygon { rings: rings.iter().map(|r| ring(r)).collect::<Result<_, _>>()? })
-            };
-            match g {
-                Geometry::GeometryCollection { geometries } => {
-                    for g in geometries {
-                        walk(g, ring, out)?;
-                    }
-                }
-                Geometry::Polygon { arcs } => out.push(polygon(arcs)?),
-                Geometry::MultiPolygon { arcs } => {
-                    for p in arcs {
-                        out.push(polygon(p)?);
-                    }
-                }
-            }
-            Ok(())
+        Self::from_packed(Cow::Owned(Self::pack_topojson(text, object)?))
+    }
+
+    /// The polygons of object `object` of a TopoJSON topology in the packed layout that
+    /// `data/natural-earth/land-50m.bin` has (what [`Self::from_packed`] reads).
+    pub fn pack_topojson(text: &str, object: &str) -> Result<Vec<u8>, TopoJsonError> {
+        Ok(Quantized::from_topojson(text, object)?.pack())
+    }
+
+    /// Reads [`Self::pack_topojson`]'s bytes: the transform and each polygon's box, checking that
+    /// every ring lies within the bytes (the positions are decoded when first needed).
+    pub fn from_packed(data: Cow<'static, [u8]>) -> Result<Self, TopoJsonError> {
+        let mut r = Reader { bytes: &data, at: 0 };
+        if r.take::<8>()? != *PACKED_MAGIC {
+            return Err(truncated());
         }
-        let g = topo.objects.get(object).ok_or_else(|| TopoJsonError::NoObject(object.to_string()))?;
-        walk(g, &ring, &mut polygons)?;
-        Ok(Self { polygons })
+        let (scale, translate) = ([r.f64()?, r.f64()?], [r.f64()?, r.f64()?]);
+        let n = r.count()?;
+        let mut polygons = Vec::with_capacity(n.min(data.len() / 36));
+        for _ in 0..n {
+            let bbox = [r.f64()?, r.f64()?, r.f64()?, r.f64()?];
+            let start = r.at;
+            for _ in 0..r.count()? {
+                let points = r.count()?;
+                r.skip(points.checked_mul(8).ok_or_else(truncated)?)?;
+            }
+            polygons.push(LazyPolygon { bbox, bytes: start..r.at, decoded: OnceLock::new() });
+        }
+        if r.at != data.len() {
+            return Err(TopoJsonError::Json("trailing bytes after the packed land".into()));
+        }
+        Ok(Self { scale, translate, data, polygons })
+    }
+
+    /// Polygon `i`, decoded on first use (its bytes were checked by [`Self::from_packed`]).
+    fn polygon(&self, i: usize) -> &Polygon {
+        let p = &self.polygons[i];
+        p.decoded.get_or_init(|| {
+            let mut r = Reader { bytes: &self.data[p.bytes.clone()], at: 0 };
+            let read = |r: &mut Reader| -> Result<Vec<Vec<[i32; 2]>>, TopoJsonError> {
+                (0..r.count()?).map(|_| (0..r.count()?).map(|_| Ok([r.i32()?, r.i32()?])).collect()).collect()
+            };
+            let rings = read(&mut r).expect("checked by from_packed");
+            Quantized::rings(self.scale, self.translate, &rings)
+        })
+    }
+
+    /// The polygons whose box holds the point (or its copy 360° east or west), decoded.
+    fn near(&self, lon: f64, lat: f64) -> impl Iterator<Item = &Polygon> {
+        (0..self.polygons.len()).filter(move |&i| self.polygons[i].may_contain(lon, lat)).map(|i| self.polygon(i))
     }
 
     /// Natural Earth 1:50m land, decoded once.
     pub fn natural_earth_50m() -> &'static LandPolygons {
         static LAND: OnceLock<LandPolygons> = OnceLock::new();
         LAND.get_or_init(|| {
-            LandPolygons::from_topojson(LAND_50M_TOPOJSON, "land").expect("the vendored land-50m.json decodes (tested)")
+            LandPolygons::from_packed(Cow::Borrowed(LAND_50M_PACKED))
+                .expect("the vendored land-50m.bin decodes (tested)")
         })
     }
 
     /// Land or water at a point (degrees; any longitude, brought into [−180, 180)).
     pub fn surface_at(&self, lat_deg: f64, lon_deg: f64) -> Surface {
         let lon = crate::environment::earth::normalize_lon_deg(lon_deg);
-        if self.polygons.iter().any(|p| p.contains(lon, lat_deg)) {
+        if self.near(lon, lat_deg).any(|p| p.contains(lon, lat_deg)) {
             Surface::Land
         } else {
             Surface::Water
@@ -220,7 +407,7 @@ impl LandPolygons {
 
     /// Number of rings (outer rings and holes).
     pub fn ring_count(&self) -> usize {
-        self.polygons.iter().map(|p| p.rings.len()).sum()
+        (0..self.polygons.len()).map(|i| self.polygon(i).rings.len()).sum()
     }
 
     /// The land rings clipped to a latitude/longitude box, as closed rings of (longitude, latitude)
@@ -230,7 +417,14 @@ impl LandPolygons {
     /// the clipped edges that run along the box's sides are not coastline (see [`on_box_edge`]).
     pub fn rings_in_box(&self, lat_min: f64, lat_max: f64, lon_min: f64, lon_max: f64) -> Vec<Vec<(f64, f64)>> {
         let mut out = Vec::new();
-        for ring in self.polygons.iter().flat_map(|p| p.rings.iter()) {
+        let meets = |p: &LazyPolygon, shift: f64| {
+            let [x0, x1, y0, y1] = p.bbox;
+            x1 + shift >= lon_min && x0 + shift <= lon_max && y1 >= lat_min && y0 <= lat_max
+        };
+        let polygons = (0..self.polygons.len())
+            .filter(|&i| [-360.0, 0.0, 360.0].into_iter().any(|sh| meets(&self.polygons[i], sh)))
+            .map(|i| self.polygon(i));
+        for ring in polygons.flat_map(|p| p.rings.iter()) {
             for shift in [-360.0, 0.0, 360.0] {
                 if ring.lon_max + shift < lon_min
                     || ring.lon_min + shift > lon_max
@@ -346,7 +540,7 @@ mod tests {
         // (−178..−172, −88..−82).
         let land = LandPolygons::from_topojson(SQUARE_WITH_HOLE, "land").unwrap();
         assert_eq!(land.ring_count(), 2);
-        assert_eq!(land.polygons[0].rings[0].points.len(), 5);
+        assert_eq!(land.polygon(0).rings[0].points.len(), 5);
         assert_eq!(land.surface_at(-89.0, -179.0), Surface::Land);
         assert_eq!(land.surface_at(-85.0, -175.0), Surface::Water, "inside the hole");
         assert_eq!(land.surface_at(-85.0, -169.0), Surface::Water, "east of the square");

@@ -51,12 +51,14 @@ fn sum_of_sines(coeffs: &[(f64, f64, f64); 8], z: f64) -> f64 {
     coeffs.iter().map(|&(a, b, c)| a * (b * z + c).sin()).sum()
 }
 
-/// Node spacing of the tabulated paper fit, m.
-const PAPER_TABLE_STEP_M: f64 = 10.0;
+/// Node spacing of the tabulated paper fit, m (20 m: building the table is part of every process's
+/// start-up, issue 11).
+const PAPER_TABLE_STEP_M: f64 = 20.0;
 
-/// The paper's fit evaluated once on a 10 m grid with its analytic slopes, and read back by cubic
-/// Hermite interpolation: the error bound h⁴/384 · max|f⁗| = 10⁴/384 · Σ a b⁴ ≈ 2e-9 m/s, while a
-/// lookup costs a few multiplications instead of sixteen sines.
+/// The paper's fit evaluated once on a 20 m grid with its analytic slopes, and read back by cubic
+/// Hermite interpolation: the error bound h⁴/384 · max|f⁗| = 20⁴/384 · Σ a b⁴ ≈ 3e-8 m/s (the fit
+/// itself misses its sounding by metres per second), while a lookup costs a few multiplications
+/// instead of sixteen sines.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PaperFitTable {
     /// Per interval: the Hermite cubics (`numerics::hermite_cubic`) of u and of v.

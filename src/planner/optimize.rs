@@ -15,7 +15,7 @@ use crate::planner::assess::{
 };
 use crate::planner::subproblem::{self, RateStep};
 use crate::progress::{Counter, Observer};
-use crate::sim::flight::{simulate, SimOptions};
+use crate::sim::flight::{simulate, Flight, FlightOutcome, SimOptions};
 use crate::sim::setup::FlightSetup;
 use crate::sim::summary::Summary;
 use argmin::core::{CostFunction, Executor, TerminationStatus};
@@ -44,6 +44,12 @@ const MAX_SOFT_START_ROUNDS: usize = 14;
 /// (Mission A: 17 h, against 2.2 h for one that lands), yet it misses the time limit either way; cut
 /// short it still misses it, with a graded penalty. The plan's own flight is flown again in full.
 const PLANNING_TIME_FACTOR: f64 = 1.5;
+/// The planner's flights also stop once they have climbed this far back after the drop (outcome
+/// `climbed_back`): such a flight has failed whatever it does next, and flying it on for hours
+/// (Mission A: to the 4.5 h planning limit, against 2.2 h for one that lands) made the pairs flown
+/// side by side wait on it. 100 m is far above the 1 m re-ascent tolerance measured on the same
+/// 10 s samples, so a flight stopped here is one that [`climbs`] anyway.
+const PLANNING_CLIMB_STOP_M: f64 = 100.0;
 /// Nelder–Mead iterations.
 const MAX_OUTER_ITERS: u64 = 40;
 
@@ -166,7 +172,8 @@ impl Planner<'_> {
     fn evaluate(&self, controls: &Controls) -> Result<Assessment, ZpbError> {
         let strategy = controls.strategy(self.mission);
         let setup = &self.setup;
-        let flight = simulate(setup, &strategy, &SimOptions::default())?;
+        let opts = SimOptions { stop_climb_after_drop_m: Some(PLANNING_CLIMB_STOP_M), ..SimOptions::default() };
+        let flight = simulate(setup, &strategy, &opts)?;
         let summary = Summary::new(setup, &flight)?;
         let a = assess(self.mission, &flight, summary);
         let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
@@ -473,13 +480,23 @@ pub struct PlanResult {
 
 /// The uncontrollable part of the flight: until the earliest valve opening (float reached + the
 /// lowest `valve_open_after_float_s`) every decision's flight is the uncontrolled one. If that part
-/// already leaves the airspace, no plan can meet it: the answer, found with one flight.
-fn ascent_leaves_airspace(mission: &Mission) -> Result<Option<PlanResult>, ZpbError> {
-    let setup = &mission.scenario.setup;
-    let free = simulate(setup, &Strategy::None {}, &SimOptions::default())?;
-    let earliest = free
-        .float_reached_s
-        .map_or(free.final_time_s, |t| t + mission.file.decisions.valve_open_after_float_s.bounds()[0]);
+/// already leaves the airspace, no plan can meet it: the answer, found with one flight. That flight
+/// is first flown only to the planning time limit `planning_limit_s` (its samples up to there are
+/// those of the full flight: only the last step is cut), and in full only when the earliest opening
+/// lies beyond it, or the airspace is left and the answer needs the whole flight.
+fn ascent_leaves_airspace(mission: &Mission, planning_limit_s: f64) -> Result<Option<PlanResult>, ZpbError> {
+    let full_setup = &mission.scenario.setup;
+    let mut setup = full_setup.clone();
+    setup.time_limit_s = setup.time_limit_s.min(planning_limit_s);
+    let earliest_of = |f: &Flight| {
+        f.float_reached_s.map_or(f.final_time_s, |t| t + mission.file.decisions.valve_open_after_float_s.bounds()[0])
+    };
+    let mut free = simulate(&setup, &Strategy::None {}, &SimOptions::default())?;
+    let cut = |f: &Flight| f.outcome == FlightOutcome::TimeLimit && f.final_time_s < full_setup.time_limit_s;
+    if cut(&free) && earliest_of(&free) >= free.final_time_s {
+        free = simulate(full_setup, &Strategy::None {}, &SimOptions::default())?;
+    }
+    let earliest = earliest_of(&free);
     let exit = free.samples.iter().filter(|s| s.t_s <= earliest).find_map(|s| {
         let (lat, lon) = (s.state.latitude_deg(), s.state.longitude_deg());
         if mission.airspace.clearance_bounds_km(lat, lon).0 >= 0.0 {
@@ -489,6 +506,10 @@ fn ascent_leaves_airspace(mission: &Mission) -> Result<Option<PlanResult>, ZpbEr
         (c < 0.0).then_some((s.t_s, c))
     });
     let Some((time_s, clearance_km)) = exit else { return Ok(None) };
+    if cut(&free) {
+        free = simulate(full_setup, &Strategy::None {}, &SimOptions::default())?;
+    }
+    let setup = full_setup;
     let summary = Summary::new(setup, &free)?;
     let a = assess(mission, &free, summary);
     Ok(Some(PlanResult {
@@ -512,12 +533,13 @@ fn ascent_leaves_airspace(mission: &Mission) -> Result<Option<PlanResult>, ZpbEr
 /// Plans a mission, reporting the flights simulated to `progress`.
 pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, ZpbError> {
     let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };
-    if let Some(answer) = ascent_leaves_airspace(mission)? {
+    let planning_limit_s = PLANNING_TIME_FACTOR * mission.file.requirements.max_flight_time_s;
+    if let Some(answer) = ascent_leaves_airspace(mission, planning_limit_s)? {
         return Ok(answer);
     }
     let (olat, olon) = mission.drift_origin_deg();
     let mut setup = mission.scenario.setup.clone();
-    setup.time_limit_s = setup.time_limit_s.min(PLANNING_TIME_FACTOR * mission.file.requirements.max_flight_time_s);
+    setup.time_limit_s = setup.time_limit_s.min(planning_limit_s);
     let planner = Planner {
         mission,
         setup,
@@ -564,8 +586,11 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
     drop(planner.simulations);
     let best = planner.best.into_inner().unwrap_or_else(|e| e.into_inner());
     let (controls, short) = best.ok_or_else(|| fail("no flight was simulated".into()))?;
-    // The plan's flight in full (the same flight when it ended before the planning time limit).
-    let a = if short.summary.flight_time_s < planner.setup.time_limit_s {
+    // The plan's flight in full (the same flight when it ended before the planning time limit and
+    // was not stopped for climbing back).
+    let a = if short.summary.flight_time_s < planner.setup.time_limit_s
+        && short.summary.outcome != FlightOutcome::ClimbedBack
+    {
         short
     } else {
         let setup = &mission.scenario.setup;

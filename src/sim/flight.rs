@@ -14,6 +14,7 @@ use crate::sim::setup::FlightSetup;
 use crate::sim::state::{FlightState, STATE_LEN};
 use crate::sim::SimError;
 use serde::{Deserialize, Serialize};
+use std::ops::ControlFlow;
 
 /// How a flight ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -33,6 +34,9 @@ pub enum FlightOutcome {
     PolarLimit,
     /// Cut down by a termination rule; the payload landed under its parachute.
     Terminated,
+    /// Stopped because it climbed back after the ballast drop (only with
+    /// [`SimOptions::stop_climb_after_drop_m`], which the planner sets).
+    ClimbedBack,
 }
 
 impl FlightOutcome {
@@ -45,6 +49,7 @@ impl FlightOutcome {
             FlightOutcome::NoLift => "no_lift",
             FlightOutcome::PolarLimit => "polar_limit",
             FlightOutcome::Terminated => "terminated",
+            FlightOutcome::ClimbedBack => "climbed_back",
         }
     }
 }
@@ -90,6 +95,10 @@ pub struct SimOptions {
     pub limits: StepLimits,
     /// Spacing of the recorded trajectory samples, s.
     pub sample_interval_s: f64,
+    /// End the flight with outcome `climbed_back` once a recorded sample lies this far above the
+    /// lowest one since the ballast drop started, m (`None`: fly on). For the planner, to which such
+    /// a flight is a failure whatever it does afterwards.
+    pub stop_climb_after_drop_m: Option<f64>,
 }
 
 impl Default for SimOptions {
@@ -102,6 +111,7 @@ impl Default for SimOptions {
             tolerances: Tolerances { rtol: 1e-8, atol: [1e-4, 1e-5, 1e-5, 1e-5, 1e-4, 1e-4, 1e-11, 1e-11, 1e-4] },
             limits: StepLimits { initial_s: 1.0, max_s: 600.0, min_s: 1e-9, max_steps: 2_000_000 },
             sample_interval_s: 10.0,
+            stop_climb_after_drop_m: None,
         }
     }
 }
@@ -335,6 +345,7 @@ pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> 
         h: opts.limits.initial_s,
         next_sample: opts.sample_interval_s,
         parachute: false,
+        lowest_after_drop_m: f64::INFINITY,
     };
     let outcome = loop {
         if let SegmentEnd::Over(outcome) = run.segment(&mut flight, &mut state, &mut modes)? {
@@ -364,6 +375,12 @@ pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> 
             state.latitude_deg(),
             state.altitude_m
         ),
+        FlightOutcome::ClimbedBack => format!(
+            "stopped at {:.2} h at {:.0} m: it climbed {:.0} m back after the ballast drop",
+            t / 3600.0,
+            state.altitude_m,
+            flight.climb_after_ballast_start_m()
+        ),
         FlightOutcome::NoLift => unreachable!(),
         FlightOutcome::Terminated => {
             let cut = flight.events.iter().find(|e| e.kind == EventKind::Control(Action::Terminate));
@@ -391,6 +408,9 @@ struct Run<'a> {
     next_sample: f64,
     /// Cut down: the payload descends under its parachute.
     parachute: bool,
+    /// The lowest recorded altitude since the ballast drop started, m (for
+    /// [`SimOptions::stop_climb_after_drop_m`]).
+    lowest_after_drop_m: f64,
 }
 
 impl Run<'_> {
@@ -446,6 +466,7 @@ impl Run<'_> {
                 return Ok(SegmentEnd::Over(FlightOutcome::TimeLimit));
             }
             Stop::EndTime => return Ok(SegmentEnd::Continue),
+            Stop::Observer => return Ok(SegmentEnd::Over(FlightOutcome::ClimbedBack)),
             Stop::Event(j) => events[j].tag,
         };
         drop(events);
@@ -472,16 +493,25 @@ impl Run<'_> {
         let opts = self.opts;
         let settings =
             Settings { tolerances: opts.tolerances, limits: StepLimits { initial_s: self.h, ..opts.limits } };
+        // The climb watch: armed once the drop has started, never under the parachute.
+        let watch = opts.stop_climb_after_drop_m.filter(|_| !self.parachute).zip(flight.ballast_start_s());
+        let lowest = &mut self.lowest_after_drop_m;
         let (interval, samples, next_sample) = (opts.sample_interval_s, &mut flight.samples, &mut self.next_sample);
         let out = integrate(rhs, self.t, state.to_vector(), t_end, events, &settings, |step, t_stop| {
+            let mut flow = ControlFlow::Continue(());
             while *next_sample <= t_stop {
-                samples.push(Sample {
-                    t_s: *next_sample,
-                    state: FlightState::from_vector(&step.eval(*next_sample)),
-                    modes: m,
-                });
+                let sample =
+                    Sample { t_s: *next_sample, state: FlightState::from_vector(&step.eval(*next_sample)), modes: m };
+                if let Some((stop_m, _)) = watch.filter(|&(_, t0)| sample.t_s >= t0) {
+                    *lowest = lowest.min(sample.state.altitude_m);
+                    if sample.state.altitude_m - *lowest > stop_m {
+                        flow = ControlFlow::Break(());
+                    }
+                }
+                samples.push(sample);
                 *next_sample += interval;
             }
+            flow
         })?;
         flight.accepted_steps += out.accepted_steps;
         flight.rejected_steps += out.rejected_steps;

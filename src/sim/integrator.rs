@@ -10,6 +10,7 @@
 #![allow(clippy::needless_range_loop)]
 
 use crate::numerics::{FixedPower, LazyFixedPower};
+use std::ops::ControlFlow;
 
 /// err^(−1/5) of the step-size controller (order 4 + 1), tabulated (`numerics`).
 static STEP_FACTOR_POWER: LazyFixedPower = LazyFixedPower::new(|| FixedPower::new(-0.2));
@@ -136,6 +137,8 @@ pub enum Stop {
     EndTime,
     /// Event `index` crossed zero.
     Event(usize),
+    /// The observer asked to stop at the end of the step it was shown.
+    Observer,
 }
 
 /// Result of one integration call.
@@ -225,8 +228,9 @@ fn crossed(direction: Direction, before: f64, after: f64) -> bool {
 }
 
 /// Integrates dy/dt = f(t, y) from (t0, y0) until `t_end` or the first event crossing, whichever
-/// comes first. `observer` sees every accepted step together with the time up to which it is valid.
-/// `Stop::Event(j)` names `events[j]`.
+/// comes first. `observer` sees every accepted step together with the time up to which it is valid,
+/// and may end the integration at that step's end by returning `ControlFlow::Break` (an event in the
+/// same step comes first). `Stop::Event(j)` names `events[j]`.
 pub fn integrate<const N: usize, T, F, O>(
     mut f: F,
     t0: f64,
@@ -238,7 +242,7 @@ pub fn integrate<const N: usize, T, F, O>(
 ) -> Result<Outcome<N>, IntegrationError>
 where
     F: FnMut(f64, &[f64; N]) -> [f64; N],
-    O: FnMut(&DenseStep<N>, f64),
+    O: FnMut(&DenseStep<N>, f64) -> ControlFlow<()>,
 {
     let (tol, limits) = (&settings.tolerances, &settings.limits);
     let mut t = t0;
@@ -336,7 +340,8 @@ where
         last_rejected = false;
         let h_next = (h_try * fac).min(limits.max_s);
         if let Some((j, tc)) = first {
-            observer(&step, tc);
+            // The event ends the call either way.
+            let _ = observer(&step, tc);
             let yc = step.eval(tc);
             return Ok(Outcome {
                 t: tc,
@@ -348,16 +353,16 @@ where
                 rhs_evaluations: nfev,
             });
         }
-        observer(&step, t1);
+        let stop_asked = observer(&step, t1).is_break();
         t = t1;
         y = y1;
         k1 = k7;
         std::mem::swap(&mut g_prev, &mut g_new);
-        if final_step {
+        if final_step || stop_asked {
             return Ok(Outcome {
                 t,
                 y,
-                stop: Stop::EndTime,
+                stop: if final_step { Stop::EndTime } else { Stop::Observer },
                 next_step_s: if final_step && h_try < h { h } else { h_next },
                 accepted_steps: accepted,
                 rejected_steps: rejected,
@@ -390,7 +395,7 @@ mod tests {
             5.0,
             &no_events(),
             &Settings { tolerances: tol1(1e-10, 1e-12), limits: LIMITS },
-            |_, _| {},
+            |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
         assert_eq!(out.stop, Stop::EndTime);
@@ -410,7 +415,7 @@ mod tests {
                 10.0,
                 &no_events(),
                 &Settings { tolerances: tol1(tol, tol), limits: LIMITS },
-                |_, _| {},
+                |_, _| ControlFlow::Continue(()),
             )
             .unwrap();
             // y = exp(sin t) (analytic)
@@ -434,6 +439,7 @@ mod tests {
             |s, _| {
                 let tm = s.t0 + 0.37 * s.h;
                 worst = worst.max((s.eval(tm)[0] - tm.cos()).abs());
+                ControlFlow::Continue(())
             },
         )
         .unwrap();
@@ -455,7 +461,7 @@ mod tests {
                 tolerances: Tolerances { rtol: 1e-9, atol: [1e-9; 2] },
                 limits: StepLimits { max_s: 100.0, ..LIMITS },
             },
-            |_, _| {},
+            |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
         assert_eq!(out.stop, Stop::Event(0));
@@ -479,7 +485,7 @@ mod tests {
             10.0,
             &[ev],
             &Settings { tolerances: tol1(1e-9, 1e-9), limits: StepLimits { max_s: 5.0, ..LIMITS } },
-            |_, _| {},
+            |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
         assert_eq!(out.stop, Stop::Event(0));
@@ -493,7 +499,7 @@ mod tests {
             10.0,
             &[ev],
             &Settings { tolerances: tol1(1e-9, 1e-9), limits: StepLimits { max_s: 1.0, initial_s: 1.0, ..LIMITS } },
-            |_, _| {},
+            |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
         assert_eq!(out.stop, Stop::Event(0));
@@ -511,7 +517,7 @@ mod tests {
             20.0,
             &[ev],
             &Settings { tolerances: Tolerances { rtol: 1e-10, atol: [1e-12; 2] }, limits: LIMITS },
-            |_, _| {},
+            |_, _| ControlFlow::Continue(()),
         )
         .unwrap();
         assert!((out.t - (2.0 * std::f64::consts::PI - 1e-3)).abs() < 1e-5, "t = {}", out.t);

@@ -126,7 +126,8 @@ impl Summary {
         let mut max_alt = f64::MIN;
         let mut max_up: f64 = 0.0;
         let (mut dmin, mut dmax) = (f64::MAX, f64::MIN);
-        let (mut far_m, mut far_pt) = (-1.0, (lat0r, lon0r));
+        let (mut far_term, mut far_pt) = (-1.0, (lat0r, lon0r));
+        let launch_latitude = earth::Latitude::new(lat0r);
         // After a cut-down the gas is no longer tracked (the payload falls alone): its temperature
         // extremes are taken up to the cut.
         let cut_s = flight
@@ -142,9 +143,9 @@ impl Summary {
                 dmin = dmin.min(dt);
                 dmax = dmax.max(dt);
             }
-            let d = earth::haversine_m(lat0r, lon0r, s.latitude_rad, s.longitude_rad);
-            if d > far_m {
-                far_m = d;
+            let d = earth::haversine_term(&launch_latitude, lon0r, s.latitude_rad, s.longitude_rad);
+            if d > far_term {
+                far_term = d;
                 far_pt = (s.latitude_rad, s.longitude_rad);
             }
         }
