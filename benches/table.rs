@@ -15,7 +15,7 @@ use std::process::Command;
 use std::time::Instant;
 use zpb::analysis::bench::median_time;
 use zpb::config::mission::Mission;
-use zpb::planner::optimize::{plan, PlanResult};
+use zpb::planner::optimize::{plan, plan_each, PlanResult};
 use zpb::progress::Quiet;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
@@ -111,9 +111,8 @@ fn measure() -> Vec<Row> {
         instructions: per_unit("flight", 1, 3),
     });
     let missions: Vec<Mission> = ["mission-a", "mission-b", "mission-c", "mission-d"].map(mission).into();
-    let plan_all = || -> Vec<PlanResult> {
-        missions.iter().map(|m| plan(m, &Quiet).unwrap_or_else(|e| fail(&e.to_string()))).collect()
-    };
+    // As `zpb reproduce` plans them: side by side (`plan_each`).
+    let plan_all = || -> Vec<PlanResult> { plan_each(&missions, &Quiet).unwrap_or_else(|e| fail(&e.to_string())) };
     let mut plans = Vec::new();
     for threads in [1, 2] {
         let (s, p) = median_time(3, || Ok::<_, ()>(on_threads(threads, plan_all))).unwrap_or_else(|_| fail("plan"));

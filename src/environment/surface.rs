@@ -186,11 +186,7 @@ impl Quantized {
         };
         type Rings = Vec<Vec<[i32; 2]>>;
         type RingOf<'a> = dyn Fn(&[i64]) -> Result<Vec<[i32; 2]>, TopoJsonError> + 'a;
-        fn walk(
-            g: &Geometry,
-            ring: &RingOf<'_>,
-            out: &mut Vec<Rings>,
-        ) -> Result<(), TopoJsonError> {
+        fn walk(g: &Geometry, ring: &RingOf<'_>, out: &mut Vec<Rings>) -> Result<(), TopoJsonError> {
             let polygon =
                 |rings: &[Vec<i64>]| -> Result<Rings, TopoJsonError> { rings.iter().map(|r| ring(r)).collect() };
             match g {

@@ -530,6 +530,13 @@ fn ascent_leaves_airspace(mission: &Mission, planning_limit_s: f64) -> Result<Op
     }))
 }
 
+/// Plans several missions side by side (each one's own flights in parallel as well, so that a
+/// core that waits at the end of a pair in one mission works on another): the same plans as
+/// [`plan`] one after the other, in the order given.
+pub fn plan_each(missions: &[Mission], progress: &dyn Observer) -> Result<Vec<PlanResult>, ZpbError> {
+    missions.par_iter().map(|m| plan(m, progress)).collect()
+}
+
 /// Plans a mission, reporting the flights simulated to `progress`.
 pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, ZpbError> {
     let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };

@@ -6,7 +6,8 @@ use crate::error::ZpbError;
 use crate::output::files::{write_file, write_pictures, write_plan};
 use crate::output::Series;
 use crate::paper::{self, PaperMission};
-use crate::planner::{ballast_rate::softest_rate, optimize::plan};
+use crate::planner::ballast_rate::softest_rate;
+use crate::planner::optimize::{plan, plan_each};
 use crate::progress::Observer;
 use crate::reproduce::extent;
 use crate::sim::summary::Summary;
@@ -39,14 +40,18 @@ pub fn reproduce(
     let mut uncontrolled: Option<Summary> = None;
     let mut rates = Vec::new();
     let mut figures = Vec::new();
-    for name in ["mission-a", "mission-b", "mission-c", "mission-d"] {
-        let path = missions_dir.join(format!("{name}.json"));
-        let mission = Mission::from_path(&path.to_string_lossy())?;
+    let names = ["mission-a", "mission-b", "mission-c", "mission-d"];
+    let missions: Vec<Mission> = names
+        .iter()
+        .map(|name| Mission::from_path(&missions_dir.join(format!("{name}.json")).to_string_lossy()))
+        .collect::<Result<_, _>>()?;
+    // The four plans side by side (the files are written in order below).
+    let plans = plan_each(&missions, progress)?;
+    for ((name, mission), p) in names.into_iter().zip(missions).zip(plans) {
         let d = &mission.file.decisions;
         let float_s = d.valve_open_after_float_s.bounds()[0];
         let drop_m = d.ballast_drop_altitude_m.bounds()[0];
         let soft = softest_rate(&mission.scenario, drop_m, float_s)?;
-        let p = plan(&mission, progress)?;
         let planner_rate = match &p.strategy {
             Strategy::Timed { ballast, .. } => ballast.first().map_or(f64::NAN, |b| b.rate_kg_s),
             _ => f64::NAN,
