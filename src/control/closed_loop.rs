@@ -168,8 +168,14 @@ impl Feedback {
     }
 
     /// The next instant at which something is due: a sample or a queued command.
-    pub fn next_time_s(&self) -> f64 {
-        self.pending.iter().map(|p| p.0).fold(self.next_sample_s, f64::min)
+    /// When the next sample is due, s.
+    pub fn next_sample_s(&self) -> f64 {
+        self.next_sample_s
+    }
+
+    /// When the earliest queued command takes effect, s (None: nothing queued).
+    pub fn next_command_s(&self) -> Option<f64> {
+        self.pending.iter().map(|p| p.0).min_by(f64::total_cmp)
     }
 
     pub fn sample_due(&self, t_s: f64) -> bool {

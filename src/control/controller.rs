@@ -153,16 +153,28 @@ impl Controller {
         }
     }
 
-    /// The earliest time at which a pending time rule fires.
+    /// The earliest time at which a pending time rule fires or a queued closed-loop command takes
+    /// effect. The closed-loop samples are not in it: the flight takes them on the way
+    /// ([`Self::next_sample_s`]) and stops only where a command they queue falls due.
     pub fn next_time_s(&self, float_reached_s: Option<f64>) -> Option<f64> {
         if self.terminated {
             return None;
         }
         let rules = self.pending().filter_map(|(_, r)| Self::due_time(r, float_reached_s)).min_by(f64::total_cmp);
-        match (rules, self.feedback.as_ref().map(|f| f.next_time_s())) {
+        match (rules, self.feedback.as_ref().and_then(|f| f.next_command_s())) {
             (Some(a), Some(b)) => Some(a.min(b)),
             (a, b) => a.or(b),
         }
+    }
+
+    /// When the earliest command the closed-loop controller has queued takes effect (None: none).
+    pub fn next_command_s(&self) -> Option<f64> {
+        self.feedback.as_ref().filter(|_| !self.terminated).and_then(|f| f.next_command_s())
+    }
+
+    /// When the closed-loop controller takes its next sample (None without one, or after the cut).
+    pub fn next_sample_s(&self) -> Option<f64> {
+        self.feedback.as_ref().filter(|_| !self.terminated).map(|f| f.next_sample_s())
     }
 
     /// Armed altitude rules: (rule index, altitude m) to watch for a downward crossing.

@@ -298,6 +298,19 @@ fn check_terrain(env: &Environment, t_s: f64, s: &FlightState) -> Result<(), Sim
     }
 }
 
+/// The true state handed to a closed-loop controller at its sample instant `t_s`.
+fn measure(setup: &FlightSetup, t_s: f64, s: &FlightState) -> Measurement {
+    let (lat0, lon0) = (setup.launch_lat_deg.to_radians(), setup.launch_lon_deg.to_radians());
+    Measurement {
+        t_s,
+        altitude_m: s.altitude_m,
+        vertical_speed_m_s: s.vertical_speed_m_s,
+        latitude_deg: s.latitude_rad.to_degrees(),
+        longitude_deg: s.longitude_rad.to_degrees(),
+        distance_from_launch_km: earth::haversine_m(lat0, lon0, s.latitude_rad, s.longitude_rad) / 1000.0,
+    }
+}
+
 /// How one integration segment ended.
 enum SegmentEnd {
     /// The flight is over.
@@ -346,6 +359,7 @@ pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> 
         next_sample: opts.sample_interval_s,
         parachute: false,
         lowest_after_drop_m: f64::INFINITY,
+        climbed_back: false,
     };
     let outcome = loop {
         if let SegmentEnd::Over(outcome) = run.segment(&mut flight, &mut state, &mut modes)? {
@@ -411,6 +425,8 @@ struct Run<'a> {
     /// The lowest recorded altitude since the ballast drop started, m (for
     /// [`SimOptions::stop_climb_after_drop_m`]).
     lowest_after_drop_m: f64,
+    /// The climb watch stopped the flight.
+    climbed_back: bool,
 }
 
 impl Run<'_> {
@@ -424,7 +440,7 @@ impl Run<'_> {
     ) -> Result<SegmentEnd, SimError> {
         let setup = self.setup;
         if self.controller.sample_due(self.t) {
-            self.controller.sample(&self.measure(state));
+            self.controller.sample(&measure(setup, self.t, state));
         }
         for a in self.controller.fire_due(self.t, flight.float_reached_s) {
             flight.events.push(EventRecord { t_s: self.t, kind: EventKind::Control(a), state: *state });
@@ -466,7 +482,9 @@ impl Run<'_> {
                 return Ok(SegmentEnd::Over(FlightOutcome::TimeLimit));
             }
             Stop::EndTime => return Ok(SegmentEnd::Continue),
-            Stop::Observer => return Ok(SegmentEnd::Over(FlightOutcome::ClimbedBack)),
+            Stop::Observer if self.climbed_back => return Ok(SegmentEnd::Over(FlightOutcome::ClimbedBack)),
+            // A closed-loop command falls due: the next segment applies it.
+            Stop::Observer => return Ok(SegmentEnd::Continue),
             Stop::Event(j) => events[j].tag,
         };
         drop(events);
@@ -495,23 +513,39 @@ impl Run<'_> {
             Settings { tolerances: opts.tolerances, limits: StepLimits { initial_s: self.h, ..opts.limits } };
         // The climb watch: armed once the drop has started, never under the parachute.
         let watch = opts.stop_climb_after_drop_m.filter(|_| !self.parachute).zip(flight.ballast_start_s());
-        let lowest = &mut self.lowest_after_drop_m;
+        let (lowest, climbed) = (&mut self.lowest_after_drop_m, &mut self.climbed_back);
+        let (setup, controller) = (self.setup, &mut self.controller);
         let (interval, samples, next_sample) = (opts.sample_interval_s, &mut flight.samples, &mut self.next_sample);
-        let out = integrate(rhs, self.t, state.to_vector(), t_end, events, &settings, |step, t_stop| {
-            let mut flow = ControlFlow::Continue(());
-            while *next_sample <= t_stop {
+        // Within each step, in time order: the trajectory samples; the closed-loop controller's
+        // samples, measured on the step's dense output (the integration goes on through them); and
+        // the commands they queue, where the integration stops so that the next segment applies them.
+        let out = integrate(rhs, self.t, state.to_vector(), t_end, events, &settings, |step, t_stop| loop {
+            let (t_sample, t_command) = (controller.next_sample_s(), controller.next_command_s());
+            let t_control = match (t_sample, t_command) {
+                (Some(a), Some(b)) => Some(a.min(b)),
+                (a, b) => a.or(b),
+            };
+            if *next_sample <= t_stop && t_control.is_none_or(|c| *next_sample <= c) {
                 let sample =
                     Sample { t_s: *next_sample, state: FlightState::from_vector(&step.eval(*next_sample)), modes: m };
+                samples.push(sample);
+                *next_sample += interval;
                 if let Some((stop_m, _)) = watch.filter(|&(_, t0)| sample.t_s >= t0) {
                     *lowest = lowest.min(sample.state.altitude_m);
                     if sample.state.altitude_m - *lowest > stop_m {
-                        flow = ControlFlow::Break(());
+                        *climbed = true;
+                        return ControlFlow::Break(sample.t_s);
                     }
                 }
-                samples.push(sample);
-                *next_sample += interval;
+                continue;
             }
-            flow
+            match (t_command, t_sample) {
+                (Some(c), _) if c <= t_stop && t_sample.is_none_or(|s| c <= s) => return ControlFlow::Break(c),
+                (_, Some(ts)) if ts <= t_stop => {
+                    controller.sample(&measure(setup, ts, &FlightState::from_vector(&step.eval(ts))));
+                }
+                _ => return ControlFlow::Continue(()),
+            }
         })?;
         flight.accepted_steps += out.accepted_steps;
         flight.rejected_steps += out.rejected_steps;
@@ -520,19 +554,6 @@ impl Run<'_> {
         *state = FlightState::from_vector(&out.y);
         self.h = out.next_step_s;
         Ok(out.stop)
-    }
-
-    /// The true state handed to a closed-loop controller at a sample instant.
-    fn measure(&self, s: &FlightState) -> Measurement {
-        let (lat0, lon0) = (self.setup.launch_lat_deg.to_radians(), self.setup.launch_lon_deg.to_radians());
-        Measurement {
-            t_s: self.t,
-            altitude_m: s.altitude_m,
-            vertical_speed_m_s: s.vertical_speed_m_s,
-            latitude_deg: s.latitude_rad.to_degrees(),
-            longitude_deg: s.longitude_rad.to_degrees(),
-            distance_from_launch_km: earth::haversine_m(lat0, lon0, s.latitude_rad, s.longitude_rad) / 1000.0,
-        }
     }
 
     /// After a cut-down: the payload under its parachute, to touchdown or the time limit.

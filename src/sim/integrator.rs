@@ -229,8 +229,9 @@ fn crossed(direction: Direction, before: f64, after: f64) -> bool {
 
 /// Integrates dy/dt = f(t, y) from (t0, y0) until `t_end` or the first event crossing, whichever
 /// comes first. `observer` sees every accepted step together with the time up to which it is valid,
-/// and may end the integration at that step's end by returning `ControlFlow::Break` (an event in the
-/// same step comes first). `Stop::Event(j)` names `events[j]`.
+/// and may end the integration at a time tb within that step by returning `ControlFlow::Break(tb)`
+/// (the state there is the step's dense output); an event in the same step comes first unless tb is
+/// earlier. `Stop::Event(j)` names `events[j]`.
 pub fn integrate<const N: usize, T, F, O>(
     mut f: F,
     t0: f64,
@@ -242,7 +243,7 @@ pub fn integrate<const N: usize, T, F, O>(
 ) -> Result<Outcome<N>, IntegrationError>
 where
     F: FnMut(f64, &[f64; N]) -> [f64; N],
-    O: FnMut(&DenseStep<N>, f64) -> ControlFlow<()>,
+    O: FnMut(&DenseStep<N>, f64) -> ControlFlow<f64>,
 {
     let (tol, limits) = (&settings.tolerances, &settings.limits);
     let mut t = t0;
@@ -339,35 +340,38 @@ where
         }
         last_rejected = false;
         let h_next = (h_try * fac).min(limits.max_s);
+        let stopped = |t: f64, y: [f64; N], stop: Stop, next_step_s: f64| Outcome {
+            t,
+            y,
+            stop,
+            next_step_s,
+            accepted_steps: accepted,
+            rejected_steps: rejected,
+            rhs_evaluations: nfev,
+        };
         if let Some((j, tc)) = first {
-            // The event ends the call either way.
-            let _ = observer(&step, tc);
-            let yc = step.eval(tc);
-            return Ok(Outcome {
-                t: tc,
-                y: yc,
-                stop: Stop::Event(j),
-                next_step_s: h_try.max(limits.min_s),
-                accepted_steps: accepted,
-                rejected_steps: rejected,
-                rhs_evaluations: nfev,
-            });
+            // The event ends the call, unless the observer stops it earlier.
+            if let ControlFlow::Break(tb) = observer(&step, tc) {
+                if tb < tc {
+                    return Ok(stopped(tb, step.eval(tb), Stop::Observer, h_try.max(limits.min_s)));
+                }
+            }
+            return Ok(stopped(tc, step.eval(tc), Stop::Event(j), h_try.max(limits.min_s)));
         }
-        let stop_asked = observer(&step, t1).is_break();
+        if let ControlFlow::Break(tb) = observer(&step, t1) {
+            if tb < t1 {
+                return Ok(stopped(tb, step.eval(tb), Stop::Observer, h_try.max(limits.min_s)));
+            }
+            if !final_step {
+                return Ok(stopped(t1, y1, Stop::Observer, h_next));
+            }
+        }
         t = t1;
         y = y1;
         k1 = k7;
         std::mem::swap(&mut g_prev, &mut g_new);
-        if final_step || stop_asked {
-            return Ok(Outcome {
-                t,
-                y,
-                stop: if final_step { Stop::EndTime } else { Stop::Observer },
-                next_step_s: if final_step && h_try < h { h } else { h_next },
-                accepted_steps: accepted,
-                rejected_steps: rejected,
-                rhs_evaluations: nfev,
-            });
+        if final_step {
+            return Ok(stopped(t, y, Stop::EndTime, if h_try < h { h } else { h_next }));
         }
         h = h_next;
     }
