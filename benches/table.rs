@@ -55,13 +55,45 @@ fn workload(name: &str, count: usize) {
                 ok(zpb::analysis::montecarlo::run(&m, &strategy, &d, count, 1, &Quiet).map(|_| ()));
             }
         }
+        "long-float-timed" | "long-float-closed" => {
+            let (s, strategy) = long_float(name);
+            for _ in 0..count {
+                ok(zpb::simulate(&s.setup, &strategy, &zpb::SimOptions::default()).map(|_| ()).map_err(Into::into));
+            }
+        }
         "gfs-load" => {
             for _ in 0..count {
                 ok(zpb::Scenario::from_path(&format!("{ROOT}/scenarios/gfs-2011-01-15.json")).map(|_| ()));
             }
         }
-        other => fail(&format!("unknown workload {other} (flight, plan-a, montecarlo, gfs-load)")),
+        other => fail(&format!(
+            "unknown workload {other} (flight, plan-a, montecarlo, gfs-load, long-float-timed, long-float-closed)"
+        )),
     }
+}
+
+/// The long-float workload (`benches/data/`): its scenario and the timed or closed-loop strategy.
+fn long_float(name: &str) -> (zpb::Scenario, zpb::Strategy) {
+    let scenario = zpb::Scenario::from_path(&format!("{ROOT}/benches/data/long-float-scenario.json"))
+        .unwrap_or_else(|e| fail(&e.to_string()));
+    let file = if name == "long-float-timed" { "long-float-timed" } else { "long-float-closed-loop" };
+    let strategy =
+        zpb::Strategy::from_path(&format!("{ROOT}/benches/data/{file}.json")).unwrap_or_else(|e| fail(&e.to_string()));
+    (scenario, strategy)
+}
+
+/// Instructions of a whole `zpb simulate --json` process (the embedded default) under callgrind.
+fn process_instructions() -> Option<f64> {
+    let out = std::env::temp_dir().join(format!("zpb-bench-callgrind-{}-process", std::process::id()));
+    let o = Command::new("valgrind")
+        .args(["--tool=callgrind", &format!("--callgrind-out-file={}", out.display())])
+        .args([env!("CARGO_BIN_EXE_zpb"), "simulate", "--json"])
+        .output()
+        .ok()?;
+    let _ = std::fs::remove_file(&out);
+    let text = String::from_utf8_lossy(&o.stderr);
+    let line = text.lines().find(|l| l.contains("Collected :"))?;
+    line.rsplit(':').next()?.trim().parse().ok()
 }
 
 /// Instructions of `count` workloads under callgrind, or `None` without valgrind.
@@ -110,6 +142,81 @@ fn measure() -> Vec<Row> {
         seconds: b.median_ms / 1e3,
         instructions: per_unit("flight", 1, 3),
     });
+    let per_hour = |ins: Option<f64>, hours: f64| ins.map(|i| i / hours);
+    let base_per_hour = per_hour(rows[0].instructions, b.flight_time_h);
+    for (key, name, what) in [
+        ("long-float-timed", "long-float-timed", "open loop: ballast at 0.08 kg/s from 17 km down"),
+        ("long-float-closed", "long-float-closed", "closed loop: PI ballast law sampled every 60 s"),
+    ] {
+        let (sc, strategy) = long_float(name);
+        let opts = zpb::SimOptions::default();
+        let f = zpb::simulate(&sc.setup, &strategy, &opts).unwrap_or_else(|e| fail(&e.to_string()));
+        let hours = f.final_time_s / 3600.0;
+        let (t, _) =
+            median_time(9, || zpb::simulate(&sc.setup, &strategy, &opts)).unwrap_or_else(|e| fail(&e.to_string()));
+        let ins = per_unit(name, 1, 2);
+        rows.push(Row {
+            key,
+            what: format!(
+                "long float, {what} (benches/data, {hours:.2} h, {} steps, {} right-hand-side calls): per simulated hour, median of 9",
+                f.accepted_steps, f.rhs_evaluations
+            ),
+            seconds: t / hours,
+            instructions: per_hour(ins, hours),
+        });
+        rows.push(Row {
+            key: if name == "long-float-timed" {
+                "long-float-timed-per-hour-ratio"
+            } else {
+                "long-float-closed-per-hour-ratio"
+            },
+            what: format!(
+                "long float, {}: instructions per simulated hour over the baseline flight's",
+                what.split(':').next().unwrap_or(what)
+            ),
+            seconds: match (per_hour(ins, hours), base_per_hour) {
+                (Some(a), Some(b)) => a / b,
+                _ => f64::NAN,
+            },
+            instructions: None,
+        });
+    }
+    // The simulate process beyond its flight: start-up, the lazy tables, the summary and the output.
+    let exe = env!("CARGO_BIN_EXE_zpb");
+    let (process_s, _) = median_time(21, || {
+        Command::new(exe).args(["simulate", "--json"]).output().map(|o| std::hint::black_box(o.stdout.len()))
+    })
+    .unwrap_or_else(|e| fail(&e.to_string()));
+    rows.push(Row {
+        key: "simulate-beyond-flight",
+        what: "`zpb simulate --json` process beyond its flight (start-up, lazy tables, summary, output; process wall time minus the flight's), median of 21".into(),
+        seconds: process_s - b.median_ms / 1e3,
+        instructions: process_instructions().zip(rows[0].instructions).map(|(p, f)| p - f),
+    });
+    // What two cores give on this machine for work with no coupling at all: 2 × 20 baseline
+    // flights on one thread and on two.
+    let s0 = zpb::Scenario::embedded_default();
+    let twenty = || {
+        for _ in 0..20 {
+            std::hint::black_box(
+                zpb::simulate(&s0.setup, &zpb::Strategy::None {}, &zpb::SimOptions::default()).map(|f| f.final_time_s),
+            )
+            .unwrap_or_else(|e| fail(&e.to_string()));
+        }
+    };
+    let mut pair = Vec::new();
+    for threads in [1, 2] {
+        let (t, _) = median_time(3, || Ok::<_, ()>(on_threads(threads, || rayon::join(twenty, twenty))))
+            .unwrap_or_else(|_| fail("flights"));
+        pair.push(t);
+    }
+    rows.push(Row {
+        key: "independent-speedup",
+        what: "2 × 20 independent baseline flights: speed-up on 2 threads (this machine's ceiling for parallel work)"
+            .into(),
+        seconds: pair[0] / pair[1],
+        instructions: None,
+    });
     let missions: Vec<Mission> = ["mission-a", "mission-b", "mission-c", "mission-d"].map(mission).into();
     // As `zpb reproduce` plans them: side by side (`plan_each`).
     let plan_all = || -> Vec<PlanResult> { plan_each(&missions, &Quiet).unwrap_or_else(|e| fail(&e.to_string())) };
@@ -130,6 +237,20 @@ fn measure() -> Vec<Row> {
             instructions: (i == 0).then(|| per_unit("plan-a", 0, 1).map(|x| x * 4.0)).flatten(),
         });
     }
+    let alone: Vec<(f64, PlanResult)> = [1, 2]
+        .into_iter()
+        .map(|threads| {
+            median_time(3, || Ok::<_, ()>(on_threads(threads, || plan(&missions[0], &Quiet))))
+                .map(|(t, p)| (t, p.unwrap_or_else(|e| fail(&e.to_string()))))
+                .unwrap_or_else(|_| fail("plan"))
+        })
+        .collect();
+    rows.push(Row {
+        key: "plan-a-speedup",
+        what: format!("plan Mission A alone: speed-up on 2 threads (same plan: {})", alone[0].1 == alone[1].1),
+        seconds: alone[0].0 / alone[1].0,
+        instructions: None,
+    });
     rows.push(Row {
         key: "plan-speedup",
         what: format!("plan missions A–D: speed-up on 2 threads (same plans: {})", plans[0].1 == plans[1].1),
@@ -201,7 +322,7 @@ fn render(rows: &[Row], previous: &BTreeMap<String, serde_json::Value>) -> (Stri
     );
     let mut json = serde_json::Map::new();
     for r in rows {
-        let time = if r.key.ends_with("speedup") {
+        let time = if r.key.ends_with("speedup") || r.key.ends_with("ratio") {
             format!("{:.2}×", r.seconds)
         } else if r.seconds < 1.0 {
             format!("{:.2} ms", r.seconds * 1e3)

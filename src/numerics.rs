@@ -3,21 +3,21 @@
 
 use std::sync::LazyLock;
 
-/// Mantissa intervals of [`FixedPower`]'s table on [1, 2) (2⁹; the index is read from the top nine
+/// Mantissa intervals of [`FixedPower`]'s table on [1, 2) (2⁸; the index is read from the top eight
 /// mantissa bits).
-const POWER_MANTISSA_BITS: u32 = 9;
+const POWER_MANTISSA_BITS: u32 = 8;
 /// Binary exponents covered by [`FixedPower`]'s scale table (2⁻⁸⁰ to 2⁸⁰ ≈ 8e-25 to 1e24: Rayleigh
 /// numbers reach ~1e17, step errors ~1e-20); other arguments go to `powf`.
 const POWER_EXPONENT_RANGE: i64 = 80;
 
 /// x^a for one fixed exponent a, from x = m 2^e (m in [1, 2)): m^a by cubic Hermite interpolation on
-/// 512 intervals, times (2^e)^a from a table. The Hermite bound (1/512)⁴/384 · |a(a−1)(a−2)(a−3)|
-/// is below 7e-14 relative for every |a| ≤ 1 (the largest, 1.7, is a = −0.2), against ~1e-16 for
+/// 256 intervals, times (2^e)^a from a table. The Hermite bound (1/256)⁴/384 · |a(a−1)(a−2)(a−3)|
+/// is below 1.1e-12 relative for every |a| ≤ 1 (the largest, 1.7, is a = −0.2), against ~1e-16 for
 /// `powf` at about a quarter of its instructions. Zero, negative, subnormal and non-finite arguments
 /// and those outside the scale table go to `powf`.
 pub struct FixedPower {
     exponent: f64,
-    /// The Hermite cubic of m^a on each interval [1 + k/512, 1 + (k+1)/512] (see [`hermite_cubic`]).
+    /// The Hermite cubic of m^a on each interval [1 + k/256, 1 + (k+1)/256] (see [`hermite_cubic`]).
     mantissa: Vec<[f64; 4]>,
     /// (2^e)^a for e = −80..=80.
     scale: Vec<f64>,
@@ -86,7 +86,7 @@ impl PowerLaw {
         self.coefficient * (temperature_k / self.reference_k).powf(self.power.exponent)
     }
 
-    /// The law at `temperature_k` (within 1e-13 relative of [`Self::exact`]).
+    /// The law at `temperature_k` (within 1e-12 relative of [`Self::exact`]).
     #[inline]
     pub fn at(&self, temperature_k: f64) -> f64 {
         self.scaled * self.power.at(temperature_k)
@@ -251,7 +251,7 @@ mod tests {
         // off-grid mantissas; the bound is the type's Hermite bound plus rounding.
         for a in [0.34, 0.8, -0.2, 0.66, 0.7, 0.9] {
             let p = FixedPower::new(a);
-            let bound = (1.0f64 / 512.0).powi(4) / 384.0 * (a * (a - 1.0) * (a - 2.0) * (a - 3.0)).abs() + 4e-16;
+            let bound = (1.0f64 / 256.0).powi(4) / 384.0 * (a * (a - 1.0) * (a - 2.0) * (a - 3.0)).abs() + 4e-16;
             let mut x = 1e-23;
             while x < 1e23 {
                 let rel = p.at(x) / x.powf(a) - 1.0;
@@ -266,7 +266,7 @@ mod tests {
         }
         let law = power_law(1.865e-5, 273.15, 0.66);
         for t in [150.0, 216.65, 288.15, 399.9] {
-            assert!((law.at(t) / law.exact(t) - 1.0).abs() < 1e-13, "at {t} K");
+            assert!((law.at(t) / law.exact(t) - 1.0).abs() < 1e-12, "at {t} K");
         }
     }
 

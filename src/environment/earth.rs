@@ -107,23 +107,19 @@ pub fn geodesic_inverse(lat1_deg: f64, lon1_deg: f64, lat2_deg: f64, lon2_deg: f
     (s12, azi1.rem_euclid(360.0))
 }
 
-/// Great-circle distance on the mean sphere (haversine), m: a cheap proxy used to find the farthest
-/// sample before the geodesic measures it.
+/// Great-circle distance on the mean sphere (haversine), m.
 pub fn haversine_m(lat1_rad: f64, lon1_rad: f64, lat2_rad: f64, lon2_rad: f64) -> f64 {
-    haversine_distance_m(haversine_term(&Latitude::new(lat1_rad), lon1_rad, lat2_rad, lon2_rad))
+    let dlat = lat2_rad - lat1_rad;
+    let dlon = lon2_rad - lon1_rad;
+    let a = (dlat / 2.0).sin().powi(2) + lat1_rad.cos() * lat2_rad.cos() * (dlon / 2.0).sin().powi(2);
+    2.0 * MEAN_RADIUS_M * a.sqrt().min(1.0).asin()
 }
 
-/// The haversine of the central angle, sin²(Δφ/2) + cos φ₁ cos φ₂ sin²(Δλ/2): it grows with the
-/// distance, so the farthest of many points from one (whose latitude trigonometry is known) is
-/// found on it, with one arcsine at the end.
+/// The unit vector from the Earth's centre through a point of the sphere: the farthest of many
+/// points from one is the one whose vector has the smallest dot product with that point's (the
+/// central angle grows as the dot product falls), which needs no arcsine per point.
 #[inline]
-pub fn haversine_term(lat1: &Latitude, lon1_rad: f64, lat2_rad: f64, lon2_rad: f64) -> f64 {
-    use crate::numerics::sin_cos;
-    let (sdlat, sdlon) = (sin_cos((lat2_rad - lat1.rad) / 2.0).0, sin_cos((lon2_rad - lon1_rad) / 2.0).0);
-    sdlat * sdlat + lat1.cos * sin_cos(lat2_rad).1 * sdlon * sdlon
-}
-
-/// The distance of a [`haversine_term`], m.
-pub fn haversine_distance_m(term: f64) -> f64 {
-    2.0 * MEAN_RADIUS_M * term.sqrt().min(1.0).asin()
+pub fn unit_vector(lat_rad: f64, lon_rad: f64) -> [f64; 3] {
+    let ((sl, cl), (so, co)) = (crate::numerics::sin_cos(lat_rad), crate::numerics::sin_cos(lon_rad));
+    [cl * co, cl * so, sl]
 }

@@ -275,9 +275,6 @@ impl Reader<'_> {
     fn f64(&mut self) -> Result<f64, TopoJsonError> {
         Ok(f64::from_le_bytes(self.take()?))
     }
-    fn i32(&mut self) -> Result<i32, TopoJsonError> {
-        Ok(i32::from_le_bytes(self.take()?))
-    }
     fn skip(&mut self, n: usize) -> Result<(), TopoJsonError> {
         let end = self.at.checked_add(n).filter(|&e| e <= self.bytes.len()).ok_or_else(truncated)?;
         self.at = end;
@@ -368,12 +365,28 @@ impl LandPolygons {
     fn polygon(&self, i: usize) -> &Polygon {
         let p = &self.polygons[i];
         p.decoded.get_or_init(|| {
+            // The positions straight to degrees, in one pass per ring (the same arithmetic as
+            // `Quantized::rings`, which the packing used for the boxes).
+            let ([sx, sy], [tx, ty]) = (self.scale, self.translate);
             let mut r = Reader { bytes: &self.data[p.bytes.clone()], at: 0 };
-            let read = |r: &mut Reader| -> Result<Vec<Vec<[i32; 2]>>, TopoJsonError> {
-                (0..r.count()?).map(|_| (0..r.count()?).map(|_| Ok([r.i32()?, r.i32()?])).collect()).collect()
-            };
-            let rings = read(&mut r).expect("checked by from_packed");
-            Quantized::rings(self.scale, self.translate, &rings)
+            let n_rings = r.count().expect("checked by from_packed");
+            let rings = (0..n_rings)
+                .map(|_| {
+                    let n = r.count().expect("checked by from_packed");
+                    let bytes = &r.bytes[r.at..r.at + 8 * n];
+                    r.at += 8 * n;
+                    let pts = bytes
+                        .chunks_exact(8)
+                        .map(|c| {
+                            let x = i32::from_le_bytes([c[0], c[1], c[2], c[3]]);
+                            let y = i32::from_le_bytes([c[4], c[5], c[6], c[7]]);
+                            (f64::from(x) * sx + tx, f64::from(y) * sy + ty)
+                        })
+                        .collect();
+                    Ring::new(unwrap_longitudes(pts))
+                })
+                .collect();
+            Polygon { rings }
         })
     }
 

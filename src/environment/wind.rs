@@ -70,7 +70,7 @@ impl Default for PaperFitTable {
         let n = ((PAPER_FIT_RANGE_M.1 - PAPER_FIT_RANGE_M.0) / PAPER_TABLE_STEP_M).round() as usize + 1;
         // Each term a sin(b z + c) steps from node to node by the rotation through b h (angle
         // addition), so the table costs two sines per term instead of two per term and node; the
-        // rounding of 3 200 rotations (~1e-13 relative) is far below the interpolation error.
+        // rounding of 1 600 rotations (~1e-13 relative) is far below the interpolation error.
         // Per term: [a, b, sin(b z + c), cos(b z + c), sin(b h), cos(b h)].
         let terms = |coeffs: &[(f64, f64, f64); 8]| -> Vec<[f64; 6]> {
             coeffs

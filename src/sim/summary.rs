@@ -126,8 +126,8 @@ impl Summary {
         let mut max_alt = f64::MIN;
         let mut max_up: f64 = 0.0;
         let (mut dmin, mut dmax) = (f64::MAX, f64::MIN);
-        let (mut far_term, mut far_pt) = (-1.0, (lat0r, lon0r));
-        let launch_latitude = earth::Latitude::new(lat0r);
+        let (mut far_dot, mut far_pt) = (f64::INFINITY, (lat0r, lon0r));
+        let launch = earth::unit_vector(lat0r, lon0r);
         // After a cut-down the gas is no longer tracked (the payload falls alone): its temperature
         // extremes are taken up to the cut.
         let cut_s = flight
@@ -143,9 +143,10 @@ impl Summary {
                 dmin = dmin.min(dt);
                 dmax = dmax.max(dt);
             }
-            let d = earth::haversine_term(&launch_latitude, lon0r, s.latitude_rad, s.longitude_rad);
-            if d > far_term {
-                far_term = d;
+            let u = earth::unit_vector(s.latitude_rad, s.longitude_rad);
+            let dot = u[0] * launch[0] + u[1] * launch[1] + u[2] * launch[2];
+            if dot < far_dot {
+                far_dot = dot;
                 far_pt = (s.latitude_rad, s.longitude_rad);
             }
         }
