@@ -18,13 +18,12 @@ use crate::control::strategy::{ClosedLoop, Strategy, Trigger};
 use crate::error::ZpbError;
 use crate::planner::assess::assess;
 use crate::planner::chance::{judge, ChanceReport};
+use crate::planner::nelder_mead;
 use crate::planner::optimize::{PlanResult, Termination};
 use crate::planner::scenario_step::{self, LinearSample, ScenarioStep};
 use crate::progress::{Counter, Observer};
 use crate::sim::flight::{simulate, SimOptions};
 use crate::sim::summary::Summary;
-use argmin::core::{CostFunction, Executor, TerminationReason, TerminationStatus};
-use argmin::solver::neldermead::NelderMead;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Mutex;
@@ -301,21 +300,11 @@ struct SampleOutcome {
     ballast_fraction: f64,
 }
 
-/// Nelder–Mead's view of the problem: x ∈ [0, 1]ⁿ scales the free parameters between their bounds.
-struct Outer<'p, 'a>(&'p Problem<'a>);
-
-impl CostFunction for Outer<'_, '_> {
-    type Param = Vec<f64>;
-    type Output = f64;
-    fn cost(&self, x: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
-        self.0.candidate(x)
-    }
-}
-
 impl Problem<'_> {
     /// Flies one candidate over the samples and keeps the best; outside [0, 1] the clamped point's
     /// cost plus a distance penalty (bounds in the cost).
-    fn candidate(&self, x: &[f64]) -> Result<f64, argmin::core::Error> {
+    /// (Nelder–Mead's view of the problem: x ∈ [0, 1]ⁿ scales the free parameters between their bounds.)
+    fn candidate(&self, x: &[f64]) -> Result<f64, ZpbError> {
         let outside: f64 = x.iter().map(|v| (v - v.clamp(0.0, 1.0)).abs()).sum();
         let p = self.params(x);
         let (cost, success, _) = self.score(p)?;
@@ -355,10 +344,7 @@ pub fn plan_and_report(mission: &Mission, progress: &dyn Observer) -> Result<(Ro
     // The template's own values, scaled into [0, 1] (the simplex starts there).
     let x0 = problem.scaled(template_values(&rb.controller));
     if free.is_empty() {
-        problem.candidate(&x0).map_err(|e| match e.downcast::<ZpbError>() {
-            Ok(z) => z,
-            Err(e) => fail(format!("{e}")),
-        })?;
+        problem.candidate(&x0)?;
     } else {
         let mut simplex = vec![x0.clone()];
         for k in 0..free.len() {
@@ -366,21 +352,7 @@ pub fn plan_and_report(mission: &Mission, progress: &dyn Observer) -> Result<(Ro
             v[k] = if v[k] > 0.7 { v[k] - 0.25 } else { v[k] + 0.25 };
             simplex.push(v);
         }
-        let solver = NelderMead::new(simplex)
-            .with_sd_tolerance(1e-3)
-            .map_err(|e| fail(format!("optimiser setup failed: {e}")))?;
-        let res = Executor::new(Outer(&problem), solver).configure(|s| s.max_iters(MAX_ITERS)).run().map_err(|e| {
-            match e.downcast::<ZpbError>() {
-                Ok(z) => z,
-                Err(e) => fail(format!("optimiser failed: {e}")),
-            }
-        })?;
-        iterations = res.state().iter;
-        termination = match &res.state().termination_status {
-            TerminationStatus::Terminated(TerminationReason::MaxItersReached) => Termination::MaxIterations,
-            TerminationStatus::Terminated(TerminationReason::SolverConverged) => Termination::Converged,
-            other => Termination::Other(format!("{other:?}")),
-        };
+        (iterations, termination) = nelder_mead::minimise(&|x| problem.candidate(x), simplex, MAX_ITERS, &fail)?;
     }
     let (convex_tried, convex_kept) = problem.scenario_steps()?;
     let evaluations = problem.flights.count();

@@ -6,6 +6,7 @@ pub mod assess;
 pub mod ballast_rate;
 pub mod calibrate;
 pub mod chance;
+pub mod nelder_mead;
 pub mod optimize;
 pub mod scenario_step;
 pub mod subproblem;

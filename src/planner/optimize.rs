@@ -13,15 +13,15 @@ use crate::error::ZpbError;
 use crate::planner::assess::{
     assess, Assessment, Requirement, RequirementKind, BALLAST_WEIGHT_PER_KG, REASCENT_TOLERANCE_M,
 };
+use crate::planner::nelder_mead;
 use crate::planner::subproblem::{self, RateStep};
 use crate::progress::{Counter, Observer};
 use crate::sim::flight::{simulate, Flight, FlightOutcome, SimOptions};
 use crate::sim::setup::FlightSetup;
 use crate::sim::summary::Summary;
-use argmin::core::{CostFunction, Executor, TerminationStatus};
-use argmin::solver::neldermead::NelderMead;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
 
 /// Largest difference step for the rates, kg/s.
@@ -166,10 +166,15 @@ struct Planner<'a> {
     best: Mutex<Option<(Controls, Assessment)>>,
     /// The rate search of every timing tried (the plan reports its own timing's).
     searches: Mutex<Vec<([f64; 3], RateSearch)>>,
+    /// Set when the plan is not wanted any more (the ascent alone leaves the airspace).
+    stop: &'a AtomicBool,
 }
 
 impl Planner<'_> {
     fn evaluate(&self, controls: &Controls) -> Result<Assessment, ZpbError> {
+        if self.stop.load(Ordering::Relaxed) {
+            return Err(ZpbError::Plan { mission: self.mission.path.clone(), reason: "stopped".into() });
+        }
         let strategy = controls.strategy(self.mission);
         let setup = &self.setup;
         let opts = SimOptions { stop_climb_after_drop_m: Some(PLANNING_CLIMB_STOP_M), ..SimOptions::default() };
@@ -428,16 +433,12 @@ impl OuterCost<'_> {
         }
         t
     }
-}
 
-impl CostFunction for OuterCost<'_> {
-    type Param = Vec<f64>;
-    type Output = f64;
-    fn cost(&self, x: &Self::Param) -> Result<Self::Output, argmin::core::Error> {
-        // Outside [0, 1]: the clamped point's cost plus a distance penalty (bounds in the cost).
+    /// The best rates' cost at timing x; outside [0, 1] the clamped point's cost plus a distance
+    /// penalty (bounds in the cost).
+    fn cost(&self, x: &[f64]) -> Result<f64, ZpbError> {
         let outside: f64 = x.iter().map(|v| (v - v.clamp(0.0, 1.0)).abs()).sum();
-        let a = self.planner.rates_for(self.timing(x))?;
-        Ok(a.cost() + 1e5 * outside)
+        Ok(self.planner.rates_for(self.timing(x))?.cost() + 1e5 * outside)
     }
 }
 
@@ -539,11 +540,35 @@ pub fn plan_each(missions: &[Mission], progress: &dyn Observer) -> Result<Vec<Pl
 
 /// Plans a mission, reporting the flights simulated to `progress`.
 pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, ZpbError> {
-    let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };
     let planning_limit_s = PLANNING_TIME_FACTOR * mission.file.requirements.max_flight_time_s;
-    if let Some(answer) = ascent_leaves_airspace(mission, planning_limit_s)? {
-        return Ok(answer);
+    // The ascent check and the planning side by side (the check is one flight the planning need not
+    // wait for); when the ascent already leaves the airspace, the planning is stopped and its
+    // answer dropped.
+    let leaves = AtomicBool::new(false);
+    let (ascent, planned) = rayon::join(
+        || {
+            let a = ascent_leaves_airspace(mission, planning_limit_s);
+            if matches!(a, Ok(Some(_))) {
+                leaves.store(true, Ordering::Relaxed);
+            }
+            a
+        },
+        || optimise(mission, planning_limit_s, &leaves, progress),
+    );
+    match ascent? {
+        Some(answer) => Ok(answer),
+        None => planned,
     }
+}
+
+/// The planning proper (see [`plan`]); gives up with an error as soon as `stop` is set.
+fn optimise(
+    mission: &Mission,
+    planning_limit_s: f64,
+    stop: &AtomicBool,
+    progress: &dyn Observer,
+) -> Result<PlanResult, ZpbError> {
+    let fail = |reason: String| ZpbError::Plan { mission: mission.path.clone(), reason };
     let (olat, olon) = mission.drift_origin_deg();
     let mut setup = mission.scenario.setup.clone();
     setup.time_limit_s = setup.time_limit_s.min(planning_limit_s);
@@ -554,6 +579,7 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
         simulations: Counter::new(progress, "plan", None, 10),
         best: Mutex::new(None),
         searches: Mutex::new(Vec::new()),
+        stop,
     };
     let dec = timing_decisions(mission);
     let free: Vec<usize> = (0..3).filter(|&i| dec[i].is_free()).collect();
@@ -570,24 +596,7 @@ pub fn plan(mission: &Mission, progress: &dyn Observer) -> Result<PlanResult, Zp
             v[i] = 0.85;
             simplex.push(v);
         }
-        let solver = NelderMead::new(simplex)
-            .with_sd_tolerance(1e-3)
-            .map_err(|e| fail(format!("optimiser setup failed: {e}")))?;
-        let res =
-            Executor::new(cost, solver).configure(|s| s.max_iters(MAX_OUTER_ITERS)).run().map_err(|e| match e
-                .downcast::<ZpbError>()
-            {
-                Ok(z) => z,
-                Err(e) => fail(format!("optimiser failed: {e}")),
-            })?;
-        iterations = res.state().iter;
-        termination = match &res.state().termination_status {
-            TerminationStatus::Terminated(argmin::core::TerminationReason::MaxItersReached) => {
-                Termination::MaxIterations
-            }
-            TerminationStatus::Terminated(argmin::core::TerminationReason::SolverConverged) => Termination::Converged,
-            other => Termination::Other(format!("{other:?}")),
-        };
+        (iterations, termination) = nelder_mead::minimise(&|x| cost.cost(x), simplex, MAX_OUTER_ITERS, &fail)?;
     }
     let evaluations = planner.simulations.count();
     drop(planner.simulations);
