@@ -193,6 +193,15 @@ fn measure() -> Vec<Row> {
         seconds: process_s - b.median_ms / 1e3,
         instructions: process_instructions().zip(rows[0].instructions).map(|(p, f)| p - f),
     });
+    let (floor_s, _) = median_time(21, || Command::new(exe).arg("--version").output().map(|o| o.stdout.len()))
+        .unwrap_or_else(|e| fail(&e.to_string()));
+    rows.push(Row {
+        key: "process-floor",
+        what: "`zpb --version` process (what any process of this binary costs here: exec, loading, exit), median of 21"
+            .into(),
+        seconds: floor_s,
+        instructions: None,
+    });
     // What two cores give on this machine for work with no coupling at all: 2 × 20 baseline
     // flights on one thread and on two.
     let s0 = zpb::Scenario::embedded_default();
@@ -240,14 +249,25 @@ fn measure() -> Vec<Row> {
     let alone: Vec<(f64, PlanResult)> = [1, 2]
         .into_iter()
         .map(|threads| {
-            median_time(3, || Ok::<_, ()>(on_threads(threads, || plan(&missions[0], &Quiet))))
+            // Ten plans in a row per timing (one takes tens of milliseconds).
+            let ten = || {
+                let mut last = plan(&missions[0], &Quiet);
+                for _ in 1..10 {
+                    last = plan(&missions[0], &Quiet);
+                }
+                last
+            };
+            median_time(3, || Ok::<_, ()>(on_threads(threads, ten)))
                 .map(|(t, p)| (t, p.unwrap_or_else(|e| fail(&e.to_string()))))
                 .unwrap_or_else(|_| fail("plan"))
         })
         .collect();
     rows.push(Row {
         key: "plan-a-speedup",
-        what: format!("plan Mission A alone: speed-up on 2 threads (same plan: {})", alone[0].1 == alone[1].1),
+        what: format!(
+            "plan Mission A alone (10 plans in a row): speed-up on 2 threads (same plan: {})",
+            alone[0].1 == alone[1].1
+        ),
         seconds: alone[0].0 / alone[1].0,
         instructions: None,
     });
