@@ -12,8 +12,9 @@ const POWER_EXPONENT_RANGE: i64 = 80;
 
 /// x^a for one fixed exponent a, from x = m 2^e (m in [1, 2)): m^a by cubic Hermite interpolation on
 /// 256 intervals, times (2^e)^a from a table. The Hermite bound (1/256)⁴/384 · |a(a−1)(a−2)(a−3)|
-/// is below 1.1e-12 relative for every |a| ≤ 1 (the largest, 1.7, is a = −0.2), against ~1e-16 for
-/// `powf` at about a quarter of its instructions. Zero, negative, subnormal and non-finite arguments
+/// is below 1.1e-12 relative for every a in [−0.2, 1], which holds every exponent used (0.34, 0.8,
+/// −0.2, 0.66, 0.7, 0.9; the largest factor, 1.7, is at −0.2; it grows to 24 at a = −1), against
+/// ~1e-16 for `powf` at about a quarter of its instructions. Zero, negative, subnormal and non-finite arguments
 /// and those outside the scale table go to `powf`.
 pub struct FixedPower {
     exponent: f64,
@@ -57,7 +58,7 @@ impl FixedPower {
         }
         const FRACTION: u32 = 52 - POWER_MANTISSA_BITS;
         let k = ((bits >> FRACTION) & ((1 << POWER_MANTISSA_BITS) - 1)) as usize;
-        // The low mantissa bits as the position t in [0, 1) within interval k (exact: < 2⁴³).
+        // The low mantissa bits as the position t in [0, 1) within interval k (exact: < 2⁴⁴).
         let t = ((bits & ((1 << FRACTION) - 1)) as i64) as f64 * (1.0 / (1u64 << FRACTION) as f64);
         cubic(&self.mantissa[k], t) * self.scale[(e + POWER_EXPONENT_RANGE) as usize]
     }
@@ -107,9 +108,9 @@ const SIN_COS_REDUCED_MAX: f64 = 1e5;
 /// Sine and cosine of `x` rad: x − k π/2 by Cody–Waite reduction with fdlibm's two-part π/2 (k has
 /// at most 17 bits below 1e5, so k · PIO2_1 is exact and the reduced argument errs by < 1e-21), then
 /// fdlibm's `__kernel_sin`/`__kernel_cos` minimax polynomials on [−π/4, π/4] (error < 2⁻⁵⁸). Within
-/// an ulp or two of `f64::sin_cos` (tested) at about a third of its instructions; the flight needs
-/// the latitude's and the solar hour angle's at every evaluation. |x| > 1e5 and non-finite x go to
-/// the library.
+/// two ulp of `f64::sin_cos`, or 1e-16 absolute next to the zeros (tested), at about a third of its
+/// instructions; the flight needs the latitude's and the solar hour angle's at every evaluation.
+/// |x| > 1e5 and non-finite x go to the library.
 // fdlibm's constants as it prints them (they round to the intended doubles).
 #[allow(clippy::excessive_precision)]
 #[inline]

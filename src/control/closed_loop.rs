@@ -167,7 +167,6 @@ impl Feedback {
         }
     }
 
-    /// The next instant at which something is due: a sample or a queued command.
     /// When the next sample is due, s.
     pub fn next_sample_s(&self) -> f64 {
         self.next_sample_s

@@ -14,7 +14,7 @@ pub fn air_mass(elevation_deg: f64, pressure_ratio: f64) -> f64 {
 }
 
 /// [`air_mass`] from the sine of the elevation (the Sun's position gives it; no arcsine is taken
-/// below 89°).
+/// below 85°).
 pub fn air_mass_from_sine(sin_elevation: f64, pressure_ratio: f64) -> f64 {
     if sin_elevation <= 0.0 {
         // The Sun at or below the horizon: the h = 0 value (the same number, computed once).

@@ -476,13 +476,17 @@ impl Run<'_> {
         };
         let stop = self.advance(rhs, t_end, &events, m, flight, state)?;
         let t = self.t;
+        // The climb watch ends the flight whatever else stopped the integration at the same time
+        // (an event located there, or the end of the segment).
+        if self.climbed_back {
+            return Ok(SegmentEnd::Over(FlightOutcome::ClimbedBack));
+        }
         let watch = match stop {
             Stop::EndTime if t >= setup.time_limit_s => {
                 flight.events.push(EventRecord { t_s: t, kind: EventKind::TimeLimit, state: *state });
                 return Ok(SegmentEnd::Over(FlightOutcome::TimeLimit));
             }
             Stop::EndTime => return Ok(SegmentEnd::Continue),
-            Stop::Observer if self.climbed_back => return Ok(SegmentEnd::Over(FlightOutcome::ClimbedBack)),
             // A closed-loop command falls due: the next segment applies it.
             Stop::Observer => return Ok(SegmentEnd::Continue),
             Stop::Event(j) => events[j].tag,

@@ -137,7 +137,7 @@ pub enum Stop {
     EndTime,
     /// Event `index` crossed zero.
     Event(usize),
-    /// The observer asked to stop at the end of the step it was shown.
+    /// Stopped at the time the observer asked for (within the step it was shown).
     Observer,
 }
 
@@ -350,10 +350,19 @@ where
             rhs_evaluations: nfev,
         };
         if let Some((j, tc)) = first {
-            // The event ends the call, unless the observer stops it earlier.
+            // The event ends the call, unless the observer stops it earlier. `locate` returns the
+            // after-side end of a bracket up to 1e-7 s wide, so at an observer time just before tc
+            // the event may already have crossed: then it is the event, at tb (else the next call
+            // would start past the crossing and never see it).
             if let ControlFlow::Break(tb) = observer(&step, tc) {
                 if tb < tc {
-                    return Ok(stopped(tb, step.eval(tb), Stop::Observer, h_try.max(limits.min_s)));
+                    let yb = step.eval(tb);
+                    let stop = if crossed(events[j].direction, g_prev[j], (events[j].g)(tb, &yb)) {
+                        Stop::Event(j)
+                    } else {
+                        Stop::Observer
+                    };
+                    return Ok(stopped(tb, yb, stop, h_try.max(limits.min_s)));
                 }
             }
             return Ok(stopped(tc, step.eval(tc), Stop::Event(j), h_try.max(limits.min_s)));
@@ -508,6 +517,44 @@ mod tests {
         .unwrap();
         assert_eq!(out.stop, Stop::Event(0));
         assert!((out.t - 2.0).abs() < 1e-9);
+    }
+
+    #[test]
+    fn observer_stops_and_their_order_with_events() {
+        // y' = −1 from y(0) = 1; the event is a switch at t = 1 (g = 1 before, −1 from then on), which
+        // `locate` brackets by bisection to 1e-7 s and returns the after side of: a time a little
+        // past 1 s. Steps of up to 0.8 s.
+        let run = |stop_at: f64| {
+            let ev = Event {
+                g: Box::new(|t, _: &[f64; 1]| if t < 1.0 { 1.0 } else { -1.0 }),
+                direction: Direction::Falling,
+                tag: (),
+            };
+            integrate(
+                |_, _| [-1.0],
+                0.0,
+                [1.0],
+                3.0,
+                &[ev],
+                &Settings { tolerances: tol1(1e-9, 1e-9), limits: StepLimits { max_s: 0.8, ..LIMITS } },
+                |_, t_stop| if t_stop >= stop_at { ControlFlow::Break(stop_at) } else { ControlFlow::Continue(()) },
+            )
+            .unwrap()
+        };
+        // A stop asked for before the crossing: there, with the state of the dense output.
+        let out = run(0.9);
+        assert_eq!(out.stop, Stop::Observer);
+        assert_eq!(out.t, 0.9);
+        assert!((out.y[0] - 0.1).abs() < 1e-12);
+        // Just past the crossing but before the located time (which lies up to 1e-7 s after it): the
+        // event, so that the next call does not start past a crossing it would never see.
+        let out = run(1.0 + 1e-9);
+        assert_eq!(out.stop, Stop::Event(0));
+        assert!((out.t - 1.0).abs() < 1e-7);
+        // After the crossing: the event, where it was located.
+        let out = run(1.5);
+        assert_eq!(out.stop, Stop::Event(0));
+        assert!((out.t - 1.0).abs() < 1e-7);
     }
 
     #[test]
