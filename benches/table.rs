@@ -118,6 +118,31 @@ fn per_unit(name: &str, a: usize, b: usize) -> Option<f64> {
     Some((instructions(name, b)? - instructions(name, a)?) / (b - a) as f64)
 }
 
+/// One thread against two, interleaved: `reps` rounds of (1 thread, 2 threads), so that both see the
+/// same load on a shared machine. Returns the median time on each, the median of the rounds'
+/// ratios, and each side's last result.
+fn one_vs_two<T: Send>(reps: usize, work: impl Fn() -> T + Sync) -> ([f64; 2], f64, [T; 2]) {
+    let mut times = [Vec::new(), Vec::new()];
+    let mut ratios = Vec::new();
+    let mut last = [None, None];
+    for _ in 0..reps.max(1) {
+        let mut round = [0.0; 2];
+        for (i, threads) in [1, 2].into_iter().enumerate() {
+            let t0 = Instant::now();
+            last[i] = Some(on_threads(threads, &work));
+            round[i] = t0.elapsed().as_secs_f64();
+            times[i].push(round[i]);
+        }
+        ratios.push(round[0] / round[1]);
+    }
+    let median = |v: &mut Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let [a, b] = last.map(|x| x.expect("at least one round"));
+    ([median(&mut times[0]), median(&mut times[1])], median(&mut ratios), [a, b])
+}
+
 fn on_threads<T: Send>(n: usize, work: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap_or_else(|e| fail(&e.to_string())).install(work)
 }
@@ -183,21 +208,21 @@ fn measure() -> Vec<Row> {
     }
     // The simulate process beyond its flight: start-up, the lazy tables, the summary and the output.
     let exe = env!("CARGO_BIN_EXE_zpb");
-    let (process_s, _) = median_time(21, || {
+    let (process_s, _) = median_time(41, || {
         Command::new(exe).args(["simulate", "--json"]).output().map(|o| std::hint::black_box(o.stdout.len()))
     })
     .unwrap_or_else(|e| fail(&e.to_string()));
     rows.push(Row {
         key: "simulate-beyond-flight",
-        what: "`zpb simulate --json` process beyond its flight (start-up, lazy tables, summary, output; process wall time minus the flight's), median of 21".into(),
+        what: "`zpb simulate --json` process beyond its flight (start-up, lazy tables, summary, output; process wall time minus the flight's), median of 41".into(),
         seconds: process_s - b.median_ms / 1e3,
         instructions: process_instructions().zip(rows[0].instructions).map(|(p, f)| p - f),
     });
-    let (floor_s, _) = median_time(21, || Command::new(exe).arg("--version").output().map(|o| o.stdout.len()))
+    let (floor_s, _) = median_time(41, || Command::new(exe).arg("--version").output().map(|o| o.stdout.len()))
         .unwrap_or_else(|e| fail(&e.to_string()));
     rows.push(Row {
         key: "process-floor",
-        what: "`zpb --version` process (what any process of this binary costs here: exec, loading, exit), median of 21"
+        what: "`zpb --version` process (what any process of this binary costs here: exec, loading, exit), median of 41"
             .into(),
         seconds: floor_s,
         instructions: None,
@@ -213,68 +238,52 @@ fn measure() -> Vec<Row> {
             .unwrap_or_else(|e| fail(&e.to_string()));
         }
     };
-    let mut pair = Vec::new();
-    for threads in [1, 2] {
-        let (t, _) = median_time(3, || Ok::<_, ()>(on_threads(threads, || rayon::join(twenty, twenty))))
-            .unwrap_or_else(|_| fail("flights"));
-        pair.push(t);
-    }
+    let (_, ceiling, _) = one_vs_two(7, || rayon::join(twenty, twenty));
     rows.push(Row {
         key: "independent-speedup",
         what: "2 × 20 independent baseline flights: speed-up on 2 threads (this machine's ceiling for parallel work)"
             .into(),
-        seconds: pair[0] / pair[1],
+        seconds: ceiling,
         instructions: None,
     });
     let missions: Vec<Mission> = ["mission-a", "mission-b", "mission-c", "mission-d"].map(mission).into();
     // As `zpb reproduce` plans them: side by side (`plan_each`).
     let plan_all = || -> Vec<PlanResult> { plan_each(&missions, &Quiet).unwrap_or_else(|e| fail(&e.to_string())) };
-    let mut plans = Vec::new();
-    for threads in [1, 2] {
-        let (s, p) = median_time(3, || Ok::<_, ()>(on_threads(threads, plan_all))).unwrap_or_else(|_| fail("plan"));
-        plans.push((s, p));
-    }
-    if plans[0].1 != plans[1].1 {
+    let (plan_times, plan_speedup, [plans_1, plans_2]) = one_vs_two(7, plan_all);
+    if plans_1 != plans_2 {
         fail("the plans of missions A–D differ between 1 and 2 threads");
     }
-    let flights: usize = plans[0].1.iter().map(|p| p.evaluations).sum();
+    let flights: usize = plans_1.iter().map(|p| p.evaluations).sum();
     for (i, (key, threads)) in [("plan-abcd-1", 1), ("plan-abcd-2", 2)].into_iter().enumerate() {
         rows.push(Row {
             key,
-            what: format!("plan missions A–D ({flights} flights), median of 3, {threads} thread(s)"),
-            seconds: plans[i].0,
+            what: format!("plan missions A–D ({flights} flights), median of 7, {threads} thread(s)"),
+            seconds: plan_times[i],
             instructions: (i == 0).then(|| per_unit("plan-a", 0, 1).map(|x| x * 4.0)).flatten(),
         });
     }
-    let alone: Vec<(f64, PlanResult)> = [1, 2]
-        .into_iter()
-        .map(|threads| {
-            // Ten plans in a row per timing (one takes tens of milliseconds).
-            let ten = || {
-                let mut last = plan(&missions[0], &Quiet);
-                for _ in 1..10 {
-                    last = plan(&missions[0], &Quiet);
-                }
-                last
-            };
-            median_time(3, || Ok::<_, ()>(on_threads(threads, ten)))
-                .map(|(t, p)| (t, p.unwrap_or_else(|e| fail(&e.to_string()))))
-                .unwrap_or_else(|_| fail("plan"))
-        })
-        .collect();
+    // Ten plans in a row per timing (one takes tens of milliseconds).
+    let ten = || {
+        let mut last = plan(&missions[0], &Quiet);
+        for _ in 1..10 {
+            last = plan(&missions[0], &Quiet);
+        }
+        last.unwrap_or_else(|e| fail(&e.to_string()))
+    };
+    let (_, alone_speedup, [alone_1, alone_2]) = one_vs_two(7, ten);
     rows.push(Row {
         key: "plan-a-speedup",
         what: format!(
             "plan Mission A alone (10 plans in a row): speed-up on 2 threads (same plan: {})",
-            alone[0].1 == alone[1].1
+            alone_1 == alone_2
         ),
-        seconds: alone[0].0 / alone[1].0,
+        seconds: alone_speedup,
         instructions: None,
     });
     rows.push(Row {
         key: "plan-speedup",
-        what: format!("plan missions A–D: speed-up on 2 threads (same plans: {})", plans[0].1 == plans[1].1),
-        seconds: plans[0].0 / plans[1].0,
+        what: format!("plan missions A–D: speed-up on 2 threads (same plans: {})", plans_1 == plans_2),
+        seconds: plan_speedup,
         instructions: None,
     });
     let m = mission("mission-a");
@@ -335,8 +344,9 @@ fn render(rows: &[Row], previous: &BTreeMap<String, serde_json::Value>) -> (Stri
     let prev = |k: &str, f: &str| previous.get(k).and_then(|v| v.get(f)).and_then(serde_json::Value::as_f64);
     let mut md = String::from(
         "# Benchmarks\n\nRegenerated by `cargo bench --bench table -- --out results/bench` (about a minute on 2 cores; \
-         instruction counts need valgrind). Times are wall times on the machine that ran it (speed-ups are \
-         ratios of times, not seconds); instructions are counted by callgrind on one thread and exclude \
+         instruction counts need valgrind). Times are wall times on the machine that ran it (a speed-up is \
+         the median ratio of rounds that time one thread and then two, so that both see the same load); \
+         wall times move by tens of per cent between runs on a shared machine, instruction counts do not; instructions are counted by callgrind on one thread and exclude \
          start-up. \"ratio\" is this run over the previous table's `bench.json`.\n\n\
          | what | time | ratio | instructions | ratio |\n|---|---:|---:|---:|---:|\n",
     );
