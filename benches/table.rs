@@ -82,12 +82,15 @@ fn long_float(name: &str) -> (zpb::Scenario, zpb::Strategy) {
     (scenario, strategy)
 }
 
-/// Instructions of a whole `zpb simulate --json` process (the embedded default) under callgrind.
-fn process_instructions() -> Option<f64> {
-    let out = std::env::temp_dir().join(format!("zpb-bench-callgrind-{}-process", std::process::id()));
+/// Instructions of one process (`exe` with `args`, on one rayon thread) under callgrind, or `None`
+/// without valgrind.
+fn callgrind(tag: &str, exe: &Path, args: &[&str]) -> Option<f64> {
+    let out = std::env::temp_dir().join(format!("zpb-bench-callgrind-{}-{tag}", std::process::id()));
     let o = Command::new("valgrind")
         .args(["--tool=callgrind", &format!("--callgrind-out-file={}", out.display())])
-        .args([env!("CARGO_BIN_EXE_zpb"), "simulate", "--json"])
+        .arg(exe)
+        .args(args)
+        .env("RAYON_NUM_THREADS", "1")
         .output()
         .ok()?;
     let _ = std::fs::remove_file(&out);
@@ -96,21 +99,15 @@ fn process_instructions() -> Option<f64> {
     line.rsplit(':').next()?.trim().parse().ok()
 }
 
-/// Instructions of `count` workloads under callgrind, or `None` without valgrind.
+/// Instructions of a whole `zpb simulate --json` process (the embedded default).
+fn process_instructions() -> Option<f64> {
+    callgrind("process", Path::new(env!("CARGO_BIN_EXE_zpb")), &["simulate", "--json"])
+}
+
+/// Instructions of `count` workloads.
 fn instructions(name: &str, count: usize) -> Option<f64> {
     let exe = std::env::current_exe().ok()?;
-    let out = std::env::temp_dir().join(format!("zpb-bench-callgrind-{}-{name}-{count}", std::process::id()));
-    let o = Command::new("valgrind")
-        .args(["--tool=callgrind", &format!("--callgrind-out-file={}", out.display())])
-        .arg(&exe)
-        .args(["--workload", name, "--count", &count.to_string()])
-        .env("RAYON_NUM_THREADS", "1")
-        .output()
-        .ok()?;
-    let _ = std::fs::remove_file(&out);
-    let text = String::from_utf8_lossy(&o.stderr);
-    let line = text.lines().find(|l| l.contains("Collected :"))?;
-    line.rsplit(':').next()?.trim().parse().ok()
+    callgrind(&format!("{name}-{count}"), &exe, &["--workload", name, "--count", &count.to_string()])
 }
 
 /// Per-unit instructions: (count `b` − count `a`) / (`b` − `a`).
