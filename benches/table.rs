@@ -13,7 +13,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::time::Instant;
-use zpb::analysis::bench::median_time;
+use zpb::analysis::bench::{median, median_time};
 use zpb::config::mission::Mission;
 use zpb::planner::optimize::{plan, plan_each, PlanResult};
 use zpb::progress::Quiet;
@@ -132,12 +132,8 @@ fn one_vs_two<T: Send>(reps: usize, work: impl Fn() -> T + Sync) -> ([f64; 2], f
         }
         ratios.push(round[0] / round[1]);
     }
-    let median = |v: &mut Vec<f64>| {
-        v.sort_by(f64::total_cmp);
-        v[v.len() / 2]
-    };
     let [a, b] = last.map(|x| x.expect("at least one round"));
-    ([median(&mut times[0]), median(&mut times[1])], median(&mut ratios), [a, b])
+    ([median(&times[0]), median(&times[1])], median(&ratios), [a, b])
 }
 
 fn on_threads<T: Send>(n: usize, work: impl FnOnce() -> T + Send) -> T {

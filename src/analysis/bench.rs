@@ -34,12 +34,10 @@ pub fn time_scenario(scenario: &Scenario, runs: usize) -> Result<BenchReport, Zp
         std::hint::black_box(f);
     }
     let n = times.len() as f64;
-    let mut sorted = times.clone();
-    sorted.sort_by(f64::total_cmp);
     Ok(BenchReport {
         runs: times.len(),
         mean_ms: times.iter().sum::<f64>() / n,
-        median_ms: sorted[sorted.len() / 2],
+        median_ms: median(&times),
         min_ms: times.iter().copied().fold(f64::MAX, f64::min),
         max_ms: times.iter().copied().fold(f64::MIN, f64::max),
         flight_time_h: warm.final_time_s / 3600.0,
@@ -51,13 +49,19 @@ pub fn time_scenario(scenario: &Scenario, runs: usize) -> Result<BenchReport, Zp
 /// Runs `work` `runs` times (at least once) and returns the median wall time, s, and the last result;
 /// the first error stops it.
 pub fn median_time<T, E>(runs: usize, mut work: impl FnMut() -> Result<T, E>) -> Result<(f64, T), E> {
-    let mut times = Vec::with_capacity(runs.max(1));
+    let mut times: Vec<f64> = Vec::with_capacity(runs.max(1));
     let mut last = None;
     for _ in 0..runs.max(1) {
         let t0 = Instant::now();
         last = Some(work()?);
         times.push(t0.elapsed().as_secs_f64());
     }
-    times.sort_by(f64::total_cmp);
-    Ok((times[times.len() / 2], last.expect("at least one run")))
+    Ok((median(&times), last.expect("at least one run")))
+}
+
+/// The middle value (the upper of the two middle ones for an even count); NaN for none.
+pub fn median(values: &[f64]) -> f64 {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(f64::total_cmp);
+    sorted.get(sorted.len() / 2).copied().unwrap_or(f64::NAN)
 }

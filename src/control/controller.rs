@@ -161,10 +161,7 @@ impl Controller {
             return None;
         }
         let rules = self.pending().filter_map(|(_, r)| Self::due_time(r, float_reached_s)).min_by(f64::total_cmp);
-        match (rules, self.feedback.as_ref().and_then(|f| f.next_command_s())) {
-            (Some(a), Some(b)) => Some(a.min(b)),
-            (a, b) => a.or(b),
-        }
+        rules.into_iter().chain(self.feedback.as_ref().and_then(|f| f.next_command_s())).min_by(f64::total_cmp)
     }
 
     /// When the earliest command the closed-loop controller has queued takes effect (None: none).

@@ -212,16 +212,7 @@ impl Quantized {
 
     /// The rings of one polygon in degrees (continuous in longitude), as [`LandPolygons`] keeps them.
     fn rings(scale: [f64; 2], translate: [f64; 2], quantized: &[Vec<[i32; 2]>]) -> Polygon {
-        let ([sx, sy], [tx, ty]) = (scale, translate);
-        Polygon {
-            rings: quantized
-                .iter()
-                .map(|r| {
-                    let pts = r.iter().map(|&[x, y]| (f64::from(x) * sx + tx, f64::from(y) * sy + ty)).collect();
-                    Ring::new(unwrap_longitudes(pts))
-                })
-                .collect(),
-        }
+        Polygon { rings: quantized.iter().map(|r| ring_in_degrees(scale, translate, r.iter().copied())).collect() }
     }
 
     /// The packed layout: [`PACKED_MAGIC`], the scale and translate (4 f64), the number of polygons
@@ -255,6 +246,13 @@ impl Quantized {
         }
         out
     }
+}
+
+/// A ring of quantized positions mapped through the transform to degrees and made continuous in
+/// longitude: the one place both the packing (for the boxes) and the lazy decoding make rings.
+fn ring_in_degrees(scale: [f64; 2], translate: [f64; 2], positions: impl Iterator<Item = [i32; 2]>) -> Ring {
+    let ([sx, sy], [tx, ty]) = (scale, translate);
+    Ring::new(unwrap_longitudes(positions.map(|[x, y]| (f64::from(x) * sx + tx, f64::from(y) * sy + ty)).collect()))
 }
 
 /// A cursor over packed bytes.
@@ -322,10 +320,8 @@ pub enum TopoJsonError {
 }
 
 impl LandPolygons {
-    /// Decodes the polygons of object `object` of a quantized TopoJSON topology: arcs are
-    /// delta-decoded (each position adds to the previous one) and mapped through the transform; a
-    /// ring joins its arcs (a negative index ~i is arc i reversed), dropping the point each arc
-    /// shares with the previous one.
+    /// The polygons of object `object` of a quantized TopoJSON topology (decoded as
+    /// `Quantized::from_topojson` says), by way of the packed layout, as the embedded land is.
     pub fn from_topojson(text: &str, object: &str) -> Result<Self, TopoJsonError> {
         Self::from_packed(Cow::Owned(Self::pack_topojson(text, object)?))
     }
@@ -365,9 +361,7 @@ impl LandPolygons {
     fn polygon(&self, i: usize) -> &Polygon {
         let p = &self.polygons[i];
         p.decoded.get_or_init(|| {
-            // The positions straight to degrees, in one pass per ring (the same arithmetic as
-            // `Quantized::rings`, which the packing used for the boxes).
-            let ([sx, sy], [tx, ty]) = (self.scale, self.translate);
+            // The positions straight from the bytes to degrees, one pass per ring.
             let mut r = Reader { bytes: &self.data[p.bytes.clone()], at: 0 };
             let n_rings = r.count().expect("checked by from_packed");
             let rings = (0..n_rings)
@@ -375,15 +369,10 @@ impl LandPolygons {
                     let n = r.count().expect("checked by from_packed");
                     let bytes = &r.bytes[r.at..r.at + 8 * n];
                     r.at += 8 * n;
-                    let pts = bytes
-                        .chunks_exact(8)
-                        .map(|c| {
-                            let x = i32::from_le_bytes([c[0], c[1], c[2], c[3]]);
-                            let y = i32::from_le_bytes([c[4], c[5], c[6], c[7]]);
-                            (f64::from(x) * sx + tx, f64::from(y) * sy + ty)
-                        })
-                        .collect();
-                    Ring::new(unwrap_longitudes(pts))
+                    let positions = bytes.chunks_exact(8).map(|c| {
+                        [i32::from_le_bytes([c[0], c[1], c[2], c[3]]), i32::from_le_bytes([c[4], c[5], c[6], c[7]])]
+                    });
+                    ring_in_degrees(self.scale, self.translate, positions)
                 })
                 .collect();
             Polygon { rings }

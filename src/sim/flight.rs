@@ -525,10 +525,7 @@ impl Run<'_> {
         // the commands they queue, where the integration stops so that the next segment applies them.
         let out = integrate(rhs, self.t, state.to_vector(), t_end, events, &settings, |step, t_stop| loop {
             let (t_sample, t_command) = (controller.next_sample_s(), controller.next_command_s());
-            let t_control = match (t_sample, t_command) {
-                (Some(a), Some(b)) => Some(a.min(b)),
-                (a, b) => a.or(b),
-            };
+            let t_control = t_sample.into_iter().chain(t_command).min_by(f64::total_cmp);
             if *next_sample <= t_stop && t_control.is_none_or(|c| *next_sample <= c) {
                 let sample =
                     Sample { t_s: *next_sample, state: FlightState::from_vector(&step.eval(*next_sample)), modes: m };
