@@ -65,6 +65,17 @@ impl UtcInstant {
         Self { unix_s }
     }
 
+    /// The instant of a UTC calendar date and clock time (whole seconds), or `None` when a field is
+    /// out of range (a GRIB2 file's reference time is read this way).
+    pub fn from_calendar(year: i64, month: u32, day: u32, hour: u32, minute: u32, second: u32) -> Option<Self> {
+        let ok = (1..=12).contains(&month)
+            && (1..=days_in_month(year, month)).contains(&day)
+            && hour < 24
+            && minute < 60
+            && second < 61;
+        ok.then(|| Self::from_fields(year, month, day, hour, minute, f64::from(second)))
+    }
+
     /// Parses `YYYY-MM-DDTHH:MM[:SS[.fff]](Z|±HH:MM)`; seconds may be left out (`2019-08-08T16:00Z`).
     pub fn parse(text: &str) -> Result<Self, TimeParseError> {
         let fail = |reason: &str| TimeParseError { text: text.to_string(), reason: reason.to_string() };

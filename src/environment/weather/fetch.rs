@@ -11,7 +11,7 @@
 
 use crate::environment::earth;
 use crate::environment::time::UtcInstant;
-use crate::environment::weather::gfs::GfsField;
+use crate::environment::weather::gfs::GfsFiles;
 use crate::progress::Observer;
 use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -321,7 +321,7 @@ impl FetchRequest {
         if bytes.len() < 4 || &bytes[..4] != b"GRIB" {
             return Err(not_grib(bytes));
         }
-        let field = GfsField::from_files(vec![(String::new(), bytes.to_vec())]).map_err(|e| e.message)?;
+        let field = GfsFiles::read(vec![(String::new(), bytes.to_vec())]).map_err(|e| e.message)?;
         let have = field.levels_pa();
         let missing: Vec<String> = self
             .levels_hpa

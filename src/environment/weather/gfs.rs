@@ -14,6 +14,7 @@
 use crate::environment::atmosphere::{AirState, Ussa1976, R_AIR_J_KG_K};
 use crate::environment::earth;
 use crate::environment::weather::blend_above_top;
+use crate::environment::weather::grib2;
 use crate::environment::weather::sounding::geometric_from_geopotential_m;
 use crate::environment::wind::WindVector;
 use serde::{Deserialize, Serialize};
@@ -44,8 +45,47 @@ const GROUND_SURFACE: u8 = 1;
 #[derive(Debug, Clone, PartialEq)]
 struct Slice {
     unix_s: f64,
+    /// The model run (GRIB2 section 1 reference time), Unix s, when the file gives it.
+    reference_unix_s: Option<f64>,
     levels: Vec<[Vec<f32>; 4]>,
     surface_m: Option<Vec<f32>>,
+}
+
+/// A regular latitude/longitude grid: first point, signed steps, counts; `periodic` when it spans the
+/// whole circle of longitude.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Grid {
+    lat0: f64,
+    dlat: f64,
+    nlat: usize,
+    lon0: f64,
+    dlon: f64,
+    nlon: usize,
+    periodic: bool,
+}
+
+impl Grid {
+    fn new(g: &grib2::LatLonGrid) -> Self {
+        Grid {
+            lat0: g.lat0_deg,
+            dlat: g.dlat_deg,
+            nlat: g.nj,
+            lon0: g.lon0_deg,
+            dlon: g.dlon_deg,
+            nlon: g.ni,
+            periodic: (g.dlon_deg.abs() * g.ni as f64 - 360.0).abs() < 1e-6,
+        }
+    }
+
+    fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
+        let on = |f: f64, n: usize| (-1e-9..=(n - 1) as f64 + 1e-9).contains(&f);
+        on((lat_deg - self.lat0) / self.dlat, self.nlat)
+            && (self.periodic || on(earth::lon_difference_deg(lon_deg, self.lon0) / self.dlon, self.nlon))
+    }
+
+    fn same_as(&self, o: &Grid) -> bool {
+        (self.nlon, self.nlat) == (o.nlon, o.nlat) && self.lat0 == o.lat0 && self.lon0 == o.lon0
+    }
 }
 
 /// A decoded GFS field.
@@ -54,13 +94,7 @@ pub struct GfsField {
     /// Pressure of each level, Pa, descending (ascending altitude).
     levels_pa: Vec<f64>,
     ln_levels: Vec<f64>,
-    lat0: f64,
-    dlat: f64,
-    nlat: usize,
-    lon0: f64,
-    dlon: f64,
-    nlon: usize,
-    periodic: bool,
+    grid: Grid,
     slices: Vec<Slice>,
     standard: Ussa1976,
 }
@@ -71,15 +105,6 @@ pub struct GfsField {
 pub struct GribError {
     pub source_name: String,
     pub message: String,
-}
-
-struct Grid {
-    lat0: f64,
-    dlat: f64,
-    nlat: usize,
-    lon0: f64,
-    dlon: f64,
-    nlon: usize,
 }
 
 /// GRIB2 grid definition template 3.0: regular latitude/longitude (WMO Manual on Codes, GRIB2
@@ -99,163 +124,275 @@ fn grid_template_name(template: u16) -> &'static str {
     }
 }
 
-fn read_slice(bytes: Vec<u8>, name: &str) -> Result<(Slice, Vec<f64>, Grid), GribError> {
-    let fail = |message: String| GribError { source_name: name.to_string(), message };
-    let g = grib::from_bytes(bytes).map_err(|e| fail(format!("not a readable GRIB2 file: {e}")))?;
-    let mut fields: std::collections::BTreeMap<(i64, usize), Vec<f32>> = Default::default();
+/// Where one grid's values come from: the file's bytes and the checked packing ([`grib2`]), or,
+/// for the data representations [`grib2`] does not unpack (JPEG 2000, PNG, CCSDS), the values the
+/// `grib` crate decoded when the file was read.
+#[derive(Debug, Clone, PartialEq)]
+enum Values {
+    Packed(grib2::Plan),
+    Decoded(Vec<f32>),
+}
+
+impl Values {
+    fn get(&self, bytes: &[u8]) -> Vec<f32> {
+        match self {
+            Values::Packed(plan) => plan.values(bytes),
+            Values::Decoded(v) => v.clone(),
+        }
+    }
+}
+
+/// One GRIB2 file read and checked for the GFS field: everything but the unpacking of its values.
+#[derive(Debug, Clone, PartialEq)]
+struct FileIndex {
+    bytes: std::sync::Arc<Vec<u8>>,
+    unix_s: f64,
+    reference_unix_s: Option<f64>,
+    /// Per level (descending pressure): HGT, TMP, UGRD, VGRD.
+    levels: Vec<[Values; 4]>,
+    surface: Option<Values>,
+}
+
+/// GRIB2 files (one forecast time each) read and checked for a GFS field, their values still packed:
+/// [`GfsFiles::decode`] unpacks them and cannot fail. An ensemble keeps its members in this form and
+/// unpacks a member when a flight first needs it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct GfsFiles {
+    levels_pa: Vec<f64>,
+    grid: Grid,
+    files: Vec<FileIndex>,
+}
+
+/// The values of one field: checked ([`grib2::Unpacker`]) or, for other packings, decoded by the
+/// `grib` crate; missing points are refused (the field must be complete).
+fn field_values(f: &grib2::Field<'_>, bytes: &[u8], what: &str) -> Result<Values, String> {
+    let index = format!("message {}", f.message);
+    let values = match grib2::Plan::new(f, bytes) {
+        Some(Ok(plan)) if !plan.may_have_missing() => return Ok(Values::Packed(plan)),
+        Some(Ok(plan)) => plan.values(bytes),
+        Some(Err(why)) => return Err(format!("{index} ({what}) cannot be unpacked: {why}")),
+        None => decode_with_grib_crate(f).map_err(|why| format!("{index} ({what}) cannot be decoded: {why}"))?,
+    };
+    let missing = values.iter().filter(|v| !v.is_finite()).count();
+    if missing > 0 {
+        return Err(format!(
+            "{index} ({what}) has {missing} missing grid points of {}; zpb needs complete fields",
+            values.len()
+        ));
+    }
+    if values.len() != f.points {
+        return Err(format!("{index} ({what}) gives {} values for {} grid points", values.len(), f.points));
+    }
+    Ok(Values::Decoded(values))
+}
+
+/// Data representations other than 5.0, 5.2 and 5.3, through the `grib` crate (the one message).
+fn decode_with_grib_crate(f: &grib2::Field<'_>) -> Result<Vec<f32>, String> {
+    let g = grib::from_bytes(f.message_bytes.to_vec()).map_err(|e| e.to_string())?;
+    let sub = g.iter().nth(f.submessage).map(|(_, s)| s).ok_or("the message has fewer fields than expected")?;
+    let decoder = grib::Grib2SubmessageDecoder::from(sub).map_err(|e| e.to_string())?;
+    let values = decoder.dispatch().map_err(|e| e.to_string())?;
+    Ok(values.collect())
+}
+
+/// The variable (0 HGT, 1 TMP, 2 UGRD, 3 VGRD) of a field, or `None` for anything else.
+fn variable(f: &grib2::Field<'_>) -> Option<usize> {
+    if f.discipline != 0 {
+        return None;
+    }
+    match (f.category, f.number) {
+        HGT => Some(0),
+        TMP => Some(1),
+        UGRD => Some(2),
+        VGRD => Some(3),
+        _ => None,
+    }
+}
+
+const NAMES: [&str; 4] = ["HGT", "TMP", "UGRD", "VGRD"];
+
+/// Reads one file: its valid time, grid, complete levels and (optionally) surface height.
+fn read_file(bytes: Vec<u8>) -> Result<(FileIndex, Vec<f64>, Grid), String> {
+    let bytes = std::sync::Arc::new(bytes);
+    let fields = grib2::fields(&bytes).map_err(|e| format!("not a readable GRIB2 file: {e}"))?;
+    let mut found: std::collections::BTreeMap<(i64, usize), &grib2::Field<'_>> = Default::default();
+    let mut surface = None;
     let mut grid: Option<Grid> = None;
     let mut valid: Option<i64> = None;
-    let mut surface_m: Option<Vec<f32>> = None;
-    for (index, sub) in g.iter() {
-        if sub.indicator().discipline != 0 {
+    for f in &fields {
+        let Some(var) = variable(f) else { continue };
+        let ground = var == 0 && f.surface_type == GROUND_SURFACE;
+        if f.surface_type != ISOBARIC && !ground {
             continue;
         }
-        let (Some(cat), Some(num)) = (sub.prod_def().parameter_category(), sub.prod_def().parameter_number()) else {
-            continue;
-        };
-        let var = match (cat, num) {
-            HGT => 0,
-            TMP => 1,
-            UGRD => 2,
-            VGRD => 3,
-            _ => continue,
-        };
-        let Some((surface, _)) = sub.prod_def().fixed_surfaces() else { continue };
-        let ground = var == 0 && surface.surface_type == GROUND_SURFACE;
-        if surface.surface_type != ISOBARIC && !ground {
-            continue;
-        }
-        let level_pa = surface.value();
-        let t = sub
-            .temporal_info()
-            .forecast_time_target
-            .map(|d| d.timestamp())
-            .ok_or_else(|| fail(format!("message {index:?} has no valid time")))?;
+        let t = f.valid_unix_s.ok_or_else(|| format!("message {} has no valid time", f.message))?;
         match valid {
             None => valid = Some(t),
             Some(v) if v != t => {
-                return Err(fail(
-                    "one file must hold one forecast time (give successive forecast hours as separate files)".into(),
-                ))
+                return Err(
+                    "one file must hold one forecast time (give successive forecast hours as separate files)".into()
+                )
             }
             _ => {}
         }
-        let template = sub.grid_def().grid_tmpl_num();
-        if template != LATLON_GRID_TEMPLATE {
-            return Err(fail(format!(
-                "message {index:?} is on a grid of template 3.{template} ({}); only regular latitude/longitude grids (template 3.0, as GFS) are read",
-                grid_template_name(template)
-            )));
+        if f.grid_template != LATLON_GRID_TEMPLATE {
+            return Err(format!(
+                "message {} is on a grid of template 3.{} ({}); only regular latitude/longitude grids (template 3.0, as GFS) are read",
+                f.message,
+                f.grid_template,
+                grid_template_name(f.grid_template)
+            ));
         }
-        let (ni, nj) = sub.grid_shape().map_err(|e| fail(format!("message {index:?}: grid: {e}")))?;
-        if grid.is_none() {
-            use grib::LatLons;
-            let ll: Vec<(f64, f64)> =
-                sub.latlons().map_err(|e| fail(format!("message {index:?}: grid: {e}")))?.take(ni + 1).collect();
-            if ll.len() < ni + 1 || ni < 2 || nj < 2 {
-                return Err(fail("the grid is too small".into()));
+        let g = Grid::new(&f.grid.ok_or_else(|| format!("message {}: no grid", f.message))?);
+        match &grid {
+            None => grid = Some(g),
+            Some(g0) if !g0.same_as(&g) => {
+                return Err(format!("message {} is on a different grid ({}×{})", f.message, g.nlon, g.nlat))
             }
-            grid = Some(Grid {
-                lat0: ll[0].0,
-                dlat: ll[ni].0 - ll[0].0,
-                nlat: nj,
-                lon0: ll[0].1,
-                dlon: ll[1].1 - ll[0].1,
-                nlon: ni,
-            });
+            _ => {}
         }
-        let g0 = grid.as_ref().expect("set above");
-        if (ni, nj) != (g0.nlon, g0.nlat) {
-            return Err(fail(format!("message {index:?} is on a different grid ({ni}×{nj})")));
+        if g.nlon * g.nlat != f.points {
+            return Err(format!("message {}: {} grid points for a {}×{} grid", f.message, f.points, g.nlon, g.nlat));
         }
         if ground {
-            // Optional: a surface height that cannot be decoded is left out, not an error.
-            if let Ok(decoder) = grib::Grib2SubmessageDecoder::from(sub) {
-                if let Ok(values) = decoder.dispatch() {
-                    surface_m = Some(values.map(|h| geometric_from_geopotential_m(f64::from(h)) as f32).collect());
-                }
-            }
-            continue;
+            surface = Some(f);
+        } else {
+            found.insert(((f.surface_value * 1000.0).round() as i64, var), f);
         }
-        let decoder = grib::Grib2SubmessageDecoder::from(sub)
-            .map_err(|e| fail(format!("message {index:?} at {level_pa} Pa cannot be decoded: {e}")))?;
-        let values: Vec<f32> = decoder.dispatch().map_err(|e| fail(format!("message {index:?} at {level_pa} Pa cannot be decoded: {e} (bitmap indicator 254, reuse of the previous bitmap, is not supported)")))?.collect();
-        fields.insert(((level_pa * 1000.0).round() as i64, var), values);
     }
-    let grid =
-        grid.ok_or_else(|| fail("no geopotential height, temperature or wind on isobaric levels in the file".into()))?;
-    let mut levels: Vec<i64> = fields.keys().map(|k| k.0).collect();
+    let grid = grid.ok_or("no geopotential height, temperature or wind on isobaric levels in the file")?;
+    let mut levels: Vec<i64> = found.keys().map(|k| k.0).collect();
     levels.dedup();
-    let complete: Vec<i64> = levels.into_iter().filter(|l| (0..4).all(|v| fields.contains_key(&(*l, v)))).collect();
+    let mut complete: Vec<i64> = levels.into_iter().filter(|l| (0..4).all(|v| found.contains_key(&(*l, v)))).collect();
     if complete.len() < 2 {
-        return Err(fail(format!(
+        return Err(format!(
             "only {} isobaric levels have all of HGT, TMP, UGRD and VGRD; 2 are needed",
             complete.len()
-        )));
+        ));
     }
     // Descending pressure = ascending altitude.
-    let mut ordered = complete;
-    ordered.sort_by(|a, b| b.cmp(a));
-    let mut slice_levels = Vec::with_capacity(ordered.len());
-    for l in &ordered {
-        let mut take = |v| fields.remove(&(*l, v)).expect("complete level");
-        let z: Vec<f32> = take(0).into_iter().map(|h| geometric_from_geopotential_m(f64::from(h)) as f32).collect();
-        slice_levels.push([z, take(1), take(2), take(3)]);
+    complete.sort_by(|a, b| b.cmp(a));
+    let mut index_levels = Vec::with_capacity(complete.len());
+    for l in &complete {
+        let hpa = *l as f64 / 100_000.0;
+        let one = |v: usize| field_values(found[&(*l, v)], &bytes, &format!("{} at {hpa} hPa", NAMES[v]));
+        index_levels.push([one(0)?, one(1)?, one(2)?, one(3)?]);
     }
-    let pressures = ordered.iter().map(|l| *l as f64 / 1000.0).collect();
-    let surface_m = surface_m.filter(|s| s.len() == grid.nlat * grid.nlon);
-    Ok((Slice { unix_s: valid.unwrap_or(0) as f64, levels: slice_levels, surface_m }, pressures, grid))
+    // Optional: a surface height that cannot be read is left out, not an error.
+    let surface = surface.and_then(|f| field_values(f, &bytes, "surface HGT").ok());
+    let reference_unix_s = fields.iter().find_map(|f| f.reference_unix_s).map(|r| r as f64);
+    let pressures = complete.iter().map(|l| *l as f64 / 1000.0).collect();
+    let index = FileIndex { unix_s: valid.unwrap_or(0) as f64, reference_unix_s, levels: index_levels, surface, bytes };
+    Ok((index, pressures, grid))
+}
+
+impl GfsFiles {
+    /// Reads and checks one or more GRIB2 files (one forecast time each; `names` label the bytes in
+    /// messages): the same grid and levels in each, one file per valid time.
+    pub fn read(files: Vec<(String, Vec<u8>)>) -> Result<Self, GribError> {
+        let mut out: Option<GfsFiles> = None;
+        for (name, bytes) in files {
+            let fail = |message: String| GribError { source_name: name.clone(), message };
+            let (file, levels_pa, grid) = read_file(bytes).map_err(fail)?;
+            match &mut out {
+                None => out = Some(GfsFiles { levels_pa, grid, files: vec![file] }),
+                Some(f) => {
+                    if levels_pa != f.levels_pa || !grid.same_as(&f.grid) {
+                        return Err(fail("grid or levels differ from the first file".into()));
+                    }
+                    if f.files.iter().any(|s| s.unix_s == file.unix_s) {
+                        return Err(fail("a second file for the same valid time".into()));
+                    }
+                    f.files.push(file);
+                }
+            }
+        }
+        let mut f = out.ok_or_else(|| GribError { source_name: "gfs".into(), message: "no files given".into() })?;
+        f.files.sort_by(|a, b| a.unix_s.total_cmp(&b.unix_s));
+        Ok(f)
+    }
+
+    /// Valid times covered (first, last), Unix seconds.
+    pub fn time_span_unix_s(&self) -> (f64, f64) {
+        (self.files[0].unix_s, self.files[self.files.len() - 1].unix_s)
+    }
+
+    /// Pressure levels, Pa, descending.
+    pub fn levels_pa(&self) -> &[f64] {
+        &self.levels_pa
+    }
+
+    /// Whether a point lies on the grid (always true in longitude on a global grid).
+    pub fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
+        self.grid.covers(lat_deg, lon_deg)
+    }
+
+    /// Unpacks every value (on the calling thread).
+    pub fn decode(&self) -> GfsField {
+        self.assemble(self.files.iter().map(decode_file).collect())
+    }
+
+    /// Unpacks every value, the grids in parallel (rayon). Not for use inside a lazily initialised
+    /// cell: a rayon worker waiting on its own cell could deadlock.
+    pub fn decode_parallel(&self) -> GfsField {
+        use rayon::prelude::*;
+        self.assemble(self.files.par_iter().map(decode_file_parallel).collect())
+    }
+
+    fn assemble(&self, slices: Vec<Slice>) -> GfsField {
+        GfsField {
+            ln_levels: self.levels_pa.iter().map(|p| p.ln()).collect(),
+            levels_pa: self.levels_pa.clone(),
+            grid: self.grid,
+            slices,
+            standard: Ussa1976::default(),
+        }
+    }
+}
+
+/// Geometric altitude from geopotential height, per point.
+fn geometric(values: Vec<f32>) -> Vec<f32> {
+    values.into_iter().map(|h| geometric_from_geopotential_m(f64::from(h)) as f32).collect()
+}
+
+/// One grid of a file, unpacked (geopotential heights made geometric).
+fn unpack(file: &FileIndex, level: usize, var: usize) -> Vec<f32> {
+    let v = file.levels[level][var].get(&file.bytes);
+    if var == 0 {
+        geometric(v)
+    } else {
+        v
+    }
+}
+
+fn decode_file(file: &FileIndex) -> Slice {
+    let levels = (0..file.levels.len()).map(|k| std::array::from_fn(|var| unpack(file, k, var))).collect();
+    finish_slice(file, levels)
+}
+
+fn decode_file_parallel(file: &FileIndex) -> Slice {
+    use rayon::prelude::*;
+    let grids: Vec<Vec<f32>> = (0..file.levels.len() * 4).into_par_iter().map(|i| unpack(file, i / 4, i % 4)).collect();
+    let mut it = grids.into_iter();
+    let levels =
+        (0..file.levels.len()).map(|_| std::array::from_fn(|_| it.next().expect("four grids per level"))).collect();
+    finish_slice(file, levels)
+}
+
+fn finish_slice(file: &FileIndex, levels: Vec<[Vec<f32>; 4]>) -> Slice {
+    Slice {
+        unix_s: file.unix_s,
+        reference_unix_s: file.reference_unix_s,
+        levels,
+        surface_m: file.surface.as_ref().map(|s| geometric(s.get(&file.bytes))),
+    }
 }
 
 impl GfsField {
     /// Decodes one or more GRIB2 files (one forecast time each) into a field; `names` label the bytes
     /// in messages.
     pub fn from_files(files: Vec<(String, Vec<u8>)>) -> Result<Self, GribError> {
-        let mut field: Option<GfsField> = None;
-        for (name, bytes) in files {
-            let (slice, levels_pa, grid) = read_slice(bytes, &name)?;
-            match &mut field {
-                None => {
-                    let periodic = (grid.dlon * grid.nlon as f64 - 360.0).abs() < 1e-6;
-                    field = Some(GfsField {
-                        ln_levels: levels_pa.iter().map(|p: &f64| p.ln()).collect(),
-                        levels_pa,
-                        lat0: grid.lat0,
-                        dlat: grid.dlat,
-                        nlat: grid.nlat,
-                        lon0: grid.lon0,
-                        dlon: grid.dlon,
-                        nlon: grid.nlon,
-                        periodic,
-                        slices: vec![slice],
-                        standard: Ussa1976::default(),
-                    })
-                }
-                Some(f) => {
-                    if levels_pa != f.levels_pa
-                        || grid.nlon != f.nlon
-                        || grid.nlat != f.nlat
-                        || grid.lat0 != f.lat0
-                        || grid.lon0 != f.lon0
-                    {
-                        return Err(GribError {
-                            source_name: name,
-                            message: "grid or levels differ from the first file".into(),
-                        });
-                    }
-                    if f.slices.iter().any(|s| s.unix_s == slice.unix_s) {
-                        return Err(GribError {
-                            source_name: name,
-                            message: "a second file for the same valid time".into(),
-                        });
-                    }
-                    f.slices.push(slice);
-                }
-            }
-        }
-        let mut f = field.ok_or_else(|| GribError { source_name: "gfs".into(), message: "no files given".into() })?;
-        f.slices.sort_by(|a, b| a.unix_s.total_cmp(&b.unix_s));
-        Ok(f)
+        Ok(GfsFiles::read(files)?.decode_parallel())
     }
 
     /// A field from functions: `value(time index, level index, lat°, lon°)` gives [geometric altitude m,
@@ -288,18 +425,21 @@ impl GfsField {
                     })
                     .collect(),
                 surface_m: None,
+                reference_unix_s: None,
             })
             .collect();
+        let grid = grib2::LatLonGrid {
+            ni: lon.2,
+            nj: lat.2,
+            lat0_deg: lat.0,
+            lon0_deg: lon.0,
+            dlat_deg: lat.1,
+            dlon_deg: lon.1,
+        };
         GfsField {
             ln_levels: levels_pa.iter().map(|p| p.ln()).collect(),
             levels_pa,
-            lat0: lat.0,
-            dlat: lat.1,
-            nlat: lat.2,
-            lon0: lon.0,
-            dlon: lon.1,
-            nlon: lon.2,
-            periodic: (lon.1 * lon.2 as f64 - 360.0).abs() < 1e-6,
+            grid: Grid::new(&grid),
             slices,
             standard: Ussa1976::default(),
         }
@@ -317,26 +457,25 @@ impl GfsField {
 
     /// Whether a point lies on the grid (always true in longitude on a global grid).
     pub fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
-        let on = |f: f64, n: usize| (-1e-9..=(n - 1) as f64 + 1e-9).contains(&f);
-        on((lat_deg - self.lat0) / self.dlat, self.nlat)
-            && (self.periodic || on(earth::lon_difference_deg(lon_deg, self.lon0) / self.dlon, self.nlon))
+        self.grid.covers(lat_deg, lon_deg)
     }
 
     /// Bilinear corner indices and weights at a point (clamped to the grid's edges).
     fn corners(&self, lat_deg: f64, lon_deg: f64) -> [(usize, f64); 4] {
-        let fj = ((lat_deg - self.lat0) / self.dlat).clamp(0.0, (self.nlat - 1) as f64);
-        let j0 = fj.floor().min((self.nlat - 2) as f64) as usize;
+        let g = &self.grid;
+        let fj = ((lat_deg - g.lat0) / g.dlat).clamp(0.0, (g.nlat - 1) as f64);
+        let j0 = fj.floor().min((g.nlat - 2) as f64) as usize;
         let wj = fj - j0 as f64;
-        let (i0, i1, wi) = if self.periodic {
-            let fi = ((lon_deg - self.lon0) / self.dlon).rem_euclid(self.nlon as f64);
-            let i0 = (fi.floor() as usize).min(self.nlon - 1);
-            (i0, (i0 + 1) % self.nlon, fi - i0 as f64)
+        let (i0, i1, wi) = if g.periodic {
+            let fi = ((lon_deg - g.lon0) / g.dlon).rem_euclid(g.nlon as f64);
+            let i0 = (fi.floor() as usize).min(g.nlon - 1);
+            (i0, (i0 + 1) % g.nlon, fi - i0 as f64)
         } else {
-            let fi = (earth::lon_difference_deg(lon_deg, self.lon0) / self.dlon).clamp(0.0, (self.nlon - 1) as f64);
-            let i0 = (fi.floor() as usize).min(self.nlon - 2);
+            let fi = (earth::lon_difference_deg(lon_deg, g.lon0) / g.dlon).clamp(0.0, (g.nlon - 1) as f64);
+            let i0 = (fi.floor() as usize).min(g.nlon - 2);
             (i0, i0 + 1, fi - i0 as f64)
         };
-        let row = |j: usize| j * self.nlon;
+        let row = |j: usize| j * g.nlon;
         [
             (row(j0) + i0, (1.0 - wj) * (1.0 - wi)),
             (row(j0) + i1, (1.0 - wj) * wi),

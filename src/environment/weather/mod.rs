@@ -4,6 +4,7 @@
 #[cfg(feature = "fetch")]
 pub mod fetch;
 pub mod gfs;
+pub(crate) mod grib2;
 pub mod sounding;
 
 use crate::environment::atmosphere::{AirState, Ussa1976, R_AIR_J_KG_K};
