@@ -47,6 +47,10 @@ enum Command {
         /// map.geojson and map.html into DIR.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// For a scenario whose weather is an ensemble: fly member N (0 the control) instead of the
+        /// scenario's `member` (by default the control).
+        #[arg(long, value_name = "N")]
+        member: Option<u32>,
     },
     /// Plans a mission file: chooses valve timing, ballast drop altitude and ballast rates within the
     /// mission's limits, and prints the strategy (in words), the simulated outcome, every requirement
@@ -158,7 +162,10 @@ enum Command {
     /// `landings.csv` (per run: launch and landing UTC, landing point and speed, …), `landings.geojson`,
     /// `landing_scatter.svg`, `footprint.kml`, `footprint.geojson` and `map.html`. With
     /// `dispersions.model_variants` each run also draws a model variant and the report gives
-    /// per-variant statistics (`by_variant`).
+    /// per-variant statistics (`by_variant`). For a scenario whose weather is an ensemble each run
+    /// draws a member (equal weights) and the report gives per-member statistics and landings
+    /// (`by_member`); the generic wind dispersions are then off unless `dispersions.wind` says
+    /// otherwise.
     Montecarlo {
         /// Mission file; its `dispersions` (or the defaults) set the uncertainties.
         mission: PathBuf,
@@ -219,13 +226,14 @@ enum Command {
 
 #[derive(Subcommand)]
 enum WeatherCommand {
-    /// Download a GFS forecast for a flight from the NOMADS GRIB filter.
+    /// Download a GFS forecast, or GEFS ensemble members, for a flight from the NOMADS GRIB filter.
     ///
     /// The fields zpb flies through (HGT, TMP, UGRD, VGRD on isobaric levels, and the surface height)
     /// for a box around the launch, one model run and its forecast hours. Resumable: files already in DIR and verified are kept; each new file is
     /// verified (GRIB2, the fields and levels asked for, valid at run + hour, covering the launch and
-    /// the box) before it takes its name. Writes DIR/gfs-source.json (the scenario block) and, with
-    /// --scenario, DIR/scenario.json ready for `zpb simulate`.
+    /// the box, and for a GEFS member its perturbation number) before it takes its name. Writes
+    /// DIR/gfs-source.json (or, with `--model gefs --members LIST`, DIR/gefs-source.json, an
+    /// `ensemble` block) and, with --scenario, DIR/scenario.json ready for `zpb simulate`.
     Fetch(Box<FetchArgs>),
 }
 
@@ -250,6 +258,15 @@ enum GfsGrid {
     /// 1° (filter_gfs_1p00.pl)
     #[value(name = "1p00")]
     Deg1p00,
+}
+
+/// The forecast `zpb weather fetch` downloads.
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+enum ModelArg {
+    /// NCEP GFS (deterministic), filter_gfs_*.pl
+    Gfs,
+    /// NCEP GEFS members (0.5° pressure levels, filter_gefs_atmos_0p50a.pl)
+    Gefs,
 }
 
 /// What the written GFS source does when the flight outlasts the downloaded forecast hours.
@@ -289,10 +306,18 @@ struct FetchArgs {
     /// Download this box instead of --radius-km: SOUTH,NORTH,WEST,EAST in degrees.
     #[arg(long = "box", value_name = "S,N,W,E", allow_hyphen_values = true)]
     area: Option<String>,
-    /// Grid spacing of the forecast.
-    #[arg(long, value_enum, default_value_t = GfsGrid::Deg0p25)]
-    grid: GfsGrid,
-    /// Isobaric levels, hPa, comma-separated; the default is the 31 GFS levels 1000–1 hPa.
+    /// The forecast: the GFS, or members of the GEFS ensemble (`--members`).
+    #[arg(long, value_enum, default_value_t = ModelArg::Gfs)]
+    model: ModelArg,
+    /// GEFS members to fetch: 0 is the control, 1–30 the perturbed members; a list (0,1,2) or a
+    /// range (0:30:1). Required with `--model gefs`.
+    #[arg(long, value_name = "LIST")]
+    members: Option<String>,
+    /// Grid spacing of the forecast (default 0p25 for the GFS; the GEFS files are 0p50).
+    #[arg(long, value_enum)]
+    grid: Option<GfsGrid>,
+    /// Isobaric levels, hPa, comma-separated; the default is the 31 GFS levels 1000–1 hPa, or for
+    /// the GEFS the 11 levels of its pgrb2a files (1000, 925, 850, 700, 500, 300, 250, 200, 100, 50, 10).
     #[arg(long, value_name = "HPA,…")]
     levels: Option<String>,
     /// Folder for the files (created if needed).
@@ -447,12 +472,16 @@ enum TableFormat {
 }
 
 fn load_scenario(path: &Option<PathBuf>) -> Result<Scenario> {
-    let s = match path {
-        Some(p) => Scenario::from_path(&p.to_string_lossy())?,
-        None => Scenario::embedded_default(),
-    };
+    let s = read_scenario(path)?;
     print_notes(&s);
     Ok(s)
+}
+
+fn read_scenario(path: &Option<PathBuf>) -> Result<Scenario> {
+    Ok(match path {
+        Some(p) => Scenario::from_path(&p.to_string_lossy())?,
+        None => Scenario::embedded_default(),
+    })
 }
 
 fn load_mission(path: &std::path::Path) -> Result<Mission> {
@@ -466,11 +495,24 @@ fn print_notes(s: &Scenario) {
     for n in &s.notes {
         diagnostic(&format!("note: {n}"));
     }
+    if let Some(e) = &s.ensemble {
+        diagnostic(&format!("note: {}", e.flown_note()));
+    }
 }
 
-fn simulate(scenario: Option<PathBuf>, strategy: Option<PathBuf>, json: bool, out: Option<PathBuf>) -> Result<String> {
+fn simulate(
+    scenario: Option<PathBuf>,
+    strategy: Option<PathBuf>,
+    json: bool,
+    out: Option<PathBuf>,
+    member: Option<u32>,
+) -> Result<String> {
     let mut shown = String::new();
-    let scenario = load_scenario(&scenario)?;
+    let mut scenario = read_scenario(&scenario)?;
+    if let Some(n) = member {
+        scenario = scenario.with_member(n)?;
+    }
+    print_notes(&scenario);
     let strategy_path = strategy.as_ref().map(|p| p.to_string_lossy().to_string());
     let strategy = load_strategy_for(&strategy, &scenario)?;
     let (flight, mut summary) = zpb::fly(&scenario, &strategy)?;
@@ -608,11 +650,32 @@ const MAX_LEVELS: usize = 100;
 
 /// `zpb weather fetch`: downloads, then writes the GFS source block (and the scenario) into DIR.
 fn weather_fetch(a: FetchArgs) -> Result<String> {
-    use zpb::environment::weather::fetch::{self, FetchRequest, GeoBox, Resolution, GFS_LEVELS_HPA};
+    use zpb::environment::weather::fetch::{
+        self, FetchRequest, GeoBox, Resolution, GEFS_LEVELS_HPA, GEFS_MEMBERS, GFS_LEVELS_HPA,
+    };
+    let gefs = a.model == ModelArg::Gefs;
     let resolution = match a.grid {
-        GfsGrid::Deg0p25 => Resolution::Deg0p25,
-        GfsGrid::Deg0p50 => Resolution::Deg0p50,
-        GfsGrid::Deg1p00 => Resolution::Deg1p00,
+        Some(GfsGrid::Deg0p25) => Resolution::Deg0p25,
+        Some(GfsGrid::Deg0p50) => Resolution::Deg0p50,
+        Some(GfsGrid::Deg1p00) => Resolution::Deg1p00,
+        None if gefs => Resolution::Deg0p50,
+        None => Resolution::Deg0p25,
+    };
+    // Which forecasts: the GFS, or the GEFS members asked for.
+    let members: Vec<Option<u32>> = match (&a.members, gefs) {
+        (Some(text), true) => NumberRule::new("--members", GEFS_MEMBERS as usize)
+            .within(0.0, f64::from(GEFS_MEMBERS - 1))
+            .whole()
+            .increasing()
+            .parse(text)?
+            .into_iter()
+            .map(|k| Some(k as u32))
+            .collect(),
+        (None, true) => {
+            anyhow::bail!("--model gefs needs --members (e.g. 0:30:1 for the control and all 30 perturbed members)")
+        }
+        (Some(text), false) => anyhow::bail!("--members = {text}: members are fetched with --model gefs"),
+        (None, false) => vec![None],
     };
     let area = match (&a.area, a.radius_km) {
         (Some(text), _) => {
@@ -635,9 +698,10 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
     };
     let levels_hpa = match &a.levels {
         Some(text) => NumberRule::new("--levels", MAX_LEVELS).within(0.0, 1100.0).parse(text)?,
+        None if gefs => GEFS_LEVELS_HPA.to_vec(),
         None => GFS_LEVELS_HPA.to_vec(),
     };
-    let req = FetchRequest {
+    let template = FetchRequest {
         base_url: a.base_url.clone(),
         resolution,
         run: fetch::parse_run(&a.run)?,
@@ -647,12 +711,18 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
         launch_lat_deg: a.lat,
         launch_lon_deg: a.lon,
         out_dir: a.out.clone(),
+        ensemble_member: members[0],
         retries: a.retries,
         retry_wait_s: a.retry_wait_s,
         timeout_s: a.timeout_s,
         deadline_s: a.deadline_s,
     };
-    req.check()?;
+    let requests: Vec<FetchRequest> =
+        members.iter().map(|&m| FetchRequest { ensemble_member: m, ..template.clone() }).collect();
+    for r in &requests {
+        r.check()?;
+    }
+    let req = &requests[0];
     // Read the scenario before the download, so that a wrong path fails at once.
     let scenario_text = match &a.scenario {
         Some(p) => Some(zpb::config::validate::read_file(&p.to_string_lossy())?),
@@ -661,10 +731,15 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
     // The folder's lock keeps a second fetch out; the two JSON files are staged and appear together
     // only when every download has succeeded (the GRIB2 files go straight in: each is complete).
     let staged = interrupt::open(&a.out)?;
-    let parts =
-        interrupt::watch_parts(req.hours.iter().map(|&h| a.out.join(format!("{}.part", req.file_name(h)))).collect());
-    let files = fetch::fetch(&req, wanted(a.quiet))?;
+    let parts = interrupt::watch_parts(
+        requests.iter().flat_map(|r| r.hours.iter().map(|&h| a.out.join(format!("{}.part", r.file_name(h))))).collect(),
+    );
+    let mut by_member = Vec::with_capacity(requests.len());
+    for r in &requests {
+        by_member.push((r.ensemble_member, fetch::fetch(r, wanted(a.quiet))?));
+    }
     drop(parts);
+    let files: Vec<&fetch::FetchedFile> = by_member.iter().flat_map(|(_, f)| f).collect();
     for f in &files {
         if let Some(why) = &f.replaced {
             diagnostic(&format!(
@@ -678,16 +753,25 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
         OutsideTimeArg::Error => zpb::environment::weather::gfs::OutsideTime::Error,
         OutsideTimeArg::Hold => zpb::environment::weather::gfs::OutsideTime::Hold,
     };
-    let source =
-        zpb::config::scenario_file::GfsSource { paths: files.iter().map(|f| f.name.clone()).collect(), outside_time };
-    let mut block = serde_json::to_value(&source)?;
-    block.as_object_mut().expect("a struct is an object").insert("kind".into(), "gfs".into());
+    use zpb::config::scenario_file::{EnsembleMemberSource, EnsembleSource, GfsSource};
+    let names = |f: &[fetch::FetchedFile]| f.iter().map(|f| f.name.clone()).collect::<Vec<_>>();
+    let (mut block, kind, source_name, model) = if gefs {
+        let members =
+            by_member.iter().map(|(k, f)| EnsembleMemberSource { number: k.unwrap_or(0), paths: names(f) }).collect();
+        let source = EnsembleSource { members, outside_time, member: None };
+        (serde_json::to_value(&source)?, "ensemble", "gefs-source.json", "GEFS")
+    } else {
+        let source = GfsSource { paths: names(&by_member[0].1), outside_time };
+        (serde_json::to_value(&source)?, "gfs", "gfs-source.json", "GFS")
+    };
+    block.as_object_mut().expect("a struct is an object").insert("kind".into(), kind.into());
     let block_text = serde_json::to_string_pretty(&serde_json::json!({ "atmosphere": block, "wind": block }))?;
-    write_file(staged.path(), "gfs-source.json", &(block_text.clone() + "\n"))?;
+    write_file(staged.path(), source_name, &(block_text.clone() + "\n"))?;
     let mut shown = String::new();
     let fetched = files.iter().filter(|f| !f.skipped).count();
+    let which = if gefs { format!(" members {}", a.members.as_deref().unwrap_or_default()) } else { String::new() };
     shown.push_str(&format!(
-        "GFS run {} ({}° grid), box {} (S,N,W,E): {} file(s) downloaded, {} already in {} and verified\n",
+        "{model} run {}{which} ({}° grid), box {} (S,N,W,E): {} file(s) downloaded, {} already in {} and verified\n",
         req.run,
         resolution.step_deg(),
         req.area,
@@ -700,7 +784,7 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
     }
     shown.push_str(&format!(
         "{} holds the scenario's `atmosphere` and `wind` for these files (paths relative to the scenario file, as written for a scenario saved in {}):\n{block_text}\n",
-        a.out.join("gfs-source.json").display(),
+        a.out.join(source_name).display(),
         a.out.display()
     ));
     if let (Some(original), Some(text)) = (&a.scenario, scenario_text) {
@@ -982,7 +1066,7 @@ fn help_markdown() -> String {
 
 fn run(cli: Cli) -> Result<String> {
     match cli.command {
-        Command::Simulate { scenario, strategy, json, out } => simulate(scenario, strategy, json, out),
+        Command::Simulate { scenario, strategy, json, out, member } => simulate(scenario, strategy, json, out, member),
         Command::Plan { mission, json, out, quiet } => plan(mission, json, out, quiet),
         Command::BallastRate { drop_altitude, float_min, scenario, json } => {
             ballast_rate(drop_altitude, float_min, scenario, json)

@@ -237,6 +237,7 @@ fn request(server: &Server, hours: Vec<u32>, out: &Path) -> FetchRequest {
         launch_lat_deg: 40.0,
         launch_lon_deg: 105.0,
         out_dir: out.to_path_buf(),
+        ensemble_member: None,
         retries: 1,
         retry_wait_s: 0.01,
         timeout_s: 10.0,

@@ -38,7 +38,57 @@ pub struct Dispersions {
     /// flies the scenario's own model form.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub model_variants: Vec<ModelVariant>,
+    /// Which generic wind dispersion the runs draw ([`WindDispersion`]). Left out: `fixed`, or `none`
+    /// for a scenario whose weather is an ensemble (its members carry the forecast's uncertainty).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindDispersion>,
+    /// For `wind: lead_time`: the forecast's RMS vector wind error against lead time, rows
+    /// `{lead_h, rms_m_s}` with increasing lead (linear between rows, the ends held), as the
+    /// forecast centre's verification statistics give it for the region and levels flown.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub wind_error_by_lead: Vec<LeadError>,
 }
+
+/// The generic wind dispersions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WindDispersion {
+    /// A speed scale and a direction offset for the whole flight, and one more per altitude band
+    /// (`wind_speed_scale_sd`, `wind_direction_sd_deg`, `wind_band_*`): the same at every lead time.
+    Fixed,
+    /// An error vector per altitude band (`wind_band_m`) whose size follows the forecast's error at
+    /// the lead time flown (`wind_error_by_lead`): small at the run's analysis, growing with every
+    /// hour after it, the same draw for the whole flight (errors correlated in time and, within a
+    /// band, in height).
+    LeadTime,
+    /// No generic wind dispersion: the winds as forecast (for an ensemble, each run's member).
+    None,
+}
+
+impl WindDispersion {
+    pub fn as_str(self) -> &'static str {
+        match self {
+            WindDispersion::Fixed => "fixed",
+            WindDispersion::LeadTime => "lead_time",
+            WindDispersion::None => "none",
+        }
+    }
+}
+
+/// One row of a forecast's wind error against lead time.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct LeadError {
+    /// Hours after the model run (the forecast's reference time).
+    pub lead_h: f64,
+    /// RMS vector wind error, m/s: the root mean square of |forecast − observed| over both
+    /// components (each component's standard deviation is this over √2).
+    pub rms_m_s: f64,
+}
+
+/// Largest RMS vector wind error a lead-time row may give, m/s (beyond the difference of two random
+/// states of the upper-air wind).
+pub const MAX_LEAD_ERROR_M_S: f64 = 50.0;
 
 /// The largest one-sigma value of each dispersion, with why: beyond it the draw's clamp (a scale
 /// kept ≥ 0, an optical property kept in [0, 1]) would shape the distribution more than the
@@ -136,6 +186,8 @@ impl Default for Dispersions {
             valve_coefficient_sd: 0.05,
             ballast_rate_sd: 0.02,
             model_variants: Vec::new(),
+            wind: None,
+            wind_error_by_lead: Vec::new(),
         }
     }
 }
@@ -162,7 +214,50 @@ impl Dispersions {
             valve_coefficient_sd: self.valve_coefficient_sd * factor,
             ballast_rate_sd: self.ballast_rate_sd * factor,
             model_variants: self.model_variants.clone(),
+            wind: self.wind,
+            wind_error_by_lead: self
+                .wind_error_by_lead
+                .iter()
+                .map(|r| LeadError { lead_h: r.lead_h, rms_m_s: r.rms_m_s * factor })
+                .collect(),
         }
+    }
+
+    /// The wind dispersion drawn for a scenario: the file's `wind`, or when left out `fixed`, or
+    /// `none` when the scenario's weather is an ensemble.
+    pub fn wind_for(&self, ensemble: bool) -> WindDispersion {
+        self.wind.unwrap_or(if ensemble { WindDispersion::None } else { WindDispersion::Fixed })
+    }
+
+    /// These dispersions as drawn for a scenario (with an ensemble or not): `wind` resolved (left out
+    /// when that is `fixed` for a scenario without an ensemble), and the
+    /// `fixed` wind dispersions zero unless it is `fixed` (their deviates are still drawn, so every
+    /// other dispersion draws the same numbers whichever wind dispersion is chosen).
+    pub fn for_scenario(&self, ensemble: bool) -> Self {
+        let wind = self.wind_for(ensemble);
+        let mut d = self.clone();
+        // Left out stays left out where it means `fixed` (reports of such runs read as before).
+        if self.wind.is_some() || wind != WindDispersion::Fixed {
+            d.wind = Some(wind);
+        }
+        if wind != WindDispersion::Fixed {
+            d.wind_speed_scale_sd = 0.0;
+            d.wind_direction_sd_deg = 0.0;
+            d.wind_band_speed_sd = 0.0;
+            d.wind_band_direction_sd_deg = 0.0;
+        }
+        if wind != WindDispersion::LeadTime {
+            d.wind_error_by_lead.clear();
+        }
+        d
+    }
+
+    /// Whether `fixed` wind dispersions are set to other values than the defaults (for a note when
+    /// they are not drawn).
+    pub fn fixed_wind_changed(&self) -> bool {
+        let d = Self::default();
+        (self.wind_speed_scale_sd, self.wind_direction_sd_deg, self.wind_band_speed_sd, self.wind_band_direction_sd_deg)
+            != (d.wind_speed_scale_sd, d.wind_direction_sd_deg, d.wind_band_speed_sd, d.wind_band_direction_sd_deg)
     }
 
     /// Checks every value (a standard deviation in [0, its bound in [`MAX_SD`]]; band height ≥ 100
@@ -171,7 +266,8 @@ impl Dispersions {
     pub fn validate(&self, path: &str) -> Result<(), ZpbError> {
         let v = Validator { path };
         let fields = serde_json::to_value(self).unwrap_or_default();
-        for (k, x) in fields.as_object().into_iter().flatten().filter(|(k, _)| *k != "model_variants") {
+        let numeric = |k: &str| !matches!(k, "model_variants" | "wind" | "wind_error_by_lead");
+        for (k, x) in fields.as_object().into_iter().flatten().filter(|(k, _)| numeric(k)) {
             let x = x.as_f64().unwrap_or(f64::NAN);
             if !(x.is_finite() && x >= 0.0) {
                 return Err(v.fail(&format!("dispersions.{k}"), x, "must be a finite standard deviation >= 0"));
@@ -183,7 +279,41 @@ impl Dispersions {
             }
         }
         v.range("dispersions.wind_band_m", self.wind_band_m, Interval::closed(100.0, 1.0e5), "m")?;
+        self.validate_lead_errors(&v)?;
         self.validate_variants(&v)
+    }
+
+    fn validate_lead_errors(&self, v: &Validator<'_>) -> Result<(), ZpbError> {
+        let rows = &self.wind_error_by_lead;
+        if self.wind == Some(WindDispersion::LeadTime) && rows.is_empty() {
+            return Err(v.fail(
+                "dispersions.wind_error_by_lead",
+                "[]",
+                "`wind: lead_time` needs the forecast's RMS vector wind error against lead time, rows {\"lead_h\": H, \"rms_m_s\": E}, from its centre's verification statistics for the region and levels flown (zpb ships none: see docs/dispersions.md)",
+            ));
+        }
+        for (k, r) in rows.iter().enumerate() {
+            v.range(
+                &format!("dispersions.wind_error_by_lead[{k}].lead_h"),
+                r.lead_h,
+                Interval::closed(0.0, 1000.0),
+                "h",
+            )?;
+            v.range(
+                &format!("dispersions.wind_error_by_lead[{k}].rms_m_s"),
+                r.rms_m_s,
+                Interval::closed(0.0, MAX_LEAD_ERROR_M_S),
+                "m/s",
+            )?;
+            if k > 0 && r.lead_h <= rows[k - 1].lead_h {
+                return Err(v.fail(
+                    &format!("dispersions.wind_error_by_lead[{k}].lead_h"),
+                    r.lead_h,
+                    format!("lead times must increase (the row before gives {} h)", rows[k - 1].lead_h),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn validate_variants(&self, v: &Validator<'_>) -> Result<(), ZpbError> {
@@ -228,6 +358,7 @@ impl Dispersions {
 // Objects only, never arrays of their values (`crate::objects`).
 crate::objects::objects_only!(
     Dispersions => "dispersions",
+    LeadError => "dispersions.wind_error_by_lead[*]",
 );
 crate::objects::objects_only!(deserialize
     ModelVariantFile => "dispersions.model_variants[*]",

@@ -258,6 +258,16 @@ fn check_dispersions_for(v: &Validator<'_>, d: &Dispersions, scenario: &Scenario
         ));
     }
     let env = &scenario.setup.environment;
+    if d.wind_for(scenario.ensemble.is_some()) == crate::config::dispersions::WindDispersion::LeadTime {
+        let run_known = matches!(&env.wind, crate::environment::Wind::Gfs(f) if f.run_unix_s().is_some());
+        if !run_known {
+            return Err(v.fail(
+                "dispersions.wind",
+                "\"lead_time\"",
+                "the wind's error grows from its forecast's run: the scenario's wind must be a forecast whose GRIB2 files give the run (`kind` `gfs` or `ensemble`)",
+            ));
+        }
+    }
     let latest_delay_s = LAUNCH_DELAY_SIGMAS * d.launch_delay_sd_s;
     let end = env.launch_time.plus_seconds(latest_delay_s + scenario.setup.time_limit_s);
     if end > UtcInstant::LATEST {
@@ -312,7 +322,11 @@ impl Mission {
         if let Some(d) = &file.dispersions {
             d.validate(path)?;
         }
-        check_dispersions_for(&v, &file.dispersions.clone().unwrap_or_default(), &scenario)?;
+        let d = file.dispersions.clone().unwrap_or_default();
+        check_dispersions_for(&v, &d, &scenario)?;
+        if scenario.ensemble.is_some() && d.wind.is_none() && d.fixed_wind_changed() {
+            scenario.notes.push("the weather is an ensemble, so the generic wind dispersions are off by default (the members carry the forecast's uncertainty): the mission's wind_speed_scale_sd, wind_direction_sd_deg and wind_band_* are not drawn; set `dispersions.wind` to `fixed` to draw them on top of the members".into());
+        }
         if let Some(rb) = &file.robust {
             check_robust(&v, rb, r)?;
             Strategy::ClosedLoop(rb.controller.clone()).validate_as(path, "robust.controller.")?;
@@ -341,9 +355,10 @@ impl Mission {
         }
     }
 
-    /// The mission's dispersions (the documented defaults where the file gives none).
+    /// The mission's dispersions as its runs draw them: the documented defaults where the file gives
+    /// none, and the wind dispersion resolved for the scenario (`none` by default for an ensemble).
     pub fn dispersions(&self) -> Dispersions {
-        self.file.dispersions.clone().unwrap_or_default()
+        self.file.dispersions.clone().unwrap_or_default().for_scenario(self.scenario.ensemble.is_some())
     }
 }
 

@@ -2,6 +2,7 @@
 //! rejected) and validated once into the types the rest of the code trusts.
 
 pub mod dispersions;
+pub mod ensemble;
 pub mod lists;
 pub mod mission;
 pub mod scenario;

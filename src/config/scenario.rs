@@ -5,7 +5,8 @@ use crate::balloon::dynamics::DragModel;
 use crate::balloon::geometry::Size;
 use crate::balloon::heat::FilmOptics;
 use crate::balloon::system::{BalloonParameters, BalloonSystem};
-use crate::config::scenario_file::{AtmosphereFile, ScenarioFile, WindFile};
+use crate::config::ensemble::EnsembleWeather;
+use crate::config::scenario_file::{AtmosphereFile, EnsembleSource, ScenarioFile, WindFile};
 use crate::config::validate::{read_file, read_json, Interval, Validator};
 use crate::config::weather_source::{load_sounding, GfsCache};
 use crate::control::strategy::Strategy;
@@ -91,6 +92,8 @@ pub struct Scenario {
     pub setup: FlightSetup,
     /// Things worth telling the user about the inputs (missing sounding values skipped, …).
     pub notes: Vec<String>,
+    /// The ensemble forecast the weather comes from and the member flown (`None`: no ensemble).
+    pub ensemble: Option<EnsembleWeather>,
 }
 
 impl Scenario {
@@ -130,6 +133,7 @@ impl Scenario {
         let mut gfs = GfsCache::default();
         let atmosphere = atmosphere(&v, &f, base, &mut gfs, &mut notes)?;
         let wind = wind(&v, &f, base, &mut gfs, &mut notes)?;
+        let ensemble = gfs.ensemble_weather(&f);
         let terrain = terrain(&v, &f, base, &mut notes)?;
         let environment = Environment {
             atmosphere,
@@ -137,6 +141,7 @@ impl Scenario {
             sun: SunEphemeris::new(f.sun, launch_time, f.time_limit_s),
             launch_time,
             wind_perturbation: None,
+            wind_error: None,
             ground,
             terrain,
         };
@@ -151,7 +156,7 @@ impl Scenario {
             parachute: parachute(&v, &f)?,
         };
         check_fill(&v, &setup)?;
-        Ok(Self { file: f, path: path.to_string(), base_dir: base.to_path_buf(), setup, notes })
+        Ok(Self { file: f, path: path.to_string(), base_dir: base.to_path_buf(), setup, notes, ensemble })
     }
 
     /// Launch latitude and longitude, degrees.
@@ -172,10 +177,17 @@ impl Scenario {
     /// any) and the weather source with the files it reads (as found from the working folder).
     pub fn inputs_echo(&self, strategy: &Strategy, strategy_path: Option<&str>) -> Inputs {
         let f = &self.file;
+        // An ensemble's files: those of the member flown.
+        let number = self.ensemble_member();
+        fn member_paths(e: &EnsembleSource, number: Option<u32>) -> Vec<&String> {
+            e.members.iter().filter(|m| Some(m.number) == number).flat_map(|m| &m.paths).collect()
+        }
+        let flown = |e| member_paths(e, number);
         let (atmosphere, mut files): (&str, Vec<&String>) = match &f.atmosphere {
             AtmosphereFile::Ussa1976 { .. } => ("ussa1976", vec![]),
             AtmosphereFile::Sounding(s) => ("sounding", vec![&s.path]),
             AtmosphereFile::Gfs(g) => ("gfs", g.paths.iter().collect()),
+            AtmosphereFile::Ensemble(e) => ("ensemble", flown(e)),
         };
         let wind = match &f.wind {
             WindFile::PaperFit {} => "paper_fit",
@@ -187,6 +199,10 @@ impl Scenario {
             WindFile::Gfs(g) => {
                 files.extend(&g.paths);
                 "gfs"
+            }
+            WindFile::Ensemble(e) => {
+                files.extend(flown(e));
+                "ensemble"
             }
         };
         let mut weather_files: Vec<String> =
@@ -201,6 +217,7 @@ impl Scenario {
             atmosphere: atmosphere.to_string(),
             wind: wind.to_string(),
             weather_files,
+            ensemble_member: self.ensemble_member(),
         }
     }
 
@@ -215,11 +232,13 @@ impl Scenario {
         match &mut f.atmosphere {
             AtmosphereFile::Sounding(s) => absolute(&mut s.path),
             AtmosphereFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
+            AtmosphereFile::Ensemble(e) => e.members.iter_mut().flat_map(|m| &mut m.paths).for_each(absolute),
             AtmosphereFile::Ussa1976 { .. } => {}
         }
         match &mut f.wind {
             WindFile::Sounding(s) => absolute(&mut s.path),
             WindFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
+            WindFile::Ensemble(e) => e.members.iter_mut().flat_map(|m| &mut m.paths).for_each(absolute),
             WindFile::PaperFit {} | WindFile::Table { .. } => {}
         }
         if let Some(t) = &mut f.terrain {
@@ -447,6 +466,7 @@ fn atmosphere(
             Atmosphere::Standard(Ussa1976::with_offset(*temperature_offset_k))
         }
         AtmosphereFile::Gfs(src) => Atmosphere::Gfs(gfs.load(v, "atmosphere", src, base, f, notes)?),
+        AtmosphereFile::Ensemble(src) => Atmosphere::Gfs(gfs.ensemble(v, "atmosphere", src, base, f, notes)?),
         AtmosphereFile::Sounding(src) => {
             let sounding = load_sounding(v, "atmosphere", src, base)?;
             let atm = sounding.atmosphere().map_err(|e| v.fail("atmosphere.path", &src.path, e))?;
@@ -490,6 +510,7 @@ fn wind(
 ) -> Result<Wind, ZpbError> {
     Ok(match &f.wind {
         WindFile::Gfs(src) => Wind::Gfs(gfs.load(v, "wind", src, base, f, notes)?),
+        WindFile::Ensemble(src) => Wind::Gfs(gfs.ensemble(v, "wind", src, base, f, notes)?),
         WindFile::PaperFit {} => Wind::Profile(WindProfile::PaperFit(Default::default())),
         WindFile::Table { rows } => Wind::Profile(WindProfile::Table(wind_table(v, rows)?)),
         WindFile::Sounding(src) => {

@@ -136,6 +136,8 @@ pub enum AtmosphereFile {
     Sounding(SoundingSource),
     /// Temperature and pressure of a GFS forecast (GRIB2), blended into USSA-1976 above its top level.
     Gfs(GfsSource),
+    /// Temperature and pressure of one member of an ensemble forecast (each member as `gfs`).
+    Ensemble(EnsembleSource),
 }
 
 /// GFS GRIB2 files named by a scenario.
@@ -146,6 +148,31 @@ pub struct GfsSource {
     pub paths: Vec<String>,
     /// `error`: refuse a flight that may outlast the forecast's valid times; `hold`: keep the nearest.
     pub outside_time: OutsideTime,
+}
+
+/// An ensemble forecast named by a scenario (e.g. the GEFS, from `zpb weather fetch --model gefs`):
+/// its members, each GRIB2 files as a `gfs` source. A flight flies one member; a Monte Carlo draws
+/// one per run, with equal weights. When both the atmosphere and the wind name an ensemble it must be
+/// the same one (a run flies one member for both).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct EnsembleSource {
+    pub members: Vec<EnsembleMemberSource>,
+    /// As for `gfs`, for every member.
+    pub outside_time: OutsideTime,
+    /// The `number` of the member `simulate`, `plan` and the tables fly (`zpb simulate --member N`
+    /// sets it); when left out the control (number 0), or the first member if there is no control.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub member: Option<u32>,
+}
+
+/// One member of an ensemble: its number (0 the control, 1… the perturbed members, as GRIB2's
+/// perturbation number) and its files (one forecast time each), relative to the scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct EnsembleMemberSource {
+    pub number: u32,
+    pub paths: Vec<String>,
 }
 
 /// A sounding file named by a scenario.
@@ -175,6 +202,8 @@ pub enum WindFile {
     Sounding(SoundingSource),
     /// The winds of a GFS forecast, in 4-D.
     Gfs(GfsSource),
+    /// The winds of one member of an ensemble forecast, in 4-D (see [`EnsembleSource`]).
+    Ensemble(EnsembleSource),
 }
 
 // Objects only, never arrays of their values (`crate::objects`).
@@ -190,6 +219,8 @@ crate::objects::objects_only!(
     TerrainFile => "terrain",
     AtmosphereFile => "atmosphere",
     GfsSource => "atmosphere` or `wind",
+    EnsembleSource => "atmosphere` or `wind",
+    EnsembleMemberSource => "members[*]",
     SoundingSource => "atmosphere` or `wind",
     WindFile => "wind",
 );

@@ -1,10 +1,12 @@
-//! The weather files a scenario names (soundings, GFS GRIB2), read relative to the scenario's folder
-//! with errors that name the scenario field.
+//! The weather files a scenario names (soundings, GFS GRIB2, ensembles of GFS-like members), read
+//! relative to the scenario's folder with errors that name the scenario field.
 
-use crate::config::scenario_file::{GfsSource, ScenarioFile, SoundingSource};
+use crate::config::ensemble::EnsembleWeather;
+use crate::config::scenario_file::{AtmosphereFile, EnsembleSource, GfsSource, ScenarioFile, SoundingSource, WindFile};
 use crate::config::validate::{read_bytes, read_text, Validator};
 use crate::environment::time::UtcInstant;
-use crate::environment::weather::gfs::{GfsField, OutsideTime};
+use crate::environment::weather::ensemble::GfsEnsemble;
+use crate::environment::weather::gfs::{GfsField, GfsFiles, OutsideTime};
 use crate::environment::weather::sounding::{Sounding, SoundingFormat};
 use crate::error::ZpbError;
 use std::path::Path;
@@ -15,10 +17,56 @@ pub const MAX_SOUNDING_BYTES: u64 = 64 << 20;
 /// Largest GRIB2 file, bytes.
 pub const MAX_GRIB_BYTES: u64 = 1 << 30;
 
-/// The GFS field of a scenario, decoded once even when the atmosphere and the wind both name it.
+/// Most members an ensemble may have (the GEFS has 31, the ECMWF ensemble 51).
+pub const MAX_ENSEMBLE_MEMBERS: usize = 100;
+
+/// The GFS field (or the ensemble) of a scenario, read once even when the atmosphere and the wind
+/// both name it.
 #[derive(Default)]
 pub struct GfsCache {
     loaded: Option<(Vec<String>, Arc<GfsField>)>,
+    /// The ensemble, as named, and the index of the member flown.
+    ensemble: Option<(EnsembleSource, Arc<GfsEnsemble>, usize)>,
+}
+
+/// Reads GRIB2 files named by `field.paths` (relative to `base`) and checks them without unpacking.
+fn read_gfs_files(v: &Validator<'_>, field: &str, paths: &[String], base: &Path) -> Result<GfsFiles, ZpbError> {
+    if paths.is_empty() {
+        return Err(v.fail(&format!("{field}.paths"), "[]", "name at least one GRIB2 file"));
+    }
+    let mut files = Vec::new();
+    for p in paths {
+        let full = base.join(p).to_string_lossy().to_string();
+        let bytes = read_bytes(&full, "GRIB2", MAX_GRIB_BYTES)
+            .map_err(|e| v.fail(&format!("{field}.paths"), p, e.to_string()))?;
+        files.push((full, bytes));
+    }
+    GfsFiles::read(files).map_err(|e| v.fail(&format!("{field}.paths"), format!("{paths:?}"), e.to_string()))
+}
+
+/// Checks that a forecast covers the launch point and, with `outside_time: error`, the flight's
+/// whole time window; returns its valid span in words.
+fn check_coverage(
+    v: &Validator<'_>,
+    field: &str,
+    gfs: &GfsFiles,
+    outside_time: OutsideTime,
+    f: &ScenarioFile,
+) -> Result<String, ZpbError> {
+    if !gfs.covers(f.launch.latitude_deg, f.launch.longitude_deg) {
+        return Err(v.fail(
+            "launch",
+            format!("{}, {}", f.launch.latitude_deg, f.launch.longitude_deg),
+            format!("the launch point is outside the {field} field's grid"),
+        ));
+    }
+    let (t0, t1) = gfs.time_span_unix_s();
+    let launch = UtcInstant::parse(&f.launch.time_utc).map(|t| t.unix_seconds()).unwrap_or(t0);
+    let span = format!("{} to {}", UtcInstant::from_unix_seconds(t0), UtcInstant::from_unix_seconds(t1));
+    if outside_time == OutsideTime::Error && (launch < t0 - 1.0 || launch + f.time_limit_s > t1 + 1.0) {
+        return Err(v.fail(&format!("{field}.outside_time"), "error", format!("the forecast is valid {span} but the flight may run from launch to launch + time_limit_s; shorten time_limit_s, add forecast files, or choose `hold`")));
+    }
+    Ok(span)
 }
 
 impl GfsCache {
@@ -36,41 +84,141 @@ impl GfsCache {
                 return Ok(field.clone());
             }
         }
-        if src.paths.is_empty() {
-            return Err(v.fail(&format!("{field}.paths"), "[]", "name at least one GRIB2 file"));
-        }
-        let mut files = Vec::new();
-        for p in &src.paths {
-            let full = base.join(p).to_string_lossy().to_string();
-            let bytes = read_bytes(&full, "GRIB2", MAX_GRIB_BYTES)
-                .map_err(|e| v.fail(&format!("{field}.paths"), p, e.to_string()))?;
-            files.push((full, bytes));
-        }
-        let gfs = GfsField::from_files(files)
-            .map_err(|e| v.fail(&format!("{field}.paths"), format!("{:?}", src.paths), e.to_string()))?;
-        if !gfs.covers(f.launch.latitude_deg, f.launch.longitude_deg) {
-            return Err(v.fail(
-                "launch",
-                format!("{}, {}", f.launch.latitude_deg, f.launch.longitude_deg),
-                format!("the launch point is outside the {field} field's grid"),
-            ));
-        }
-        let (t0, t1) = gfs.time_span_unix_s();
-        let launch = UtcInstant::parse(&f.launch.time_utc).map(|t| t.unix_seconds()).unwrap_or(t0);
-        let span = format!("{} to {}", UtcInstant::from_unix_seconds(t0), UtcInstant::from_unix_seconds(t1));
-        match src.outside_time {
-            OutsideTime::Error if launch < t0 - 1.0 || launch + f.time_limit_s > t1 + 1.0 => {
-                return Err(v.fail(&format!("{field}.outside_time"), "error", format!("the forecast is valid {span} but the flight may run from launch to launch + time_limit_s; shorten time_limit_s, add forecast files, or choose `hold`")));
-            }
+        let files = read_gfs_files(v, field, &src.paths, base)?;
+        let span = check_coverage(v, field, &files, src.outside_time, f)?;
+        notes.push(match src.outside_time {
             OutsideTime::Hold => {
-                notes.push(format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held"))
+                format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held")
             }
-            OutsideTime::Error => notes.push(format!("{field} from GFS, valid {span}")),
-        }
+            OutsideTime::Error => format!("{field} from GFS, valid {span}"),
+        });
+        let gfs = files.decode_parallel();
         let shared = Arc::new(gfs);
         self.loaded = Some((src.paths.clone(), shared.clone()));
         Ok(shared)
     }
+
+    /// The ensemble a scenario names (read once when the atmosphere and the wind both name it) and
+    /// the field of the member it flies. The members' files are read and checked in parallel; only
+    /// the member flown is unpacked.
+    pub fn ensemble(
+        &mut self,
+        v: &Validator<'_>,
+        field: &str,
+        src: &EnsembleSource,
+        base: &Path,
+        f: &ScenarioFile,
+        notes: &mut Vec<String>,
+    ) -> Result<Arc<GfsField>, ZpbError> {
+        if let Some((named, members, flown)) = &self.ensemble {
+            if named == src {
+                return Ok(members.field(*flown));
+            }
+            return Err(v.fail(
+                &format!("{field}.members"),
+                format!("{} members", src.members.len()),
+                "names another ensemble than the atmosphere: a run flies one member for both, so give both the same members and `member` (or one of them another kind)",
+            ));
+        }
+        let n = src.members.len();
+        if n == 0 || n > MAX_ENSEMBLE_MEMBERS {
+            return Err(v.fail(
+                &format!("{field}.members"),
+                n,
+                format!("an ensemble needs 1 to {MAX_ENSEMBLE_MEMBERS} members"),
+            ));
+        }
+        for (k, m) in src.members.iter().enumerate() {
+            if src.members[..k].iter().any(|o| o.number == m.number) {
+                return Err(v.fail(
+                    &format!("{field}.members[{k}].number"),
+                    m.number,
+                    "member numbers must be distinct",
+                ));
+            }
+        }
+        // Read and check every member in parallel; the first failing member (in the file's order)
+        // is the one reported.
+        use rayon::prelude::*;
+        let read: Vec<Result<(GfsFiles, String), ZpbError>> = src
+            .members
+            .par_iter()
+            .enumerate()
+            .map(|(k, m)| {
+                let name = format!("{field}.members[{k}]");
+                let files = read_gfs_files(v, &name, &m.paths, base)?;
+                let span = check_coverage(v, &name, &files, src.outside_time, f)?;
+                Ok((files, span))
+            })
+            .collect();
+        let mut members = Vec::with_capacity(n);
+        let mut spans = Vec::with_capacity(n);
+        for (m, r) in src.members.iter().zip(read) {
+            let (files, span) = r?;
+            members.push((m.number, files));
+            spans.push(span);
+        }
+        let ensemble = Arc::new(GfsEnsemble::new(members));
+        let flown = match src.member {
+            Some(number) => ensemble.index_of(number).ok_or_else(|| {
+                v.fail(
+                    &format!("{field}.member"),
+                    number,
+                    format!("must be the number of one of the members ({})", numbers(&ensemble.numbers())),
+                )
+            })?,
+            None => ensemble.index_of(0).unwrap_or(0),
+        };
+        let mut distinct = spans.clone();
+        distinct.dedup();
+        let valid = if distinct.len() == 1 {
+            format!("valid {}", spans[0])
+        } else {
+            "valid times differ between members".into()
+        };
+        let hold = if src.outside_time == OutsideTime::Hold {
+            "; outside its span each member's nearest forecast is held"
+        } else {
+            ""
+        };
+        notes.push(format!(
+            "{field} from an ensemble of {n} members ({}), {valid}{hold}; a Monte Carlo draws one member per run",
+            numbers(&ensemble.numbers())
+        ));
+        let chosen = ensemble.field(flown);
+        self.ensemble = Some((src.clone(), ensemble, flown));
+        Ok(chosen)
+    }
+
+    /// The ensemble the scenario's weather came from, with the member flown (`None` without one).
+    pub fn ensemble_weather(&self, f: &ScenarioFile) -> Option<EnsembleWeather> {
+        let (_, members, flown) = self.ensemble.as_ref()?;
+        Some(EnsembleWeather {
+            members: members.clone(),
+            flown: *flown,
+            atmosphere: matches!(f.atmosphere, AtmosphereFile::Ensemble(_)),
+            wind: matches!(f.wind, WindFile::Ensemble(_)),
+        })
+    }
+}
+
+/// Member numbers in words: `0, 1, 2` or, for runs of consecutive numbers, `0–30`.
+fn numbers(n: &[u32]) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    let mut k = 0;
+    while k < n.len() {
+        let mut j = k;
+        while j + 1 < n.len() && n[j + 1] == n[j] + 1 {
+            j += 1;
+        }
+        parts.push(if j >= k + 2 {
+            format!("{}–{}", n[k], n[j])
+        } else {
+            (k..=j).map(|i| n[i].to_string()).collect::<Vec<_>>().join(", ")
+        });
+        k = j + 1;
+    }
+    parts.join(", ")
 }
 
 /// Reads the sounding a scenario names; errors name the field.

@@ -51,6 +51,9 @@ pub struct Environment {
     pub launch_time: UtcInstant,
     /// None as read from a scenario; Monte Carlo sets it.
     pub wind_perturbation: Option<WindPerturbation>,
+    /// A wind error growing with the forecast's lead time: None as read from a scenario; a Monte
+    /// Carlo with `wind: lead_time` sets it.
+    pub wind_error: Option<LeadTimeWindError>,
     pub ground: Ground,
     /// Terrain elevation along the track (None: the ground is at `ground.elevation_m` everywhere).
     pub terrain: Option<Arc<Dem>>,
@@ -80,6 +83,45 @@ impl WindPerturbation {
             east_m_s: scale * (w.east_m_s * c + w.north_m_s * s),
             north_m_s: scale * (w.north_m_s * c - w.east_m_s * s),
         }
+    }
+}
+
+/// A wind error that grows with the forecast's lead time: per altitude band one standard-normal
+/// vector (east, north) for the whole flight, scaled by the forecast's error standard deviation (per
+/// component) at the lead time of the moment. The errors are thus correlated in time and, within a
+/// band, in height, and grow as the flight goes further from the run's analysis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LeadTimeWindError {
+    /// The forecast's run (reference time), Unix s.
+    pub run_unix_s: f64,
+    /// (lead after the run s, standard deviation per component m/s), leads increasing; linear
+    /// between rows, the ends held.
+    pub sd_by_lead: Vec<(f64, f64)>,
+    /// Height of the altitude bands, m; band k covers [k·band, (k+1)·band).
+    pub band_m: f64,
+    /// Per band (from the ground up): the standard-normal (east, north) draws; the last applies above.
+    pub bands: Vec<(f64, f64)>,
+}
+
+impl LeadTimeWindError {
+    /// The standard deviation per component at `lead_s` after the run, m/s.
+    pub fn sd_m_s(&self, lead_s: f64) -> f64 {
+        let rows = &self.sd_by_lead;
+        match rows.iter().position(|r| r.0 > lead_s) {
+            None => rows.last().map_or(0.0, |r| r.1),
+            Some(0) => rows[0].1,
+            Some(k) => {
+                let (a, b) = (rows[k - 1], rows[k]);
+                a.1 + (lead_s - a.0) / (b.0 - a.0) * (b.1 - a.1)
+            }
+        }
+    }
+
+    fn apply(&self, w: WindVector, unix_s: f64, altitude_m: f64) -> WindVector {
+        let k = ((altitude_m.max(0.0) / self.band_m) as usize).min(self.bands.len().saturating_sub(1));
+        let (ne, nn) = self.bands.get(k).copied().unwrap_or((0.0, 0.0));
+        let sd = self.sd_m_s(unix_s - self.run_unix_s);
+        WindVector { east_m_s: w.east_m_s + sd * ne, north_m_s: w.north_m_s + sd * nn }
     }
 }
 
@@ -116,9 +158,15 @@ impl Environment {
     ) -> (AirState, WindVector) {
         let unix_s = self.launch_time.unix_seconds() + t_s;
         let (lat, lon) = (latitude_rad.to_degrees(), longitude_rad.to_degrees());
-        let perturb = |w: WindVector| match &self.wind_perturbation {
-            Some(p) => p.apply(w, altitude_m),
-            None => w,
+        let perturb = |w: WindVector| {
+            let w = match &self.wind_perturbation {
+                Some(p) => p.apply(w, altitude_m),
+                None => w,
+            };
+            match &self.wind_error {
+                Some(e) => e.apply(w, unix_s, altitude_m),
+                None => w,
+            }
         };
         if let (Atmosphere::Gfs(a), Wind::Gfs(w)) = (&self.atmosphere, &self.wind) {
             if Arc::ptr_eq(a, w) {

@@ -13,4 +13,4 @@ pub mod time;
 pub mod weather;
 pub mod wind;
 
-pub use ambient::{Ambient, Atmosphere, Environment, Ground, Wind, WindPerturbation};
+pub use ambient::{Ambient, Atmosphere, Environment, Ground, LeadTimeWindError, Wind, WindPerturbation};

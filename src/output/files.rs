@@ -155,10 +155,12 @@ pub fn write_montecarlo(dir: &Path, r: &Report) -> Result<(), ZpbError> {
 
 /// `landings.csv` of a Monte Carlo report: one row per run (outcome, launch and landing UTC, landing
 /// point and speed, flight time, ballast left, airspace clearance, feasibility, landing surface, and
-/// the model variant when the runs drew variants).
+/// the model variant when the runs drew variants, the ensemble member when the weather is an
+/// ensemble).
 pub fn landings_csv(r: &Report) -> String {
     // The variant column only when the runs drew model variants (the file is unchanged otherwise).
     let with_variant = !r.by_variant.is_empty();
+    let with_member = !r.by_member.is_empty();
     let mut header = vec![
         "run",
         "outcome",
@@ -175,6 +177,9 @@ pub fn landings_csv(r: &Report) -> String {
     ];
     if with_variant {
         header.push("variant");
+    }
+    if with_member {
+        header.push("member");
     }
     let mut csv = CsvText::new(header);
     let o = |v: Option<f64>| v.map_or(String::new(), |x| format!("{x:.6}"));
@@ -195,6 +200,9 @@ pub fn landings_csv(r: &Report) -> String {
         ];
         if with_variant {
             row.push(x.variant.clone().unwrap_or_default());
+        }
+        if with_member {
+            row.push(x.member.map_or(String::new(), |m| m.to_string()));
         }
         csv.record(row);
     }
@@ -258,16 +266,7 @@ pub fn write_montecarlo_pictures(
     if r.footprint.is_some() {
         files.push(plots::landing_scatter(dir, r, airspace)?);
     }
-    write_file(
-        dir,
-        "footprint.kml",
-        &maps::kml(
-            &format!("{} Monte Carlo", r.mission),
-            std::slice::from_ref(nominal),
-            airspace,
-            r.footprint.as_ref(),
-        ),
-    )?;
+    write_file(dir, "footprint.kml", &maps::montecarlo_kml(r, nominal, airspace))?;
     write_file(
         dir,
         "footprint.geojson",

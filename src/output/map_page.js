@@ -172,28 +172,34 @@
     bounds.extend(f.getBounds());
   }
 
-  // Monte Carlo landings, coloured by outcome or by landing speed (the control switches).
+  // Monte Carlo landings, coloured by outcome, by landing speed or (an ensemble) by member (the
+  // control switches; an ensemble's landings start coloured by member).
   var landings = D.landings || [];
-  var landingMarkers = [], landingMode = "outcome";
-  var outcomeColour = {};
+  var members = D.landing_members || [];
+  var landingMarkers = [], landingMode = members.length > 0 ? "member" : "outcome";
+  var outcomeColour = {}, memberColour = {};
   (D.landing_classes || []).forEach(function (c) { outcomeColour[c.key] = c.colour; });
+  members.forEach(function (c) { memberColour[c.member] = c.colour; });
   var maxSpeed = 0;
   landings.forEach(function (x) { if (x.speed !== null) maxSpeed = Math.max(maxSpeed, x.speed); });
   var speedClasses = classes(Math.max(maxSpeed, 1), 8);
   function landingColour(x) {
     if (landingMode === "outcome") return outcomeColour[x.cluster] || "#777";
+    if (landingMode === "member") return memberColour[x.member] || "#777";
     return x.speed === null ? "#777" : rampColour(classOf(x.speed, speedClasses), speedClasses.count);
   }
   if (landings.length > 0) {
     var lg = L.featureGroup();
     landings.forEach(function (x) {
       var m = L.circleMarker([x.lat, x.lon], { className: "zpb-data", radius: 4, weight: 1, color: "#222", fillOpacity: 0.85, fillColor: landingColour(x) });
-      m.bindPopup(popup("run " + x.run, [
+      var lines = [
         "outcome " + x.outcome + " (" + x.cluster.replace("_", " ") + ")",
         "landing speed " + (x.speed === null ? "–" : fmt(x.speed, 2) + " m/s"),
         "flight time " + fmt(x.flight_time_s / 3600, 2) + " h",
         x.success ? "every requirement met" : "a requirement missed"
-      ]));
+      ];
+      if (x.member !== undefined && x.member !== null) lines.push("ensemble member " + x.member);
+      m.bindPopup(popup("run " + x.run, lines));
       m.zpb = x;
       m.addTo(lg);
       landingMarkers.push(m);
@@ -206,7 +212,9 @@
     toggle.onAdd = function () {
       var d = el("div", "zpb-legend zpb-toggle");
       d.appendChild(el("div", "zpb-head", "colour landings by"));
-      [["outcome", "outcome"], ["speed", "landing speed"]].forEach(function (o) {
+      var modes = [["outcome", "outcome"], ["speed", "landing speed"]];
+      if (members.length > 0) modes.unshift(["member", "ensemble member"]);
+      modes.forEach(function (o) {
         var lab = el("label", "zpb-row");
         var r = el("input");
         r.type = "radio";
@@ -228,6 +236,9 @@
       if (landingMode === "outcome") {
         d.appendChild(el("div", "zpb-head", "landings by outcome"));
         (D.landing_classes || []).forEach(function (c) { if (c.runs > 0) d.appendChild(swatchRow(c.colour, c.label, true)); });
+      } else if (landingMode === "member") {
+        d.appendChild(el("div", "zpb-head", "landings by ensemble member"));
+        members.forEach(function (c) { if (c.runs > 0) d.appendChild(swatchRow(c.colour, c.label, true)); });
       } else {
         d.appendChild(el("div", "zpb-head", "landing speed (m/s)"));
         for (var i = speedClasses.count - 1; i >= 0; i -= 1) {

@@ -484,6 +484,41 @@ fn kml_polygon(ring: &[(f64, f64)]) -> String {
     }
 }
 
+/// A Monte Carlo report's `footprint.kml`: the nominal flight, the airspace and the footprint
+/// ellipses ([`kml`]) and, when the weather is an ensemble, a folder of landings per member, each
+/// member in its colour (as on the map page).
+pub fn montecarlo_kml(r: &Report, nominal: &Series<'_>, airspace: Option<&Airspace>) -> String {
+    let doc = kml(&format!("{} Monte Carlo", r.mission), std::slice::from_ref(nominal), airspace, r.footprint.as_ref());
+    if r.by_member.is_empty() {
+        return doc;
+    }
+    let mut f = String::from("<Folder><name>landings by ensemble member</name>\n");
+    for (k, m) in r.by_member.iter().enumerate() {
+        // #rrggbb to KML's aabbggrr.
+        let c = crate::output::web::member_colour(k);
+        let kml_colour = format!("ff{}{}{}", &c[5..7], &c[3..5], &c[1..3]);
+        let _ = writeln!(
+            f,
+            "<Style id=\"member-{}\"><IconStyle><color>{kml_colour}</color><scale>0.6</scale></IconStyle></Style>",
+            m.member
+        );
+        let _ = writeln!(f, "<Folder><name>member {} ({} runs)</name>", m.member, m.runs);
+        for l in &m.landings {
+            let _ = writeln!(
+                f,
+                "<Placemark><name>run {}</name><styleUrl>#member-{}</styleUrl><Point><coordinates>{:.6},{:.6},0</coordinates></Point></Placemark>",
+                l.run, m.member, l.lon_deg, l.lat_deg
+            );
+        }
+        f.push_str("</Folder>\n");
+    }
+    f.push_str("</Folder>\n");
+    match doc.rfind("</Document>") {
+        Some(at) => format!("{}{f}{}", &doc[..at], &doc[at..]),
+        None => doc,
+    }
+}
+
 /// The landings of a Monte Carlo report as GeoJSON (`landings.geojson`): a Point per landed run with
 /// its run, landing speed, outcome, launch and landing UTC, cluster, feasibility, success, flight
 /// time and landing surface, and the mean landing point.
@@ -493,7 +528,16 @@ pub fn montecarlo_landings_geojson(r: &Report) -> String {
         .results
         .iter()
         .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
-        .map(|(x, la, lo)| json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "launch_utc": x.launch_utc, "landing_utc": x.landing_utc, "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1), "landing_surface": x.landing_surface.map(|s| s.as_str())}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
+        .map(|(x, la, lo)| {
+            let mut f = json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "launch_utc": x.launch_utc, "landing_utc": x.landing_utc, "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1), "landing_surface": x.landing_surface.map(|s| s.as_str())}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}});
+            // An ensemble's runs: the member flown and its colour (as on the map page and in the KML).
+            if let Some(m) = x.member {
+                let k = r.by_member.iter().position(|s| s.member == m).unwrap_or(0);
+                f["properties"]["member"] = json!(m);
+                f["properties"]["marker-color"] = json!(crate::output::web::member_colour(k));
+            }
+            f
+        })
         .collect();
     if let Some(f) = &r.footprint {
         features.push(json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": f.radius95_km}, "geometry": {"type": "Point", "coordinates": [round(f.mean_lon_deg, 6), round(f.mean_lat_deg, 6)]}}));

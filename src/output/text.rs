@@ -160,17 +160,41 @@ pub fn readable_montecarlo(r: &Report) -> String {
             );
         }
     }
+    if !r.by_member.is_empty() {
+        let _ = writeln!(
+            o,
+            "ensemble    per member (runs; inside airspace, every requirement met; mean landing point, 2σ ellipse; landing 5/50/95 %):"
+        );
+        for m in &r.by_member {
+            let place = m.footprint.as_ref().map_or("—".into(), |f| {
+                format!(
+                    "{:.4}°, {:.4}°, {:.2} × {:.2} km",
+                    f.mean_lat_deg, f.mean_lon_deg, f.sigma2.semi_major_km, f.sigma2.semi_minor_km
+                )
+            });
+            let _ = writeln!(
+                o,
+                "  member {:>2}: {} runs; {:.1} % inside, {:.1} % feasible; {place}; landing {}",
+                m.member,
+                m.runs,
+                100.0 * m.probability_inside_airspace,
+                100.0 * m.probability_feasible,
+                pct(&m.landing_speed_m_s, 1.0, "m/s")
+            );
+        }
+    }
     let _ = writeln!(o, "worst runs  (replay: zpb montecarlo MISSION --seed {} --replay RUN)", r.seed);
     for w in &r.worst_runs {
         let _ = writeln!(
             o,
-            "  run {:>6}: {}, landing {}, clearance {:.2} km, cost {:.1}{}",
+            "  run {:>6}: {}, landing {}, clearance {:.2} km, cost {:.1}{}{}",
             w.run,
             w.outcome.as_str(),
             w.landing_speed_m_s.map_or("—".into(), |v| format!("{v:.3} m/s")),
             w.airspace_clearance_km,
             w.cost,
-            w.variant.as_ref().map_or(String::new(), |v| format!(", variant {v}"))
+            w.variant.as_ref().map_or(String::new(), |v| format!(", variant {v}")),
+            w.member.map_or(String::new(), |m| format!(", member {m}"))
         );
     }
     o

@@ -49,6 +49,22 @@ fn cluster_colour(k: ClusterKind) -> &'static str {
     }
 }
 
+/// The colour of the `k`-th ensemble member (`#rrggbb`): hues a golden angle (137.5°)
+/// apart, so that neighbours in the list differ and any number of members stays distinct; the
+/// lightness alternates between two levels for a second cue. KML takes the same colours.
+pub fn member_colour(k: usize) -> String {
+    let hue = (k as f64 * 137.507_764).rem_euclid(360.0);
+    let (s, l): (f64, f64) = (0.75, if k % 2 == 0 { 0.45 } else { 0.60 });
+    // HSL to RGB (CSS Color 4, §7.1).
+    let f = |m: f64| {
+        let k = (m + hue / 30.0).rem_euclid(12.0);
+        let a = s * l.min(1.0 - l);
+        l - a * (k - 3.0).min(9.0 - k).clamp(-1.0, 1.0)
+    };
+    let byte = |v: f64| (v * 255.0).round().clamp(0.0, 255.0) as u8;
+    format!("#{:02x}{:02x}{:02x}", byte(f(0.0)), byte(f(8.0)), byte(f(4.0)))
+}
+
 /// (lat, lon) rounded to 6 decimals (0.1 m), as Leaflet takes them, the longitude in the page's
 /// continuous frame (a page around 179° W draws 165° E as −195°, beside it, not across the world;
 /// Leaflet takes longitudes beyond ±180 as they are).
@@ -124,9 +140,13 @@ pub fn montecarlo_page(r: &Report, nominal: &Series<'_>, airspace: Option<&Airsp
         .iter()
         .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
         .map(|(x, la, lo)| {
-            json!({"run": x.run, "lat": round(la, 6), "lon": round(frame.lon(lo), 6), "outcome": x.outcome.as_str(),
+            let mut l = json!({"run": x.run, "lat": round(la, 6), "lon": round(frame.lon(lo), 6), "outcome": x.outcome.as_str(),
                 "cluster": ClusterKind::of(x).as_str(), "speed": x.landing_speed_m_s.map(|v| round(v, 3)),
-                "flight_time_s": round(x.flight_time_s, 1), "success": x.success})
+                "flight_time_s": round(x.flight_time_s, 1), "success": x.success});
+            if let Some(m) = x.member {
+                l["member"] = json!(m);
+            }
+            l
         })
         .collect();
     let classes: Vec<Value> = ClusterKind::ALL
@@ -139,6 +159,18 @@ pub fn montecarlo_page(r: &Report, nominal: &Series<'_>, airspace: Option<&Airsp
         })
         .collect();
     let mut data = json!({"kind": "montecarlo", "title": title, "tracks": [track(nominal, frame)], "landings": landings, "landing_classes": classes});
+    if !r.by_member.is_empty() {
+        let members: Vec<Value> = r
+            .by_member
+            .iter()
+            .enumerate()
+            .map(|(k, m)| {
+                json!({"member": m.member, "colour": member_colour(k), "runs": m.runs,
+                    "label": format!("member {} ({} runs)", m.member, m.runs)})
+            })
+            .collect();
+        data["landing_members"] = json!(members);
+    }
     airspace_data(&mut data, airspace, frame);
     if let Some(fp) = &r.footprint {
         let ellipses: Vec<Value> = [("1σ", &fp.sigma1), ("2σ", &fp.sigma2)]

@@ -38,6 +38,9 @@ pub struct Inputs {
     pub atmosphere: String,
     pub wind: String,
     pub weather_files: Vec<String>,
+    /// The ensemble member flown (0 the control), when the weather is an ensemble.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ensemble_member: Option<u32>,
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

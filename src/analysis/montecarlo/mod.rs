@@ -5,6 +5,12 @@ pub mod run;
 pub mod sample;
 pub mod stats;
 
-pub use run::{clusters, run, run_one, Cluster, ClusterKind, Report, RunResult, VariantStats};
+pub use run::{
+    by_member, clusters, run, run_one, Cluster, ClusterKind, MemberLanding, MemberStats, Report, RunResult,
+    VariantStats,
+};
 pub use sample::{perturbed, perturbed_run, run_inputs, PerturbedRun};
 pub use stats::{footprint, percentiles, Ellipse, Footprint, Percentiles};
+
+#[cfg(test)]
+mod ensemble_tests;

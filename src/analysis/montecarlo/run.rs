@@ -44,6 +44,9 @@ pub struct RunResult {
     /// The model variant this run flew (only when the dispersions list variants).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,
+    /// The ensemble member this run flew (only when the weather is an ensemble).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub member: Option<u32>,
 }
 
 /// The statistics of the runs that flew one model variant.
@@ -59,6 +62,67 @@ pub struct VariantStats {
     /// Fraction of its runs whose whole trajectory stayed inside the airspace.
     pub probability_inside_airspace: f64,
     pub landing_speed_m_s: Option<Percentiles>,
+}
+
+/// The statistics and landing points of the runs that flew one ensemble member.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct MemberStats {
+    /// The member's number (0 the control).
+    pub member: u32,
+    /// Runs that drew it (every member is equally likely).
+    pub runs: usize,
+    /// Fraction of its runs meeting every requirement (0 when it drew no runs).
+    pub probability_feasible: f64,
+    /// Fraction of its runs whose whole trajectory stayed inside the airspace.
+    pub probability_inside_airspace: f64,
+    pub landing_speed_m_s: Option<Percentiles>,
+    /// The member's own landing footprint (None with fewer than two landings).
+    pub footprint: Option<Footprint>,
+    /// Where its runs landed, in run order.
+    pub landings: Vec<MemberLanding>,
+}
+
+/// One landing of an ensemble member's run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct MemberLanding {
+    pub run: u64,
+    pub lat_deg: f64,
+    pub lon_deg: f64,
+}
+
+/// Share of `runs` for which `f` holds (0 for no runs).
+fn share(runs: &[&RunResult], f: impl Fn(&RunResult) -> bool) -> f64 {
+    runs.iter().filter(|r| f(r)).count() as f64 / runs.len().max(1) as f64
+}
+
+/// Landing points of `runs`, in their order.
+fn landing_points<'a>(runs: impl IntoIterator<Item = &'a RunResult>) -> Vec<(f64, f64)> {
+    runs.into_iter().filter_map(|r| Some((r.landing_lat_deg?, r.landing_lon_deg?))).collect()
+}
+
+/// Per ensemble member (in the ensemble's order): its runs' statistics and landings.
+pub fn by_member(numbers: &[u32], results: &[RunResult]) -> Vec<MemberStats> {
+    numbers
+        .iter()
+        .map(|&member| {
+            let mine: Vec<&RunResult> = results.iter().filter(|r| r.member == Some(member)).collect();
+            let landings: Vec<MemberLanding> = mine
+                .iter()
+                .filter_map(|r| {
+                    Some(MemberLanding { run: r.run, lat_deg: r.landing_lat_deg?, lon_deg: r.landing_lon_deg? })
+                })
+                .collect();
+            MemberStats {
+                member,
+                runs: mine.len(),
+                probability_feasible: share(&mine, |r| r.feasible),
+                probability_inside_airspace: share(&mine, |r| r.airspace_clearance_km >= 0.0),
+                landing_speed_m_s: percentiles(mine.iter().filter_map(|r| r.landing_speed_m_s)),
+                footprint: footprint(&landing_points(mine.iter().copied())),
+                landings,
+            }
+        })
+        .collect()
 }
 
 /// Flies run `run` and judges it against the mission.
@@ -92,6 +156,7 @@ pub fn run_one(
             feasible: a.feasible,
             cost: a.cost(),
             variant: p.variant.map(|k| d.model_variants[k].name.clone()),
+            member: p.member,
             reascent: j.reascent,
             success: j.success,
             judgement: Some(j),
@@ -186,6 +251,9 @@ pub struct Report {
     /// Per model variant (only when the dispersions list variants), in the mission's order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub by_variant: Vec<VariantStats>,
+    /// Per ensemble member (only when the weather is an ensemble), in the ensemble's order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub by_member: Vec<MemberStats>,
     /// The five runs with the highest mission cost; replay one with `--replay RUN --seed SEED`.
     pub worst_runs: Vec<RunResult>,
     /// A robust mission's chance requirements over these runs (absent for other missions).
@@ -197,6 +265,30 @@ pub struct Report {
     pub warnings: Vec<String>,
     #[serde(skip)]
     pub results: Vec<RunResult>,
+}
+
+/// What a Monte Carlo of an ensemble scenario should say about itself: generic wind dispersions
+/// drawn on top of the members (the forecast's uncertainty counted twice, unless they stand for
+/// something the members lack), and members too few runs drew to say much about them.
+fn ensemble_warnings(mission: &Mission, d: &Dispersions, runs: usize) -> Vec<String> {
+    let Some(e) = &mission.scenario.ensemble else { return Vec::new() };
+    let mut w = Vec::new();
+    match d.wind_for(true) {
+        crate::config::dispersions::WindDispersion::None => {}
+        other => w.push(format!(
+            "ensemble_wind_dispersion: dispersions.wind is `{}` although the weather is an ensemble of {} members: the runs draw a generic wind error on top of each member's winds, so the forecast's wind uncertainty counts twice unless that dispersion stands for something the members lack",
+            other.as_str(),
+            e.members.len()
+        )),
+    }
+    if runs < 2 * e.members.len() {
+        w.push(format!(
+            "ensemble_members_undersampled: {runs} runs for {} members: some members are drawn once or not at all; give --runs of at least {} for per-member statistics",
+            e.members.len(),
+            10 * e.members.len()
+        ));
+    }
+    w
 }
 
 /// Flies `runs` dispersed runs of `strategy` for `mission`.
@@ -223,32 +315,32 @@ pub fn run(
     for r in &results {
         *outcomes.entry(r.outcome.as_str().to_string()).or_insert(0) += 1;
     }
-    let points: Vec<(f64, f64)> =
-        results.iter().filter_map(|r| Some((r.landing_lat_deg?, r.landing_lon_deg?))).collect();
-    let frac = |f: &dyn Fn(&RunResult) -> bool| results.iter().filter(|r| f(r)).count() as f64 / runs.max(1) as f64;
+    let points = landing_points(&results);
+    let all: Vec<&RunResult> = results.iter().collect();
+    let frac = |f: &dyn Fn(&RunResult) -> bool| share(&all, f);
     let by_variant = d
         .model_variants
         .iter()
         .map(|m| {
             let mine: Vec<&RunResult> =
                 results.iter().filter(|r| r.variant.as_deref() == Some(m.name.as_str())).collect();
-            let share =
-                |f: &dyn Fn(&RunResult) -> bool| mine.iter().filter(|r| f(r)).count() as f64 / mine.len().max(1) as f64;
             VariantStats {
                 name: m.name.clone(),
                 probability: m.probability,
                 runs: mine.len(),
-                probability_feasible: share(&|r| r.feasible),
-                probability_inside_airspace: share(&|r| r.airspace_clearance_km >= 0.0),
+                probability_feasible: share(&mine, |r| r.feasible),
+                probability_inside_airspace: share(&mine, |r| r.airspace_clearance_km >= 0.0),
                 landing_speed_m_s: percentiles(mine.iter().filter_map(|r| r.landing_speed_m_s)),
             }
         })
         .collect();
+    let ensemble = mission.scenario.ensemble.as_ref();
+    let by_member = ensemble.map_or(Vec::new(), |e| by_member(&e.members.numbers(), &results));
     let mut worst = results.clone();
     worst.sort_by(|a, b| b.cost.total_cmp(&a.cost).then(a.run.cmp(&b.run)));
     worst.truncate(5);
     let footprint = footprint(&points);
-    let warnings = footprint
+    let mut warnings: Vec<String> = footprint
         .is_none()
         .then(|| {
             format!(
@@ -258,11 +350,12 @@ pub fn run(
         })
         .into_iter()
         .collect();
+    warnings.extend(ensemble_warnings(mission, d, runs));
     Ok(Report {
         mission: mission.file.name.clone(),
         runs,
         seed,
-        dispersions: d.clone(),
+        dispersions: d.for_scenario(ensemble.is_some()),
         strategy: strategy.clone(),
         outcomes,
         footprint,
@@ -274,6 +367,7 @@ pub fn run(
         flight_time_s: percentiles(results.iter().map(|r| r.flight_time_s)),
         ballast_left_kg: percentiles(results.iter().map(|r| r.ballast_left_kg)),
         by_variant,
+        by_member,
         worst_runs: worst,
         chance: mission
             .file

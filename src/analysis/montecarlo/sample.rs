@@ -4,13 +4,17 @@
 //! so each run depends only on (seed, k): the same numbers with one thread and with many, and any
 //! run can be replayed alone. Normal deviates come from the Box–Muller transform. When the
 //! dispersions list model variants, the run's variant is drawn last, from one more uniform deviate of
-//! the same stream, so every other deviate is the same with or without them.
+//! the same stream, so every other deviate is the same with or without them. With `wind: lead_time`
+//! its wind errors are drawn after the ballast dispersion and before the variant; a scenario whose
+//! weather is an ensemble draws the run's member last of all (one uniform deviate, every member
+//! equally likely). The `fixed` wind deviates are drawn whichever wind dispersion is chosen (with a
+//! zero σ when it is not `fixed`), so that the other dispersions draw the same numbers.
 
-use crate::config::dispersions::Dispersions;
+use crate::config::dispersions::{Dispersions, WindDispersion};
 use crate::config::scenario::Scenario;
 use crate::control::strategy::Strategy;
 use crate::environment::sun::SunEphemeris;
-use crate::environment::WindPerturbation;
+use crate::environment::{LeadTimeWindError, Wind, WindPerturbation};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -46,6 +50,8 @@ pub struct PerturbedRun {
     pub strategy: Strategy,
     /// Index into `Dispersions::model_variants` of the variant this run flies (None without variants).
     pub variant: Option<usize>,
+    /// The number of the ensemble member this run flies (None when the weather is no ensemble).
+    pub member: Option<u32>,
 }
 
 /// The scenario and strategy of run `run` (perturbations drawn in a fixed order, the model variant,
@@ -96,6 +102,7 @@ fn disperse_absorptivity(o: &mut crate::balloon::heat::FilmOptics, delta: f64) {
 
 /// [`perturbed`], also saying which model variant the run flies.
 pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, seed: u64, run: u64) -> PerturbedRun {
+    let d = &d.for_scenario(scenario.ensemble.is_some());
     let mut n = Normals::for_run(seed, run);
     let mut sc = scenario.clone();
     let helium = sc.setup.initial.helium_mass_kg;
@@ -124,6 +131,22 @@ pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, 
     o.ir_emissivity = (o.ir_emissivity + d.ir_emissivity_sd * n.next()).clamp(0.01, 1.0);
     sc.setup.system.valve_coefficient *= (1.0 + d.valve_coefficient_sd * n.next()).max(0.0);
     let ballast = (1.0 + d.ballast_rate_sd * n.next()).max(0.0);
+    // The wind error growing with lead time, after the others (the mission checked that the wind is
+    // a forecast with a run time).
+    if d.wind == Some(WindDispersion::LeadTime) {
+        if let Wind::Gfs(field) = &sc.setup.environment.wind {
+            if let Some(run_unix_s) = field.run_unix_s() {
+                let bands = (0..nbands).map(|_| (n.next(), n.next())).collect();
+                let sd_by_lead = d
+                    .wind_error_by_lead
+                    .iter()
+                    .map(|r| (r.lead_h * 3600.0, r.rms_m_s / std::f64::consts::SQRT_2))
+                    .collect();
+                sc.setup.environment.wind_error =
+                    Some(LeadTimeWindError { run_unix_s, sd_by_lead, band_m: d.wind_band_m, bands });
+            }
+        }
+    }
     // Model-form uncertainty: drawn after every other deviate, so they do not depend on it.
     let variant = (!d.model_variants.is_empty()).then(|| {
         let u: f64 = n.0.random::<f64>();
@@ -132,5 +155,12 @@ pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, 
         sc.file.model = d.model_variants[k].model;
         k
     });
-    PerturbedRun { scenario: sc, strategy: strategy.with_ballast_scaled(ballast), variant }
+    // The ensemble member, last: every member equally likely.
+    let member = scenario.ensemble.as_ref().map(|e| {
+        let u: f64 = n.0.random::<f64>();
+        let k = ((u * e.members.len() as f64) as usize).min(e.members.len() - 1);
+        sc.fly_member_index(k);
+        e.members.number(k)
+    });
+    PerturbedRun { scenario: sc, strategy: strategy.with_ballast_scaled(ballast), variant, member }
 }

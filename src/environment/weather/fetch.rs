@@ -28,6 +28,14 @@ pub const GFS_LEVELS_HPA: [f64; 31] = [
     300.0, 250.0, 200.0, 150.0, 100.0, 70.0, 50.0, 30.0, 20.0, 10.0, 7.0, 5.0, 3.0, 2.0, 1.0,
 ];
 
+/// Isobaric levels of the GEFS 0.5° pressure-level files of the first set (`pgrb2a`, NOMADS filter
+/// `filter_gefs_atmos_0p50a.pl`) holding HGT, TMP, UGRD and VGRD, hPa (NCEP GEFS v12 product
+/// inventory; other levels are in the second set, `pgrb2b`, which zpb does not fetch).
+pub const GEFS_LEVELS_HPA: [f64; 11] = [1000.0, 925.0, 850.0, 700.0, 500.0, 300.0, 250.0, 200.0, 100.0, 50.0, 10.0];
+
+/// Members of the GEFS (v12): the control (0) and 30 perturbed members (1–30).
+pub const GEFS_MEMBERS: u32 = 31;
+
 /// The four variables the GFS reader uses (NOMADS `var_` names).
 pub const GFS_VARIABLES: [&str; 4] = ["HGT", "TMP", "UGRD", "VGRD"];
 
@@ -163,6 +171,9 @@ pub struct FetchRequest {
     pub launch_lat_deg: f64,
     pub launch_lon_deg: f64,
     pub out_dir: PathBuf,
+    /// `None`: the GFS (deterministic); `Some(k)`: member k of the GEFS (0 the control `gec00`, 1–30
+    /// the perturbed `gep01`…`gep30`), 0.5° only.
+    pub ensemble_member: Option<u32>,
     /// Extra attempts after a failed one.
     pub retries: u32,
     /// Wait before the first retry, s; doubled before each next one.
@@ -264,6 +275,18 @@ impl FetchRequest {
         if !(self.retry_wait_s.is_finite() && (0.0..=600.0).contains(&self.retry_wait_s)) {
             return invalid("--retry-wait-s", self.retry_wait_s.to_string(), "seconds in [0, 600]");
         }
+        if let Some(k) = self.ensemble_member {
+            if k >= GEFS_MEMBERS {
+                return invalid("--members", k.to_string(), "GEFS members are 0 (the control) to 30");
+            }
+            if self.resolution != Resolution::Deg0p50 {
+                return invalid(
+                    "--grid",
+                    self.resolution.tag().to_string(),
+                    "the GEFS pressure-level files are on the 0.5° grid (0p50)",
+                );
+            }
+        }
         if self.retries > 20 {
             return invalid("--retries", self.retries.to_string(), "at most 20");
         }
@@ -279,11 +302,17 @@ impl FetchRequest {
     pub fn url(&self, forecast_hour: u32) -> String {
         let (day, hour) = self.run_fields();
         let base = self.base_url.trim_end_matches('/');
-        let mut url = format!(
-            "{base}/filter_gfs_{}.pl?dir=%2Fgfs.{day}%2F{hour:02}%2Fatmos&file={}",
-            self.resolution.tag(),
-            self.resolution.server_file(hour, forecast_hour)
-        );
+        let mut url = match self.ensemble_member {
+            None => format!(
+                "{base}/filter_gfs_{}.pl?dir=%2Fgfs.{day}%2F{hour:02}%2Fatmos&file={}",
+                self.resolution.tag(),
+                self.resolution.server_file(hour, forecast_hour)
+            ),
+            Some(k) => format!(
+                "{base}/filter_gefs_atmos_0p50a.pl?dir=%2Fgefs.{day}%2F{hour:02}%2Fatmos%2Fpgrb2ap5&file={}.t{hour:02}z.pgrb2a.0p50.f{forecast_hour:03}",
+                gefs_member_name(k)
+            ),
+        };
         for v in GFS_VARIABLES {
             url.push_str(&format!("&var_{v}=on"));
         }
@@ -303,12 +332,18 @@ impl FetchRequest {
     /// The name of one forecast hour's file in the output folder.
     pub fn file_name(&self, forecast_hour: u32) -> String {
         let (day, hour) = self.run_fields();
-        format!("gfs.{day}.t{hour:02}z.{}.f{forecast_hour:03}.grib2", self.resolution.tag())
+        match self.ensemble_member {
+            None => format!("gfs.{day}.t{hour:02}z.{}.f{forecast_hour:03}.grib2", self.resolution.tag()),
+            Some(k) => format!("gefs.{day}.t{hour:02}z.{}.0p50.f{forecast_hour:03}.grib2", gefs_member_name(k)),
+        }
     }
 
     /// One file in words, for messages: `GFS run 2026-12-13T00:00:00Z +3 h`.
     fn what(&self, forecast_hour: u32) -> String {
-        format!("GFS run {} +{forecast_hour} h", self.run)
+        match self.ensemble_member {
+            None => format!("GFS run {} +{forecast_hour} h", self.run),
+            Some(k) => format!("GEFS run {} member {k} +{forecast_hour} h", self.run),
+        }
     }
 
     fn valid_time(&self, forecast_hour: u32) -> UtcInstant {
@@ -322,6 +357,19 @@ impl FetchRequest {
             return Err(not_grib(bytes));
         }
         let field = GfsFiles::read(vec![(String::new(), bytes.to_vec())]).map_err(|e| e.message)?;
+        if let Some(k) = self.ensemble_member {
+            // Every field of a member's file is that member's (GRIB2 template 4.1's perturbation number).
+            let fields = crate::environment::weather::grib2::fields(bytes).map_err(|e| e.to_string())?;
+            if let Some(f) = fields.iter().find(|f| f.perturbation != Some(k as u8)) {
+                return Err(match f.perturbation {
+                    Some(p) => format!("message {} is ensemble member {p}, not member {k}", f.message),
+                    None => format!(
+                        "message {} is no individual ensemble forecast (product template 4.{}), not member {k}",
+                        f.message, f.product_template
+                    ),
+                });
+            }
+        }
         let have = field.levels_pa();
         let missing: Vec<String> = self
             .levels_hpa
@@ -362,6 +410,15 @@ impl FetchRequest {
             }
         }
         Ok(())
+    }
+}
+
+/// The GEFS file prefix of member `k`: `gec00` (the control), `gep01` … `gep30`.
+fn gefs_member_name(k: u32) -> String {
+    if k == 0 {
+        "gec00".into()
+    } else {
+        format!("gep{k:02}")
     }
 }
 
@@ -529,7 +586,7 @@ pub fn fetch(req: &FetchRequest, observer: &dyn Observer) -> Result<Vec<FetchedF
     std::fs::create_dir_all(dir).map_err(|cause| FetchError::Io { path: dir.display().to_string(), cause })?;
     let agent = agent(req.timeout_s, req.deadline_s);
     let total = req.hours.len();
-    let what = "GFS files";
+    let what = if req.ensemble_member.is_some() { "GEFS files" } else { "GFS files" };
     let mut out = Vec::with_capacity(total);
     for (k, &hour) in req.hours.iter().enumerate() {
         let name = req.file_name(hour);

@@ -455,6 +455,12 @@ impl GfsField {
         &self.levels_pa
     }
 
+    /// The model run (GRIB2 reference time) of the earliest forecast time, Unix s; `None` when the
+    /// file gives none (a field made by [`GfsField::from_fn`]).
+    pub fn run_unix_s(&self) -> Option<f64> {
+        self.slices[0].reference_unix_s
+    }
+
     /// Whether a point lies on the grid (always true in longitude on a global grid).
     pub fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
         self.grid.covers(lat_deg, lon_deg)

@@ -55,6 +55,8 @@ pub struct Field<'a> {
     pub valid_unix_s: Option<i64>,
     /// Reference time (section 1), Unix s.
     pub reference_unix_s: Option<i64>,
+    /// An individual ensemble forecast's perturbation number (template 4.1, octet 36; 0 the control).
+    pub perturbation: Option<u8>,
     /// Grid definition template number (section 3) and the grid when it is template 3.0.
     pub grid_template: u16,
     pub grid: Option<LatLonGrid>,
@@ -276,6 +278,7 @@ fn field<'a>(
         let lead = unit_seconds(s4[17]).map(|u| u * be(&s4[18..22]) as i64);
         valid_unix_s = reference_unix_s.zip(lead).map(|(r, l)| r + l);
     }
+    let perturbation = (product_template == 1 && s4.len() >= 37).then(|| s4[35]);
     Ok(Field {
         message,
         offset,
@@ -287,6 +290,7 @@ fn field<'a>(
         surface_value,
         valid_unix_s,
         reference_unix_s,
+        perturbation,
         grid_template,
         grid,
         points,
@@ -679,3 +683,4 @@ impl Plan {
 
 #[cfg(test)]
 mod tests;
+pub mod write;

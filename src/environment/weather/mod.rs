@@ -1,6 +1,7 @@
 //! Real weather: radiosonde soundings (University of Wyoming CSV, IGRA2) and GFS GRIB2 forecasts, as
 //! wind and atmosphere sources. Environment-side only: nothing here knows about the balloon.
 
+pub mod ensemble;
 #[cfg(feature = "fetch")]
 pub mod fetch;
 pub mod gfs;

@@ -79,3 +79,60 @@ fn a_cut_or_damaged_message_is_an_error_not_a_panic() {
     let e = fields(b"<html>not present</html>").unwrap_err();
     assert!(e.to_string().contains("does not start with `GRIB`"), "{e}");
 }
+
+#[test]
+fn a_member_written_is_the_source_cut_and_shifted_and_the_grib_crate_reads_it_so() {
+    let bytes = std::fs::read(SHIPPED).unwrap();
+    let recipe = write::MemberRecipe {
+        number: 3,
+        members: 5,
+        south_deg: 30.0,
+        north_deg: 50.0,
+        west_deg: 350.0,
+        east_deg: 20.0,
+        shift_east_m_s: 2.5,
+        shift_north_m_s: -4.0,
+    };
+    let out = write::member_from(&bytes, &recipe).unwrap();
+    let source = fields(&bytes).unwrap();
+    let ours = fields(&out).unwrap();
+    // The grib crate (an independent reader) decodes every written message to the values we read.
+    let theirs = grib::from_bytes(out.clone()).unwrap();
+    assert_eq!(ours.len(), theirs.iter().count());
+    // HGT, TMP, UGRD, VGRD on the 26 isobaric levels, and the surface height.
+    assert_eq!(ours.len(), 4 * 26 + 1);
+    for (f, (index, sub)) in ours.iter().zip(theirs.iter()) {
+        let mine = Plan::new(f, &out).unwrap().unwrap().values(&out);
+        let reference: Vec<f32> = grib::Grib2SubmessageDecoder::from(sub).unwrap().dispatch().unwrap().collect();
+        assert_eq!(mine, reference, "{index:?}");
+        assert_eq!((f.perturbation, f.product_template, f.packing_template()), (Some(3), 1, 0));
+        // 30–50 N by 350–20 E across the prime meridian: 9 rows from 50 N, 13 columns from 350 E.
+        let g = f.grid.unwrap();
+        assert_eq!((g.ni, g.nj, g.lat0_deg, g.lon0_deg, g.dlat_deg, g.dlon_deg), (13, 9, 50.0, 350.0, -2.5, 2.5));
+        // Each value is the source's at the same point (plus the shift for the winds), to the
+        // packing's step (1 m, 0.01 K and m/s here: well inside 0.5 and 0.01).
+        let src = source
+            .iter()
+            .find(|s| {
+                (s.category, s.number, s.surface_type) == (f.category, f.number, f.surface_type)
+                    && (s.surface_value == f.surface_value || s.surface_type == 1)
+            })
+            .unwrap();
+        assert_eq!((src.reference_unix_s, src.valid_unix_s), (f.reference_unix_s, f.valid_unix_s));
+        let sv = Plan::new(src, &bytes).unwrap().unwrap().values(&bytes);
+        let shift = match (f.category, f.number) {
+            (2, 2) => 2.5,
+            (2, 3) => -4.0,
+            _ => 0.0,
+        };
+        let tolerance = if (f.category, f.number) == (3, 5) { 0.5 } else { 0.01 };
+        for j in 0..9 {
+            for i in 0..13 {
+                // Source: 90 N, 0 E, 2.5° steps; row (90 − lat)/2.5, column lon/2.5 mod 144.
+                let (row, col) = (16 + j, (140 + i) % 144);
+                let (a, b) = (f64::from(mine[j * 13 + i]), f64::from(sv[row * 144 + col]) + shift);
+                assert!((a - b).abs() <= tolerance, "{index:?} ({i}, {j}): {a} vs {b}");
+            }
+        }
+    }
+}

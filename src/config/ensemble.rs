@@ -1,0 +1,89 @@
+//! A scenario whose weather is an ensemble forecast (`"kind": "ensemble"`): which member it flies,
+//! and flying another one.
+
+use crate::config::scenario::Scenario;
+use crate::config::scenario_file::{AtmosphereFile, WindFile};
+use crate::environment::weather::ensemble::GfsEnsemble;
+use crate::environment::{Atmosphere, Wind};
+use crate::error::ZpbError;
+use std::sync::Arc;
+
+/// The ensemble a scenario's weather comes from, and the member it flies.
+#[derive(Debug, Clone, PartialEq)]
+pub struct EnsembleWeather {
+    pub members: Arc<GfsEnsemble>,
+    /// Index (into `members`) of the member flown.
+    pub flown: usize,
+    /// Whether the atmosphere and the wind come from the ensemble (at least one does).
+    pub atmosphere: bool,
+    pub wind: bool,
+}
+
+impl EnsembleWeather {
+    /// The number of the member flown (0 for the control).
+    pub fn flown_number(&self) -> u32 {
+        self.members.number(self.flown)
+    }
+
+    /// Which member a single flight (`simulate`, `plan`, the tables) flies, in words.
+    pub fn flown_note(&self) -> String {
+        match self.flown_number() {
+            0 => "a single flight flies ensemble member 0 (the control)".into(),
+            k if self.members.index_of(0).is_none() && self.flown == 0 => {
+                format!("a single flight flies ensemble member {k} (the first listed: there is no control, member 0)")
+            }
+            k => format!("a single flight flies ensemble member {k}"),
+        }
+    }
+}
+
+impl Scenario {
+    /// The number of the ensemble member this scenario flies (`None`: its weather is no ensemble).
+    pub fn ensemble_member(&self) -> Option<u32> {
+        self.ensemble.as_ref().map(EnsembleWeather::flown_number)
+    }
+
+    /// Makes this scenario fly the member at `index` of its ensemble: its atmosphere and wind (those
+    /// the ensemble gives) and, in the file, `member` (so that a scenario written out flies it again).
+    /// Nothing changes for a scenario without an ensemble.
+    pub(crate) fn fly_member_index(&mut self, index: usize) {
+        let Some(e) = &mut self.ensemble else { return };
+        e.flown = index;
+        let number = e.flown_number();
+        let field = e.members.field(index);
+        let env = &mut self.setup.environment;
+        if e.atmosphere {
+            env.atmosphere = Atmosphere::Gfs(field.clone());
+        }
+        if e.wind {
+            env.wind = Wind::Gfs(field);
+        }
+        if let AtmosphereFile::Ensemble(s) = &mut self.file.atmosphere {
+            s.member = Some(number);
+        }
+        if let WindFile::Ensemble(s) = &mut self.file.wind {
+            s.member = Some(number);
+        }
+    }
+
+    /// A copy flying ensemble member `number` (`zpb simulate --member N`); an error names the
+    /// members there are, or says that the weather is no ensemble.
+    pub fn with_member(&self, number: u32) -> Result<Scenario, ZpbError> {
+        let invalid = |rule: String| ZpbError::Invalid {
+            path: self.path.clone(),
+            field: "--member".into(),
+            value: number.to_string(),
+            rule,
+        };
+        let e = self.ensemble.as_ref().ok_or_else(|| {
+            invalid("the scenario's weather is no ensemble (`\"kind\": \"ensemble\"` in its atmosphere or wind)".into())
+        })?;
+        let index = e.members.index_of(number).ok_or_else(|| {
+            let numbers: Vec<String> = e.members.numbers().iter().map(u32::to_string).collect();
+            invalid(format!("must be one of the ensemble's members: {}", numbers.join(", ")))
+        })?;
+        let mut s = self.clone();
+        s.fly_member_index(index);
+        Ok(s)
+    }
+}
