@@ -44,7 +44,11 @@ pub struct Dispersions {
     pub wind: Option<WindDispersion>,
     /// For `wind: lead_time`: the forecast's RMS vector wind error against lead time, rows
     /// `{lead_h, rms_m_s}` with increasing lead (linear between rows, the ends held), as the
-    /// forecast centre's verification statistics give it for the region and levels flown.
+    /// forecast centre's verification statistics give it for the region and levels flown: the
+    /// scores exchanged under the WMO Manual on the GDPFS (WMO-No. 485) and published by the WMO
+    /// Lead Centre for Deterministic NWP Verification (ECMWF), RMS vector wind error against
+    /// radiosondes by region, level and lead time. No default: the values depend on the model,
+    /// region, season and level.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub wind_error_by_lead: Vec<LeadError>,
 }
@@ -289,7 +293,7 @@ impl Dispersions {
             return Err(v.fail(
                 "dispersions.wind_error_by_lead",
                 "[]",
-                "`wind: lead_time` needs the forecast's RMS vector wind error against lead time, rows {\"lead_h\": H, \"rms_m_s\": E}, from its centre's verification statistics for the region and levels flown (zpb ships none: see docs/dispersions.md)",
+                "`wind: lead_time` needs the forecast's RMS vector wind error against lead time, rows {\"lead_h\": H, \"rms_m_s\": E}, from the verification scores of the model flown for the region and levels flown (the WMO Lead Centre for Deterministic NWP Verification collects them; zpb ships none: see docs/dispersions.md)",
             ));
         }
         for (k, r) in rows.iter().enumerate() {

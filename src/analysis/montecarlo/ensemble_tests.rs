@@ -77,6 +77,13 @@ impl Drop for Scratch {
 
 /// The example scenario's balloon at 40 N 110 E through the written members, and a mission on it.
 fn mission(dir: &Path) -> Mission {
+    let members: Vec<_> =
+        MEMBERS.iter().map(|(k, _, _)| serde_json::json!({"number": k, "paths": [format!("m{k}.grib2")]})).collect();
+    mission_with(dir, serde_json::json!({"kind": "ensemble", "members": members, "outside_time": "hold"}))
+}
+
+/// As [`mission`], the weather `src` (an `atmosphere` and `wind` block).
+fn mission_with(dir: &Path, src: serde_json::Value) -> Mission {
     std::fs::create_dir_all(dir).unwrap();
     for (number, e, n) in MEMBERS {
         std::fs::write(dir.join(format!("m{number}.grib2")), member_bytes(e, n, number)).unwrap();
@@ -84,9 +91,6 @@ fn mission(dir: &Path) -> Mission {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut s: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(root.join("scenarios/gfs-2011-01-15.json")).unwrap()).unwrap();
-    let members: Vec<_> =
-        MEMBERS.iter().map(|(k, _, _)| serde_json::json!({"number": k, "paths": [format!("m{k}.grib2")]})).collect();
-    let src = serde_json::json!({"kind": "ensemble", "members": members, "outside_time": "hold"});
     s["atmosphere"] = src.clone();
     s["wind"] = src;
     s["launch"]["longitude_deg"] = 110.0.into();
@@ -183,4 +187,45 @@ fn members_whose_winds_differ_by_a_known_shift_land_the_shift_times_the_flight_t
     let r2 = montecarlo(&m, &fixed, 30);
     assert!(r2.by_member.iter().all(|b| b.footprint.as_ref().is_none_or(|f| f.sigma1.semi_major_km > 1.0)));
     assert!(r2.warnings.iter().any(|w| w.starts_with("ensemble_wind_dispersion")), "{:?}", r2.warnings);
+}
+
+/// The landings' standard deviations east and north, km (about their mean, n − 1).
+fn spread_km(r: &Report) -> (f64, f64) {
+    let f = r.footprint.as_ref().unwrap();
+    (f.covariance_km2[0].sqrt(), f.covariance_km2[2].sqrt())
+}
+
+#[test]
+fn the_lead_time_wind_error_spreads_landings_by_its_integral_over_the_flight() {
+    use crate::config::dispersions::LeadError;
+    let dir = std::env::temp_dir().join(format!("zpb-lead-time-{}", std::process::id()));
+    let _scratch = Scratch(dir.clone());
+    // The control member alone, as a GFS forecast (run 6 h before the launch, in its GRIB2 header).
+    let m = mission_with(&dir, serde_json::json!({"kind": "gfs", "paths": ["m0.grib2"], "outside_time": "hold"}));
+    let t = montecarlo(&m, &none(), 2).results[0].flight_time_s;
+    // One band over the whole flight (100 km): each run's error is one vector n·σ(lead), n standard
+    // normal per component, so the landing moves by n·∫σ dt; with the rows below σ per component
+    // grows linearly from 0 at the launch (lead 6 h) to 4/√2 m/s at lead 8 h, then holds:
+    // ∫σ dt = 4/√2 · (3600 + (T − 7200)) m.
+    let rows = vec![LeadError { lead_h: 6.0, rms_m_s: 0.0 }, LeadError { lead_h: 8.0, rms_m_s: 4.0 }];
+    let d = Dispersions {
+        wind: Some(WindDispersion::LeadTime),
+        wind_band_m: 100_000.0,
+        wind_error_by_lead: rows,
+        ..none()
+    };
+    let runs = 400;
+    let r = montecarlo(&m, &d, runs);
+    assert!(t > 7200.0 && r.results.iter().all(|x| x.landing_lat_deg.is_some()), "{t} s, {:?}", r.outcomes);
+    let expected_km = 4.0 / 2f64.sqrt() * (3600.0 + (t - 7200.0)) / 1000.0;
+    // The sample standard deviation of 400 normal draws: within 3 × 1/√(2·400) = 10.6 % of the
+    // true one (the flight times differ by the winds' effect on the sun and nothing else).
+    let (east, north) = spread_km(&r);
+    for (axis, sd) in [("east", east), ("north", north)] {
+        assert!((sd / expected_km - 1.0).abs() < 0.106, "{axis}: {sd:.2} km, expected {expected_km:.2} km");
+    }
+    // The same error held at its launch value (0) moves nothing: the growth is what spreads them.
+    let flat = Dispersions { wind_error_by_lead: vec![LeadError { lead_h: 6.0, rms_m_s: 0.0 }], ..d.clone() };
+    let (e0, n0) = spread_km(&montecarlo(&m, &flat, 20));
+    assert!(e0 < 1e-3 && n0 < 1e-3, "{e0} {n0}");
 }
