@@ -298,6 +298,7 @@ fn measure() -> Vec<Row> {
         seconds: s,
         instructions: per_unit("gfs-load", 0, 1),
     });
+    rows.extend(ensemble_rows());
     let robust = mission("mission-a-robust");
     let mut robust_plans = Vec::new();
     for threads in [1, 2] {
@@ -324,6 +325,92 @@ fn measure() -> Vec<Row> {
         instructions: None,
     });
     rows
+}
+
+/// A scenario of `n` ensemble members in `dir` (the shipped GFS file's global grid, each member
+/// rewritten by zpb's GRIB2 writer with its winds shifted by its number in m/s); its path.
+fn ensemble_scenario(dir: &Path, n: u8) -> String {
+    use zpb::environment::weather::ensemble::{member_file, MemberRecipe};
+    let source = format!("{ROOT}/scenarios/data/gfs-2p5deg-2011011012-f120.grib2");
+    let bytes = std::fs::read(&source).unwrap_or_else(|e| fail(&e.to_string()));
+    let mut members = Vec::new();
+    for k in 0..n {
+        let name = format!("member-{k:02}.grib2");
+        if !dir.join(&name).exists() {
+            let recipe = MemberRecipe {
+                number: k,
+                members: n,
+                south_deg: -90.0,
+                north_deg: 90.0,
+                west_deg: 0.0,
+                east_deg: 357.5,
+                shift_east_m_s: f64::from(k),
+                shift_north_m_s: 0.0,
+            };
+            let file = member_file(&source, &bytes, &recipe).unwrap_or_else(|e| fail(&e.to_string()));
+            std::fs::write(dir.join(&name), file).unwrap_or_else(|e| fail(&e.to_string()));
+        }
+        members.push(serde_json::json!({"number": k, "paths": [name]}));
+    }
+    let mut s: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{ROOT}/scenarios/gfs-2011-01-15.json"))
+            .unwrap_or_else(|e| fail(&e.to_string())),
+    )
+    .unwrap_or_else(|e| fail(&e.to_string()));
+    let block = serde_json::json!({"kind": "ensemble", "members": members, "outside_time": "hold"});
+    s["atmosphere"] = block.clone();
+    s["wind"] = block;
+    let path = dir.join(format!("ensemble-{n}.json"));
+    std::fs::write(&path, s.to_string()).unwrap_or_else(|e| fail(&e.to_string()));
+    path.to_string_lossy().into_owned()
+}
+
+/// Loading an ensemble (issue 23 item 5: 31 members in at most 10× one member's time): every
+/// member's files read and checked, the member flown unpacked; and every member unpacked.
+fn ensemble_rows() -> Vec<Row> {
+    let dir = std::env::temp_dir().join(format!("zpb-bench-ensemble-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap_or_else(|e| fail(&e.to_string()));
+    let (one, all) = (ensemble_scenario(&dir, 1), ensemble_scenario(&dir, 31));
+    let load = |p: &str| zpb::Scenario::from_path(p).unwrap_or_else(|e| fail(&e.to_string()));
+    let (t1, _) = median_time(5, || Ok::<_, zpb::ZpbError>(load(&one))).unwrap_or_else(|e| fail(&e.to_string()));
+    let (t31, _) = median_time(5, || Ok::<_, zpb::ZpbError>(load(&all))).unwrap_or_else(|e| fail(&e.to_string()));
+    let (t31_all, _) = median_time(3, || {
+        let s = load(&all);
+        if let Some(e) = &s.ensemble {
+            e.members.decode_all();
+        }
+        Ok::<_, zpb::ZpbError>(())
+    })
+    .unwrap_or_else(|e| fail(&e.to_string()));
+    let _ = std::fs::remove_dir_all(&dir);
+    let size = "global 2.5°, 26 levels, simple packing, 2.2 MB each";
+    vec![
+        Row {
+            key: "ensemble-1-load",
+            what: format!("ensemble scenario load, 1 member ({size}), median of 5"),
+            seconds: t1,
+            instructions: None,
+        },
+        Row {
+            key: "ensemble-31-load",
+            what: "ensemble scenario load, 31 members (each read and checked, the one flown unpacked), median of 5"
+                .into(),
+            seconds: t31,
+            instructions: None,
+        },
+        Row {
+            key: "ensemble-31-load-ratio",
+            what: "ensemble: 31-member load over the 1-member load (target ≤ 10×)".into(),
+            seconds: t31 / t1,
+            instructions: None,
+        },
+        Row {
+            key: "ensemble-31-unpacked",
+            what: "ensemble scenario load, 31 members, all unpacked (members in parallel), median of 3".into(),
+            seconds: t31_all,
+            instructions: None,
+        },
+    ]
 }
 
 fn ratio(new: Option<f64>, old: Option<f64>) -> String {
