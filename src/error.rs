@@ -22,6 +22,10 @@ pub enum ZpbError {
     List(#[from] crate::config::lists::ListError),
     #[error("planning `{mission}` failed: {reason}")]
     Plan { mission: String, reason: String },
+    #[error(
+        "run {run} of the Monte Carlo (seed {seed}; `--replay {run} --seed {seed}` flies it alone) failed: {cause}"
+    )]
+    Run { run: u64, seed: u64, cause: Box<ZpbError> },
     #[error("fitting `{what}` failed: {reason}")]
     Fit { what: String, reason: String },
     #[error("cannot write `{path}`: {cause}")]

@@ -148,6 +148,10 @@ def _real(name: str, value: Any) -> float:
     return float(value)
 
 
+def _number(field: str) -> float:
+    return float(field) if field else np.nan
+
+
 def _trajectory(csv: str):
     """The columns of ``trajectory.csv`` as numpy arrays, in a DataFrame when pandas is installed."""
     header, _, body = csv.partition("\n")
@@ -157,7 +161,8 @@ def _trajectory(csv: str):
     numeric = [k for k in range(len(names)) if k != at]
     values = np.empty((len(lines), len(numeric)))
     if lines:
-        values[:] = np.loadtxt(lines, delimiter=",", usecols=numeric, ndmin=2)
+        # An empty field is a value that does not exist (drag_coefficient at rest): NaN.
+        values[:] = np.loadtxt(lines, delimiter=",", usecols=numeric, ndmin=2, converters=_number)
     # ISO 8601 with a `Z`: numpy's datetime64 has no time zone, and these are UTC.
     utc = np.array([line.split(",", at + 1)[at].removesuffix("Z") for line in lines], dtype="datetime64[ms]")
     arrays: dict[str, np.ndarray] = {}

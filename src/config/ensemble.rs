@@ -6,6 +6,7 @@ use crate::config::scenario_file::{AtmosphereFile, WindFile};
 use crate::environment::weather::ensemble::GfsEnsemble;
 use crate::environment::{Atmosphere, Wind};
 use crate::error::ZpbError;
+use crate::warning::WarningCode;
 use std::sync::Arc;
 
 /// The ensemble a scenario's weather comes from, and the member it flies.
@@ -28,11 +29,11 @@ impl EnsembleWeather {
     /// Which member a single flight (`simulate`, `plan`, the tables) flies, in words.
     pub fn flown_note(&self) -> String {
         match self.flown_number() {
-            0 => "a single flight flies ensemble member 0 (the control)".into(),
-            k if self.members.index_of(0).is_none() && self.flown == 0 => {
-                format!("a single flight flies ensemble member {k} (the first listed: there is no control, member 0)")
-            }
-            k => format!("a single flight flies ensemble member {k}"),
+            0 => "a single flight (simulate, plan, the tables) flies ensemble member 0 (the control)".into(),
+            k if self.members.index_of(0).is_none() && self.flown == 0 => format!(
+                "a single flight (simulate, plan, the tables) flies ensemble member {k} (the first listed: there is no control, member 0)"
+            ),
+            k => format!("a single flight (simulate, plan, the tables) flies ensemble member {k}"),
         }
     }
 }
@@ -84,6 +85,12 @@ impl Scenario {
         })?;
         let mut s = self.clone();
         s.fly_member_index(index);
+        if let Some(e) = &s.ensemble {
+            let note = e.flown_note();
+            if let Some(w) = s.warnings.iter_mut().find(|w| w.code == WarningCode::EnsembleMember) {
+                w.message = note;
+            }
+        }
         Ok(s)
     }
 }

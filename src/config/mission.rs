@@ -259,7 +259,7 @@ fn check_dispersions_for(v: &Validator<'_>, d: &Dispersions, scenario: &Scenario
     }
     let env = &scenario.setup.environment;
     if d.wind_for(scenario.ensemble.is_some()) == crate::config::dispersions::WindDispersion::LeadTime {
-        let run_known = matches!(&env.wind, crate::environment::Wind::Gfs(f) if f.run_unix_s().is_some());
+        let run_known = matches!(&env.wind, crate::environment::Wind::Gfs(f) if f.latest_run_unix_s().is_some());
         if !run_known {
             return Err(v.fail(
                 "dispersions.wind",
@@ -312,9 +312,12 @@ impl Mission {
         scen.time_limit_s = scen.time_limit_s.max(r.max_flight_time_s * 1.5);
         let mut scenario = Scenario::from_file_in(path, scen, &scen_base)?;
         if scenario.setup.time_limit_s > given_limit_s {
-            scenario.notes.push(format!(
-                "the scenario's time_limit_s is raised from {given_limit_s} s to {} s (1.5 × requirements.max_flight_time_s) so that a plan that overruns the limit can still be judged",
-                scenario.setup.time_limit_s
+            scenario.warnings.push(crate::warning::Warning::new(
+                crate::warning::WarningCode::TimeLimitRaised,
+                format!(
+                    "the scenario's time_limit_s is raised from {given_limit_s} s to {} s (1.5 × requirements.max_flight_time_s) so that a plan that overruns the limit can still be judged",
+                    scenario.setup.time_limit_s
+                ),
             ));
         }
         check_decisions(&v, &file.decisions, r, scenario.file.ground.elevation_m)?;
@@ -325,7 +328,7 @@ impl Mission {
         let d = file.dispersions.clone().unwrap_or_default();
         check_dispersions_for(&v, &d, &scenario)?;
         if scenario.ensemble.is_some() && d.wind.is_none() && d.fixed_wind_changed() {
-            scenario.notes.push("the weather is an ensemble, so the generic wind dispersions are off by default (the members carry the forecast's uncertainty): the mission's wind_speed_scale_sd, wind_direction_sd_deg and wind_band_* are not drawn; set `dispersions.wind` to `fixed` to draw them on top of the members".into());
+            scenario.warnings.push(crate::warning::Warning::new(crate::warning::WarningCode::GenericWindDispersionOff, "the weather is an ensemble, so the generic wind dispersions are off by default (the members carry the forecast's uncertainty): the mission's wind_speed_scale_sd, wind_direction_sd_deg and wind_band_* are not drawn; set `dispersions.wind` to `fixed` to draw them on top of the members"));
         }
         if let Some(rb) = &file.robust {
             check_robust(&v, rb, r)?;
@@ -359,6 +362,17 @@ impl Mission {
     /// none, and the wind dispersion resolved for the scenario (`none` by default for an ensemble).
     pub fn dispersions(&self) -> Dispersions {
         self.file.dispersions.clone().unwrap_or_default().for_scenario(self.scenario.ensemble.is_some())
+    }
+
+    /// The mission with its scenario's launch time and initial helium changed where given (see
+    /// [`Scenario::with_launch_changes`]); requirements, decisions and objective are kept.
+    pub fn with_launch_changes(
+        &self,
+        launch_time_utc: Option<&str>,
+        helium_mass_kg: Option<f64>,
+    ) -> Result<Self, ZpbError> {
+        let scenario = self.scenario.with_launch_changes(launch_time_utc, helium_mass_kg)?;
+        Ok(Self { scenario, ..self.clone() })
     }
 }
 

@@ -9,6 +9,7 @@ use crate::environment::weather::ensemble::GfsEnsemble;
 use crate::environment::weather::gfs::{GfsField, GfsFiles, OutsideTime};
 use crate::environment::weather::sounding::{Sounding, SoundingFormat};
 use crate::error::ZpbError;
+use crate::warning::{Warning, WarningCode};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -77,7 +78,7 @@ impl GfsCache {
         src: &GfsSource,
         base: &Path,
         f: &ScenarioFile,
-        notes: &mut Vec<String>,
+        notes: &mut Vec<Warning>,
     ) -> Result<Arc<GfsField>, ZpbError> {
         if let Some((paths, field)) = &self.loaded {
             if *paths == src.paths {
@@ -86,12 +87,15 @@ impl GfsCache {
         }
         let files = read_gfs_files(v, field, &src.paths, base)?;
         let span = check_coverage(v, field, &files, src.outside_time, f)?;
-        notes.push(match src.outside_time {
-            OutsideTime::Hold => {
-                format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held")
-            }
-            OutsideTime::Error => format!("{field} from GFS, valid {span}"),
-        });
+        notes.push(Warning::new(
+            WarningCode::WeatherSource,
+            match src.outside_time {
+                OutsideTime::Hold => {
+                    format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held")
+                }
+                OutsideTime::Error => format!("{field} from GFS, valid {span}"),
+            },
+        ));
         let gfs = files.decode_parallel();
         let shared = Arc::new(gfs);
         self.loaded = Some((src.paths.clone(), shared.clone()));
@@ -108,7 +112,7 @@ impl GfsCache {
         src: &EnsembleSource,
         base: &Path,
         f: &ScenarioFile,
-        notes: &mut Vec<String>,
+        notes: &mut Vec<Warning>,
     ) -> Result<Arc<GfsField>, ZpbError> {
         if let Some((named, members, flown)) = &self.ensemble {
             if named == src {
@@ -181,9 +185,12 @@ impl GfsCache {
         } else {
             ""
         };
-        notes.push(format!(
-            "{field} from an ensemble of {n} members ({}), {valid}{hold}; a Monte Carlo draws one member per run",
-            numbers(&ensemble.numbers())
+        notes.push(Warning::new(
+            WarningCode::WeatherSource,
+            format!(
+                "{field} from an ensemble of {n} members ({}), {valid}{hold}; a Monte Carlo draws one member per run",
+                numbers(&ensemble.numbers())
+            ),
         ));
         let chosen = ensemble.field(flown);
         self.ensemble = Some((src.clone(), ensemble, flown));

@@ -186,7 +186,11 @@ fn members_whose_winds_differ_by_a_known_shift_land_the_shift_times_the_flight_t
     let fixed = Dispersions { wind: Some(WindDispersion::Fixed), wind_speed_scale_sd: 0.1, ..none() };
     let r2 = montecarlo(&m, &fixed, 30);
     assert!(r2.by_member.iter().all(|b| b.footprint.as_ref().is_none_or(|f| f.sigma1.semi_major_km > 1.0)));
-    assert!(r2.warnings.iter().any(|w| w.starts_with("ensemble_wind_dispersion")), "{:?}", r2.warnings);
+    assert!(
+        r2.warnings.iter().any(|w| w.code == crate::warning::WarningCode::EnsembleWindDispersion),
+        "{:?}",
+        r2.warnings
+    );
 }
 
 /// The landings' standard deviations east and north, km (about their mean, n − 1).

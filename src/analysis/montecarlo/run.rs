@@ -12,6 +12,7 @@ use crate::planner::chance::{judge, ChanceReport, RunJudgement};
 use crate::progress::{Counter, Observer};
 use crate::sim::flight::{simulate, FlightOutcome, SimOptions};
 use crate::sim::summary::Summary;
+use crate::warning::{self, Warning, WarningCode};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
@@ -47,6 +48,16 @@ pub struct RunResult {
     /// The ensemble member this run flew (only when the weather is an ensemble).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub member: Option<u32>,
+    /// The run's own warnings (left the DEM or the forecast, water landing, …).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub warnings: Vec<Warning>,
+}
+
+impl RunResult {
+    /// Whether the run has a warning with this code.
+    pub fn has(&self, code: WarningCode) -> bool {
+        self.warnings.iter().any(|w| w.code == code)
+    }
 }
 
 /// The statistics of the runs that flew one model variant.
@@ -135,8 +146,9 @@ pub fn run_one(
 ) -> Result<(RunResult, Summary), ZpbError> {
     let p = run_inputs(&mission.scenario, strategy, d, seed, run);
     let (sc, st) = (p.scenario, p.strategy);
-    let flight = simulate(&sc.setup, &st, &SimOptions::default())?;
-    let summary = Summary::new(&sc.setup, &flight)?;
+    let fail = |e: ZpbError| ZpbError::Run { run, seed, cause: Box::new(e) };
+    let flight = simulate(&sc.setup, &st, &SimOptions::default()).map_err(|e| fail(e.into()))?;
+    let summary = Summary::new(&sc.setup, &flight).map_err(|e| fail(e.into()))?;
     let a = assess(mission, &flight, summary.clone());
     let j = judge(mission, &flight, &a);
     let clearance = a.requirement(RequirementKind::AirspaceClearanceKm).value;
@@ -160,6 +172,7 @@ pub fn run_one(
             reascent: j.reascent,
             success: j.success,
             judgement: Some(j),
+            warnings: summary.warnings.clone(),
         },
         summary,
     ))
@@ -259,10 +272,10 @@ pub struct Report {
     /// A robust mission's chance requirements over these runs (absent for other missions).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub chance: Option<ChanceReport>,
-    /// What the report cannot give, in words (also printed on stderr): e.g. no landing footprint
-    /// when fewer than two runs landed.
-    #[serde(default, skip_serializing_if = "Vec::is_empty")]
-    pub warnings: Vec<String>,
+    /// What the report rests on (also printed on stderr): the scenario's warnings, then the runs'
+    /// aggregated per code (`count`: how many runs had it, e.g. `outside_dem` for the runs that left
+    /// the DEM), then the report's own (no landing footprint when fewer than two runs landed).
+    pub warnings: Vec<Warning>,
     #[serde(skip)]
     pub results: Vec<RunResult>,
 }
@@ -270,22 +283,28 @@ pub struct Report {
 /// What a Monte Carlo of an ensemble scenario should say about itself: generic wind dispersions
 /// drawn on top of the members (the forecast's uncertainty counted twice, unless they stand for
 /// something the members lack), and members too few runs drew to say much about them.
-fn ensemble_warnings(mission: &Mission, d: &Dispersions, runs: usize) -> Vec<String> {
+fn ensemble_warnings(mission: &Mission, d: &Dispersions, runs: usize) -> Vec<Warning> {
     let Some(e) = &mission.scenario.ensemble else { return Vec::new() };
     let mut w = Vec::new();
     match d.wind_for(true) {
         crate::config::dispersions::WindDispersion::None => {}
-        other => w.push(format!(
-            "ensemble_wind_dispersion: dispersions.wind is `{}` although the weather is an ensemble of {} members: the runs draw a generic wind error on top of each member's winds, so the forecast's wind uncertainty counts twice unless that dispersion stands for something the members lack",
-            other.as_str(),
-            e.members.len()
+        other => w.push(Warning::new(
+            WarningCode::EnsembleWindDispersion,
+            format!(
+                "dispersions.wind is `{}` although the weather is an ensemble of {} members: the runs draw a generic wind error on top of each member's winds, so the forecast's wind uncertainty counts twice unless that dispersion stands for something the members lack",
+                other.as_str(),
+                e.members.len()
+            ),
         )),
     }
     if runs < 2 * e.members.len() {
-        w.push(format!(
-            "ensemble_members_undersampled: {runs} runs for {} members: some members are drawn once or not at all; give --runs of at least {} for per-member statistics",
-            e.members.len(),
-            10 * e.members.len()
+        w.push(Warning::new(
+            WarningCode::EnsembleMembersUndersampled,
+            format!(
+                "{runs} runs for {} members: some members are drawn once or not at all; give --runs of at least {} for per-member statistics",
+                e.members.len(),
+                10 * e.members.len()
+            ),
         ));
     }
     w
@@ -340,16 +359,17 @@ pub fn run(
     worst.sort_by(|a, b| b.cost.total_cmp(&a.cost).then(a.run.cmp(&b.run)));
     worst.truncate(5);
     let footprint = footprint(&points);
-    let mut warnings: Vec<String> = footprint
-        .is_none()
-        .then(|| {
+    let mut warnings = mission.scenario.warnings.clone();
+    warnings.extend(warning::aggregate_runs(results.iter().map(|r| (r.run, &r.warnings[..])), runs));
+    if footprint.is_none() {
+        warnings.push(Warning::new(
+            WarningCode::FewLandings,
             format!(
                 "only {} of {runs} runs landed: no landing footprint (mean point, ellipses, 95 % radius) and no landing scatter plot",
                 points.len()
-            )
-        })
-        .into_iter()
-        .collect();
+            ),
+        ));
+    }
     warnings.extend(ensemble_warnings(mission, d, runs));
     Ok(Report {
         mission: mission.file.name.clone(),

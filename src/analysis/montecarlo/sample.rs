@@ -135,7 +135,7 @@ pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, 
     // a forecast with a run time).
     if d.wind == Some(WindDispersion::LeadTime) {
         if let Wind::Gfs(field) = &sc.setup.environment.wind {
-            if let Some(run_unix_s) = field.run_unix_s() {
+            if let Some(run_unix_s) = field.latest_run_unix_s() {
                 let bands = (0..nbands).map(|_| (n.next(), n.next())).collect();
                 let sd_by_lead = d
                     .wind_error_by_lead

@@ -29,6 +29,18 @@ pub enum OutsideTime {
     Hold,
 }
 
+/// What to do when the flight leaves the horizontal box of a regional forecast grid.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OutsideBox {
+    /// The flight stops with an error where its track leaves the box.
+    Error,
+    /// The values at the box's nearest edge are held (with an `outside_weather_box` warning that
+    /// says when and for how long).
+    #[default]
+    Hold,
+}
+
 /// GRIB2 product discipline 0 (meteorological), (category, number) of the four fields.
 const HGT: (u8, u8) = (3, 5);
 const TMP: (u8, u8) = (0, 0);
@@ -450,20 +462,58 @@ impl GfsField {
         (self.slices[0].unix_s, self.slices[self.slices.len() - 1].unix_s)
     }
 
+    /// The latest model run (GRIB2 reference time) among the files, Unix s; `None` for a field built
+    /// from functions.
+    pub fn latest_run_unix_s(&self) -> Option<f64> {
+        self.slices.iter().filter_map(|s| s.reference_unix_s).reduce(f64::max)
+    }
+
     /// Pressure levels, Pa, descending.
     pub fn levels_pa(&self) -> &[f64] {
         &self.levels_pa
     }
 
-    /// The model run (GRIB2 reference time) of the earliest forecast time, Unix s; `None` when the
-    /// file gives none (a field made by [`GfsField::from_fn`]).
-    pub fn run_unix_s(&self) -> Option<f64> {
-        self.slices[0].reference_unix_s
-    }
-
     /// Whether a point lies on the grid (always true in longitude on a global grid).
     pub fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
         self.grid.covers(lat_deg, lon_deg)
+    }
+
+    /// Whether the grid goes round the globe in longitude (then only its latitude span bounds it).
+    pub fn is_global(&self) -> bool {
+        self.grid.periodic
+    }
+
+    /// The grid's box: (south, north, west, east) degrees (west/east meaningless on a global grid).
+    pub fn bounds_deg(&self) -> [f64; 4] {
+        let g = &self.grid;
+        let (a, b) = (g.lat0, g.lat0 + (g.nlat - 1) as f64 * g.dlat);
+        let (w, e) = (g.lon0, g.lon0 + (g.nlon - 1) as f64 * g.dlon);
+        [a.min(b), a.max(b), w.min(e), w.max(e)]
+    }
+
+    /// How far inside the grid's box a point is, degrees (negative outside): the smallest distance
+    /// to an edge, in latitude or longitude degrees. For the event that stops a flight leaving it.
+    pub fn box_margin_deg(&self, lat_deg: f64, lon_deg: f64) -> f64 {
+        let [s, n, w, e] = self.bounds_deg();
+        let lat = (lat_deg - s).min(n - lat_deg);
+        if self.grid.periodic {
+            return lat.min(90.0);
+        }
+        let x = earth::lon_difference_deg(lon_deg, w);
+        lat.min(x).min(e - w - x)
+    }
+
+    /// Whether a forecast slice has the model's surface height.
+    pub fn has_orography(&self) -> bool {
+        self.slices.iter().any(|s| s.surface_m.is_some())
+    }
+
+    /// The model's ground (orography; the same at every forecast time, so from the first slice that
+    /// has it), bilinear between grid points and held at a regional grid's edges; None without one.
+    pub fn orography_m(&self, lat_deg: f64, lon_deg: f64) -> Option<f64> {
+        let s = self.slices.iter().find_map(|s| s.surface_m.as_ref())?;
+        let c = self.corners(lat_deg, lon_deg);
+        Some(c.iter().map(|&(i, w)| w * f64::from(s[i])).sum())
     }
 
     /// Bilinear corner indices and weights at a point (clamped to the grid's edges).
