@@ -6,7 +6,7 @@
 //! about its shift times the flight time. Run from the repository root:
 //! `cargo run --release --example ensemble_members`.
 
-use zpb::environment::weather::ensemble::{member_file, MemberRecipe};
+use zpb::ensemble::{member_file, MemberRecipe};
 
 /// (number, shift east, shift north) of each member, m/s.
 const MEMBERS: [(u8, f64, f64); 5] = [(0, 0.0, 0.0), (1, 2.5, 0.0), (2, -2.5, 0.0), (3, 0.0, 2.5), (4, 0.0, -2.5)];

@@ -55,6 +55,8 @@ pub enum WarningCode {
     EnsembleMember,
     /// A mission's `fixed` wind dispersions not drawn because the weather is an ensemble (informational).
     GenericWindDispersionOff,
+    /// An actuator fault drawn for the flight acted (valve stuck closed or open, ballast jam).
+    ActuatorFault,
 }
 
 impl WarningCode {
@@ -81,6 +83,7 @@ impl WarningCode {
             WarningCode::EnsembleMembersUndersampled => "ensemble_members_undersampled",
             WarningCode::GenericWindDispersionOff => "generic_wind_dispersion_off",
             WarningCode::EnsembleMember => "ensemble_member",
+            WarningCode::ActuatorFault => "actuator_fault",
         }
     }
 
@@ -130,6 +133,7 @@ impl Warning {
 }
 
 /// Adds `w` to `list`, or raises the count of the entry with its code and message.
+#[cfg(test)]
 pub fn push(list: &mut Vec<Warning>, w: Warning) {
     match list.iter_mut().find(|x| x.code == w.code && x.message == w.message) {
         Some(x) => x.count = x.count.saturating_add(w.count),

@@ -64,7 +64,9 @@ fn no_module_imports_a_layer_above_its_own() {
     for f in &files {
         let rel = f.strip_prefix(&src).unwrap();
         let top = rel.components().next().unwrap().as_os_str().to_string_lossy().trim_end_matches(".rs").to_string();
-        if top == "lib" || top == "bin" {
+        // The crate root re-exports the layers; `src/tests/` holds tests that span layers (moved from
+        // tests/ when the modules became private): neither is a layer.
+        if top == "lib" || top == "bin" || top == "tests" {
             continue;
         }
         let own =
@@ -105,4 +107,30 @@ fn the_scanner_sees_groups_and_inline_paths() {
     assert_eq!(named_modules("use crate::{simulate, Scenario};"), vec!["simulate", "Scenario"]);
     assert_eq!(named_modules("let x = crate::output::plots::chart(a, crate::sim::y);"), vec!["output", "sim"]);
     assert!(named_modules("let crate_name = 1;").is_empty());
+}
+
+#[test]
+fn a_controller_cannot_name_the_true_state() {
+    // The flight computer (src/control: the controller, its estimator, its law, its predictor
+    // interface) is handed `Measurement`s and answers commands; the simulator's state and setup are
+    // out of its reach. The layer rule above forbids `crate::sim` in control; this also rules out the
+    // names themselves (a re-export or a path that the scan's `crate::` prefix would miss). (A
+    // compile-fail doctest of the estimator refusing a `FlightState` proved nothing once the modules
+    // became private to the crate: it failed on the private path. A unit test of control::measurement
+    // runs the estimator on a `Measurement` alone.)
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("src/control");
+    let mut files = Vec::new();
+    rust_files(&dir, &mut files);
+    for name in ["measurement.rs", "estimation.rs", "predictor.rs", "controller.rs", "closed_loop.rs"] {
+        assert!(files.iter().any(|f| f.ends_with(name)), "src/control/{name} is scanned");
+    }
+    for f in &files {
+        let text = std::fs::read_to_string(f).unwrap();
+        let code: String = text.lines().filter(|l| !l.trim_start().starts_with("//")).collect::<Vec<_>>().join("\n");
+        for banned in ["crate::sim", "zpb::sim", "FlightState", "FlightSetup", "sim::"] {
+            assert!(!code.contains(banned), "{} names `{banned}`", f.display());
+        }
+    }
+    let doc = std::fs::read_to_string(dir.join("measurement.rs")).unwrap();
+    assert!(doc.contains("fn an_estimator_runs_on_a_measurement_alone"), "the measurement-only unit test is in place");
 }

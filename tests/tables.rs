@@ -1,12 +1,11 @@
 //! Briefing tables: the paper's Table 2 rows, the trends of its §4.2.1–4.2.2, formats, and the same
 //! numbers with one thread and with many.
 
-use zpb::analysis::sweeps::{self, Cell, Table};
-use zpb::{Scenario, Strategy};
+use zpb::{Cell, Scenario, Strategy, Table};
 
-/// Launch times given as a list (the list parser, `zpb::config::lists`, has its own tests).
-fn times(list: &str) -> Vec<zpb::environment::time::UtcInstant> {
-    list.split(',').map(|t| zpb::environment::time::UtcInstant::parse(t).unwrap()).collect()
+/// Launch times given as a list (the list parser, `zpb::lists`, has its own tests).
+fn times(list: &str) -> Vec<zpb::UtcInstant> {
+    list.split(',').map(|t| zpb::UtcInstant::parse(t).unwrap()).collect()
 }
 
 fn col(t: &Table, name: &str) -> Vec<f64> {
@@ -17,7 +16,7 @@ fn col(t: &Table, name: &str) -> Vec<f64> {
 #[test]
 fn ballast_table_holds_the_papers_table2_rows() {
     let sc = Scenario::embedded_default();
-    let t = sweeps::ballast(&sc, &[8000.0, 10_000.0], &[30.0, 60.0], &zpb::progress::Quiet).unwrap();
+    let t = zpb::ballast_table(&sc, &[8000.0, 10_000.0], &[30.0, 60.0], &zpb::Quiet).unwrap();
     assert_eq!(t.rows.len(), 4);
     let rate = col(&t, "rate_kg_s");
     let paper = col(&t, "paper_rate_kg_s");
@@ -40,7 +39,7 @@ fn launch_time_trends_follow_the_paper() {
     // all under 24 h, the same float altitude and landing speed.
     let sc = Scenario::embedded_default();
     let times = times("2019-08-08T16:00Z,2019-08-08T22:00Z,2019-08-09T04:00Z");
-    let (t, cases) = sweeps::launch_time(&sc, &times, &Strategy::None {}, &zpb::progress::Quiet).unwrap();
+    let (t, cases) = zpb::launch_time_table(&sc, &times, &Strategy::None {}, &zpb::Quiet).unwrap();
     assert_eq!(cases.len(), 3);
     let (vented, ascent, hours, range) =
         (col(&t, "helium_vented_kg"), col(&t, "max_ascent_speed_m_s"), col(&t, "flight_time_h"), col(&t, "range_km"));
@@ -61,7 +60,7 @@ fn helium_trends_follow_the_paper() {
     // Paper §4.2.2: more helium → faster ascent and more vented, the same helium at landing, the same
     // float altitude.
     let sc = Scenario::embedded_default();
-    let (t, _) = sweeps::helium(&sc, &[626.0, 676.0, 726.0], &Strategy::None {}, &zpb::progress::Quiet).unwrap();
+    let (t, _) = zpb::helium_table(&sc, &[626.0, 676.0, 726.0], &Strategy::None {}, &zpb::Quiet).unwrap();
     let (vented, fin, ascent, top) = (
         col(&t, "helium_vented_kg"),
         col(&t, "helium_final_kg"),
@@ -80,7 +79,7 @@ fn helium_trends_follow_the_paper() {
 #[test]
 fn same_numbers_with_one_thread_and_many() {
     let sc = Scenario::embedded_default();
-    let run = || sweeps::helium(&sc, &[626.0, 700.0], &Strategy::None {}, &zpb::progress::Quiet).unwrap().0.csv();
+    let run = || zpb::helium_table(&sc, &[626.0, 700.0], &Strategy::None {}, &zpb::Quiet).unwrap().0.csv();
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap().install(run);
     let many = rayon::ThreadPoolBuilder::new().num_threads(4).build().unwrap().install(run);
     assert_eq!(one, many);
@@ -89,7 +88,7 @@ fn same_numbers_with_one_thread_and_many() {
 #[test]
 fn formats_and_a_drop_above_float() {
     let sc = Scenario::embedded_default();
-    let t = sweeps::ballast(&sc, &[25_000.0], &[30.0], &zpb::progress::Quiet).unwrap();
+    let t = zpb::ballast_table(&sc, &[25_000.0], &[30.0], &zpb::Quiet).unwrap();
     // A drop above the float altitude is a row that says so, not an error for the whole table.
     assert!(matches!(t.rows[0].last().unwrap(), Cell::Text(s) if s.starts_with("no drop")));
     let csv = t.csv();
@@ -103,12 +102,12 @@ fn formats_and_a_drop_above_float() {
 #[test]
 fn tables_carry_the_landing_point_and_time() {
     let sc = Scenario::embedded_default();
-    let (t, _) = sweeps::helium(&sc, &[676.0], &Strategy::None {}, &zpb::progress::Quiet).unwrap();
+    let (t, _) = zpb::helium_table(&sc, &[676.0], &Strategy::None {}, &zpb::Quiet).unwrap();
     let i = |name: &str| t.columns.iter().position(|c| c.0 == name).unwrap();
     let row = &t.rows[0];
     let Cell::Text(landing) = &row[i("landing_utc")] else { panic!("no landing time") };
     // Landing UTC = launch (2019-08-08T16:00:00Z, paper Table 1) + the flight time of the same row.
-    let secs = |t: &str| zpb::environment::time::UtcInstant::parse(t).unwrap().unix_seconds();
+    let secs = |t: &str| zpb::UtcInstant::parse(t).unwrap().unix_seconds();
     let hours = col(&t, "flight_time_h")[0];
     assert!((secs(landing) - secs("2019-08-08T16:00:00Z") - hours * 3600.0).abs() < 0.01 * 3600.0);
     // The landing point lies range_km from the launch (haversine on a 6371 km sphere agrees with
@@ -126,13 +125,17 @@ fn tables_carry_the_landing_point_and_time() {
 fn launch_window_at_the_missions_own_launch_is_its_plan() {
     // Two launch times keep the test short. The first is Mission A's own launch: its row must be
     // what `zpb plan` gives for the mission as written (an independent path through the planner).
-    let m = zpb::config::mission::Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json"))
-        .unwrap();
-    let own = zpb::planner::optimize::plan(&m, &zpb::progress::Quiet).unwrap();
+    let m = zpb::Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json")).unwrap();
+    let own = zpb::plan(&m, &zpb::Quiet).unwrap();
     let times = times("2019-08-08T16:00Z,2019-08-08T22:00Z");
-    let t = sweeps::launch_window(&m, &times, &zpb::progress::Quiet).unwrap();
+    let t = zpb::launch_window(&m, &times, &zpb::Quiet).unwrap();
     assert_eq!(t.rows.len(), 2);
-    assert_eq!(t.rows[0][1], Cell::Flag(own.feasible));
+    let at = |name: &str| t.columns.iter().position(|c| c.0 == name).unwrap();
+    assert_eq!(t.rows[0][at("feasible")], Cell::Flag(own.feasible));
+    // The verdict in words beside it (issue 24), and on the landing of the map.
+    assert_eq!(t.rows[0][at("go_no_go")], Cell::Text(if own.feasible { "go" } else { "no-go" }.into()));
+    assert_eq!(t.landings[0].go, Some(own.feasible));
+    assert_eq!(t.landings[0].landing_surface.as_deref(), own.summary.landing_surface.map(|s| s.as_str()));
     assert_eq!(t.json()["rows"][0]["feasible"], own.feasible);
     assert_eq!(col(&t, "landing_lat_deg")[0], own.summary.landing_lat_deg.unwrap());
     assert_eq!(col(&t, "range_km")[0], own.summary.range_km);
@@ -140,6 +143,6 @@ fn launch_window_at_the_missions_own_launch_is_its_plan() {
     assert!(t.landings[1].landing_utc.is_some());
     // The same table with one thread.
     let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
-    let t1 = one.install(|| sweeps::launch_window(&m, &times, &zpb::progress::Quiet).unwrap());
+    let t1 = one.install(|| zpb::launch_window(&m, &times, &zpb::Quiet).unwrap());
     assert_eq!(t1.csv(), t.csv());
 }

@@ -4,18 +4,12 @@ use anyhow::{Context, Result};
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
 use std::process::ExitCode;
-use zpb::analysis::{bench, montecarlo, robust, sweeps, weather};
-use zpb::config::lists::{self, NumberRule};
-use zpb::config::mission::Mission;
-use zpb::output::files::{
-    write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan,
-    write_sweep_landings,
+use zpb::lists::{self, NumberRule};
+use zpb::output::{
+    text, wanted, write_file, write_flight, write_montecarlo, write_montecarlo_pictures, write_pictures, write_plan,
+    write_sweep_landings, Series, Units,
 };
-use zpb::output::progress::wanted;
-use zpb::output::weather_table::Units;
-use zpb::output::{text, Series};
-use zpb::planner::{ballast_rate, calibrate, optimize};
-use zpb::{Scenario, Strategy};
+use zpb::{Mission, Scenario, Strategy};
 
 mod interrupt;
 
@@ -103,13 +97,13 @@ enum Command {
     /// `scenarios/paper-table1.json`; prints the answer as JSON.
     CalibrateValve {
         /// The softest-landing rate to reach, kg/s (default: the paper's Mission A).
-        #[arg(long, value_name = "K", default_value_t = calibrate::CALIBRATION_MISSION.row().rate_kg_s)]
+        #[arg(long, value_name = "K", default_value_t = zpb::CALIBRATION_MISSION.row().rate_kg_s)]
         target_rate: f64,
         /// Ballast drop altitude of the reference mission, m.
-        #[arg(long, value_name = "M", default_value_t = calibrate::CALIBRATION_MISSION.row().drop_altitude_m)]
+        #[arg(long, value_name = "M", default_value_t = zpb::CALIBRATION_MISSION.row().drop_altitude_m)]
         drop_altitude: f64,
         /// Float time of the reference mission, minutes.
-        #[arg(long, value_name = "MIN", default_value_t = calibrate::CALIBRATION_MISSION.row().float_min)]
+        #[arg(long, value_name = "MIN", default_value_t = zpb::CALIBRATION_MISSION.row().float_min)]
         float_min: f64,
         /// Scenario file; the embedded paper-table1 scenario when left out.
         scenario: Option<PathBuf>,
@@ -163,7 +157,9 @@ enum Command {
     /// own footprint, for a robust mission the `chance` report (as in `validation`), and the five worst
     /// runs.
     ///
-    /// `--replay RUN` flies one run alone (same seed). `--out` writes `montecarlo.json`,
+    /// `--replay RUN` flies one run alone (same seed); with `--out DIR` it also writes the run's
+    /// dispersed `scenario.json` and `strategy.json`, which `zpb simulate DIR/scenario.json --strategy
+    /// DIR/strategy.json` flies as exactly that run. `--out` writes `montecarlo.json`,
     /// `landings.csv` (per run: launch and landing UTC, landing point and speed, …), `landings.geojson`,
     /// `landing_scatter.svg`, `footprint.kml`, `footprint.geojson` and `map.html`. With
     /// `dispersions.model_variants` each run also draws a model variant and the report gives
@@ -190,9 +186,39 @@ enum Command {
         #[arg(long)]
         json: bool,
         /// Write montecarlo.json, landings.csv, landings.geojson, landing_scatter.svg, the footprint
-        /// maps and map.html (or, with --replay, the run's flight files) into DIR.
+        /// maps and map.html (or, with --replay, the run's flight files and its scenario.json and
+        /// strategy.json) into DIR.
         #[arg(long, value_name = "DIR")]
         out: Option<PathBuf>,
+        /// No progress on stderr (there is none when stderr is not a terminal either).
+        #[arg(long)]
+        quiet: bool,
+    },
+    /// The crew's briefing of a mission: one printable page (`briefing.html`, A4 or Letter) and
+    /// `briefing.json` with the same numbers.
+    ///
+    /// The plan in words, every requirement with its margin, go/no-go by launch time (the launch
+    /// window, each time planned afresh), the Monte Carlo risk (P(success), P(inside the airspace),
+    /// P(water), landing p5/p50/p95 per outcome cluster), the map (a static picture for print, the
+    /// interactive map on screen), altitude and vertical speed on clock time, the weather source with
+    /// its model run and age, every warning, zpb's version and the inputs' SHA-256 hashes; times in
+    /// UTC with the launch site's local time beside them.
+    Brief {
+        /// Mission file (JSON), e.g. strategies/mission-a.json.
+        mission: PathBuf,
+        /// Launch times of the window: T1,T2,… or START:END:STEP; default: the mission's launch time and
+        /// every hour for the next 6 h.
+        #[arg(long, value_name = "TIMES")]
+        times: Option<String>,
+        /// Monte Carlo runs, 1 to 1 000 000.
+        #[arg(long, value_name = "N", default_value_t = 200)]
+        runs: usize,
+        /// Seed of the Monte Carlo dispersions.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Folder for briefing.html and briefing.json.
+        #[arg(long, value_name = "DIR")]
+        out: PathBuf,
         /// No progress on stderr (there is none when stderr is not a terminal either).
         #[arg(long)]
         quiet: bool,
@@ -219,6 +245,9 @@ enum Command {
         /// Folder with the mission files (mission-a … mission-d, mission-free, the robust missions).
         #[arg(long, value_name = "DIR", default_value = "strategies")]
         missions: PathBuf,
+        /// Regenerate only this part of the folder, leaving the rest as it is.
+        #[arg(long, value_name = "PART")]
+        only: Option<ReproducePart>,
         /// No progress on stderr (there is none when stderr is not a terminal either).
         #[arg(long)]
         quiet: bool,
@@ -371,7 +400,7 @@ struct FetchArgs {
     #[arg(long, value_enum, default_value_t = OutsideTimeArg::Error)]
     outside_time: OutsideTimeArg,
     /// Folder of the filter CGI (a mirror, or a test server on 127.0.0.1).
-    #[arg(long, value_name = "URL", default_value = zpb::environment::weather::fetch::NOMADS_FILTER_BASE)]
+    #[arg(long, value_name = "URL", default_value = zpb::fetch::NOMADS_FILTER_BASE)]
     base_url: String,
     /// Attempts after a failed one (timeouts, dropped connections, 5xx, bad files), per file.
     #[arg(long, default_value_t = 3)]
@@ -383,7 +412,7 @@ struct FetchArgs {
     #[arg(long, value_name = "S", default_value_t = 60.0)]
     timeout_s: f64,
     /// Overall deadline of one attempt at one file, s (a server that sends too slowly fails here).
-    #[arg(long, value_name = "S", default_value_t = zpb::environment::weather::fetch::DEFAULT_DEADLINE_S)]
+    #[arg(long, value_name = "S", default_value_t = zpb::fetch::DEFAULT_DEADLINE_S)]
     deadline_s: f64,
     /// No progress on stderr.
     #[arg(long)]
@@ -417,7 +446,7 @@ struct TerrainFetchArgs {
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
     /// Folder of the skadi tiles (a mirror, or a test server on 127.0.0.1).
-    #[arg(long, value_name = "URL", default_value = zpb::environment::terrain_fetch::SKADI_BASE)]
+    #[arg(long, value_name = "URL", default_value = zpb::fetch::SKADI_BASE)]
     base_url: String,
     /// Attempts after a failed one (timeouts, dropped connections, 5xx, bad tiles), per tile.
     #[arg(long, default_value_t = 3)]
@@ -434,8 +463,7 @@ struct TerrainFetchArgs {
 }
 
 fn terrain_fetch(a: TerrainFetchArgs) -> Result<String> {
-    use zpb::environment::terrain_fetch::{fetch_tiles, TerrainRequest, TileStatus};
-    use zpb::environment::weather::fetch::GeoBox;
+    use zpb::fetch::{fetch_tiles, GeoBox, TerrainRequest, TileStatus};
     let numbers = |text: &str, option: &str, n: usize| -> Result<Vec<f64>> {
         let v: Vec<f64> = text
             .split(',')
@@ -471,15 +499,12 @@ fn terrain_fetch(a: TerrainFetchArgs) -> Result<String> {
         retries: a.retries,
         retry_wait_s: a.retry_wait_s,
         timeout_s: a.timeout_s,
-        deadline_s: zpb::environment::weather::fetch::DEFAULT_DEADLINE_S,
+        deadline_s: zpb::fetch::DEFAULT_DEADLINE_S,
     };
     req.check()?;
     let staged = interrupt::open(&a.out)?;
     let parts = interrupt::watch_parts(
-        req.tiles()
-            .iter()
-            .map(|&(la, lo)| a.out.join(format!("{}.hgt.part", zpb::environment::terrain::tile_name(la, lo))))
-            .collect(),
+        req.tiles().iter().map(|&(la, lo)| a.out.join(format!("{}.hgt.part", zpb::fetch::tile_name(la, lo)))).collect(),
     );
     let tiles = fetch_tiles(&req, wanted(a.quiet))?;
     drop(parts);
@@ -512,9 +537,10 @@ fn terrain_fetch(a: TerrainFetchArgs) -> Result<String> {
 enum TableKind {
     /// The briefing table "which ballast rate for a drop at z after m minutes of float": per case the
     /// softest-landing rate (and the paper's Table 2 rate where the case is one of its missions),
-    /// ballast used, landing speed, range, farthest distance, flight time, landing UTC and point,
-    /// outcome. A drop above the float altitude is a row that says so. `--out DIR` writes `table.md`,
-    /// `table.csv`, `ballast_rate.svg`, `landings.kml` and `landings.geojson`.
+    /// ballast used, landing speed, range, farthest distance, flight time, landing UTC, point and
+    /// surface (land or water), outcome. A drop above the float altitude is a row that says so.
+    /// `--out DIR` writes `table.md`, `table.csv`, `ballast_rate.svg` and the landings
+    /// (`landings.kml`, `landings.geojson`, `landings.html`, `landings.svg`: one colour per case).
     Ballast {
         /// Drop altitudes, m: from:to:step or a,b,c.
         #[arg(long, value_name = "LIST", default_value = "6000:12000:1000")]
@@ -526,9 +552,11 @@ enum TableKind {
         common: TableOptions,
     },
     /// One flight per launch time (UTC): helium vented and left, peak ascent speed, float and maximum
-    /// altitude, flight time, range, azimuth, landing speed, landing UTC and point (the paper's
-    /// §4.2.1). `--out DIR` writes `table.md`, `table.csv`, the plots and maps of `simulate --out`
-    /// with one curve per case, `landings.kml` and `landings.geojson`.
+    /// altitude, flight time, range, azimuth, landing speed, landing UTC, point and surface (the
+    /// paper's §4.2.1). `--out DIR` writes `table.md`, `table.csv`, the plots and maps of
+    /// `simulate --out` with one colour per case (distinct up to 12 cases, a sequential scale
+    /// beyond), and the landings (`landings.kml`, `landings.geojson`, `landings.html`,
+    /// `landings.svg`; coincident landings grouped with their count).
     LaunchTime {
         /// Launch times: T1,T2,… or START:END:STEP, e.g. 2026-12-13T00:00Z:2026-12-14T00:00Z:3h
         /// (steps like 30m, 1h, 90m, 1h30m; END included; at most --max-cases times).
@@ -554,9 +582,10 @@ enum TableKind {
     },
     /// The launch window of a mission: per launch time the mission is planned afresh (as `zpb plan`
     /// does, open loop), as a crew would re-plan for the hour it launches; the row says whether the
-    /// plan meets every requirement (and which it misses), its range, landing UTC, point and speed,
-    /// ballast used and flight time. The times are planned in parallel. `--out DIR` writes
-    /// `table.md`, `table.csv`, `landings.kml` and `landings.geojson`.
+    /// plan meets every requirement (`go_no_go`, and which it misses), its range, landing UTC, point,
+    /// surface and speed, ballast used and flight time. The times are planned in parallel. `--out
+    /// DIR` writes `table.md`, `table.csv` and the landings (`landings.kml`, `landings.geojson`,
+    /// `landings.html`, `landings.svg`) in go/no-go colours with the airspace.
     LaunchWindow {
         /// Mission file (JSON), e.g. strategies/mission-a.json.
         mission: PathBuf,
@@ -587,7 +616,7 @@ struct TableOutput {
     /// No progress on stderr (there is none when stderr is not a terminal either).
     #[arg(long)]
     quiet: bool,
-    /// Also write table.md, table.csv and the landings (KML, GeoJSON, landings.html) into DIR, and for launch-time and
+    /// Also write table.md, table.csv and the landings (KML, GeoJSON, landings.html, landings.svg) into DIR, and for launch-time and
     /// helium the flights' plots and maps, for ballast ballast_rate.svg.
     #[arg(long, value_name = "DIR")]
     out: Option<PathBuf>,
@@ -598,7 +627,7 @@ struct TableOutput {
     max_cases: u64,
 }
 
-fn print_table(t: &sweeps::Table, format: TableFormat) -> Result<String> {
+fn print_table(t: &zpb::Table, format: TableFormat) -> Result<String> {
     let mut shown = String::new();
     match format {
         TableFormat::Md => shown.push_str(&t.markdown()),
@@ -610,8 +639,8 @@ fn print_table(t: &sweeps::Table, format: TableFormat) -> Result<String> {
 
 fn load_strategy(path: &Option<PathBuf>) -> Result<Strategy> {
     Ok(match path {
-        Some(p) => Strategy::from_path(&p.to_string_lossy())?,
-        None => Strategy::None {},
+        Some(p) => Strategy::from_path(p)?,
+        None => Strategy::none(),
     })
 }
 
@@ -633,13 +662,13 @@ enum TableFormat {
 /// from the summary they head for a flight, with [`print_warnings`] for the tables.
 fn load_scenario(path: &Option<PathBuf>) -> Result<Scenario> {
     Ok(match path {
-        Some(p) => Scenario::from_path(&p.to_string_lossy())?,
+        Some(p) => Scenario::from_path(p)?,
         None => Scenario::embedded_default(),
     })
 }
 
 fn load_mission(path: &std::path::Path) -> Result<Mission> {
-    Ok(Mission::from_path(&path.to_string_lossy())?)
+    Ok(Mission::from_path(path)?)
 }
 
 /// Warnings go to stderr, one line each (`note:` or `warning:`), from the same list the JSON
@@ -672,8 +701,13 @@ fn simulate(
         let dir = staged.path();
         write_flight(dir, &scenario, &flight, &summary)
             .with_context(|| format!("writing results into {}", target.display()))?;
-        let series = [Series { label: scenario.file.name.clone(), scenario: &scenario, flight: &flight }];
-        write_pictures(dir, &scenario.file.name, &series, None)?;
+        let series = [Series {
+            label: scenario.name().to_string(),
+            scenario: &scenario,
+            flight: &flight,
+            kind: zpb::output::TrackKind::Planned,
+        }];
+        write_pictures(dir, scenario.name(), &series, None)?;
         staged.commit()?;
     }
     if json {
@@ -690,51 +724,66 @@ fn simulate(
 fn plan(mission: PathBuf, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
     let mut shown = String::new();
     let mission = load_mission(&mission)?;
-    if mission.file.robust.is_some() {
+    if mission.is_robust() {
         return robust_plan(&mission, json, out, quiet);
     }
-    let mut result = optimize::plan(&mission, wanted(quiet))?;
+    let mut result = zpb::plan(&mission, wanted(quiet))?;
     result.summary.inputs = Some(mission.inputs_echo(&result.strategy, None));
     print_warnings(&result.warnings);
     if let Some(target) = &out {
         let staged = interrupt::open(target)?;
         let dir = staged.path();
-        let (flight, _) = zpb::fly(&mission.scenario, &result.strategy)?;
+        let (flight, _) = zpb::fly(mission.scenario(), &result.strategy)?;
         write_plan(dir, &mission, &result, &flight)?;
-        let (free, _) = zpb::fly(&mission.scenario, &Strategy::None {})?;
+        let (free, _) = zpb::fly(mission.scenario(), &Strategy::none())?;
         let series = [
-            Series { label: "planned".into(), scenario: &mission.scenario, flight: &flight },
-            Series { label: "uncontrolled".into(), scenario: &mission.scenario, flight: &free },
+            Series {
+                label: "planned".into(),
+                scenario: mission.scenario(),
+                flight: &flight,
+                kind: zpb::output::TrackKind::Planned,
+            },
+            Series {
+                label: "uncontrolled".into(),
+                scenario: mission.scenario(),
+                flight: &free,
+                kind: zpb::output::TrackKind::Uncontrolled,
+            },
         ];
-        write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+        write_pictures(dir, mission.name(), &series, Some(mission.airspace()))?;
         staged.commit()?;
     }
     if json {
         shown.push_str(&(serde_json::to_string(&result)? + "\n"));
     } else {
-        shown.push_str(&text::readable_plan(&mission.scenario, &result));
+        shown.push_str(&text::readable_plan(mission.scenario(), &result));
     }
     Ok(shown)
 }
 
 fn robust_plan(mission: &Mission, json: bool, out: Option<PathBuf>, quiet: bool) -> Result<String> {
-    let mut result = robust::plan(mission, wanted(quiet))?;
+    let mut result = zpb::plan_robust(mission, wanted(quiet))?;
     result.plan.summary.inputs = Some(mission.inputs_echo(&result.plan.strategy, None));
     print_warnings(&result.plan.warnings);
     if let Some(target) = &out {
         let staged = interrupt::open(target)?;
         let dir = staged.path();
-        let (flight, _) = zpb::fly(&mission.scenario, &result.plan.strategy)?;
+        let (flight, _) = zpb::fly(mission.scenario(), &result.plan.strategy)?;
         write_plan(dir, mission, &result.plan, &flight)?;
         write_file(dir, "plan.json", &(serde_json::to_string_pretty(&result)? + "\n"))?;
-        let series = [Series { label: "robust plan".into(), scenario: &mission.scenario, flight: &flight }];
-        write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+        let series = [Series {
+            label: "robust plan".into(),
+            scenario: mission.scenario(),
+            flight: &flight,
+            kind: zpb::output::TrackKind::Planned,
+        }];
+        write_pictures(dir, mission.name(), &series, Some(mission.airspace()))?;
         staged.commit()?;
     }
     Ok(if json {
         serde_json::to_string(&result)? + "\n"
     } else {
-        text::readable_robust_plan(&mission.scenario, &result)
+        text::readable_robust_plan(mission.scenario(), &result)
     })
 }
 
@@ -745,8 +794,8 @@ fn ballast_rate(drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>, j
         anyhow::bail!("--float-min = {float_min}: must be a number of minutes >= 0");
     }
     let scenario = load_scenario(&scenario)?;
-    print_warnings(&scenario.warnings);
-    let a = ballast_rate::softest_rate(&scenario, drop_altitude, float_min * 60.0)?;
+    print_warnings(scenario.warnings());
+    let a = zpb::ballast_rate(&scenario, drop_altitude, float_min * 60.0)?;
     if json {
         shown.push_str(&(serde_json::to_string(&a)? + "\n"));
     } else {
@@ -758,8 +807,8 @@ fn ballast_rate(drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>, j
 fn calibrate_valve(target_rate: f64, drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>) -> Result<String> {
     let mut shown = String::new();
     let scenario = load_scenario(&scenario)?;
-    print_warnings(&scenario.warnings);
-    let c = calibrate::valve_diameter_for_rate(&scenario, target_rate, drop_altitude, float_min * 60.0, (0.05, 2.0))?;
+    print_warnings(scenario.warnings());
+    let c = zpb::calibrate_valve(&scenario, target_rate, drop_altitude, float_min * 60.0, (0.05, 2.0))?;
     shown.push_str(&(serde_json::to_string_pretty(&c)? + "\n"));
     Ok(shown)
 }
@@ -776,7 +825,7 @@ struct WeatherArgs {
 }
 
 fn weather(a: WeatherArgs) -> Result<String> {
-    let profile = weather::profile(&a.file.to_string_lossy(), a.lat, a.lon, a.time.as_deref(), a.ground_m)?;
+    let profile = zpb::weather_profile(&a.file.to_string_lossy(), a.lat, a.lon, a.time.as_deref(), a.ground_m)?;
     for n in &profile.notes {
         diagnostic(&format!("note: {n}"));
     }
@@ -796,8 +845,8 @@ const MAX_LEVELS: usize = 100;
 
 /// `zpb weather fetch`: downloads, then writes the GFS source block (and the scenario) into DIR.
 fn weather_fetch(a: FetchArgs) -> Result<String> {
-    use zpb::environment::weather::fetch::{
-        self, FetchRequest, GeoBox, Resolution, GEFS_LEVELS_HPA, GEFS_MEMBERS, GFS_LEVELS_HPA,
+    use zpb::fetch::{
+        self, FetchRequest, GeoBox, OutsideTime, Resolution, GEFS_LEVELS_HPA, GEFS_MEMBERS, GFS_LEVELS_HPA,
     };
     let gefs = a.model == ModelArg::Gefs;
     let resolution = match a.grid {
@@ -871,7 +920,7 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
     let req = &requests[0];
     // Read the scenario before the download, so that a wrong path fails at once.
     let scenario_text = match &a.scenario {
-        Some(p) => Some(zpb::config::validate::read_file(&p.to_string_lossy())?),
+        Some(p) => Some(fetch::read_json_text(p)?),
         None => None,
     };
     // The folder's lock keeps a second fetch out; the two JSON files are staged and appear together
@@ -896,21 +945,16 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
         }
     }
     let outside_time = match a.outside_time {
-        OutsideTimeArg::Error => zpb::environment::weather::gfs::OutsideTime::Error,
-        OutsideTimeArg::Hold => zpb::environment::weather::gfs::OutsideTime::Hold,
+        OutsideTimeArg::Error => OutsideTime::Error,
+        OutsideTimeArg::Hold => OutsideTime::Hold,
     };
-    use zpb::config::scenario_file::{EnsembleMemberSource, EnsembleSource, GfsSource};
     let names = |f: &[fetch::FetchedFile]| f.iter().map(|f| f.name.clone()).collect::<Vec<_>>();
-    let (mut block, kind, source_name, model) = if gefs {
-        let members =
-            by_member.iter().map(|(k, f)| EnsembleMemberSource { number: k.unwrap_or(0), paths: names(f) }).collect();
-        let source = EnsembleSource { members, outside_time, outside_box: Default::default(), member: None };
-        (serde_json::to_value(&source)?, "ensemble", "gefs-source.json", "GEFS")
+    let (block, source_name, model) = if gefs {
+        let members = by_member.iter().map(|(k, f)| (k.unwrap_or(0), names(f))).collect();
+        (fetch::ensemble_source(members, outside_time), "gefs-source.json", "GEFS")
     } else {
-        let source = GfsSource { paths: names(&by_member[0].1), outside_time, outside_box: Default::default() };
-        (serde_json::to_value(&source)?, "gfs", "gfs-source.json", "GFS")
+        (fetch::gfs_source(names(&by_member[0].1), outside_time), "gfs-source.json", "GFS")
     };
-    block.as_object_mut().expect("a struct is an object").insert("kind".into(), kind.into());
     let block_text = serde_json::to_string_pretty(&serde_json::json!({ "atmosphere": block, "wind": block }))?;
     write_file(staged.path(), source_name, &(block_text.clone() + "\n"))?;
     let mut shown = String::new();
@@ -951,7 +995,7 @@ fn weather_fetch(a: FetchArgs) -> Result<String> {
         }
         let written = serde_json::to_string_pretty(&value)? + "\n";
         let target = a.out.join("scenario.json");
-        Scenario::from_json(&target.to_string_lossy(), &written).with_context(|| {
+        Scenario::from_json_at(&written, &target).with_context(|| {
             format!(
                 "the files are in {}, but {} with this forecast is not a valid scenario",
                 a.out.display(),
@@ -984,27 +1028,31 @@ fn montecarlo(a: MonteCarloArgs) -> Result<String> {
         anyhow::bail!("--runs = {}: must be in [1, 1000000]", a.runs);
     }
     let strategy = match &a.strategy {
-        Some(p) => Strategy::from_path(&p.to_string_lossy())?,
-        None if mission.file.robust.is_some() => robust::plan(&mission, wanted(a.quiet))?.plan.strategy,
-        None => optimize::plan(&mission, wanted(a.quiet))?.strategy,
+        Some(p) => Strategy::from_path(p)?,
+        None if mission.is_robust() => zpb::plan_robust(&mission, wanted(a.quiet))?.plan.strategy,
+        None => zpb::plan(&mission, wanted(a.quiet))?.strategy,
     };
     strategy.check_for(
-        &a.strategy.as_ref().map_or(mission.path.clone(), |p| p.to_string_lossy().to_string()),
-        &mission.scenario,
+        &a.strategy.as_ref().map_or(mission.source().to_string(), |p| p.to_string_lossy().to_string()),
+        mission.scenario(),
     )?;
-    let d = mission.dispersions();
     if let Some(k) = a.replay {
-        return replay(&mission, &strategy, &d, &a, k);
+        return replay(&mission, &strategy, &a, k);
     }
-    let r = montecarlo::run(&mission, &strategy, &d, a.runs, a.seed, wanted(a.quiet))?;
+    let r = zpb::monte_carlo(&mission, &strategy, mission.dispersions(), a.runs, a.seed, wanted(a.quiet))?;
     print_warnings(&r.warnings);
     if let Some(target) = &a.out {
         let staged = interrupt::open(target)?;
         let dir = staged.path();
         write_montecarlo(dir, &r)?;
-        let (flight, _) = zpb::fly(&mission.scenario, &strategy)?;
-        let nominal = Series { label: "nominal plan".into(), scenario: &mission.scenario, flight: &flight };
-        write_montecarlo_pictures(dir, &r, &nominal, Some(&mission.airspace))?;
+        let (flight, _) = zpb::fly(mission.scenario(), &strategy)?;
+        let nominal = Series {
+            label: "nominal plan".into(),
+            scenario: mission.scenario(),
+            flight: &flight,
+            kind: zpb::output::TrackKind::Planned,
+        };
+        write_montecarlo_pictures(dir, &r, &nominal, Some(mission.airspace()))?;
         staged.commit()?;
     }
     if a.json {
@@ -1015,27 +1063,31 @@ fn montecarlo(a: MonteCarloArgs) -> Result<String> {
     Ok(shown)
 }
 
-fn replay(
-    mission: &Mission,
-    strategy: &Strategy,
-    d: &zpb::config::dispersions::Dispersions,
-    a: &MonteCarloArgs,
-    k: u64,
-) -> Result<String> {
+/// `zpb montecarlo --replay RUN`: flies run `k` alone; `--out DIR` also writes the run's dispersed
+/// scenario and strategy (`scenario.json`, `strategy.json`), which `zpb simulate` flies as that run.
+fn replay(mission: &Mission, strategy: &Strategy, a: &MonteCarloArgs, k: u64) -> Result<String> {
     let (seed, json, out) = (a.seed, a.json, a.out.as_deref());
+    let d = mission.dispersions();
     let inputs = mission.inputs_echo(strategy, a.strategy.as_ref().map(|p| p.to_string_lossy()).as_deref());
     let mut shown = String::new();
-    let p = montecarlo::run_inputs(&mission.scenario, strategy, d, seed, k);
-    let (sc, st) = (p.scenario, p.strategy);
-    let (flight, mut summary) = zpb::fly(&sc, &st)?;
+    let p = zpb::dispersed_run(mission.scenario(), strategy, d, seed, k);
+    let (sc, st) = (&p.scenario, &p.strategy);
+    let (flight, mut summary) = zpb::fly(sc, st)?;
     summary.inputs = Some(inputs);
     print_warnings(&summary.warnings);
     if let Some(target) = out {
         let staged = interrupt::open(target)?;
         let dir = staged.path();
-        write_flight(dir, &sc, &flight, &summary)?;
-        let series = [Series { label: format!("run {k}"), scenario: &sc, flight: &flight }];
-        write_pictures(dir, &mission.file.name, &series, Some(&mission.airspace))?;
+        write_flight(dir, sc, &flight, &summary)?;
+        write_file(dir, "scenario.json", &sc.to_json_pretty())?;
+        write_file(dir, "strategy.json", &(serde_json::to_string_pretty(st)? + "\n"))?;
+        let series = [Series {
+            label: format!("run {k}"),
+            scenario: sc,
+            flight: &flight,
+            kind: zpb::output::TrackKind::Planned,
+        }];
+        write_pictures(dir, mission.name(), &series, Some(mission.airspace()))?;
         staged.commit()?;
     }
     if json {
@@ -1047,14 +1099,14 @@ fn replay(
             }
             None => shown.push_str(&format!("replay of run {k}, seed {seed}\n")),
         }
-        shown.push_str(&text::readable_summary(&sc, &summary));
+        shown.push_str(&text::readable_summary(sc, &summary));
     }
     Ok(shown)
 }
 
 fn table(kind: TableKind) -> Result<String> {
     let ballast_chart = matches!(kind, TableKind::Ballast { .. });
-    let (table, cases, output, launch_deg) = match kind {
+    let (table, cases, output, launch_deg, airspace) = match kind {
         TableKind::Ballast { drop_altitudes, float_min, common } => {
             let max = common.output.max_cases as usize;
             let list = |option| NumberRule::new(option, max).within(0.0, f64::INFINITY).raised_with("--max-cases");
@@ -1062,38 +1114,44 @@ fn table(kind: TableKind) -> Result<String> {
             let f = list("--float-min").parse(&float_min)?;
             lists::check_cases(&[("--drop-altitudes", z.len()), ("--float-min", f.len())], max, "--max-cases")?;
             let sc = load_scenario(&common.scenario)?;
-            print_warnings(&sc.warnings);
-            (sweeps::ballast(&sc, &z, &f, wanted(common.output.quiet))?, Vec::new(), common.output, sc.launch_deg())
+            print_warnings(sc.warnings());
+            (
+                zpb::ballast_table(&sc, &z, &f, wanted(common.output.quiet))?,
+                Vec::new(),
+                common.output,
+                sc.launch_deg(),
+                None,
+            )
         }
         TableKind::LaunchTime { times, strategy, common } => {
             let times = lists::times(&times, "--times", common.output.max_cases as usize, Some("--max-cases"))?;
             let sc = load_scenario(&common.scenario)?;
-            print_warnings(&sc.warnings);
+            print_warnings(sc.warnings());
             let strategy = load_strategy_for(&strategy, &sc)?;
-            let (t, c) = sweeps::launch_time(&sc, &times, &strategy, wanted(common.output.quiet))?;
-            (t, c, common.output, sc.launch_deg())
+            let (t, c) = zpb::launch_time_table(&sc, &times, &strategy, wanted(common.output.quiet))?;
+            (t, c, common.output, sc.launch_deg(), None)
         }
         TableKind::Helium { masses, strategy, common } => {
             let max = common.output.max_cases as usize;
             let m = NumberRule::new("--masses", max).raised_with("--max-cases").parse(&masses)?;
             let sc = load_scenario(&common.scenario)?;
-            print_warnings(&sc.warnings);
+            print_warnings(sc.warnings());
             let strategy = load_strategy_for(&strategy, &sc)?;
-            let (t, c) = sweeps::helium(&sc, &m, &strategy, wanted(common.output.quiet))?;
-            (t, c, common.output, sc.launch_deg())
+            let (t, c) = zpb::helium_table(&sc, &m, &strategy, wanted(common.output.quiet))?;
+            (t, c, common.output, sc.launch_deg(), None)
         }
         TableKind::LaunchWindow { mission, times, output } => {
             let mission = load_mission(&mission)?;
-            print_warnings(&mission.scenario.warnings);
+            print_warnings(mission.scenario().warnings());
             let times = match times {
                 Some(t) => lists::times(&t, "--times", output.max_cases as usize, Some("--max-cases"))?,
                 None => {
-                    let t0 = mission.scenario.setup.environment.launch_time;
+                    let t0 = mission.scenario().launch_time();
                     (0..8).map(|k| t0.plus_seconds(k as f64 * 3.0 * 3600.0)).collect()
                 }
             };
-            let t = sweeps::launch_window(&mission, &times, wanted(output.quiet))?;
-            (t, Vec::new(), output, mission.scenario.launch_deg())
+            let t = zpb::launch_window(&mission, &times, wanted(output.quiet))?;
+            (t, Vec::new(), output, mission.scenario().launch_deg(), Some(mission.airspace().clone()))
         }
     };
     if let Some(target) = &output.out {
@@ -1101,24 +1159,57 @@ fn table(kind: TableKind) -> Result<String> {
         let dir = staged.path();
         write_file(dir, "table.md", &table.markdown())?;
         write_file(dir, "table.csv", &table.csv())?;
-        write_sweep_landings(dir, &table, launch_deg)?;
+        write_sweep_landings(dir, &table, launch_deg, airspace.as_ref())?;
         if ballast_chart {
-            write_file(dir, "ballast_rate.svg", &zpb::output::plots::ballast_chart(&table)?)?;
+            write_file(dir, "ballast_rate.svg", &zpb::output::ballast_chart(&table)?)?;
         } else if !cases.is_empty() {
-            let series: Vec<Series> = cases
-                .iter()
-                .map(|c| Series { label: c.label.clone(), scenario: &c.scenario, flight: &c.flight })
-                .collect();
-            write_pictures(dir, &table.title, &series, None)?;
+            let series: Vec<Series> = cases.iter().map(Series::case).collect();
+            write_pictures(dir, &table.title, &series, airspace.as_ref())?;
         }
         staged.commit()?;
     }
     print_table(&table, output.format)
 }
 
+/// `zpb brief`: computes the briefing, writes briefing.html and briefing.json, prints where.
+fn brief(mission: PathBuf, times: Option<String>, runs: usize, seed: u64, out: PathBuf, quiet: bool) -> Result<String> {
+    let mission = load_mission(&mission)?;
+    if runs == 0 || runs > 1_000_000 {
+        anyhow::bail!("--runs = {runs}: must be in [1, 1000000]");
+    }
+    let times = match times {
+        Some(t) => lists::times(&t, "--times", lists::DEFAULT_MAX_CASES, None)?,
+        None => {
+            let t0 = mission.scenario().launch_time();
+            (0..7).map(|k| t0.plus_seconds(k as f64 * 3600.0)).collect()
+        }
+    };
+    let run = zpb::output::brief::run(&mission, &times, runs, seed, wanted(quiet))?;
+    let now = std::time::SystemTime::now().duration_since(std::time::UNIX_EPOCH).map_or(0.0, |d| d.as_secs() as f64);
+    let b = zpb::output::brief::Briefing::new(&run, zpb::UtcInstant::from_unix_seconds(now))?;
+    for w in &b.warnings {
+        diagnostic(&format!("warning: {} ({})", w.message, w.code));
+    }
+    let staged = interrupt::open(&out)?;
+    write_file(staged.path(), "briefing.json", &b.json())?;
+    write_file(staged.path(), "briefing.html", &b.html(&run)?)?;
+    staged.commit()?;
+    Ok(format!(
+        "briefing of {}: plan {}, P(success) {:.1} %, P(water) {:.1} %; {} of {} launch times go\nwrote {} and {}\n",
+        b.mission,
+        if b.plan.feasible { "GO" } else { "NO-GO" },
+        100.0 * b.montecarlo.probability_success,
+        100.0 * b.montecarlo.probability_water,
+        b.launch_window.iter().filter(|w| w.go).count(),
+        b.launch_window.len(),
+        out.join("briefing.html").display(),
+        out.join("briefing.json").display()
+    ))
+}
+
 fn bench(runs: usize) -> Result<String> {
     let mut shown = String::new();
-    let r = bench::time_baseline(runs)?;
+    let r = zpb::bench::time_baseline(runs)?;
     if cfg!(debug_assertions) {
         diagnostic("warning: debug build; time the release build with `cargo run --release -- bench`");
     }
@@ -1129,9 +1220,22 @@ fn bench(runs: usize) -> Result<String> {
     Ok(shown)
 }
 
-fn reproduce(out: PathBuf, missions: PathBuf, quiet: bool) -> Result<String> {
+/// A part of results/ that `zpb reproduce --only` regenerates alone.
+#[derive(Debug, Clone, Copy, clap::ValueEnum)]
+enum ReproducePart {
+    /// results/robust-latency90: Missions A–D at 90 s latency, the PI law against the predictive law.
+    RobustLatency90,
+}
+
+fn reproduce(out: PathBuf, missions: PathBuf, only: Option<ReproducePart>, quiet: bool) -> Result<String> {
     let mut shown = String::new();
-    for w in zpb::reproduce::all(&out, &missions, wanted(quiet))? {
+    let written = match only {
+        None => zpb::reproduce::all(&out, &missions, wanted(quiet))?,
+        Some(ReproducePart::RobustLatency90) => {
+            zpb::reproduce::part(zpb::reproduce::Part::RobustLatency90, &out, &missions, wanted(quiet))?
+        }
+    };
+    for w in written {
         shown.push_str(&(format!("wrote {}", w.display()) + "\n"));
     }
     Ok(shown)
@@ -1241,8 +1345,9 @@ fn run(cli: Cli) -> Result<String> {
             montecarlo(MonteCarloArgs { mission, runs, seed, strategy, replay, json, out, quiet })
         }
         Command::Table { kind } => table(kind),
+        Command::Brief { mission, times, runs, seed, out, quiet } => brief(mission, times, runs, seed, out, quiet),
         Command::Bench { runs } => bench(runs),
-        Command::Reproduce { out, missions, quiet } => reproduce(out, missions, quiet),
+        Command::Reproduce { out, missions, only, quiet } => reproduce(out, missions, only, quiet),
         Command::Serve { bind, port, weather, missions, scenarios, workers, time_limit_s, quiet } => {
             let defaults = zpb_serve::Config::default();
             let config = zpb_serve::Config {

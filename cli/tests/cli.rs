@@ -159,7 +159,7 @@ fn assert_clean_error(out: &std::process::Output, needles: &[&str]) {
 fn bad_input_exits_non_zero_with_a_named_field() {
     let dir = temp_dir("bad");
     std::fs::create_dir_all(&dir).unwrap();
-    let base: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let base: serde_json::Value = serde_json::from_str(zpb::EMBEDDED_PAPER_TABLE1).unwrap();
     let write = |name: &str, v: &serde_json::Value| {
         let p = dir.join(name);
         std::fs::write(&p, v.to_string()).unwrap();
@@ -200,7 +200,7 @@ fn bad_input_exits_non_zero_with_a_named_field() {
 fn no_lift_is_an_outcome_not_an_error() {
     let dir = temp_dir("nolift");
     std::fs::create_dir_all(&dir).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(zpb::EMBEDDED_PAPER_TABLE1).unwrap();
     v["initial"]["helium_mass_kg"] = serde_json::json!(300.0);
     let p = dir.join("heavy.json");
     std::fs::write(&p, v.to_string()).unwrap();
@@ -373,7 +373,7 @@ fn montecarlo_reports_and_replays() {
         if cells[col("outcome")] != "landed" {
             continue;
         }
-        let secs = |c: &str| zpb::environment::time::UtcInstant::parse(c).unwrap().unix_seconds();
+        let secs = |c: &str| zpb::UtcInstant::parse(c).unwrap().unix_seconds();
         let flown = secs(cells[col("landing_utc")]) - secs(cells[col("launch_utc")]);
         let t: f64 = cells[col("flight_time_s")].parse().unwrap();
         assert!((flown - t).abs() <= 1.0, "{line}");
@@ -407,7 +407,7 @@ fn model_variants_through_the_cli() {
     assert!(String::from_utf8_lossy(&text.stdout).contains("model form  drag on the equal-volume sphere"));
     let dir = temp_dir("badmodel");
     std::fs::create_dir_all(&dir).unwrap();
-    let mut v: serde_json::Value = serde_json::from_str(zpb::config::scenario::EMBEDDED_PAPER_TABLE1).unwrap();
+    let mut v: serde_json::Value = serde_json::from_str(zpb::EMBEDDED_PAPER_TABLE1).unwrap();
     v["model"] = serde_json::json!({"convection_area": "inside"});
     let p = dir.join("model.json");
     std::fs::write(&p, v.to_string()).unwrap();
@@ -604,5 +604,63 @@ fn sweep_out_maps_every_landing_with_its_case_and_time() {
     assert!(kml.contains(&when), "{kml}");
     let licence = std::fs::read_to_string(std::path::Path::new(common::ROOT).join("vendor/leaflet/LICENSE")).unwrap();
     assert!(std::fs::read_to_string(dir.join("landings.html")).unwrap().contains(&licence));
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn brief_writes_a_briefing_and_its_json_with_the_same_numbers() {
+    let dir = temp_dir("brief");
+    let out = zpb(&[
+        "brief",
+        "strategies/mission-a.json",
+        "--times",
+        "2019-08-08T16:00:00Z,2019-08-08T18:00:00Z",
+        "--runs",
+        "20",
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("briefing.json")).unwrap()).unwrap();
+    let html = std::fs::read_to_string(dir.join("briefing.html")).unwrap();
+    assert_eq!(v["schema_version"], 1);
+    assert_eq!(v["launch_window"].as_array().unwrap().len(), 2);
+    assert_eq!(v["montecarlo"]["runs"], 20);
+    // The cluster shares add up to one; P(…) are probabilities.
+    let shares: f64 =
+        v["montecarlo"]["clusters"].as_array().unwrap().iter().map(|c| c["probability"].as_f64().unwrap()).sum();
+    assert!((shares - 1.0).abs() < 1e-9, "cluster shares sum to {shares}");
+    for p in ["probability_success", "probability_inside_airspace", "probability_water"] {
+        assert!((0.0..=1.0).contains(&v["montecarlo"][p].as_f64().unwrap()), "{p}");
+    }
+    // Local time beside UTC: 39° N 105° E is China Standard Time, UTC+8 (IANA Asia/Shanghai).
+    assert_eq!(v["time_zone"]["name"], "Asia/Shanghai");
+    assert_eq!(v["plan"]["launch"]["utc"], "2019-08-08T16:00:00Z");
+    assert_eq!(v["plan"]["launch"]["local"], "2019-08-09 00:00 CST (UTC+08:00)");
+    // The mission file's hash, as sha256sum computes it.
+    let sha = std::process::Command::new("sha256sum")
+        .arg("strategies/mission-a.json")
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .output()
+        .unwrap();
+    let sha = String::from_utf8(sha.stdout).unwrap().split_whitespace().next().unwrap().to_string();
+    let mission = v["inputs"].as_array().unwrap().iter().find(|i| i["role"] == "mission").unwrap();
+    assert_eq!(mission["sha256"], sha.as_str());
+    // The page shows the JSON's numbers and is self-contained (no script or style fetched).
+    let pct = |p: &serde_json::Value| format!("{:.1} %", 100.0 * p.as_f64().unwrap());
+    assert!(html.contains(&pct(&v["montecarlo"]["probability_success"])));
+    assert!(html.contains(&pct(&v["montecarlo"]["probability_water"])));
+    assert!(html.contains(&sha) && html.contains("2019-08-09 00:00 CST"));
+    assert!(!html.contains("<script src=") && !html.contains("<link rel=\"stylesheet\""));
+    // Every warning on stderr is in the JSON too.
+    for w in v["warnings"].as_array().unwrap() {
+        assert!(w["code"].is_string() && w["count"].as_u64().unwrap() >= 1, "{w}");
+    }
+    assert_clean_error(
+        &zpb(&["brief", "strategies/mission-a.json", "--runs", "0", "--out", dir.to_str().unwrap()]),
+        &["--runs"],
+    );
     let _ = std::fs::remove_dir_all(&dir);
 }

@@ -13,7 +13,7 @@ use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
-use zpb::environment::weather::ensemble::{member_file, MemberRecipe};
+use zpb::ensemble::{member_file, MemberRecipe};
 
 const GRIB: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../scenarios/data/gfs-2p5deg-2011011012-f120.grib2");
 

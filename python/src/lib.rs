@@ -11,13 +11,8 @@ use pyo3::create_exception;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use std::path::Path;
-use zpb::analysis::{montecarlo, robust};
-use zpb::config::mission::Mission;
-use zpb::output::files::trajectory_csv;
-use zpb::planner::ballast_rate::softest_rate;
-use zpb::planner::optimize;
-use zpb::progress::Quiet;
-use zpb::{Scenario, Strategy};
+use zpb::output::trajectory_csv;
+use zpb::{Mission, Quiet, Scenario, Strategy};
 
 create_exception!(
     zpb,
@@ -66,24 +61,21 @@ fn load_scenario(input: Option<&Input>) -> Result<Scenario, Error> {
     Ok(match input {
         None => Scenario::embedded_default(),
         Some((path, None)) => Scenario::from_path(path)?,
-        Some((name, Some(json))) => Scenario::from_json(name, json)?,
+        Some((name, Some(json))) => Scenario::from_json_at(json, Path::new(name))?,
     })
 }
 
 fn load_strategy(input: &Input) -> Result<Strategy, Error> {
     Ok(match input {
         (path, None) => Strategy::from_path(path)?,
-        (name, Some(json)) => Strategy::from_json(name, json)?,
+        (name, Some(json)) => Strategy::from_json_at(json, Path::new(name))?,
     })
 }
 
 fn load_mission(input: &Input) -> Result<Mission, Error> {
     Ok(match input {
         (path, None) => Mission::from_path(path)?,
-        (name, Some(json)) => {
-            let file = zpb::config::validate::read_json(name, json, "mission")?;
-            Mission::from_file(name, file, Path::new(name).parent().unwrap_or(Path::new(".")))?
-        }
+        (name, Some(json)) => Mission::from_json_at(json, Path::new(name))?,
     })
 }
 
@@ -114,13 +106,13 @@ fn simulate(
 fn plan(py: Python<'_>, mission: Input) -> PyResult<Output> {
     detached(py, || {
         let mission = load_mission(&mission)?;
-        if mission.file.robust.is_some() {
-            let mut result = robust::plan(&mission, &Quiet)?;
+        if mission.is_robust() {
+            let mut result = zpb::plan_robust(&mission, &Quiet)?;
             result.plan.summary.inputs = Some(mission.inputs_echo(&result.plan.strategy, None));
             let (notes, flagged) = split(&result.plan.warnings);
             Ok((serde_json::to_string(&result)?, notes, flagged))
         } else {
-            let mut result = optimize::plan(&mission, &Quiet)?;
+            let mut result = zpb::plan(&mission, &Quiet)?;
             result.summary.inputs = Some(mission.inputs_echo(&result.strategy, None));
             let (notes, flagged) = split(&result.warnings);
             Ok((serde_json::to_string(&result)?, notes, flagged))
@@ -137,11 +129,11 @@ fn monte_carlo(py: Python<'_>, mission: Input, runs: usize, seed: u64, strategy:
         let mission = load_mission(&mission)?;
         let dispersed = match &strategy {
             Some(input) => load_strategy(input)?,
-            None if mission.file.robust.is_some() => robust::plan(&mission, &Quiet)?.plan.strategy,
-            None => optimize::plan(&mission, &Quiet)?.strategy,
+            None if mission.is_robust() => zpb::plan_robust(&mission, &Quiet)?.plan.strategy,
+            None => zpb::plan(&mission, &Quiet)?.strategy,
         };
-        dispersed.check_for(strategy.as_ref().map_or(&mission.path, |s| &s.0), &mission.scenario)?;
-        let report = montecarlo::run(&mission, &dispersed, &mission.dispersions(), runs, seed, &Quiet)?;
+        dispersed.check_for(strategy.as_ref().map_or(mission.source(), |s| &s.0), mission.scenario())?;
+        let report = zpb::monte_carlo(&mission, &dispersed, mission.dispersions(), runs, seed, &Quiet)?;
         let (notes, flagged) = split(&report.warnings);
         Ok((serde_json::to_string(&report)?, notes, flagged))
     })
@@ -153,8 +145,8 @@ fn monte_carlo(py: Python<'_>, mission: Input, runs: usize, seed: u64, strategy:
 fn ballast_rate(py: Python<'_>, drop_altitude_m: f64, float_min: f64, scenario: Option<Input>) -> PyResult<Output> {
     detached(py, || {
         let scenario = load_scenario(scenario.as_ref())?;
-        let answer = softest_rate(&scenario, drop_altitude_m, float_min * 60.0)?;
-        let (notes, flagged) = split(&scenario.warnings);
+        let answer = zpb::ballast_rate(&scenario, drop_altitude_m, float_min * 60.0)?;
+        let (notes, flagged) = split(scenario.warnings());
         Ok((serde_json::to_string(&answer)?, notes, flagged))
     })
 }
@@ -162,7 +154,7 @@ fn ballast_rate(py: Python<'_>, drop_altitude_m: f64, float_min: f64, scenario: 
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("ZpbError", m.py().get_type::<ZpbError>())?;
-    m.add("ZPB_VERSION", zpb::sim::summary::ZPB_VERSION)?;
+    m.add("ZPB_VERSION", zpb::ZPB_VERSION)?;
     m.add_function(wrap_pyfunction!(simulate, m)?)?;
     m.add_function(wrap_pyfunction!(plan, m)?)?;
     m.add_function(wrap_pyfunction!(monte_carlo, m)?)?;

@@ -28,8 +28,8 @@ use std::sync::mpsc::{self, Receiver, RecvTimeoutError, SyncSender, TrySendError
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
-use zpb::environment::time::UtcInstant;
 use zpb::Scenario;
+use zpb::UtcInstant;
 
 /// Most workers a server may have.
 pub const MAX_WORKERS: usize = 64;
@@ -80,7 +80,7 @@ impl Default for Config {
 pub enum ServeError {
     #[error("{option} = {value}: {rule}")]
     Option { option: &'static str, value: String, rule: String },
-    #[error("--weather {path}: {cause}")]
+    #[error("--weather {path}: {}", .cause.chain())]
     Weather {
         path: String,
         #[source]
@@ -110,10 +110,10 @@ pub fn load_weather(path: Option<&Path>) -> Result<(Scenario, String), ServeErro
     if path.is_dir() && !file.is_file() {
         return Err(ServeError::NoScenarioInFolder { path: path.display().to_string() });
     }
-    let s = Scenario::from_path(&file.to_string_lossy())
+    let s = Scenario::from_path(&file)
         .map_err(|cause| ServeError::Weather { path: path.display().to_string(), cause: Box::new(cause) })?;
     let described =
-        format!("{} ({}, wind {})", file.display(), s.file.name, s.inputs_echo(&zpb::Strategy::None {}, None).wind);
+        format!("{} ({}, wind {})", file.display(), s.name(), s.inputs_echo(&zpb::Strategy::None {}, None).wind);
     Ok((s, described))
 }
 

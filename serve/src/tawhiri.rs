@@ -24,8 +24,7 @@
 use crate::http::Response;
 use crate::State;
 use serde_json::{json, Map, Value};
-use zpb::environment::time::UtcInstant;
-use zpb::{Launch, Prediction, Profile, ProfileRequest};
+use zpb::{KinematicProfile as Profile, Launch, Prediction, ProfileRequest, UtcInstant};
 
 /// tawhiri's API version.
 pub const API_VERSION: u32 = 1;

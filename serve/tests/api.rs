@@ -102,12 +102,16 @@ fn the_standard_profile_answers_in_tawhiris_format_with_the_librarys_prediction(
         &zpb::Scenario::embedded_default(),
         &zpb::ProfileRequest {
             launch: zpb::Launch {
-                time: zpb::environment::time::UtcInstant::parse("2019-08-08T16:00:00Z").unwrap(),
+                time: zpb::UtcInstant::parse("2019-08-08T16:00:00Z").unwrap(),
                 latitude_deg: 39.0,
                 longitude_deg: 105.0,
                 altitude_m: None,
             },
-            profile: zpb::Profile::Standard { ascent_rate_m_s: 5.0, burst_altitude_m: 30_000.0, descent_rate_m_s: 6.0 },
+            profile: zpb::KinematicProfile::Standard {
+                ascent_rate_m_s: 5.0,
+                burst_altitude_m: 30_000.0,
+                descent_rate_m_s: 6.0,
+            },
         },
     )
     .unwrap();
@@ -428,14 +432,18 @@ fn zpbs_endpoints_fly_named_and_inline_inputs_and_refuse_bad_bodies() {
     let r = post_json(a, "/api/zpb/v1/simulate", &json!({"scenario": "paper-table1", "strategy": "paper-mission-a"}));
     assert_eq!(r.status, 200, "{}", r.text());
     let v = r.json();
-    let sc = zpb::Scenario::from_path(&format!("{ROOT}/scenarios/paper-table1.json")).unwrap();
-    let st = zpb::Strategy::from_path(&format!("{ROOT}/strategies/paper-mission-a.json")).unwrap();
+    let sc = zpb::Scenario::from_path(format!("{ROOT}/scenarios/paper-table1.json")).unwrap();
+    let st = zpb::Strategy::from_path(format!("{ROOT}/strategies/paper-mission-a.json")).unwrap();
     let (_, summary) = zpb::fly(&sc, &st).unwrap();
     assert_eq!(v["summary"]["landing_lat_deg"], json!(summary.landing_lat_deg));
     assert_eq!(v["summary"]["flight_time_s"], json!(summary.flight_time_s));
     let traj = v["trajectory"].as_array().unwrap();
     assert!(traj.len() > 100);
     assert_eq!(traj.last().unwrap()["time_s"], json!(summary.flight_time_s));
+    // The warnings are the library's list (the scenario's, then the flight's), each once: the
+    // paper's flat ground.
+    assert_eq!(v["warnings"], json!(summary.warnings));
+    assert_eq!(v["warnings"].as_array().unwrap().len(), 1, "{}", v["warnings"]);
     // The same flight from an inline strategy and a mission: its requirements with their margins.
     let inline = json!({"kind": "paper", "float_duration_s": 1800, "ballast_drop_altitude_m": 10000, "ballast_rate_kg_s": 1.023});
     let m = post_json(a, "/api/zpb/v1/simulate", &json!({"mission": "mission-a", "strategy": inline})).json();

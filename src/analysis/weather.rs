@@ -8,10 +8,17 @@ use crate::environment::time::UtcInstant;
 use crate::environment::weather::gfs::GfsField;
 use crate::environment::weather::sounding::{speed_and_direction_from, Sounding, SoundingFormat};
 use crate::environment::wind::WindProfile;
-use crate::error::ZpbError;
+use crate::error::{InputError, ZpbError};
 use serde::Serialize;
+use std::path::Path;
+
+/// `field` = `value` of the profile of `path` names something unusable, for the reason `source`.
+fn unusable(path: &str, field: &str, value: &str, source: impl Into<InputError>) -> ZpbError {
+    ZpbError::Input { path: path.into(), field: field.into(), value: value.into(), source: Box::new(source.into()) }
+}
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct ProfileRow {
     pub altitude_m: f64,
     pub pressure_pa: Option<f64>,
@@ -28,6 +35,7 @@ pub struct ProfileRow {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize)]
+#[non_exhaustive]
 pub struct Profile {
     pub source: String,
     pub station: String,
@@ -73,15 +81,14 @@ fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str>) -
             "latitude must be in [-90, 90] and longitude finite".into(),
         ));
     }
-    let bytes = read_bytes(path, "GRIB2", MAX_GRIB_BYTES)?;
-    let field =
-        GfsField::from_files(vec![(path.to_string(), bytes)]).map_err(|e| invalid("file", path.into(), e.message))?;
+    let bytes = read_bytes(Path::new(path), "GRIB2", MAX_GRIB_BYTES)?;
+    let field = GfsField::from_files(vec![(path.to_string(), bytes)]).map_err(|e| unusable(path, "file", path, e))?;
     if !field.covers(lat_deg, lon_deg) {
         return Err(invalid("--lat/--lon", format!("{lat_deg}, {lon_deg}"), "outside the file's grid".into()));
     }
     let (t0, t1) = field.time_span_unix_s();
     let t = match time_utc {
-        Some(s) => UtcInstant::parse(s).map_err(|e| invalid("--time", s.into(), e.reason))?.unix_seconds(),
+        Some(s) => UtcInstant::parse(s).map_err(|e| unusable(path, "--time", s, e))?.unix_seconds(),
         None => t0,
     };
     let mut notes = Vec::new();
@@ -130,6 +137,13 @@ fn gfs_profile(path: &str, lat_deg: f64, lon_deg: f64, time_utc: Option<&str>) -
 /// a sounding is one column (the position, if given, is noted as ignored). `time` picks a sounding of
 /// an IGRA2 file or the valid time of a forecast. Levels below the ground are flagged: the ground is
 /// `ground_m` (the launch elevation) when given, else a GFS file's surface height if it has one.
+///
+/// ```
+/// let file = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/data/sounding-boise-2010120911.csv");
+/// let p = zpb::weather_profile(file, None, None, None, Some(874.0))?;
+/// assert!(p.rows.len() > 50 && p.rows.iter().any(|r| r.below_ground == Some(false)));
+/// # Ok::<(), zpb::ZpbError>(())
+/// ```
 pub fn profile(
     path: &str,
     lat_deg: Option<f64>,
@@ -210,7 +224,7 @@ fn is_grib(path: &str) -> bool {
 /// interpolated wind and (where the sounding has enough thermodynamic levels) pressure and
 /// temperature.
 fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, ZpbError> {
-    let text = read_text(path, "sounding", MAX_SOUNDING_BYTES)?;
+    let text = read_text(Path::new(path), "sounding", MAX_SOUNDING_BYTES)?;
     let invalid = |field: &str, value: &str, rule: String| ZpbError::Invalid {
         path: path.into(),
         field: field.into(),
@@ -225,10 +239,10 @@ fn sounding_profile(path: &str, time_utc: Option<&str>) -> Result<Profile, ZpbEr
         return Err(invalid("file", path, "not a sounding: expected a University of Wyoming CSV (.csv) or an IGRA2 data file (header lines starting with `#`)".into()));
     };
     let select = match time_utc {
-        Some(t) => Some(UtcInstant::parse(t).map_err(|e| invalid("--time", t, e.reason))?),
+        Some(t) => Some(UtcInstant::parse(t).map_err(|e| unusable(path, "--time", t, e))?),
         None => None,
     };
-    let s = Sounding::parse(&text, format, path, select).map_err(|e| invalid("file", path, e.message))?;
+    let s = Sounding::parse(&text, format, path, select).map_err(|e| unusable(path, "file", path, e))?;
     let wind = s.wind_table().ok().map(WindProfile::Table);
     let atm = s.atmosphere().ok();
     let mut rows: Vec<ProfileRow> = s

@@ -8,6 +8,7 @@ use serde::{Deserialize, Serialize};
 /// One-sigma dispersions. Every field may be left out of a mission file; the defaults are listed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(remote = "Self", deny_unknown_fields, default)]
+#[non_exhaustive]
 pub struct Dispersions {
     /// Initial helium mass, kg (default 3 kg, about 0.5 % of the fill).
     pub helium_mass_sd_kg: f64,
@@ -51,6 +52,10 @@ pub struct Dispersions {
     /// region, season and level.
     #[serde(skip_serializing_if = "Vec::is_empty")]
     pub wind_error_by_lead: Vec<LeadError>,
+    /// Actuator faults, each with its probability per flight (default: none). Drawn from a stream of
+    /// their own, so every other deviate is the same with or without them.
+    #[serde(skip_serializing_if = "Faults::is_none")]
+    pub faults: Faults,
 }
 
 /// The generic wind dispersions.
@@ -67,6 +72,46 @@ pub enum WindDispersion {
     LeadTime,
     /// No generic wind dispersion: the winds as forecast (for an ensemble, each run's member).
     None,
+}
+
+/// Actuator faults a Monte Carlo draws per flight.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields, default)]
+pub struct Faults {
+    /// The valve stays closed for `duration_s` when it is first commanded open.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub valve_stuck_closed: Option<Fault>,
+    /// The valve stays open for `duration_s` when it is first commanded closed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub valve_stuck_open: Option<Fault>,
+    /// The ballast hopper delivers nothing for `duration_s`, starting at a uniformly drawn time within
+    /// `within_s` of the first ballast command.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ballast_jam: Option<Jam>,
+}
+
+impl Faults {
+    pub fn is_none(&self) -> bool {
+        *self == Faults::default()
+    }
+}
+
+/// A valve fault: its probability per flight and how long it lasts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct Fault {
+    pub probability: f64,
+    pub duration_s: f64,
+}
+
+/// A hopper jam: its probability per flight, how long it lasts, and the window after the first
+/// ballast command in which it starts.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct Jam {
+    pub probability: f64,
+    pub duration_s: f64,
+    pub within_s: f64,
 }
 
 impl WindDispersion {
@@ -130,6 +175,7 @@ pub const PROBABILITY_SUM_TOLERANCE: f64 = 1e-9;
 /// scenario's `model` for the runs that draw it (its own fields default to docs/MODEL.md as specified).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "ModelVariantFile")]
+#[non_exhaustive]
 pub struct ModelVariant {
     pub name: String,
     pub probability: f64,
@@ -156,19 +202,27 @@ impl ModelVariant {
     }
 }
 
+/// A model variant named without a `model` object whose name is not one of [`ModelVariant::named`].
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[error("dispersions.model_variants: name \"{name}\" is not one of {} (or give a \"model\" object)", known_names())]
+pub struct UnknownVariant {
+    pub name: String,
+}
+
+fn known_names() -> String {
+    ModelVariant::named().iter().map(|(n, _)| format!("\"{n}\"")).collect::<Vec<_>>().join(", ")
+}
+
 impl TryFrom<ModelVariantFile> for ModelVariant {
-    type Error = String;
-    fn try_from(f: ModelVariantFile) -> Result<Self, String> {
+    type Error = UnknownVariant;
+    fn try_from(f: ModelVariantFile) -> Result<Self, UnknownVariant> {
         let model = match f.model {
             Some(m) => m,
-            None => Self::named().into_iter().find(|(n, _)| *n == f.name).map(|(_, m)| m).ok_or_else(|| {
-                let names: Vec<String> = Self::named().iter().map(|(n, _)| format!("\"{n}\"")).collect();
-                format!(
-                    "dispersions.model_variants: name \"{}\" is not one of {} (or give a \"model\" object)",
-                    f.name,
-                    names.join(", ")
-                )
-            })?,
+            None => Self::named()
+                .into_iter()
+                .find(|(n, _)| *n == f.name)
+                .map(|(_, m)| m)
+                .ok_or_else(|| UnknownVariant { name: f.name.clone() })?,
         };
         Ok(Self { name: f.name, probability: f.probability, model })
     }
@@ -192,6 +246,7 @@ impl Default for Dispersions {
             model_variants: Vec::new(),
             wind: None,
             wind_error_by_lead: Vec::new(),
+            faults: Faults::default(),
         }
     }
 }
@@ -202,7 +257,8 @@ impl Dispersions {
         Self::default().scaled(0.0)
     }
 
-    /// Every standard deviation multiplied by `factor` (the band height and the model variants kept).
+    /// Every standard deviation multiplied by `factor` (the band height, the model variants and the
+    /// faults kept).
     pub fn scaled(&self, factor: f64) -> Self {
         Self {
             helium_mass_sd_kg: self.helium_mass_sd_kg * factor,
@@ -218,6 +274,7 @@ impl Dispersions {
             valve_coefficient_sd: self.valve_coefficient_sd * factor,
             ballast_rate_sd: self.ballast_rate_sd * factor,
             model_variants: self.model_variants.clone(),
+            faults: self.faults,
             wind: self.wind,
             wind_error_by_lead: self
                 .wind_error_by_lead
@@ -270,7 +327,7 @@ impl Dispersions {
     pub fn validate(&self, path: &str) -> Result<(), ZpbError> {
         let v = Validator { path };
         let fields = serde_json::to_value(self).unwrap_or_default();
-        let numeric = |k: &str| !matches!(k, "model_variants" | "wind" | "wind_error_by_lead");
+        let numeric = |k: &str| !matches!(k, "model_variants" | "wind" | "wind_error_by_lead" | "faults");
         for (k, x) in fields.as_object().into_iter().flatten().filter(|(k, _)| numeric(k)) {
             let x = x.as_f64().unwrap_or(f64::NAN);
             if !(x.is_finite() && x >= 0.0) {
@@ -284,6 +341,7 @@ impl Dispersions {
         }
         v.range("dispersions.wind_band_m", self.wind_band_m, Interval::closed(100.0, 1.0e5), "m")?;
         self.validate_lead_errors(&v)?;
+        self.validate_faults(&v)?;
         self.validate_variants(&v)
     }
 
@@ -316,6 +374,24 @@ impl Dispersions {
                     format!("lead times must increase (the row before gives {} h)", rows[k - 1].lead_h),
                 ));
             }
+        }
+        Ok(())
+    }
+
+    fn validate_faults(&self, v: &Validator<'_>) -> Result<(), ZpbError> {
+        let f = &self.faults;
+        let p = Interval::closed(0.0, 1.0);
+        let d = Interval::left_open(0.0, 86_400.0);
+        for (name, fault) in [("valve_stuck_closed", f.valve_stuck_closed), ("valve_stuck_open", f.valve_stuck_open)] {
+            if let Some(x) = fault {
+                v.range(&format!("dispersions.faults.{name}.probability"), x.probability, p, "per flight")?;
+                v.range(&format!("dispersions.faults.{name}.duration_s"), x.duration_s, d, "s")?;
+            }
+        }
+        if let Some(j) = f.ballast_jam {
+            v.range("dispersions.faults.ballast_jam.probability", j.probability, p, "per flight")?;
+            v.range("dispersions.faults.ballast_jam.duration_s", j.duration_s, d, "s")?;
+            v.range("dispersions.faults.ballast_jam.within_s", j.within_s, Interval::closed(0.0, 86_400.0), "s")?;
         }
         Ok(())
     }
@@ -363,6 +439,9 @@ impl Dispersions {
 crate::objects::objects_only!(
     Dispersions => "dispersions",
     LeadError => "dispersions.wind_error_by_lead[*]",
+    Faults => "dispersions.faults",
+    Fault => "dispersions.faults.*",
+    Jam => "dispersions.faults.ballast_jam",
 );
 crate::objects::objects_only!(deserialize
     ModelVariantFile => "dispersions.model_variants[*]",

@@ -2,7 +2,6 @@
 //! and flying another one.
 
 use crate::config::scenario::Scenario;
-use crate::config::scenario_file::{AtmosphereFile, WindFile};
 use crate::environment::weather::ensemble::GfsEnsemble;
 use crate::environment::{Atmosphere, Wind};
 use crate::error::ZpbError;
@@ -45,12 +44,11 @@ impl Scenario {
     }
 
     /// Makes this scenario fly the member at `index` of its ensemble: its atmosphere and wind (those
-    /// the ensemble gives) and, in the file, `member` (so that a scenario written out flies it again).
-    /// Nothing changes for a scenario without an ensemble.
+    /// the ensemble gives); written out ([`Scenario::to_json`]) it names that member, so that it
+    /// flies it again. Nothing changes for a scenario without an ensemble.
     pub(crate) fn fly_member_index(&mut self, index: usize) {
         let Some(e) = &mut self.ensemble else { return };
         e.flown = index;
-        let number = e.flown_number();
         let field = e.members.field(index);
         let env = &mut self.setup.environment;
         if e.atmosphere {
@@ -59,19 +57,25 @@ impl Scenario {
         if e.wind {
             env.wind = Wind::Gfs(field);
         }
-        if let AtmosphereFile::Ensemble(s) = &mut self.file.atmosphere {
-            s.member = Some(number);
-        }
-        if let WindFile::Ensemble(s) = &mut self.file.wind {
-            s.member = Some(number);
-        }
     }
 
     /// A copy flying ensemble member `number` (`zpb simulate --member N`); an error names the
     /// members there are, or says that the weather is no ensemble.
+    ///
+    /// ```
+    /// let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/ensemble-example.json");
+    /// let scenario = zpb::Scenario::from_path(path)?;
+    /// assert_eq!(scenario.ensemble_member(), Some(0)); // the control
+    /// let second = scenario.with_member(2)?;
+    /// assert_eq!(second.ensemble_member(), Some(2));
+    /// // Written out, it names the member it flies.
+    /// assert_eq!(second.to_json()["wind"]["member"], 2);
+    /// assert_eq!(scenario.with_member(7).unwrap_err().field(), Some("--member"));
+    /// # Ok::<(), zpb::ZpbError>(())
+    /// ```
     pub fn with_member(&self, number: u32) -> Result<Scenario, ZpbError> {
         let invalid = |rule: String| ZpbError::Invalid {
-            path: self.path.clone(),
+            path: self.source().to_string(),
             field: "--member".into(),
             value: number.to_string(),
             rule,

@@ -5,11 +5,9 @@ pub mod dispersions;
 pub mod ensemble;
 pub mod lists;
 pub mod mission;
+pub mod planner_settings;
 pub mod scenario;
 pub mod scenario_file;
 pub mod strategy;
 pub mod validate;
 pub mod weather_source;
-
-#[cfg(test)]
-mod outside_box_tests;

@@ -5,9 +5,14 @@ use crate::balloon::dynamics::DragModel;
 use crate::balloon::geometry::Size;
 use crate::balloon::heat::FilmOptics;
 use crate::balloon::system::{BalloonParameters, BalloonSystem};
+use crate::config::dispersions::MAX_LEAD_ERROR_M_S;
 use crate::config::ensemble::EnsembleWeather;
-use crate::config::scenario_file::{AtmosphereFile, EnsembleSource, ScenarioFile, WindFile};
-use crate::config::validate::{read_file, read_json, Interval, Validator};
+use crate::config::scenario_file::{
+    AtmosphereFile, BalloonFile, EnsembleSource, GfsSource, GroundFile, InitialFile, LaunchFile, OpticsFile,
+    PayloadFile, PerturbationFile, ScenarioFile, SoundingSource, TerrainFile, ValvesFile, WindBandFile,
+    WindErrorBandFile, WindErrorFile, WindErrorRowFile, WindFile, WindPerturbationFile,
+};
+use crate::config::validate::{read_file, read_json, read_json_value, Interval, Validator};
 use crate::config::weather_source::{load_sounding, GfsCache};
 use crate::control::strategy::Strategy;
 use crate::environment::atmosphere::Ussa1976;
@@ -20,8 +25,8 @@ use crate::environment::weather::gfs::OutsideBox;
 use crate::environment::weather::sounding::Sounding;
 use crate::environment::weather::sounding::BLEND_DEPTH_M;
 use crate::environment::wind::{WindProfile, WindTable};
-use crate::environment::{Atmosphere, Environment, Ground, Wind};
-use crate::error::ZpbError;
+use crate::environment::{Atmosphere, Environment, Ground, LeadTimeWindError, Wind, WindPerturbation};
+use crate::error::{InputError, ZpbError};
 use crate::sim::model::fullness;
 use crate::sim::setup::{FlightSetup, TermScales};
 use crate::sim::state::FlightState;
@@ -83,49 +88,127 @@ fn check_film_integrable(v: &Validator<'_>, f: &ScenarioFile) -> Result<(), ZpbE
     ))
 }
 
-/// A validated scenario.
+/// A validated scenario: the balloon, its load, the launch, the weather and the limits of one
+/// flight, checked once. Built from a file ([`Scenario::from_path`]), JSON text
+/// ([`Scenario::from_json`]) or a JSON value ([`Scenario::from_value`]); changed only through methods
+/// that validate again ([`Scenario::with_helium_mass`], [`Scenario::with_launch_time`], …); written
+/// back as a scenario file by [`Scenario::to_json`].
+///
+/// ```
+/// let scenario = zpb::Scenario::from_json(zpb::EMBEDDED_PAPER_TABLE1)?;
+/// assert_eq!(scenario.name(), "paper-table1");
+/// assert_eq!(scenario.helium_mass_kg(), 626.5);
+/// // A copy with more helium, checked like the file's value.
+/// let heavier = scenario.with_helium_mass(676.0)?;
+/// assert_eq!(heavier.helium_mass_kg(), 676.0);
+/// // Too much helium for the envelope is an error naming the field.
+/// let e = scenario.with_helium_mass(10_000.0).unwrap_err();
+/// assert_eq!(e.field(), Some("initial.helium_mass_kg"));
+/// # Ok::<(), zpb::ZpbError>(())
+/// ```
 #[derive(Debug, Clone, PartialEq)]
 pub struct Scenario {
-    pub file: ScenarioFile,
-    /// Where the file came from (for messages).
-    pub path: String,
-    /// The folder the file's relative paths (soundings, GRIB2) start from.
-    pub base_dir: PathBuf,
+    name: String,
+    description: Option<String>,
+    /// Where the scenario came from (for messages).
+    path: String,
+    /// The folder the file's relative paths (soundings, GRIB2, DEM) start from.
+    base_dir: PathBuf,
     /// The flight problem: balloon, environment, initial state, time limit.
-    pub setup: FlightSetup,
+    pub(crate) setup: FlightSetup,
+    /// The data files the scenario's weather and terrain were read from, as the file names them.
+    sources: Sources,
     /// What the inputs rest on that the user should know (missing sounding values skipped, the
     /// ground assumed flat, …): the head of every summary's `warnings`.
-    pub warnings: Vec<Warning>,
+    pub(super) warnings: Vec<Warning>,
     /// The ensemble forecast the weather comes from and the member flown (`None`: no ensemble).
-    pub ensemble: Option<EnsembleWeather>,
+    pub(super) ensemble: Option<EnsembleWeather>,
 }
 
+/// The files a scenario's weather and terrain were read from, as its file names them (relative to
+/// its folder), so that it can be written back; the data themselves are in the flight set-up.
+#[derive(Debug, Clone, PartialEq, Default)]
+struct Sources {
+    /// For an atmosphere from a sounding or GFS files (`None`: the standard atmosphere).
+    atmosphere: Option<WeatherFiles>,
+    /// For a wind from a sounding or GFS files (`None`: the paper's fit or a table).
+    wind: Option<WeatherFiles>,
+    terrain: Option<TerrainFile>,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum WeatherFiles {
+    Sounding(SoundingSource),
+    Gfs(GfsSource),
+    /// Every member's files; the member flown is the scenario's [`EnsembleWeather::flown`].
+    Ensemble(EnsembleSource),
+}
+
+impl WeatherFiles {
+    /// The files read for a flight: for an ensemble, those of member `member`.
+    fn paths(&self, member: Option<u32>) -> Vec<&String> {
+        match self {
+            WeatherFiles::Sounding(s) => vec![&s.path],
+            WeatherFiles::Gfs(g) => g.paths.iter().collect(),
+            WeatherFiles::Ensemble(e) => {
+                e.members.iter().filter(|m| Some(m.number) == member).flat_map(|m| &m.paths).collect()
+            }
+        }
+    }
+}
+
+/// How JSON text or a JSON value is named in messages when it has no file.
+const JSON_SOURCE: &str = crate::config::validate::JSON_TEXT;
+
 impl Scenario {
-    /// Reads and validates a scenario file.
-    pub fn from_path(path: &str) -> Result<Self, ZpbError> {
-        Self::from_json(path, &read_file(path)?)
+    /// Reads and validates a scenario file; files it names (soundings, GRIB2, a DEM) are found
+    /// relative to its folder.
+    pub fn from_path(path: impl AsRef<Path>) -> Result<Self, ZpbError> {
+        let path = path.as_ref();
+        Self::from_json_at(&read_file(path)?, path)
+    }
+
+    /// Parses and validates scenario JSON text; files it names are found relative to the working
+    /// folder.
+    pub fn from_json(text: &str) -> Result<Self, ZpbError> {
+        let file: ScenarioFile = read_json(JSON_SOURCE, text, "scenario")?;
+        Self::from_file_in(JSON_SOURCE, file, Path::new(""))
+    }
+
+    /// Validates a scenario given as a JSON value (e.g. built in a program); files it names are
+    /// found relative to the working folder.
+    pub fn from_value(value: serde_json::Value) -> Result<Self, ZpbError> {
+        let file: ScenarioFile = read_json_value(JSON_SOURCE, value, "scenario")?;
+        Self::from_file_in(JSON_SOURCE, file, Path::new(""))
+    }
+
+    /// Validates a scenario given as a JSON value that `name` names in messages (e.g. a request of
+    /// a server); files it names are found relative to `base`.
+    pub fn from_value_in(value: serde_json::Value, name: &str, base: &Path) -> Result<Self, ZpbError> {
+        let file: ScenarioFile = read_json_value(name, value, "scenario")?;
+        Self::from_file_in(name, file, base)
+    }
+
+    /// Parses and validates scenario JSON text as if it were the file `path`: messages name that
+    /// file and the files it names are found relative to its folder (for a scenario about to be
+    /// written there).
+    pub fn from_json_at(text: &str, path: &Path) -> Result<Self, ZpbError> {
+        let name = path.display().to_string();
+        let file: ScenarioFile = read_json(&name, text, "scenario")?;
+        Self::from_file_in(&name, file, path.parent().unwrap_or(Path::new(".")))
     }
 
     /// The paper's Table 1 scenario (embedded copy of `scenarios/paper-table1.json`).
     pub fn embedded_default() -> Self {
-        Self::from_json("<embedded paper-table1.json>", EMBEDDED_PAPER_TABLE1)
+        let file: ScenarioFile = read_json(EMBEDDED_NAME, EMBEDDED_PAPER_TABLE1, "scenario")
+            .expect("the embedded scenario is valid (checked by a test)");
+        Self::from_file_in(EMBEDDED_NAME, file, Path::new(""))
             .expect("the embedded scenario is valid (checked by a test)")
     }
 
-    /// Parses and validates scenario JSON; `path` names the source in messages, and files the scenario
-    /// names (soundings) are looked up relative to its folder.
-    pub fn from_json(path: &str, text: &str) -> Result<Self, ZpbError> {
-        let file: ScenarioFile = read_json(path, text, "scenario")?;
-        Self::from_file_in(path, file, Path::new(path).parent().unwrap_or(Path::new(".")))
-    }
-
-    /// Validates a parsed scenario (relative file names from the working directory).
-    pub fn from_file(path: &str, f: ScenarioFile) -> Result<Self, ZpbError> {
-        Self::from_file_in(path, f, Path::new("."))
-    }
-
-    /// Validates a parsed scenario whose relative file names start at `base`.
-    pub fn from_file_in(path: &str, f: ScenarioFile, base: &Path) -> Result<Self, ZpbError> {
+    /// Validates a parsed scenario whose relative file names start at `base`; `path` names it in
+    /// messages.
+    pub(crate) fn from_file_in(path: &str, f: ScenarioFile, base: &Path) -> Result<Self, ZpbError> {
         let v = Validator { path };
         let mut notes: Vec<Warning> = Vec::new();
         let system = balloon_system(&v, &f)?;
@@ -139,6 +222,8 @@ impl Scenario {
         let wind = wind(&v, &f, base, &mut gfs, &mut notes)?;
         let ensemble = gfs.ensemble_weather(&f);
         let dem = terrain(&v, &f, base)?;
+        let (drag_scale, ballast_flow_factor, wind_perturbation) = perturbation(&v, f.perturbation.as_ref())?;
+        let wind_error = wind_error(&v, f.perturbation.as_ref().and_then(|p| p.wind_error.as_ref()), &wind)?;
         let gfs = match (&atmosphere, &wind) {
             (Atmosphere::Gfs(g), _) | (_, Wind::Gfs(g)) => Some(g.clone()),
             _ => None,
@@ -165,8 +250,8 @@ impl Scenario {
             wind,
             sun: SunEphemeris::new(f.sun, launch_time, f.time_limit_s),
             launch_time,
-            wind_perturbation: None,
-            wind_error: None,
+            wind_error,
+            wind_perturbation,
             ground,
             ground_model,
             outside_box,
@@ -178,67 +263,172 @@ impl Scenario {
             launch_lat_deg: f.launch.latitude_deg,
             launch_lon_deg: normalize_lon_deg(f.launch.longitude_deg),
             time_limit_s: f.time_limit_s,
-            scales: TermScales::MODEL,
+            scales: TermScales { drag: drag_scale, ..TermScales::MODEL },
             parachute: parachute(&v, &f)?,
+            ballast_flow_factor,
+            faults: Default::default(),
+            flight_computer_model: None,
         };
         check_fill(&v, &setup)?;
         if let Some(e) = &ensemble {
             notes.push(Warning::new(WarningCode::EnsembleMember, e.flown_note()));
         }
-        Ok(Self { file: f, path: path.to_string(), base_dir: base.to_path_buf(), setup, warnings: notes, ensemble })
+        let files = |w: &_| match w {
+            AtmosphereFile::Sounding(s) => Some(WeatherFiles::Sounding(s.clone())),
+            AtmosphereFile::Gfs(g) => Some(WeatherFiles::Gfs(g.clone())),
+            AtmosphereFile::Ensemble(e) => Some(WeatherFiles::Ensemble(e.clone())),
+            AtmosphereFile::Ussa1976 { .. } => None,
+        };
+        let sources = Sources {
+            atmosphere: files(&f.atmosphere),
+            wind: match &f.wind {
+                WindFile::Sounding(s) => Some(WeatherFiles::Sounding(s.clone())),
+                WindFile::Gfs(g) => Some(WeatherFiles::Gfs(g.clone())),
+                WindFile::Ensemble(e) => Some(WeatherFiles::Ensemble(e.clone())),
+                WindFile::PaperFit {} | WindFile::Table { .. } => None,
+            },
+            terrain: f.terrain.clone(),
+        };
+        Ok(Self {
+            name: f.name,
+            description: f.description,
+            path: path.to_string(),
+            base_dir: base.to_path_buf(),
+            setup,
+            sources,
+            warnings: notes,
+            ensemble,
+        })
     }
 
-    /// Launch latitude and longitude, degrees.
+    /// The scenario's `name`.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// The ensemble forecast the weather comes from, with the member flown (`None`: no ensemble).
+    pub(crate) fn ensemble(&self) -> Option<&EnsembleWeather> {
+        self.ensemble.as_ref()
+    }
+
+    /// The scenario's `description`, if it has one.
+    pub fn description(&self) -> Option<&str> {
+        self.description.as_deref()
+    }
+
+    /// Where the scenario came from: its file, `<JSON text>`, or `<embedded paper-table1.json>`.
+    pub fn source(&self) -> &str {
+        &self.path
+    }
+
+    /// The folder the scenario's relative file names start from.
+    pub fn base_dir(&self) -> &Path {
+        &self.base_dir
+    }
+
+    /// What the inputs rest on that the user should know (missing sounding values skipped, the
+    /// ground assumed flat, a sounding far from the launch, …): the head of every summary's
+    /// `warnings`.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
+
+    /// Launch latitude and longitude, degrees (longitude in [−180, 180)).
     pub fn launch_deg(&self) -> (f64, f64) {
         (self.setup.launch_lat_deg, self.setup.launch_lon_deg)
     }
 
-    /// The one way to derive a modified scenario: `change` edits a copy of the file, which is then
-    /// validated like the original, with the same base folder. `what` says what was changed, for
-    /// messages.
-    pub fn derive(&self, what: &str, change: impl FnOnce(&mut ScenarioFile)) -> Result<Self, ZpbError> {
-        let mut f = self.file.clone();
+    /// The launch instant.
+    pub fn launch_time(&self) -> UtcInstant {
+        self.setup.environment.launch_time
+    }
+
+    /// The flight ends with outcome `time_limit` this long after launch, s.
+    pub fn time_limit_s(&self) -> f64 {
+        self.setup.time_limit_s
+    }
+
+    /// Initial helium mass, kg.
+    pub fn helium_mass_kg(&self) -> f64 {
+        self.setup.initial.helium_mass_kg
+    }
+
+    /// Everything hung under the balloon at launch, ballast included, kg.
+    pub fn suspended_mass_kg(&self) -> f64 {
+        self.setup.system.payload_mass_kg + self.setup.initial.ballast_mass_kg
+    }
+
+    /// Droppable ballast carried at launch, kg.
+    pub fn ballast_kg(&self) -> f64 {
+        self.setup.initial.ballast_mass_kg
+    }
+
+    /// The one way to derive a modified scenario: `change` edits the scenario as a file, which is
+    /// then validated like the original, with the same base folder. `what` says what was changed,
+    /// for messages.
+    pub(crate) fn derive(&self, what: &str, change: impl FnOnce(&mut ScenarioFile)) -> Result<Self, ZpbError> {
+        let mut f = self.to_file();
         change(&mut f);
         Self::from_file_in(&format!("{} ({what})", self.path), f, &self.base_dir)
+    }
+
+    /// A copy with the initial helium mass replaced (validated like the file's value).
+    pub fn with_helium_mass(&self, helium_mass_kg: f64) -> Result<Self, ZpbError> {
+        self.derive("helium mass changed", |f| f.initial.helium_mass_kg = helium_mass_kg)
+    }
+
+    /// A copy launched at `time` instead (validated like the file's value: a GFS forecast must
+    /// still cover the flight).
+    pub fn with_launch_time(&self, time: UtcInstant) -> Result<Self, ZpbError> {
+        self.derive(&format!("launch at {time}"), |f| f.launch.time_utc = time.to_rfc3339_exact())
+    }
+
+    /// A copy with every apex valve of diameter `diameter_m` (count and coefficient kept).
+    pub fn with_valve_diameter(&self, diameter_m: f64) -> Result<Self, ZpbError> {
+        self.derive("valve diameter changed", |f| f.balloon.valves.diameter_m = diameter_m)
+    }
+
+    /// What the scenario's GFS source (the wind's, else the atmosphere's) says to do outside the
+    /// forecast's valid times; `None` when neither comes from GFS.
+    pub(crate) fn gfs_outside_time(&self) -> Option<crate::environment::weather::gfs::OutsideTime> {
+        [&self.sources.wind, &self.sources.atmosphere].into_iter().find_map(|w| match w {
+            Some(WeatherFiles::Gfs(g)) => Some(g.outside_time),
+            _ => None,
+        })
+    }
+
+    /// Adds a warning about the inputs (see [`Scenario::warnings`]).
+    pub(crate) fn add_warning(&mut self, warning: Warning) {
+        self.warnings.push(warning);
     }
 
     /// The echo of the inputs for a summary: this scenario, the strategy flown (and its file, if
     /// any) and the weather source with the files it reads (as found from the working folder).
     pub fn inputs_echo(&self, strategy: &Strategy, strategy_path: Option<&str>) -> Inputs {
-        let f = &self.file;
+        let env = &self.setup.environment;
+        let ensemble = |w: &Option<WeatherFiles>| matches!(w, Some(WeatherFiles::Ensemble(_)));
+        let atmosphere = match env.atmosphere {
+            _ if ensemble(&self.sources.atmosphere) => "ensemble",
+            Atmosphere::Standard(_) => "ussa1976",
+            Atmosphere::Sounding(_) => "sounding",
+            Atmosphere::Gfs(_) => "gfs",
+        };
+        let wind = match (&env.wind, &self.sources.wind) {
+            _ if ensemble(&self.sources.wind) => "ensemble",
+            (Wind::Gfs(_), _) => "gfs",
+            (Wind::Profile(_), Some(_)) => "sounding",
+            (Wind::Profile(WindProfile::PaperFit(_)), None) => "paper_fit",
+            (Wind::Profile(WindProfile::Table(_)), None) => "table",
+        };
         // An ensemble's files: those of the member flown.
-        let number = self.ensemble_member();
-        fn member_paths(e: &EnsembleSource, number: Option<u32>) -> Vec<&String> {
-            e.members.iter().filter(|m| Some(m.number) == number).flat_map(|m| &m.paths).collect()
-        }
-        let flown = |e| member_paths(e, number);
-        let (atmosphere, mut files): (&str, Vec<&String>) = match &f.atmosphere {
-            AtmosphereFile::Ussa1976 { .. } => ("ussa1976", vec![]),
-            AtmosphereFile::Sounding(s) => ("sounding", vec![&s.path]),
-            AtmosphereFile::Gfs(g) => ("gfs", g.paths.iter().collect()),
-            AtmosphereFile::Ensemble(e) => ("ensemble", flown(e)),
-        };
-        let wind = match &f.wind {
-            WindFile::PaperFit {} => "paper_fit",
-            WindFile::Table { .. } => "table",
-            WindFile::Sounding(s) => {
-                files.push(&s.path);
-                "sounding"
-            }
-            WindFile::Gfs(g) => {
-                files.extend(&g.paths);
-                "gfs"
-            }
-            WindFile::Ensemble(e) => {
-                files.extend(flown(e));
-                "ensemble"
-            }
-        };
+        let member = self.ensemble_member();
+        let files: Vec<&String> =
+            self.sources.atmosphere.iter().chain(&self.sources.wind).flat_map(|w| w.paths(member)).collect();
         let mut weather_files: Vec<String> =
             files.iter().map(|p| self.base_dir.join(p).display().to_string()).collect();
         weather_files.dedup();
         Inputs {
-            scenario_name: f.name.clone(),
+            scenario_name: self.name.clone(),
             scenario_path: self.path.clone(),
             mission_path: None,
             strategy_kind: strategy.kind_name().to_string(),
@@ -250,10 +440,34 @@ impl Scenario {
         }
     }
 
-    /// The scenario file with every file it names (soundings, GRIB2) as an absolute path, so that a
-    /// copy written into another folder (`plan --out`) still finds them.
-    pub fn portable_file(&self) -> ScenarioFile {
-        let mut f = self.file.clone();
+    /// The scenario as a scenario file, with every file it names (soundings, GRIB2, the DEM) as an
+    /// absolute path, so that the JSON can be saved anywhere: `Scenario::from_value` of it (or
+    /// `zpb simulate` of the saved file) flies exactly this scenario. A Monte Carlo run's dispersed
+    /// scenario ([`crate::DispersedRun`]) keeps its draws: the perturbed values in their fields, the
+    /// launch delay in `launch.time_utc` (to the fraction of a second that reads back exactly), the
+    /// drag and wind perturbations in its `perturbation` block.
+    ///
+    /// ```
+    /// let scenario = zpb::Scenario::embedded_default();
+    /// let written = scenario.to_json();
+    /// assert_eq!(written["initial"]["helium_mass_kg"], 626.5);
+    /// // Read back, it is the same scenario.
+    /// assert_eq!(zpb::Scenario::from_value(written.clone())?.to_json(), written);
+    /// # Ok::<(), zpb::ZpbError>(())
+    /// ```
+    pub fn to_json(&self) -> serde_json::Value {
+        serde_json::to_value(self.portable_file()).expect("a scenario file is plain data")
+    }
+
+    /// [`Scenario::to_json`] as the text of a scenario file: pretty-printed, its fields in the order
+    /// the file format lists them, with a final newline.
+    pub fn to_json_pretty(&self) -> String {
+        serde_json::to_string_pretty(&self.portable_file()).expect("a scenario file is plain data") + "\n"
+    }
+
+    /// The scenario file with every file it names as an absolute path.
+    fn portable_file(&self) -> ScenarioFile {
+        let mut f = self.to_file();
         let absolute = |p: &mut String| {
             let full = self.base_dir.join(&*p);
             *p = full.canonicalize().unwrap_or(full).to_string_lossy().to_string();
@@ -276,9 +490,105 @@ impl Scenario {
         f
     }
 
-    /// A copy with the initial helium mass replaced (validated like the file's value).
-    pub fn with_helium_mass(&self, helium_mass_kg: f64) -> Result<Self, ZpbError> {
-        self.derive("helium mass changed", |f| f.initial.helium_mass_kg = helium_mass_kg)
+    /// The scenario as its file says it, relative names kept (see [`Scenario::to_json`]).
+    pub(crate) fn to_file(&self) -> ScenarioFile {
+        let s = &self.setup;
+        let (sys, env, i) = (&s.system, &s.environment, &s.initial);
+        let o = &sys.optics;
+        let weather = |files: &Option<WeatherFiles>| files.clone().expect("a sounding or GFS source names its files");
+        // An ensemble names the member flown (a Monte Carlo run's draw replays so).
+        let member = |mut e: EnsembleSource| {
+            e.member = self.ensemble_member();
+            e
+        };
+        let atmosphere = match &env.atmosphere {
+            Atmosphere::Standard(u) => AtmosphereFile::Ussa1976 { temperature_offset_k: u.temperature_offset_k() },
+            Atmosphere::Sounding(_) | Atmosphere::Gfs(_) => match weather(&self.sources.atmosphere) {
+                WeatherFiles::Sounding(x) => AtmosphereFile::Sounding(x),
+                WeatherFiles::Gfs(g) => AtmosphereFile::Gfs(g),
+                WeatherFiles::Ensemble(e) => AtmosphereFile::Ensemble(member(e)),
+            },
+        };
+        let wind = match (&env.wind, &self.sources.wind) {
+            (Wind::Profile(WindProfile::PaperFit(_)), None) => WindFile::PaperFit {},
+            (Wind::Profile(WindProfile::Table(t)), None) => WindFile::Table { rows: t.rows() },
+            _ => match weather(&self.sources.wind) {
+                WeatherFiles::Sounding(x) => WindFile::Sounding(x),
+                WeatherFiles::Gfs(g) => WindFile::Gfs(g),
+                WeatherFiles::Ensemble(e) => WindFile::Ensemble(member(e)),
+            },
+        };
+        let wind_perturbation = env.wind_perturbation.as_ref().map(|w| WindPerturbationFile {
+            speed_scale: w.speed_scale(),
+            direction_offset_deg: w.rotation_deg(),
+            band_m: w.band_m(),
+            bands: w
+                .bands_deg()
+                .map(|(speed_scale, direction_offset_deg)| WindBandFile { speed_scale, direction_offset_deg })
+                .collect(),
+        });
+        let drag_scale = (s.scales.drag != 1.0).then_some(s.scales.drag);
+        let ballast_flow_scale = (s.ballast_flow_factor != 1.0).then_some(s.ballast_flow_factor);
+        let wind_error = env.wind_error.as_ref().map(|e| WindErrorFile {
+            sd_by_lead: e.sd_by_lead.iter().map(|&(lead_s, sd_m_s)| WindErrorRowFile { lead_s, sd_m_s }).collect(),
+            band_m: e.band_m,
+            bands: e.bands.iter().map(|&(east, north)| WindErrorBandFile { east, north }).collect(),
+        });
+        let perturbation = (drag_scale.is_some()
+            || ballast_flow_scale.is_some()
+            || wind_perturbation.is_some()
+            || wind_error.is_some())
+        .then_some(PerturbationFile { drag_scale, ballast_flow_scale, wind: wind_perturbation, wind_error });
+        ScenarioFile {
+            name: self.name.clone(),
+            description: self.description.clone(),
+            balloon: BalloonFile {
+                design_volume_m3: sys.design_volume_m3,
+                film_mass_kg: sys.film_mass_kg,
+                film_specific_heat_j_kg_k: sys.film_specific_heat_j_kg_k,
+                optics: OpticsFile {
+                    solar_absorptivity: o.solar_absorptivity,
+                    solar_transmissivity: o.solar_transmissivity,
+                    ir_absorptivity: o.ir_absorptivity,
+                    ir_transmissivity: o.ir_transmissivity,
+                    ir_emissivity: o.ir_emissivity,
+                },
+                valves: ValvesFile {
+                    count: sys.valve_count,
+                    diameter_m: sys.valve_diameter_m,
+                    discharge_coefficient: sys.valve_coefficient,
+                },
+            },
+            // The suspended mass as given when `payload + ballast` rounds back to it (it does
+            // whenever the ballast is at least half the suspended mass, and for any ballast within a
+            // rounding error of the last digit otherwise).
+            payload: PayloadFile { suspended_mass_kg: self.suspended_mass_kg(), ballast_kg: i.ballast_mass_kg },
+            initial: InitialFile {
+                helium_mass_kg: i.helium_mass_kg,
+                film_temperature_k: i.film_temperature_k,
+                gas_temperature_k: i.gas_temperature_k,
+            },
+            launch: LaunchFile {
+                latitude_deg: s.launch_lat_deg,
+                longitude_deg: s.launch_lon_deg,
+                time_utc: env.launch_time.to_rfc3339_exact(),
+            },
+            ground: GroundFile {
+                elevation_m: env.ground.elevation_m,
+                temperature_k: env.ground.temperature_k,
+                albedo: env.ground.albedo,
+                ir_emissivity: env.ground.ir_emissivity,
+            },
+            terrain: self.sources.terrain.clone(),
+            atmosphere,
+            wind,
+            sun: env.sun.model(),
+            drag: sys.drag,
+            model: sys.form,
+            time_limit_s: s.time_limit_s,
+            parachute: s.parachute,
+            perturbation,
+        }
     }
 
     /// A copy with `launch.time_utc` and `initial.helium_mass_kg` replaced where given (the hour a
@@ -301,6 +611,101 @@ impl Scenario {
             }
         })
     }
+}
+
+/// How the embedded scenario is named in messages and summaries.
+const EMBEDDED_NAME: &str = "<embedded paper-table1.json>";
+
+/// A Monte Carlo run's draws written into a scenario file (its `perturbation` block): the drag
+/// scale and the wind perturbation, each in [0.1, 10] (speed scales in [0, 10]) and direction
+/// offsets in [−3600°, 3600°]; the band height [100, 1e5] m, 1 to 1000 bands; the hopper's flow
+/// scale (delivered over commanded ballast flow) in [0, 10].
+fn perturbation(
+    v: &Validator<'_>,
+    p: Option<&PerturbationFile>,
+) -> Result<(f64, f64, Option<WindPerturbation>), ZpbError> {
+    let Some(p) = p else { return Ok((1.0, 1.0, None)) };
+    let drag = match p.drag_scale {
+        Some(k) => v.range("perturbation.drag_scale", k, Interval::closed(0.1, 10.0), "")?,
+        None => 1.0,
+    };
+    let flow = match p.ballast_flow_scale {
+        Some(k) => v.range("perturbation.ballast_flow_scale", k, Interval::closed(0.0, 10.0), "")?,
+        None => 1.0,
+    };
+    let Some(w) = &p.wind else { return Ok((drag, flow, None)) };
+    let scale = Interval::closed(0.0, 10.0);
+    let turn = Interval::closed(-3600.0, 3600.0);
+    v.range("perturbation.wind.speed_scale", w.speed_scale, scale, "")?;
+    v.range("perturbation.wind.direction_offset_deg", w.direction_offset_deg, turn, "degrees")?;
+    v.range("perturbation.wind.band_m", w.band_m, Interval::closed(100.0, 1.0e5), "m")?;
+    if w.bands.is_empty() || w.bands.len() > 1000 {
+        return Err(v.fail("perturbation.wind.bands", w.bands.len(), "needs 1 to 1000 bands"));
+    }
+    for (k, b) in w.bands.iter().enumerate() {
+        v.range(&format!("perturbation.wind.bands[{k}].speed_scale"), b.speed_scale, scale, "")?;
+        v.range(
+            &format!("perturbation.wind.bands[{k}].direction_offset_deg"),
+            b.direction_offset_deg,
+            turn,
+            "degrees",
+        )?;
+    }
+    let bands = w.bands.iter().map(|b| (b.speed_scale, b.direction_offset_deg)).collect();
+    Ok((drag, flow, Some(WindPerturbation::new(w.speed_scale, w.direction_offset_deg, w.band_m, bands))))
+}
+
+/// A Monte Carlo run's lead-time wind error written into a scenario file (`perturbation.wind_error`):
+/// standard deviations in [0, 50] m/s at leads in [0, 1000 h] s that increase, the band height
+/// [100, 1e5] m, 1 to 1000 bands of standard-normal draws in [−100, 100]. The lead time counts from
+/// the wind forecast's latest run, so the wind must be a forecast whose GRIB2 files give it.
+fn wind_error(
+    v: &Validator<'_>,
+    e: Option<&WindErrorFile>,
+    wind: &Wind,
+) -> Result<Option<LeadTimeWindError>, ZpbError> {
+    let Some(e) = e else { return Ok(None) };
+    let Some(run_unix_s) = (match wind {
+        Wind::Gfs(f) => f.latest_run_unix_s(),
+        Wind::Profile(_) => None,
+    }) else {
+        return Err(v.fail(
+            "perturbation.wind_error",
+            "{…}",
+            "the error grows from the wind forecast's run: the wind must be a forecast whose GRIB2 files give the run (`kind` `gfs` or `ensemble`)",
+        ));
+    };
+    let rows = &e.sd_by_lead;
+    if rows.is_empty() || rows.len() > 1000 {
+        return Err(v.fail("perturbation.wind_error.sd_by_lead", rows.len(), "needs 1 to 1000 rows"));
+    }
+    for (k, r) in rows.iter().enumerate() {
+        let field = format!("perturbation.wind_error.sd_by_lead[{k}]");
+        v.range(&format!("{field}.lead_s"), r.lead_s, Interval::closed(0.0, 1000.0 * 3600.0), "s")?;
+        v.range(&format!("{field}.sd_m_s"), r.sd_m_s, Interval::closed(0.0, MAX_LEAD_ERROR_M_S), "m/s")?;
+        if k > 0 && r.lead_s <= rows[k - 1].lead_s {
+            return Err(v.fail(
+                &format!("{field}.lead_s"),
+                r.lead_s,
+                format!("lead times must increase (the row before gives {} s)", rows[k - 1].lead_s),
+            ));
+        }
+    }
+    v.range("perturbation.wind_error.band_m", e.band_m, Interval::closed(100.0, 1.0e5), "m")?;
+    if e.bands.is_empty() || e.bands.len() > 1000 {
+        return Err(v.fail("perturbation.wind_error.bands", e.bands.len(), "needs 1 to 1000 bands"));
+    }
+    let draw = Interval::closed(-100.0, 100.0);
+    for (k, b) in e.bands.iter().enumerate() {
+        v.range(&format!("perturbation.wind_error.bands[{k}].east"), b.east, draw, "")?;
+        v.range(&format!("perturbation.wind_error.bands[{k}].north"), b.north, draw, "")?;
+    }
+    Ok(Some(LeadTimeWindError {
+        run_unix_s,
+        sd_by_lead: rows.iter().map(|r| (r.lead_s, r.sd_m_s)).collect(),
+        band_m: e.band_m,
+        bands: e.bands.iter().map(|b| (b.east, b.north)).collect(),
+    }))
 }
 
 fn optics(v: &Validator<'_>, f: &ScenarioFile) -> Result<FilmOptics, ZpbError> {
@@ -417,13 +822,7 @@ fn initial_state(v: &Validator<'_>, f: &ScenarioFile) -> Result<FlightState, Zpb
 
 fn launch_time(v: &Validator<'_>, f: &ScenarioFile) -> Result<UtcInstant, ZpbError> {
     let l = &f.launch;
-    UtcInstant::parse(&l.time_utc).map_err(|e| {
-        v.fail(
-            "launch.time_utc",
-            format!("\"{}\"", l.time_utc),
-            format!("must be an RFC 3339 UTC timestamp like 2019-08-08T16:00:00Z ({})", e.reason),
-        )
-    })
+    UtcInstant::parse(&l.time_utc).map_err(|e| v.unusable("launch.time_utc", format!("\"{}\"", l.time_utc), e))
 }
 
 /// Every time the flight may reach, launch to launch + `time_limit_s`, must be one RFC 3339 can
@@ -475,8 +874,7 @@ pub const LAUNCH_ELEVATION_NOTE_M: f64 = 50.0;
 fn terrain(v: &Validator<'_>, f: &ScenarioFile, base: &Path) -> Result<Option<Arc<Dem>>, ZpbError> {
     let Some(t) = &f.terrain else { return Ok(None) };
     let dir = base.join(&t.hgt_dir);
-    let dem = Dem::open(&dir, t.outside)
-        .map_err(|e| v.fail("terrain.hgt_dir", format!("\"{}\"", t.hgt_dir), e.to_string()))?;
+    let dem = Dem::open(&dir, t.outside).map_err(|e| v.unusable("terrain.hgt_dir", format!("\"{}\"", t.hgt_dir), e))?;
     Ok(Some(Arc::new(dem)))
 }
 
@@ -500,11 +898,7 @@ fn ground_warnings(
     }
     let hgt_dir = || format!("\"{}\"", f.terrain.as_ref().map_or("", |t| t.hgt_dir.as_str()));
     let at = model.at(lat, lon).map_err(|miss| {
-        let rule = match miss {
-            crate::environment::terrain::DemMiss::Read { .. } => format!("cannot give the elevation at the launch point ({lat}°, {lon}°): {miss}"),
-            _ => format!("has no elevation at the launch point ({lat}°, {lon}°): {miss} (`terrain.outside` is \"stop\"; add the tile, or choose \"fallback\" or \"sea_level\")"),
-        };
-        v.fail("terrain.hgt_dir", hgt_dir(), rule)
+        v.unusable("terrain.hgt_dir", hgt_dir(), InputError::LaunchElevation { lat_deg: lat, lon_deg: lon, miss })
     })?;
     if let Some(miss) = model.dem_miss(lat, lon) {
         notes.push(Warning::new(
@@ -548,7 +942,7 @@ fn atmosphere(
         AtmosphereFile::Ensemble(src) => Atmosphere::Gfs(gfs.ensemble(v, "atmosphere", src, base, f, notes)?),
         AtmosphereFile::Sounding(src) => {
             let sounding = load_sounding(v, "atmosphere", src, base)?;
-            let atm = sounding.atmosphere().map_err(|e| v.fail("atmosphere.path", &src.path, e))?;
+            let atm = sounding.atmosphere().map_err(|e| v.unusable("atmosphere.path", &src.path, e))?;
             notes.push(Warning::new(WarningCode::SoundingLevels, format!(
                 "atmosphere from {}: {} levels, {} without pressure, {} without height, {} without temperature skipped, {} dropped (pressure not falling with height); above {:.0} m it blends into USSA-1976 over {:.0} m",
                 src.path, sounding.levels.len(), sounding.skipped.pressure, sounding.skipped.height, sounding.skipped.temperature, atm.dropped_levels, atm.top_m(), BLEND_DEPTH_M
@@ -594,7 +988,7 @@ fn wind(
         WindFile::Table { rows } => Wind::Profile(WindProfile::Table(wind_table(v, rows)?)),
         WindFile::Sounding(src) => {
             let sounding = load_sounding(v, "wind", src, base)?;
-            let table = sounding.wind_table().map_err(|e| v.fail("wind.path", &src.path, e))?;
+            let table = sounding.wind_table().map_err(|e| v.unusable("wind.path", &src.path, e))?;
             notes.push(Warning::new(
                 WarningCode::SoundingLevels,
                 format!(
@@ -633,13 +1027,7 @@ fn check_fill(v: &Validator<'_>, setup: &FlightSetup) -> Result<(), ZpbError> {
             lo = mid;
         }
     }
-    Err(v.fail(
-        "initial.helium_mass_kg",
-        m,
-        format!(
-            "more than the design volume holds at launch: at most {lo} kg at the launch pressure and gas temperature (the excess would vent on the ground)"
-        ),
-    ))
+    Err(v.unusable("initial.helium_mass_kg", m, InputError::OverFilled { capacity_kg: lo }))
 }
 
 /// A sounding more than this far from the launch (time) is worth a warning, s.

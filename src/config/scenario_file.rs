@@ -41,6 +41,80 @@ pub struct ScenarioFile {
     /// The payload's recovery parachute (optional; needed by strategies that can cut down).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub parachute: Option<Parachute>,
+    /// The draws of one dispersed Monte Carlo run (optional; written by `zpb montecarlo --replay RUN
+    /// --out DIR`, so that the scenario replays that run).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub perturbation: Option<PerturbationFile>,
+}
+
+/// A Monte Carlo run's perturbations that have no field of their own in a scenario.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct PerturbationFile {
+    /// Multiplies the drag coefficient (1 when left out).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub drag_scale: Option<f64>,
+    /// Multiplies the ballast flow the hopper delivers for a commanded one (1 when left out: a
+    /// Monte Carlo run's flow error).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ballast_flow_scale: Option<f64>,
+    /// Scales and turns the wind (unchanged when left out).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind: Option<WindPerturbationFile>,
+    /// Adds a wind error that grows with the forecast's lead time (a Monte Carlo run of
+    /// `dispersions.wind: lead_time`; none when left out). The wind must be a forecast whose GRIB2
+    /// files give its run: the lead time counts from the latest run among them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind_error: Option<WindErrorFile>,
+}
+
+/// A wind error growing with lead time: per altitude band (band k covers [k·band_m, (k+1)·band_m) m,
+/// the last one everything above) one standard-normal vector for the whole flight, times the
+/// standard deviation per component at the lead time of the moment (`sd_by_lead`: rows with
+/// increasing lead, linear between them, the ends held).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct WindErrorFile {
+    pub sd_by_lead: Vec<WindErrorRowFile>,
+    pub band_m: f64,
+    pub bands: Vec<WindErrorBandFile>,
+}
+
+/// One row of a wind error's standard deviation (per component, m/s) against lead time after the
+/// forecast's run (s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct WindErrorRowFile {
+    pub lead_s: f64,
+    pub sd_m_s: f64,
+}
+
+/// One altitude band's standard-normal error draws, east and north.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct WindErrorBandFile {
+    pub east: f64,
+    pub north: f64,
+}
+
+/// Every wind vector scaled by `speed_scale` times its band's and turned by
+/// `direction_offset_deg` plus its band's (clockwise seen from above: a positive angle veers the
+/// wind); band k covers [k·band_m, (k+1)·band_m) m, the last one everything above.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct WindPerturbationFile {
+    pub speed_scale: f64,
+    pub direction_offset_deg: f64,
+    pub band_m: f64,
+    pub bands: Vec<WindBandFile>,
+}
+
+/// One altitude band's own wind scale and turn.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct WindBandFile {
+    pub speed_scale: f64,
+    pub direction_offset_deg: f64,
 }
 
 fn default_drag() -> DragModel {
@@ -236,4 +310,10 @@ crate::objects::objects_only!(
     EnsembleMemberSource => "members[*]",
     SoundingSource => "atmosphere` or `wind",
     WindFile => "wind",
+    PerturbationFile => "perturbation",
+    WindPerturbationFile => "perturbation.wind",
+    WindBandFile => "perturbation.wind.bands[*]",
+    WindErrorFile => "perturbation.wind_error",
+    WindErrorRowFile => "perturbation.wind_error.sd_by_lead[*]",
+    WindErrorBandFile => "perturbation.wind_error.bands[*]",
 );

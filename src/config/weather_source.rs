@@ -37,12 +37,12 @@ fn read_gfs_files(v: &Validator<'_>, field: &str, paths: &[String], base: &Path)
     }
     let mut files = Vec::new();
     for p in paths {
-        let full = base.join(p).to_string_lossy().to_string();
-        let bytes = read_bytes(&full, "GRIB2", MAX_GRIB_BYTES)
-            .map_err(|e| v.fail(&format!("{field}.paths"), p, e.to_string()))?;
-        files.push((full, bytes));
+        let full = base.join(p);
+        let bytes =
+            read_bytes(&full, "GRIB2", MAX_GRIB_BYTES).map_err(|e| v.unusable(&format!("{field}.paths"), p, e))?;
+        files.push((full.to_string_lossy().to_string(), bytes));
     }
-    GfsFiles::read(files).map_err(|e| v.fail(&format!("{field}.paths"), format!("{paths:?}"), e.to_string()))
+    GfsFiles::read(files).map_err(|e| v.unusable(&format!("{field}.paths"), format!("{paths:?}"), e))
 }
 
 /// Checks that a forecast covers the launch point and, with `outside_time: error`, the flight's
@@ -232,8 +232,8 @@ fn numbers(n: &[u32]) -> String {
 pub fn load_sounding(v: &Validator<'_>, field: &str, src: &SoundingSource, base: &Path) -> Result<Sounding, ZpbError> {
     let full = base.join(&src.path);
     let full_s = full.to_string_lossy().to_string();
-    let text = read_text(&full_s, "sounding", MAX_SOUNDING_BYTES)
-        .map_err(|e| v.fail(&format!("{field}.path"), &src.path, e.to_string()))?;
+    let text = read_text(&full, "sounding", MAX_SOUNDING_BYTES)
+        .map_err(|e| v.unusable(&format!("{field}.path"), &src.path, e))?;
     let format = match src.format {
         Some(f) => f,
         None if src.path.to_lowercase().ends_with(".csv") => SoundingFormat::WyomingCsv,
@@ -247,9 +247,8 @@ pub fn load_sounding(v: &Validator<'_>, field: &str, src: &SoundingSource, base:
         }
     };
     let select = match &src.time_utc {
-        Some(t) => Some(UtcInstant::parse(t).map_err(|e| v.fail(&format!("{field}.time_utc"), t, e.reason))?),
+        Some(t) => Some(UtcInstant::parse(t).map_err(|e| v.unusable(&format!("{field}.time_utc"), t, e))?),
         None => None,
     };
-    Sounding::parse(&text, format, &full_s, select)
-        .map_err(|e| v.fail(&format!("{field}.path"), &src.path, e.to_string()))
+    Sounding::parse(&text, format, &full_s, select).map_err(|e| v.unusable(&format!("{field}.path"), &src.path, e))
 }

@@ -11,7 +11,9 @@
 //! with the HTTP client of `zpb weather fetch`.
 
 use crate::environment::terrain::{decode_hgt, gunzip, tile_name, TileIndex, INDEX_FILE};
-use crate::environment::weather::fetch::{agent, attempts, describe, FetchError, GeoBox};
+use crate::environment::weather::fetch::{
+    agent, describe, DownloadFailure, FetchError, GeoBox, Refusal, TransferError, VerifyError,
+};
 use crate::progress::Observer;
 use std::io::Read as _;
 use std::path::{Path, PathBuf};
@@ -120,7 +122,7 @@ impl TerrainRequest {
 enum Attempt {
     Got(Vec<i16>, u64),
     Missing,
-    Transfer(String),
+    Transfer(TransferError),
     Refused(String),
     Fatal(FetchError),
 }
@@ -129,25 +131,25 @@ fn attempt(req: &TerrainRequest, agent: &ureq::Agent, tile: &str) -> Attempt {
     let url = req.url(tile);
     let mut response = match agent.get(&url).call() {
         Ok(r) => r,
-        Err(e) => return Attempt::Transfer(describe(&e, req.timeout_s, req.deadline_s)),
+        Err(e) => return Attempt::Transfer(describe(e, req.timeout_s, req.deadline_s)),
     };
     match response.status().as_u16() {
         200 => {}
         // The skadi buckets answer 403 (S3 without listing rights) or 404 for a square without a tile.
         403 | 404 => return Attempt::Missing,
-        s @ 500..=599 => return Attempt::Transfer(format!("HTTP {s} (server error)")),
+        s @ 500..=599 => return Attempt::Transfer(TransferError::ServerError(s)),
         s => {
             return Attempt::Fatal(FetchError::Http {
                 what: format!("terrain tile {tile}"),
                 url,
-                message: format!("HTTP {s}"),
+                failure: Box::new(DownloadFailure::Refused(Refusal::Status(s))),
             })
         }
     }
     let mut packed = Vec::new();
     let read = response.body_mut().with_config().limit(MAX_PACKED_BYTES).reader().read_to_end(&mut packed);
-    if let Err(e) = read {
-        return Attempt::Transfer(format!("the transfer broke off after {} bytes: {e}", packed.len()));
+    if let Err(cause) = read {
+        return Attempt::Transfer(TransferError::BrokeOff { bytes: packed.len() as u64, cause });
     }
     let unpacked = match gunzip(&packed, 2 * 3601 * 3601) {
         Ok(b) => b,
@@ -163,16 +165,16 @@ fn attempt(req: &TerrainRequest, agent: &ureq::Agent, tile: &str) -> Attempt {
 /// Writes `bytes` to `path` through `path.part` (renamed when complete).
 fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FetchError> {
     let part = PathBuf::from(format!("{}.part", path.display()));
-    let io = |p: &Path, cause| FetchError::Io { path: p.display().to_string(), cause };
+    let io = |p: &Path, source| FetchError::Io { path: p.display().to_string(), source };
     std::fs::write(&part, bytes).map_err(|e| io(&part, e))?;
     std::fs::rename(&part, path).map_err(|e| io(path, e))
 }
 
 /// Whether a tile file in place is complete and in range.
-fn verify_existing(path: &Path) -> Result<u64, String> {
-    let bytes = std::fs::read(path).map_err(|e| e.to_string())?;
-    let v = decode_hgt(&bytes)?;
-    Ok(2 * v.len() as u64)
+fn verify_existing(path: &Path) -> Option<u64> {
+    let bytes = std::fs::read(path).ok()?;
+    let v = decode_hgt(&bytes).ok()?;
+    Some(2 * v.len() as u64)
 }
 
 /// Downloads every tile of the box into the folder (resumable: verified tiles and recorded sea
@@ -180,10 +182,10 @@ fn verify_existing(path: &Path) -> Result<u64, String> {
 pub fn fetch_tiles(req: &TerrainRequest, observer: &dyn Observer) -> Result<Vec<FetchedTile>, FetchError> {
     req.check()?;
     let dir = &req.out_dir;
-    std::fs::create_dir_all(dir).map_err(|cause| FetchError::Io { path: dir.display().to_string(), cause })?;
+    std::fs::create_dir_all(dir).map_err(|source| FetchError::Io { path: dir.display().to_string(), source })?;
     let mut index = TileIndex::read(dir).map_err(|e| FetchError::Io {
         path: dir.join(INDEX_FILE).display().to_string(),
-        cause: std::io::Error::other(e.to_string()),
+        source: std::io::Error::other(e),
     })?;
     index.source = req.base_url.clone();
     let agent = agent(req.timeout_s, req.deadline_s);
@@ -199,7 +201,7 @@ pub fn fetch_tiles(req: &TerrainRequest, observer: &dyn Observer) -> Result<Vec<
             out.push(FetchedTile { tile, status: TileStatus::Sea, bytes: 0 });
             continue;
         }
-        if let Ok(bytes) = verify_existing(&path) {
+        if let Some(bytes) = verify_existing(&path) {
             observer.progress(what, k + 1, Some(total), &format!("{tile} already here"));
             if !index.land.contains(&tile) {
                 index.land.push(tile.clone());
@@ -208,37 +210,39 @@ pub fn fetch_tiles(req: &TerrainRequest, observer: &dyn Observer) -> Result<Vec<
             continue;
         }
         observer.progress(what, k, Some(total), &tile);
+        let retry = |why: &dyn std::fmt::Display, tries: &mut u32, wait: &mut f64| {
+            *tries += 1;
+            observer.progress(
+                what,
+                k,
+                Some(total),
+                &format!("{tile}: {why}; retry {tries}/{} in {wait} s", req.retries),
+            );
+            std::thread::sleep(Duration::from_secs_f64(*wait));
+            *wait *= 2.0;
+        };
         let (mut wait, mut tries) = (req.retry_wait_s, 0);
         let url = req.url(&tile);
         let fetched = loop {
-            let fail =
-                |message: String| FetchError::Http { what: format!("terrain tile {tile}"), url: url.clone(), message };
             match attempt(req, &agent, &tile) {
                 Attempt::Got(v, n) => break Some((v, n)),
                 Attempt::Missing => break None,
                 Attempt::Fatal(e) => return Err(e),
-                Attempt::Transfer(m) if tries >= req.retries => {
-                    return Err(fail(format!("{m} ({})", attempts(tries + 1))))
+                Attempt::Transfer(error) if tries >= req.retries => {
+                    let failure = Box::new(DownloadFailure::Transfer { error, attempts: tries + 1 });
+                    return Err(FetchError::Http { what: format!("terrain tile {tile}"), url, failure });
                 }
-                Attempt::Refused(m) if tries >= req.retries => {
+                Attempt::Refused(problem) if tries >= req.retries => {
                     return Err(FetchError::Verify {
                         what: format!("terrain tile {tile}"),
-                        url: url.clone(),
+                        url,
                         path: path.display().to_string(),
-                        message: format!("{m} ({})", attempts(tries + 1)),
+                        failure: Box::new(VerifyError::Tile { reason: problem }),
+                        attempts: tries + 1,
                     })
                 }
-                Attempt::Transfer(m) | Attempt::Refused(m) => {
-                    tries += 1;
-                    observer.progress(
-                        what,
-                        k,
-                        Some(total),
-                        &format!("{tile}: {m}; retry {tries}/{} in {wait} s", req.retries),
-                    );
-                    std::thread::sleep(Duration::from_secs_f64(wait));
-                    wait *= 2.0;
-                }
+                Attempt::Transfer(e) => retry(&e, &mut tries, &mut wait),
+                Attempt::Refused(m) => retry(&m, &mut tries, &mut wait),
             }
         };
         match fetched {

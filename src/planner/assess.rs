@@ -21,6 +21,7 @@ pub const REASCENT_TOLERANCE_M: f64 = 1.0;
 /// The requirements a flight is judged on.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum RequirementKind {
     /// It touched down (not still aloft, out of gas or at the ceiling).
     Landed,
@@ -70,6 +71,7 @@ impl RequirementKind {
 
 /// One requirement with its limit, the simulated value and the margin (positive = satisfied with room).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct Requirement {
     #[serde(rename = "name")]
     pub kind: RequirementKind,
@@ -144,8 +146,8 @@ pub fn fly_mission(mission: &Mission, strategy: &Strategy) -> Result<MissionFlig
 
 /// Judges `flight` (already summarised) against `mission`.
 pub fn assess(mission: &Mission, flight: &Flight, summary: Summary) -> Assessment {
-    let r = &mission.file.requirements;
-    let w = &mission.file.objective;
+    let r = &mission.requirements;
+    let w = &mission.objective;
     let landed = flight.outcome == FlightOutcome::Landed;
     let (olat, olon) = mission.drift_origin_deg();
     let plane = LocalPlane::new(olat, olon);
@@ -174,7 +176,7 @@ pub fn assess(mission: &Mission, flight: &Flight, summary: Summary) -> Assessmen
         .chain(std::iter::once(fin))
         .map(|s| (s.latitude_deg(), s.longitude_deg()))
         .collect();
-    let clearance_km = mission.airspace.min_clearance_km(&track);
+    let clearance_km = mission.airspace().min_clearance_km(&track);
     let climb_after_drop_m = flight.climb_after_ballast_start_m();
     let empty_t = flight.events.iter().find(|e| e.kind == EventKind::BallastEmpty).map(|e| e.t_s);
     let ballast_used_kg = summary.ballast_dropped_kg;

@@ -29,12 +29,12 @@ pub struct RunJudgement {
 /// success is the mission's own feasibility.
 pub fn judge(mission: &Mission, flight: &Flight, a: &Assessment) -> RunJudgement {
     let reascent = climbs_back(flight);
-    let r = &mission.file.requirements;
+    let r = &mission.requirements;
     let clearance = a.requirement(RequirementKind::AirspaceClearanceKm).value;
     let landed = a.requirement(RequirementKind::Landed).satisfied;
     let ballast_left = r.ballast_kg - a.ballast_used_kg;
     let water = a.summary.landing_surface == Some(Surface::Water);
-    match mission.file.robust.as_ref().map(|rb| rb.chance) {
+    match mission.robust.as_ref().map(|rb| rb.chance) {
         None => RunJudgement {
             success: a.feasible,
             reascent,
@@ -64,6 +64,7 @@ pub fn judge(mission: &Mission, flight: &Flight, a: &Assessment) -> RunJudgement
 
 /// One probabilistic requirement over the runs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct ChanceResult {
     pub name: String,
     /// The limit or margin it is judged at.
@@ -99,6 +100,7 @@ pub fn wilson95(successes: usize, n: usize) -> [f64; 2] {
 /// The chance requirements over judged runs: success probability with its Wilson interval, and each
 /// entry against its own probability.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct ChanceReport {
     pub runs: usize,
     pub success_probability: f64,
@@ -125,7 +127,7 @@ pub fn water_result(max_water_probability: f64, runs: &[RunJudgement]) -> Chance
 
 impl ChanceReport {
     /// With `max_water_probability` (the mission's `requirements`), its entry joins the others.
-    pub fn new(c: &ChanceRequirements, max_water_probability: Option<f64>, runs: &[RunJudgement]) -> Self {
+    pub(crate) fn new(c: &ChanceRequirements, max_water_probability: Option<f64>, runs: &[RunJudgement]) -> Self {
         let n = runs.len();
         let frac = |f: &dyn Fn(&RunJudgement) -> bool| runs.iter().filter(|r| f(r)).count() as f64 / n.max(1) as f64;
         let wins = runs.iter().filter(|r| r.success).count();

@@ -273,10 +273,10 @@ const LIFT_PER_HELIUM_KG: f64 = 2077.1 / 287.05307 - 1.0;
 /// `base` flown with `scales` to `measured`: secant steps on each, the helium refitted at every
 /// mass. Fails when no fit is found in 40 flights per mass or 12 masses.
 pub fn fit(base: &Scenario, scales: TermScales, measured: &Measured) -> Result<Fit, ZpbError> {
-    let fail = |why: &str| ZpbError::Fit { what: base.path.clone(), reason: why.to_string() };
+    let fail = |why: &'static str| ZpbError::Fit { what: base.source().to_string(), reason: why };
     let target_v = measured.observed.fit_band_m_s.ok_or_else(|| fail("the trace does not climb through 1–3 km"))?;
     let target_z = measured.observed.float_altitude_m.ok_or_else(|| fail("the trace has no float window"))?;
-    let film = base.file.balloon.film_mass_kg;
+    let film = base.setup.system.film_mass_kg;
     let mut flights = 0usize;
     // Helium for a suspended mass: secant on v² (v² is close to linear in the free lift).
     let fit_helium = |m: f64, start: f64, flights: &mut usize| -> Result<(f64, (Flight, Scenario)), ZpbError> {
@@ -312,7 +312,7 @@ pub fn fit(base: &Scenario, scales: TermScales, measured: &Measured) -> Result<F
     };
     let float_of = |f: &Flight| Observables::of(&Profile::of_flight(f), measured.window).float_altitude_m;
     // Suspended mass: secant on the float altitude (about −H/M per kg, H ≈ 6.8 km).
-    let mut m_a = base.file.payload.suspended_mass_kg;
+    let mut m_a = base.suspended_mass_kg();
     let mut h_a = (film + m_a) * 1.2 / LIFT_PER_HELIUM_KG;
     let (h, (f, _)) = fit_helium(m_a, h_a, &mut flights)?;
     h_a = h;
@@ -567,7 +567,7 @@ impl CaseRun {
 
 /// The validated scenario (`scenarios/bexus32.json`).
 pub fn scenario() -> Result<Scenario, ZpbError> {
-    Scenario::from_json(SCENARIO_PATH, SCENARIO_JSON)
+    Scenario::from_json_at(SCENARIO_JSON, Path::new(SCENARIO_PATH))
 }
 
 /// Runs `selected` cases (all when `None`) in parallel, each fitted on its own.
@@ -646,8 +646,8 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     let issue = find(&runs, "issue_eq44_top");
     let measured = Measured::bexus32(GEOID_M)?;
     let shipped = scenario()?;
-    let shipped_matches = (shipped.file.initial.helium_mass_kg - validated.fit.helium_kg).abs() < 0.01
-        && (shipped.file.payload.suspended_mass_kg - validated.fit.suspended_kg).abs() < 0.1;
+    let shipped_matches = (shipped.helium_mass_kg() - validated.fit.helium_kg).abs() < 0.01
+        && (shipped.suspended_mass_kg() - validated.fit.suspended_kg).abs() < 0.1;
 
     let targets = |r: &CaseRun| {
         json!([
@@ -845,7 +845,7 @@ fn readme(runs: &[CaseRun], measured: &Measured, shipped_matches: bool) -> Strin
     let best_one =
         one.iter().min_by(|a, b| a.band_rms_m_s().total_cmp(&b.band_rms_m_s())).expect("one-at-a-time cases");
     let _ = writeln!(md, "\n## What the study says\n");
-    let optics = &validated.fit.scenario.file.balloon.optics;
+    let optics = &validated.fit.scenario.setup.system.optics;
     let dt = |r: &CaseRun, z: f64| opt(r.gas_minus_air_k(z), 1);
     let _ = writeln!(md, "- **The film, not the drag, is the main cause.** Of the single changes to the issue's run, `{}` alone brings the band RMS from {:.2} to {:.2} m/s. The paper's Table 1 film absorbs {:.0} % of the sunlight and {:.0} % of the infrared; a polyethylene balloon film is nearly transparent (PE01: {:.1} % and {:.1} %). With the paper's film the sun warms the gas above the air during the whole climb (gas − air {} K at 11 km and {} K at 23 km in the issue's run), which adds free lift as the balloon rises; with the polyethylene film the gas stays colder than the air ({} K and {} K in the validated model: adiabatic expansion outruns the heating), which is what the trace shows: the speed falls back from {} m/s at 7–9 km to {} m/s at 11–13 km, above the tropopause, where the air stops cooling and the gas does not.", best_one.label, issue.band_rms_m_s(), best_one.band_rms_m_s(), 100.0 * PAPER_OPTICS.solar_absorptivity, 100.0 * PAPER_OPTICS.ir_absorptivity, 100.0 * optics.solar_absorptivity, 100.0 * optics.ir_absorptivity, dt(issue, 11_000.0), dt(issue, 23_000.0), dt(validated, 11_000.0), dt(validated, 23_000.0), opt(m.bands_m_s[1], 2), opt(m.bands_m_s[3], 2));
     let crisis = crate::balloon::dynamics::drag_coefficient(DragModel::Reynolds {}, 3.7e5);
@@ -898,12 +898,10 @@ pub fn reproduce_missions(out: &Path, missions_dir: &Path, progress: &dyn Observ
     let names = ["mission-a", "mission-b", "mission-c", "mission-d"];
     let missions: Vec<Mission> = names
         .iter()
-        .map(|name| Mission::from_path(&missions_dir.join(format!("{name}.json")).to_string_lossy()))
+        .map(|name| Mission::from_path(missions_dir.join(format!("{name}.json"))))
         .collect::<Result<_, _>>()?;
-    let natural_missions: Vec<Mission> = missions
-        .iter()
-        .map(|m| Ok(Mission { scenario: natural(&m.scenario)?, ..m.clone() }))
-        .collect::<Result<_, ZpbError>>()?;
+    let natural_missions: Vec<Mission> =
+        missions.iter().map(|m| Ok(m.with_scenario(natural(&m.scenario)?))).collect::<Result<_, ZpbError>>()?;
     let plans = plan_each(&missions, progress)?;
     let natural_plans = plan_each(&natural_missions, progress)?;
     let base = Scenario::embedded_default();
@@ -936,11 +934,11 @@ pub fn reproduce_missions(out: &Path, missions_dir: &Path, progress: &dyn Observ
     let _ = writeln!(md, "| mission | paper rate (kg/s) | softest rate, eq 44 | softest rate, natural shape | planned range (km), eq 44 → natural | flight (h) | ascent (min) | landing (m/s) | ballast used (kg) | feasible |");
     let _ = writeln!(md, "|---|---:|---:|---:|---|---|---|---|---|---|");
     for (i, name) in names.iter().enumerate() {
-        let d = &missions[i].file.decisions;
+        let d = &missions[i].decisions;
         let (float_s, drop_m) = (d.valve_open_after_float_s.bounds()[0], d.ballast_drop_altitude_m.bounds()[0]);
         let soft44 = softest_rate(&missions[i].scenario, drop_m, float_s)?.rate_kg_s;
         let softns = softest_rate(&natural_missions[i].scenario, drop_m, float_s)?.rate_kg_s;
-        let paper_rate = missions[i].file.paper_mission.map_or(f64::NAN, |m| m.row().rate_kg_s);
+        let paper_rate = missions[i].paper_mission.map_or(f64::NAN, |m| m.row().rate_kg_s);
         let (a, b) = (&plans[i].summary, &natural_plans[i].summary);
         let pair = |x: Option<f64>, y: Option<f64>, d: usize| format!("{} → {}", opt(x, d), opt(y, d));
         let _ = writeln!(

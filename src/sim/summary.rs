@@ -25,6 +25,7 @@ pub const ZPB_VERSION: &str = env!("CARGO_PKG_VERSION");
 
 /// What a summary was computed from, echoed so that a `summary.json` names its inputs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct Inputs {
     /// The scenario's `name` and the file it was read from (`<embedded paper-table1.json>` for the
     /// built-in one).
@@ -46,6 +47,7 @@ pub struct Inputs {
 }
 
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct Summary {
     /// [`SUMMARY_SCHEMA_VERSION`].
     pub schema_version: u32,
@@ -115,6 +117,7 @@ pub struct Summary {
 
 /// The cut-down point of a terminated flight.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct CutDown {
     pub time_s: f64,
     pub altitude_m: f64,
@@ -139,7 +142,7 @@ pub fn water_landing_warning(surface: Option<Surface>, lat_deg: f64, lon_deg: f6
 impl Summary {
     /// Summarises a flight. Errors only if a number came out non-finite (a bug, never a physical
     /// outcome).
-    pub fn new(setup: &FlightSetup, flight: &Flight) -> Result<Self, SimError> {
+    pub(crate) fn new(setup: &FlightSetup, flight: &Flight) -> Result<Self, SimError> {
         let (lat0, lon0) = (setup.launch_lat_deg, setup.launch_lon_deg);
         let (lat0r, lon0r) = (lat0.to_radians(), lon0.to_radians());
         let fin = flight.final_state;

@@ -5,12 +5,6 @@ pub mod run;
 pub mod sample;
 pub mod stats;
 
-pub use run::{
-    by_member, clusters, run, run_one, Cluster, ClusterKind, MemberLanding, MemberStats, Report, RunResult,
-    VariantStats,
-};
-pub use sample::{perturbed, perturbed_run, run_inputs, PerturbedRun};
-pub use stats::{footprint, percentiles, Ellipse, Footprint, Percentiles};
-
-#[cfg(test)]
-mod ensemble_tests;
+pub use run::{run, Cluster, ClusterKind, MemberLanding, MemberStats, Report, RunResult, VariantStats};
+pub use sample::{dispersed_run, DispersedRun};
+pub use stats::{Ellipse, Footprint, Percentiles};

@@ -1,6 +1,6 @@
 //! Flying the dispersed runs of a mission's strategy and reporting them.
 
-use crate::analysis::montecarlo::sample::run_inputs;
+use crate::analysis::montecarlo::sample::dispersed_run;
 use crate::analysis::montecarlo::stats::{footprint, percentiles, Footprint, Percentiles};
 use crate::config::dispersions::Dispersions;
 use crate::config::mission::Mission;
@@ -18,6 +18,7 @@ use serde::{Deserialize, Serialize};
 
 /// One run's result.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct RunResult {
     pub run: u64,
     pub outcome: FlightOutcome,
@@ -40,8 +41,12 @@ pub struct RunResult {
     pub reascent: bool,
     /// Every requirement met, with the margins of a robust mission's chance requirements.
     pub success: bool,
+    /// The requirements this run missed, worst first (their names, as in `requirements`), and the
+    /// chance margins it missed (`touchdown_margin`, …); empty when it succeeded.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub missed: Vec<String>,
     #[serde(skip)]
-    pub judgement: Option<RunJudgement>,
+    pub(crate) judgement: Option<RunJudgement>,
     /// The model variant this run flew (only when the dispersions list variants).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub variant: Option<String>,
@@ -62,6 +67,7 @@ impl RunResult {
 
 /// The statistics of the runs that flew one model variant.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct VariantStats {
     pub name: String,
     /// The probability the mission gives the variant.
@@ -77,6 +83,7 @@ pub struct VariantStats {
 
 /// The statistics and landing points of the runs that flew one ensemble member.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct MemberStats {
     /// The member's number (0 the control).
     pub member: u32,
@@ -95,6 +102,7 @@ pub struct MemberStats {
 
 /// One landing of an ensemble member's run.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct MemberLanding {
     pub run: u64,
     pub lat_deg: f64,
@@ -112,7 +120,7 @@ fn landing_points<'a>(runs: impl IntoIterator<Item = &'a RunResult>) -> Vec<(f64
 }
 
 /// Per ensemble member (in the ensemble's order): its runs' statistics and landings.
-pub fn by_member(numbers: &[u32], results: &[RunResult]) -> Vec<MemberStats> {
+pub(crate) fn by_member(numbers: &[u32], results: &[RunResult]) -> Vec<MemberStats> {
     numbers
         .iter()
         .map(|&member| {
@@ -144,14 +152,27 @@ pub fn run_one(
     seed: u64,
     run: u64,
 ) -> Result<(RunResult, Summary), ZpbError> {
-    let p = run_inputs(&mission.scenario, strategy, d, seed, run);
+    let p = dispersed_run(&mission.scenario, strategy, d, seed, run);
     let (sc, st) = (p.scenario, p.strategy);
-    let fail = |e: ZpbError| ZpbError::Run { run, seed, cause: Box::new(e) };
+    let fail = |e: ZpbError| ZpbError::Run { run, seed, source: Box::new(e) };
     let flight = simulate(&sc.setup, &st, &SimOptions::default()).map_err(|e| fail(e.into()))?;
     let summary = Summary::new(&sc.setup, &flight).map_err(|e| fail(e.into()))?;
     let a = assess(mission, &flight, summary.clone());
     let j = judge(mission, &flight, &a);
     let clearance = a.requirement(RequirementKind::AirspaceClearanceKm).value;
+    let mut missed: Vec<String> = a.binding().iter().map(|q| q.kind.as_str().to_string()).collect();
+    if !j.success && missed.is_empty() {
+        for (ok, name) in [
+            (j.touchdown_ok, "touchdown_margin"),
+            (j.airspace_ok, "airspace_margin"),
+            (j.reserve_ok, "ballast_reserve_margin"),
+            (j.time_ok, "flight_time_margin"),
+        ] {
+            if !ok {
+                missed.push(name.to_string());
+            }
+        }
+    }
     Ok((
         RunResult {
             run,
@@ -171,6 +192,7 @@ pub fn run_one(
             member: p.member,
             reascent: j.reascent,
             success: j.success,
+            missed,
             judgement: Some(j),
             warnings: summary.warnings.clone(),
         },
@@ -181,6 +203,7 @@ pub fn run_one(
 /// How a run ended, for the outcome clusters.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
+#[non_exhaustive]
 pub enum ClusterKind {
     /// Landed without climbing back after the ballast drop.
     DirectLanding,
@@ -214,6 +237,7 @@ impl ClusterKind {
 
 /// The runs of one outcome cluster: how many, how likely, and where they landed.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct Cluster {
     pub kind: ClusterKind,
     pub runs: usize,
@@ -242,6 +266,7 @@ pub fn clusters(results: &[RunResult]) -> Vec<Cluster> {
 
 /// The Monte Carlo report.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
 pub struct Report {
     pub mission: String,
     pub runs: usize,
@@ -288,7 +313,7 @@ pub struct Report {
 /// drawn on top of the members (the forecast's uncertainty counted twice, unless they stand for
 /// something the members lack), and members too few runs drew to say much about them.
 fn ensemble_warnings(mission: &Mission, d: &Dispersions, runs: usize) -> Vec<Warning> {
-    let Some(e) = &mission.scenario.ensemble else { return Vec::new() };
+    let Some(e) = mission.scenario().ensemble() else { return Vec::new() };
     let mut w = Vec::new();
     match d.wind_for(true) {
         crate::config::dispersions::WindDispersion::None => {}
@@ -314,7 +339,18 @@ fn ensemble_warnings(mission: &Mission, d: &Dispersions, runs: usize) -> Vec<War
     w
 }
 
-/// Flies `runs` dispersed runs of `strategy` for `mission`.
+/// Flies `runs` dispersed runs of `strategy` for `mission` with dispersions `d` (usually
+/// [`Mission::dispersions`]); run k draws from stream k of `seed`, so the report is the same on any
+/// number of threads and any run replays alone ([`crate::dispersed_run`]).
+///
+/// ```
+/// let mission = zpb::Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json"))?;
+/// let strategy = zpb::Strategy::paper(1800.0, 10_000.0, 1.0)?;
+/// let r = zpb::monte_carlo(&mission, &strategy, mission.dispersions(), 8, 1, &zpb::Quiet)?;
+/// assert_eq!(r.runs, 8);
+/// assert!((0.0..=1.0).contains(&r.probability_inside_airspace));
+/// # Ok::<(), zpb::ZpbError>(())
+/// ```
 pub fn run(
     mission: &Mission,
     strategy: &Strategy,
@@ -357,15 +393,15 @@ pub fn run(
             }
         })
         .collect();
-    let ensemble = mission.scenario.ensemble.as_ref();
+    let ensemble = mission.scenario().ensemble();
     let by_member = ensemble.map_or(Vec::new(), |e| by_member(&e.members.numbers(), &results));
     let mut worst = results.clone();
     worst.sort_by(|a, b| b.cost.total_cmp(&a.cost).then(a.run.cmp(&b.run)));
     worst.truncate(5);
     let footprint = footprint(&points);
     let judgements: Vec<RunJudgement> = results.iter().filter_map(|r| r.judgement).collect();
-    let max_water = mission.file.requirements.max_water_probability;
-    let mut warnings = mission.scenario.warnings.clone();
+    let max_water = mission.requirements.max_water_probability;
+    let mut warnings = mission.scenario.warnings().to_vec();
     warnings.extend(warning::aggregate_runs(results.iter().map(|r| (r.run, &r.warnings[..])), runs));
     if footprint.is_none() {
         warnings.push(Warning::new(
@@ -378,7 +414,7 @@ pub fn run(
     }
     warnings.extend(ensemble_warnings(mission, d, runs));
     Ok(Report {
-        mission: mission.file.name.clone(),
+        mission: mission.name().to_string(),
         runs,
         seed,
         dispersions: d.for_scenario(ensemble.is_some()),
@@ -395,7 +431,7 @@ pub fn run(
         by_variant,
         by_member,
         worst_runs: worst,
-        chance: mission.file.robust.as_ref().map(|rb| ChanceReport::new(&rb.chance, max_water, &judgements)),
+        chance: mission.robust.as_ref().map(|rb| ChanceReport::new(&rb.chance, max_water, &judgements)),
         water_landing: max_water.map(|m| water_result(m, &judgements)),
         warnings,
         results,

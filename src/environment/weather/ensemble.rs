@@ -4,7 +4,7 @@
 //! members loads in about the time of one, and a Monte Carlo unpacks each member once, on whichever
 //! thread first draws it.
 
-use crate::environment::weather::gfs::{GfsField, GfsFiles, GribError};
+use crate::environment::weather::gfs::{GfsField, GfsFiles, GribError, GribProblem};
 use std::sync::{Arc, OnceLock};
 
 /// One member: its number (0 the control, as GRIB2's perturbation number) and its forecast.
@@ -38,10 +38,6 @@ impl GfsEnsemble {
         self.members.len()
     }
 
-    pub fn is_empty(&self) -> bool {
-        self.members.is_empty()
-    }
-
     /// The members' numbers, in order.
     pub fn numbers(&self) -> Vec<u32> {
         self.members.iter().map(|m| m.number).collect()
@@ -55,11 +51,6 @@ impl GfsEnsemble {
     /// The index of the member numbered `number`.
     pub fn index_of(&self, number: u32) -> Option<usize> {
         self.members.iter().position(|m| m.number == number)
-    }
-
-    /// The files of the member at `index`, read and checked (time span, grid coverage).
-    pub fn files(&self, index: usize) -> &GfsFiles {
-        &self.members[index].files
     }
 
     /// The field of the member at `index`, unpacked on first use.
@@ -101,5 +92,5 @@ pub use crate::environment::weather::grib2::write::MemberRecipe;
 /// (`cargo run --example ensemble_members`); a real ensemble comes from `zpb weather fetch --model gefs`.
 pub fn member_file(name: &str, bytes: &[u8], recipe: &MemberRecipe) -> Result<Vec<u8>, GribError> {
     crate::environment::weather::grib2::write::member_from(bytes, recipe)
-        .map_err(|message| GribError { source_name: name.to_string(), message })
+        .map_err(|e| GribError { source_name: name.to_string(), problem: GribProblem::Member(e) })
 }

@@ -111,12 +111,73 @@ pub struct GfsField {
     standard: Ussa1976,
 }
 
-/// Why a GRIB2 file could not be used.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{source_name}: {message}")]
+/// Why a GRIB2 file could not be used: the file (`source_name`) and what is wrong with it. The
+/// problem is part of this message; its own cause (the decoder's error) is this error's source.
+#[derive(Debug)]
 pub struct GribError {
     pub source_name: String,
-    pub message: String,
+    pub problem: GribProblem,
+}
+
+impl std::fmt::Display for GribError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}: {}", self.source_name, self.problem)
+    }
+}
+
+impl std::error::Error for GribError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        std::error::Error::source(&self.problem)
+    }
+}
+
+/// What is wrong with a GRIB2 file. `message` is the 1-based GRIB2 message number; `what` names
+/// the field (`TMP at 500 hPa`).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum GribProblem {
+    #[error("not a readable GRIB2 file")]
+    Unreadable(#[source] grib2::MessageError),
+    #[error("message {message} has no valid time")]
+    NoValidTime { message: usize },
+    #[error("one file must hold one forecast time (give successive forecast hours as separate files)")]
+    SeveralTimes,
+    #[error("message {message} is on a grid of template 3.{template} ({name}); only regular latitude/longitude grids (template 3.0, as GFS) are read")]
+    GridTemplate { message: usize, template: u16, name: &'static str },
+    #[error("message {message} is on a different grid ({ni}×{nj})")]
+    DifferentGrid { message: usize, ni: usize, nj: usize },
+    #[error("message {message}: {points} grid points for a {ni}×{nj} grid")]
+    GridPoints { message: usize, points: usize, ni: usize, nj: usize },
+    #[error("message {message} ({what}) cannot be unpacked")]
+    Unpacking {
+        message: usize,
+        what: String,
+        #[source]
+        source: grib2::PackingError,
+    },
+    #[error("message {message} ({what}) cannot be decoded")]
+    Undecodable {
+        message: usize,
+        what: String,
+        #[source]
+        source: grib::GribError,
+    },
+    #[error("message {message} ({what}) has {missing} missing grid points of {points}; zpb needs complete fields")]
+    MissingPoints { message: usize, what: String, missing: usize, points: usize },
+    #[error("message {message} ({what}) gives {values} values for {points} grid points")]
+    ValueCount { message: usize, what: String, values: usize, points: usize },
+    #[error("no geopotential height, temperature or wind on isobaric levels in the file")]
+    NoFields,
+    #[error("only {complete} isobaric levels have all of HGT, TMP, UGRD and VGRD; 2 are needed")]
+    TooFewLevels { complete: usize },
+    #[error("grid or levels differ from the first file")]
+    Mismatch,
+    #[error("a second file for the same valid time")]
+    SameValidTime,
+    #[error("no files given")]
+    NoFiles,
+    #[error("cannot make an ensemble member of it")]
+    Member(#[source] grib2::write::MemberError),
 }
 
 /// GRIB2 grid definition template 3.0: regular latitude/longitude (WMO Manual on Codes, GRIB2
@@ -177,34 +238,36 @@ pub struct GfsFiles {
 
 /// The values of one field: checked ([`grib2::Unpacker`]) or, for other packings, decoded by the
 /// `grib` crate; missing points are refused (the field must be complete).
-fn field_values(f: &grib2::Field<'_>, bytes: &[u8], what: &str) -> Result<Values, String> {
-    let index = format!("message {}", f.message);
+fn field_values(f: &grib2::Field<'_>, bytes: &[u8], what: &str) -> Result<Values, GribProblem> {
+    let message = f.message;
     let values = match grib2::Plan::new(f, bytes) {
         Some(Ok(plan)) if !plan.may_have_missing() => return Ok(Values::Packed(plan)),
         Some(Ok(plan)) => plan.values(bytes),
-        Some(Err(why)) => return Err(format!("{index} ({what}) cannot be unpacked: {why}")),
-        None => decode_with_grib_crate(f).map_err(|why| format!("{index} ({what}) cannot be decoded: {why}"))?,
+        Some(Err(source)) => return Err(GribProblem::Unpacking { message, what: what.into(), source }),
+        None => decode_with_grib_crate(f).map_err(|source| GribProblem::Undecodable {
+            message,
+            what: what.into(),
+            source,
+        })?,
     };
     let missing = values.iter().filter(|v| !v.is_finite()).count();
     if missing > 0 {
-        return Err(format!(
-            "{index} ({what}) has {missing} missing grid points of {}; zpb needs complete fields",
-            values.len()
-        ));
+        return Err(GribProblem::MissingPoints { message, what: what.into(), missing, points: values.len() });
     }
     if values.len() != f.points {
-        return Err(format!("{index} ({what}) gives {} values for {} grid points", values.len(), f.points));
+        return Err(GribProblem::ValueCount { message, what: what.into(), values: values.len(), points: f.points });
     }
     Ok(Values::Decoded(values))
 }
 
-/// Data representations other than 5.0, 5.2 and 5.3, through the `grib` crate (the one message).
-fn decode_with_grib_crate(f: &grib2::Field<'_>) -> Result<Vec<f32>, String> {
-    let g = grib::from_bytes(f.message_bytes.to_vec()).map_err(|e| e.to_string())?;
-    let sub = g.iter().nth(f.submessage).map(|(_, s)| s).ok_or("the message has fewer fields than expected")?;
-    let decoder = grib::Grib2SubmessageDecoder::from(sub).map_err(|e| e.to_string())?;
-    let values = decoder.dispatch().map_err(|e| e.to_string())?;
-    Ok(values.collect())
+/// Data representations other than 5.0, 5.2 and 5.3, through the `grib` crate (the one message:
+/// the field is its submessage `f.submessage`, which the file's own reading found).
+fn decode_with_grib_crate(f: &grib2::Field<'_>) -> Result<Vec<f32>, grib::GribError> {
+    let g = grib::from_bytes(f.message_bytes.to_vec())?;
+    let Some((_, sub)) = g.iter().nth(f.submessage) else { return Ok(Vec::new()) };
+    let decoder = grib::Grib2SubmessageDecoder::from(sub)?;
+    let values = decoder.dispatch()?.collect();
+    Ok(values)
 }
 
 /// The variable (0 HGT, 1 TMP, 2 UGRD, 3 VGRD) of a field, or `None` for anything else.
@@ -224,9 +287,9 @@ fn variable(f: &grib2::Field<'_>) -> Option<usize> {
 const NAMES: [&str; 4] = ["HGT", "TMP", "UGRD", "VGRD"];
 
 /// Reads one file: its valid time, grid, complete levels and (optionally) surface height.
-fn read_file(bytes: Vec<u8>) -> Result<(FileIndex, Vec<f64>, Grid), String> {
+fn read_file(bytes: Vec<u8>) -> Result<(FileIndex, Vec<f64>, Grid), GribProblem> {
     let bytes = std::sync::Arc::new(bytes);
-    let fields = grib2::fields(&bytes).map_err(|e| format!("not a readable GRIB2 file: {e}"))?;
+    let fields = grib2::fields(&bytes).map_err(GribProblem::Unreadable)?;
     let mut found: std::collections::BTreeMap<(i64, usize), &grib2::Field<'_>> = Default::default();
     let mut surface = None;
     let mut grid: Option<Grid> = None;
@@ -237,34 +300,30 @@ fn read_file(bytes: Vec<u8>) -> Result<(FileIndex, Vec<f64>, Grid), String> {
         if f.surface_type != ISOBARIC && !ground {
             continue;
         }
-        let t = f.valid_unix_s.ok_or_else(|| format!("message {} has no valid time", f.message))?;
+        let message = f.message;
+        let t = f.valid_unix_s.ok_or(GribProblem::NoValidTime { message })?;
         match valid {
             None => valid = Some(t),
-            Some(v) if v != t => {
-                return Err(
-                    "one file must hold one forecast time (give successive forecast hours as separate files)".into()
-                )
-            }
+            Some(v) if v != t => return Err(GribProblem::SeveralTimes),
             _ => {}
         }
         if f.grid_template != LATLON_GRID_TEMPLATE {
-            return Err(format!(
-                "message {} is on a grid of template 3.{} ({}); only regular latitude/longitude grids (template 3.0, as GFS) are read",
-                f.message,
-                f.grid_template,
-                grid_template_name(f.grid_template)
-            ));
+            return Err(GribProblem::GridTemplate {
+                message,
+                template: f.grid_template,
+                name: grid_template_name(f.grid_template),
+            });
         }
-        let g = Grid::new(&f.grid.ok_or_else(|| format!("message {}: no grid", f.message))?);
+        // Template 3.0 always has its grid (`grib2` refuses the message otherwise).
+        let Some(grid_of) = &f.grid else { continue };
+        let g = Grid::new(grid_of);
         match &grid {
             None => grid = Some(g),
-            Some(g0) if !g0.same_as(&g) => {
-                return Err(format!("message {} is on a different grid ({}×{})", f.message, g.nlon, g.nlat))
-            }
+            Some(g0) if !g0.same_as(&g) => return Err(GribProblem::DifferentGrid { message, ni: g.nlon, nj: g.nlat }),
             _ => {}
         }
         if g.nlon * g.nlat != f.points {
-            return Err(format!("message {}: {} grid points for a {}×{} grid", f.message, f.points, g.nlon, g.nlat));
+            return Err(GribProblem::GridPoints { message, points: f.points, ni: g.nlon, nj: g.nlat });
         }
         if ground {
             surface = Some(f);
@@ -272,15 +331,12 @@ fn read_file(bytes: Vec<u8>) -> Result<(FileIndex, Vec<f64>, Grid), String> {
             found.insert(((f.surface_value * 1000.0).round() as i64, var), f);
         }
     }
-    let grid = grid.ok_or("no geopotential height, temperature or wind on isobaric levels in the file")?;
+    let grid = grid.ok_or(GribProblem::NoFields)?;
     let mut levels: Vec<i64> = found.keys().map(|k| k.0).collect();
     levels.dedup();
     let mut complete: Vec<i64> = levels.into_iter().filter(|l| (0..4).all(|v| found.contains_key(&(*l, v)))).collect();
     if complete.len() < 2 {
-        return Err(format!(
-            "only {} isobaric levels have all of HGT, TMP, UGRD and VGRD; 2 are needed",
-            complete.len()
-        ));
+        return Err(GribProblem::TooFewLevels { complete: complete.len() });
     }
     // Descending pressure = ascending altitude.
     complete.sort_by(|a, b| b.cmp(a));
@@ -304,22 +360,22 @@ impl GfsFiles {
     pub fn read(files: Vec<(String, Vec<u8>)>) -> Result<Self, GribError> {
         let mut out: Option<GfsFiles> = None;
         for (name, bytes) in files {
-            let fail = |message: String| GribError { source_name: name.clone(), message };
+            let fail = |problem: GribProblem| GribError { source_name: name.clone(), problem };
             let (file, levels_pa, grid) = read_file(bytes).map_err(fail)?;
             match &mut out {
                 None => out = Some(GfsFiles { levels_pa, grid, files: vec![file] }),
                 Some(f) => {
                     if levels_pa != f.levels_pa || !grid.same_as(&f.grid) {
-                        return Err(fail("grid or levels differ from the first file".into()));
+                        return Err(fail(GribProblem::Mismatch));
                     }
                     if f.files.iter().any(|s| s.unix_s == file.unix_s) {
-                        return Err(fail("a second file for the same valid time".into()));
+                        return Err(fail(GribProblem::SameValidTime));
                     }
                     f.files.push(file);
                 }
             }
         }
-        let mut f = out.ok_or_else(|| GribError { source_name: "gfs".into(), message: "no files given".into() })?;
+        let mut f = out.ok_or_else(|| GribError { source_name: "gfs".into(), problem: GribProblem::NoFiles })?;
         f.files.sort_by(|a, b| a.unix_s.total_cmp(&b.unix_s));
         Ok(f)
     }
@@ -329,6 +385,7 @@ impl GfsFiles {
         (self.files[0].unix_s, self.files[self.files.len() - 1].unix_s)
     }
 
+    #[cfg_attr(not(feature = "fetch"), allow(dead_code, reason = "read by `fetch` (verifying downloads)"))]
     /// Pressure levels, Pa, descending.
     pub fn levels_pa(&self) -> &[f64] {
         &self.levels_pa
@@ -407,6 +464,7 @@ impl GfsField {
         Ok(GfsFiles::read(files)?.decode_parallel())
     }
 
+    #[cfg(test)]
     /// A field from functions: `value(time index, level index, lat°, lon°)` gives [geometric altitude m,
     /// T K, u, v] at each grid point of a regular grid (`(first, step, count)` in latitude and
     /// longitude). For synthetic fields in tests and for data from other sources.
@@ -468,6 +526,7 @@ impl GfsField {
         self.slices.iter().filter_map(|s| s.reference_unix_s).reduce(f64::max)
     }
 
+    #[cfg(test)]
     /// Pressure levels, Pa, descending.
     pub fn levels_pa(&self) -> &[f64] {
         &self.levels_pa

@@ -21,7 +21,81 @@ pub struct MessageError {
     /// 1-based message number in the file.
     pub message: usize,
     pub offset: usize,
-    pub what: String,
+    pub what: MessageProblem,
+}
+
+/// What is wrong with a message's sections.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MessageProblem {
+    #[error("does not start with `GRIB`")]
+    NotGrib,
+    #[error("is GRIB edition {0}; only edition 2 is read")]
+    Edition(u8),
+    #[error("declares {declared} bytes but {remaining} remain in the file")]
+    Length { declared: u64, remaining: usize },
+    #[error("ends without the end section `7777`")]
+    NoEnd,
+    #[error("section {number} declares {len} bytes, beyond the message")]
+    SectionBeyond { number: u8, len: usize },
+    #[error("section {number} has {len} bytes, fewer than the {need} its content needs")]
+    SectionShort { number: u8, len: usize, need: usize },
+    #[error("bitmap indicator 254 (the previous bitmap) with no bitmap before it")]
+    NoPreviousBitmap,
+    #[error("predefined bitmap {0} is not supported")]
+    PredefinedBitmap(u8),
+    #[error("a data section without the grid, product and data representation sections before it")]
+    DataBeforeDefinitions,
+    #[error("unknown section number {0}")]
+    UnknownSection(u8),
+    #[error("grid template 3.0 needs 72 bytes in section 3, it has {0}")]
+    GridShort(usize),
+    #[error(
+        "scanning mode {0:#04x} (columns first, or alternating rows) is not supported; rows of constant latitude are"
+    )]
+    ScanningMode(u8),
+    #[error("the grid is too small ({ni}×{nj} points)")]
+    GridTooSmall { ni: usize, nj: usize },
+}
+
+/// Why a field's packing does not fit its data section (template 5.0, 5.2 or 5.3).
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum PackingError {
+    #[error("section 5 (template 5.{template}) has {len} bytes, fewer than {need}")]
+    Section5Short { template: u16, len: usize, need: usize },
+    #[error("{0} bits per value (at most 32)")]
+    TooManyBits(u32),
+    #[error("{packed} values packed for {points} grid points and no bitmap")]
+    PackedCount { packed: usize, points: usize },
+    #[error("the bitmap has {bits} bits for {points} grid points")]
+    BitmapShort { bits: usize, points: usize },
+    #[error("the bitmap marks {set} points but {packed} values are packed")]
+    BitmapCount { set: usize, packed: usize },
+    #[error("{packed} values of {bits} bits need {need} bytes; the data section has {have}")]
+    SimpleDataShort { packed: usize, bits: u32, need: usize, have: usize },
+    #[error("group splitting method {0} (only 1, general, is defined for complex packing)")]
+    GroupSplitting(u8),
+    #[error("missing value management {0} (code table 5.5: 0, 1 or 2)")]
+    MissingManagement(u8),
+    #[error("{groups} groups with {width_bits}-bit widths and {len_bits}-bit lengths for {packed} values")]
+    Groups { groups: usize, width_bits: u32, len_bits: u32, packed: usize },
+    #[error("spatial differencing of order {0} (code table 5.6: 1 or 2)")]
+    DifferencingOrder(u8),
+    #[error("{0} octets per spatial differencing descriptor (1 to 4)")]
+    DifferencingOctets(usize),
+    #[error("the data section is shorter than the spatial differencing descriptors")]
+    DescriptorsShort,
+    #[error("the group descriptors need {need} bytes; the data section has {have}")]
+    GroupDescriptorsShort { need: usize, have: usize },
+    #[error("group {group} has values of {width} bits (at most 32)")]
+    GroupWidth { group: usize, width: u32 },
+    #[error("the groups hold {total} values but {packed} are packed")]
+    GroupTotal { total: usize, packed: usize },
+    #[error("{packed} values for spatial differencing of order {order}")]
+    DifferencingValues { packed: usize, order: u8 },
+    #[error("the packed values need {need} bytes; the data section has {have}")]
+    ValuesShort { need: usize, have: usize },
 }
 
 /// A regular latitude/longitude grid (template 3.0): the first point and the signed steps between
@@ -115,16 +189,16 @@ pub fn fields(bytes: &[u8]) -> Result<Vec<Field<'_>>, MessageError> {
     let mut message = 0usize;
     while at < bytes.len() {
         message += 1;
-        let fail = |offset: usize, what: String| MessageError { message, offset, what };
+        let fail = |offset: usize, what: MessageProblem| MessageError { message, offset, what };
         if bytes.len() - at < 16 || &bytes[at..at + 4] != b"GRIB" {
-            return Err(fail(at, "does not start with `GRIB`".into()));
+            return Err(fail(at, MessageProblem::NotGrib));
         }
         if bytes[at + 7] != 2 {
-            return Err(fail(at, format!("is GRIB edition {}; only edition 2 is read", bytes[at + 7])));
+            return Err(fail(at, MessageProblem::Edition(bytes[at + 7])));
         }
         let len = be(&bytes[at + 8..at + 16]);
         if len < 20 || len > (bytes.len() - at) as u64 {
-            return Err(fail(at, format!("declares {len} bytes but {} remain in the file", bytes.len() - at)));
+            return Err(fail(at, MessageProblem::Length { declared: len, remaining: bytes.len() - at }));
         }
         let msg = &bytes[at..at + len as usize];
         read_message(msg, at, message, &mut out)?;
@@ -140,7 +214,7 @@ fn read_message<'a>(
     message: usize,
     out: &mut Vec<Field<'a>>,
 ) -> Result<(), MessageError> {
-    let fail = |at: usize, what: String| MessageError { message, offset: offset + at, what };
+    let fail = |at: usize, what: MessageProblem| MessageError { message, offset: offset + at, what };
     let discipline = msg[6];
     let mut reference_unix_s = None;
     let mut sect3: Option<&[u8]> = None;
@@ -155,17 +229,17 @@ fn read_message<'a>(
             return Ok(());
         }
         if msg.len() - j < 5 {
-            return Err(fail(j, "ends without the end section `7777`".into()));
+            return Err(fail(j, MessageProblem::NoEnd));
         }
         let slen = be(&msg[j..j + 4]) as usize;
         let number = msg[j + 4];
         if slen < 5 || slen > msg.len() - j {
-            return Err(fail(j, format!("section {number} declares {slen} bytes, beyond the message")));
+            return Err(fail(j, MessageProblem::SectionBeyond { number, len: slen }));
         }
         let s = &msg[j..j + slen];
         let short = |need: usize| {
             if slen < need {
-                Err(fail(j, format!("section {number} has {slen} bytes, fewer than the {need} its content needs")))
+                Err(fail(j, MessageProblem::SectionShort { number, len: slen, need }))
             } else {
                 Ok(())
             }
@@ -206,32 +280,21 @@ fn read_message<'a>(
                     }
                     254 => match &last_bitmap {
                         Some(b) => Some(b.clone()),
-                        None => {
-                            return Err(fail(
-                                j,
-                                "bitmap indicator 254 (the previous bitmap) with no bitmap before it".into(),
-                            ))
-                        }
+                        None => return Err(fail(j, MessageProblem::NoPreviousBitmap)),
                     },
-                    other => return Err(fail(j, format!("predefined bitmap {other} is not supported"))),
+                    other => return Err(fail(j, MessageProblem::PredefinedBitmap(other))),
                 };
             }
             7 => {
                 let (Some(s3), Some(s4), Some(s5)) = (sect3, sect4, sect5) else {
-                    return Err(fail(
-                        j,
-                        "a data section without the grid, product and data representation sections before it".into(),
-                    ));
+                    return Err(fail(j, MessageProblem::DataBeforeDefinitions));
                 };
-                if slen < 5 {
-                    return Err(fail(j, "a data section without its header".into()));
-                }
                 let place = Place { message, submessage, offset: offset + j };
                 let data = offset + j + 5..offset + j + slen;
                 out.push(field(s3, s4, s5, data, bitmap.clone(), discipline, reference_unix_s, msg, place)?);
                 submessage += 1;
             }
-            other => return Err(fail(j, format!("unknown section number {other}"))),
+            other => return Err(fail(j, MessageProblem::UnknownSection(other))),
         }
         j += slen;
     }
@@ -304,9 +367,9 @@ fn field<'a>(
 
 /// Template 3.0 (octets 31–72 of section 3): Ni, Nj, La1, Lo1, La2, Lo2, scanning mode. The steps
 /// come from the corner points (Di/Dj may be left missing); rows must run along constant latitude.
-fn lat_lon_grid(s3: &[u8]) -> Result<LatLonGrid, String> {
+fn lat_lon_grid(s3: &[u8]) -> Result<LatLonGrid, MessageProblem> {
     if s3.len() < 72 {
-        return Err(format!("grid template 3.0 needs 72 bytes in section 3, it has {}", s3.len()));
+        return Err(MessageProblem::GridShort(s3.len()));
     }
     let ni = be(&s3[30..34]) as usize;
     let nj = be(&s3[34..38]) as usize;
@@ -323,12 +386,10 @@ fn lat_lon_grid(s3: &[u8]) -> Result<LatLonGrid, String> {
     let lo2 = signed(&s3[59..63]) as f64 * unit;
     let scan = s3[71];
     if scan & 0x20 != 0 || scan & 0x10 != 0 {
-        return Err(format!(
-            "scanning mode {scan:#04x} (columns first, or alternating rows) is not supported; rows of constant latitude are"
-        ));
+        return Err(MessageProblem::ScanningMode(scan));
     }
     if ni < 2 || nj < 2 {
-        return Err(format!("the grid is too small ({ni}×{nj} points)"));
+        return Err(MessageProblem::GridTooSmall { ni, nj });
     }
     let dlat = (la2 - la1) / (nj - 1) as f64;
     // Longitudes wrap: the span from Lo1 to Lo2 in the scanning direction, within one turn.
@@ -448,12 +509,12 @@ fn bit_set(bitmap: &[u8], i: usize) -> bool {
 impl Plan {
     /// Checks the packing of `f` (template 5.0, 5.2 or 5.3) against its data section in `bytes` (the
     /// file `f` was read from); `None` for another template.
-    pub fn new(f: &Field<'_>, bytes: &[u8]) -> Option<Result<Self, String>> {
+    pub fn new(f: &Field<'_>, bytes: &[u8]) -> Option<Result<Self, PackingError>> {
         let template = f.packing_template();
         UNPACKED_TEMPLATES.contains(&template).then(|| Self::check(f, bytes, template))
     }
 
-    fn check(f: &Field<'_>, bytes: &[u8], template: u16) -> Result<Self, String> {
+    fn check(f: &Field<'_>, bytes: &[u8], template: u16) -> Result<Self, PackingError> {
         let s5 = f.section5;
         let need = match template {
             0 => 21,
@@ -461,26 +522,26 @@ impl Plan {
             _ => 49,
         };
         if s5.len() < need {
-            return Err(format!("section 5 (template 5.{template}) has {} bytes, fewer than {need}", s5.len()));
+            return Err(PackingError::Section5Short { template, len: s5.len(), need });
         }
         let scaling = Scaling::read(s5);
         if scaling.bits > 32 {
-            return Err(format!("{} bits per value (at most 32)", scaling.bits));
+            return Err(PackingError::TooManyBits(scaling.bits));
         }
         let packed = be(&s5[5..9]) as usize;
         match &f.bitmap {
             None if packed != f.points => {
-                return Err(format!("{packed} values packed for {} grid points and no bitmap", f.points));
+                return Err(PackingError::PackedCount { packed, points: f.points });
             }
             None => {}
             Some(r) => {
                 let b = &bytes[r.clone()];
                 if b.len() * 8 < f.points {
-                    return Err(format!("the bitmap has {} bits for {} grid points", b.len() * 8, f.points));
+                    return Err(PackingError::BitmapShort { bits: b.len() * 8, points: f.points });
                 }
                 let set = (0..f.points).filter(|&i| bit_set(b, i)).count();
                 if set != packed {
-                    return Err(format!("the bitmap marks {set} points but {packed} values are packed"));
+                    return Err(PackingError::BitmapCount { set, packed });
                 }
             }
         }
@@ -489,12 +550,12 @@ impl Plan {
             0 => {
                 let bits = scaling.bits as usize * packed;
                 if bits.div_ceil(8) > data.len() {
-                    return Err(format!(
-                        "{packed} values of {} bits need {} bytes; the data section has {}",
-                        scaling.bits,
-                        bits.div_ceil(8),
-                        data.len()
-                    ));
+                    return Err(PackingError::SimpleDataShort {
+                        packed,
+                        bits: scaling.bits,
+                        need: bits.div_ceil(8),
+                        have: data.len(),
+                    });
                 }
                 Kind::Simple
             }
@@ -503,13 +564,13 @@ impl Plan {
         Ok(Self { scaling, points: f.points, packed, bitmap: f.bitmap.clone(), data: f.data.clone(), kind })
     }
 
-    fn check_complex(s5: &[u8], data: &[u8], template: u16, bits: u32, packed: usize) -> Result<Kind, String> {
+    fn check_complex(s5: &[u8], data: &[u8], template: u16, bits: u32, packed: usize) -> Result<Kind, PackingError> {
         if s5[21] != 1 {
-            return Err(format!("group splitting method {} (only 1, general, is defined for complex packing)", s5[21]));
+            return Err(PackingError::GroupSplitting(s5[21]));
         }
         let missing = s5[22];
         if missing > 2 {
-            return Err(format!("missing value management {missing} (code table 5.5: 0, 1 or 2)"));
+            return Err(PackingError::MissingManagement(missing));
         }
         let ng = be(&s5[31..35]) as usize;
         let width_ref = u32::from(s5[35]);
@@ -519,20 +580,18 @@ impl Plan {
         let last_len = be(&s5[42..46]) as usize;
         let len_bits = u32::from(s5[46]);
         if ng == 0 || ng > packed.max(1) || width_bits > 32 || len_bits > 32 {
-            return Err(format!(
-                "{ng} groups with {width_bits}-bit widths and {len_bits}-bit lengths for {packed} values"
-            ));
+            return Err(PackingError::Groups { groups: ng, width_bits, len_bits, packed });
         }
         let (order, extra) = if template == 3 { (s5[47], usize::from(s5[48])) } else { (0, 0) };
         if template == 3 && !(order == 1 || order == 2) {
-            return Err(format!("spatial differencing of order {order} (code table 5.6: 1 or 2)"));
+            return Err(PackingError::DifferencingOrder(order));
         }
         if template == 3 && !(1..=4).contains(&extra) {
-            return Err(format!("{extra} octets per spatial differencing descriptor (1 to 4)"));
+            return Err(PackingError::DifferencingOctets(extra));
         }
         let descriptors = usize::from(order + 1) * extra;
         if data.len() < descriptors {
-            return Err("the data section is shorter than the spatial differencing descriptors".into());
+            return Err(PackingError::DescriptorsShort);
         }
         let mut first = [0i64; 2];
         for (k, v) in first.iter_mut().enumerate().take(usize::from(order)) {
@@ -545,7 +604,7 @@ impl Plan {
         let widths_end = need(refs_end, width_bits);
         let lens_end = need(widths_end, len_bits);
         if lens_end > data.len() {
-            return Err(format!("the group descriptors need {lens_end} bytes; the data section has {}", data.len()));
+            return Err(PackingError::GroupDescriptorsShort { need: lens_end, have: data.len() });
         }
         let (mut r, mut w, mut l) =
             (Bits::at_octet(data, descriptors), Bits::at_octet(data, refs_end), Bits::at_octet(data, widths_end));
@@ -557,24 +616,20 @@ impl Plan {
             let scaled = l.read(len_bits) as usize;
             let len = if k + 1 == ng { last_len } else { len_ref + scaled * len_incr };
             if width > 32 {
-                return Err(format!("group {k} has values of {width} bits (at most 32)"));
+                return Err(PackingError::GroupWidth { group: k, width });
             }
             total_len += len;
             total_bits += len * width as usize;
             groups.push(Group { reference, width, len });
         }
         if total_len != packed {
-            return Err(format!("the groups hold {total_len} values but {packed} are packed"));
+            return Err(PackingError::GroupTotal { total: total_len, packed });
         }
         if packed < usize::from(order) {
-            return Err(format!("{packed} values for spatial differencing of order {order}"));
+            return Err(PackingError::DifferencingValues { packed, order });
         }
         if lens_end + total_bits.div_ceil(8) > data.len() {
-            return Err(format!(
-                "the packed values need {} bytes; the data section has {}",
-                lens_end + total_bits.div_ceil(8),
-                data.len()
-            ));
+            return Err(PackingError::ValuesShort { need: lens_end + total_bits.div_ceil(8), have: data.len() });
         }
         Ok(Kind::Complex { groups, values_octet: lens_end, missing, order, first, minimum })
     }

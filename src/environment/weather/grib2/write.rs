@@ -4,7 +4,7 @@
 //! makes the ensemble members of the tests and of `scenarios/ensemble-example.json` (crops of the
 //! shipped GFS file with their winds shifted); zpb reads forecasts, it does not publish them.
 
-use super::{fields, LatLonGrid, MessageError, Plan};
+use super::{fields, LatLonGrid, MessageError, PackingError, Plan};
 
 /// One field to write: its parameter (discipline 0, category and number of code table 4.2), its
 /// surface (code table 4.5 and the value, Pa for isobaric surfaces) and its values in the grid's order.
@@ -161,11 +161,37 @@ pub struct MemberRecipe {
     pub shift_north_m_s: f64,
 }
 
+/// Why an ensemble member cannot be made from a GFS file.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum MemberError {
+    #[error("not a readable GRIB2 file")]
+    Unreadable(#[source] MessageError),
+    #[error("message {message}: not a latitude/longitude grid")]
+    NotLatLon { message: usize },
+    #[error("message {message}: packing template 5.{template} is not unpacked here")]
+    PackingTemplate { message: usize, template: u16 },
+    #[error("message {message} cannot be unpacked")]
+    Packing {
+        message: usize,
+        #[source]
+        source: PackingError,
+    },
+    #[error("the box holds {ni}×{nj} grid points; at least 2×2 are needed")]
+    BoxTooSmall { ni: usize, nj: usize },
+    #[error("message {message}: no reference time")]
+    NoReferenceTime { message: usize },
+    #[error("message {message}: no forecast time")]
+    NoForecastTime { message: usize },
+    #[error("no HGT, TMP, UGRD or VGRD on isobaric levels in the file")]
+    NoFields,
+}
+
 /// An ensemble member made from a GFS file: its HGT, TMP, UGRD and VGRD on isobaric levels and its
 /// surface height, cut to the recipe's box, the winds shifted by the recipe's vector, written with
 /// simple packing (16 bits: 1 m in height, 0.01 K and 0.01 m/s where the field's range allows).
-pub fn member_from(bytes: &[u8], r: &MemberRecipe) -> Result<Vec<u8>, String> {
-    let all = fields(bytes).map_err(|e: MessageError| e.to_string())?;
+pub fn member_from(bytes: &[u8], r: &MemberRecipe) -> Result<Vec<u8>, MemberError> {
+    let all = fields(bytes).map_err(MemberError::Unreadable)?;
     let mut out = Vec::new();
     let mut header: Option<OutHeader> = None;
     for f in &all {
@@ -174,10 +200,11 @@ pub fn member_from(bytes: &[u8], r: &MemberRecipe) -> Result<Vec<u8>, String> {
         if f.discipline != 0 || !wanted || !surface {
             continue;
         }
-        let g = f.grid.ok_or_else(|| format!("message {}: not a latitude/longitude grid", f.message))?;
-        let plan = Plan::new(f, bytes).ok_or_else(|| {
-            format!("message {}: packing template 5.{} is not unpacked here", f.message, f.packing_template())
-        })??;
+        let index = f.message;
+        let g = f.grid.ok_or(MemberError::NotLatLon { message: index })?;
+        let plan = Plan::new(f, bytes)
+            .ok_or(MemberError::PackingTemplate { message: index, template: f.packing_template() })?
+            .map_err(|source| MemberError::Packing { message: index, source })?;
         let values = plan.values(bytes);
         let rows: Vec<usize> = (0..g.nj)
             .filter(|j| {
@@ -197,10 +224,10 @@ pub fn member_from(bytes: &[u8], r: &MemberRecipe) -> Result<Vec<u8>, String> {
                 let d = |i: usize| (g.lon0_deg + g.dlon_deg * i as f64 - r.west_deg).rem_euclid(360.0);
                 d(*a).total_cmp(&d(*b))
             })
-            .ok_or("the box holds no grid column")?;
+            .ok_or(MemberError::BoxTooSmall { ni: 0, nj: rows.len() })?;
         let cols: Vec<usize> = (0..cols.len()).map(|k| (first + k) % g.ni).collect();
         if rows.len() < 2 || cols.len() < 2 || g.dlon_deg <= 0.0 {
-            return Err(format!("the box holds {}×{} grid points; at least 2×2 are needed", cols.len(), rows.len()));
+            return Err(MemberError::BoxTooSmall { ni: cols.len(), nj: rows.len() });
         }
         let grid = LatLonGrid {
             ni: cols.len(),
@@ -220,8 +247,8 @@ pub fn member_from(bytes: &[u8], r: &MemberRecipe) -> Result<Vec<u8>, String> {
             .flat_map(|j| cols.iter().map(move |i| j * g.ni + i))
             .map(|k| values[k] + shift as f32)
             .collect();
-        let reference = f.reference_unix_s.ok_or_else(|| format!("message {}: no reference time", f.message))?;
-        let valid = f.valid_unix_s.ok_or_else(|| format!("message {}: no forecast time", f.message))?;
+        let reference = f.reference_unix_s.ok_or(MemberError::NoReferenceTime { message: index })?;
+        let valid = f.valid_unix_s.ok_or(MemberError::NoForecastTime { message: index })?;
         let h = OutHeader {
             grid,
             reference_unix_s: reference,
@@ -241,7 +268,7 @@ pub fn member_from(bytes: &[u8], r: &MemberRecipe) -> Result<Vec<u8>, String> {
         ));
     }
     if header.is_none() {
-        return Err("no HGT, TMP, UGRD or VGRD on isobaric levels in the file".into());
+        return Err(MemberError::NoFields);
     }
     Ok(out)
 }
