@@ -45,7 +45,8 @@ impl Surface {
     }
 }
 
-/// A ring of (longitude, latitude) degrees, closed (first point repeated at the end), with its box.
+/// A ring of (longitude, latitude) degrees, closed (first point repeated at the end), with its box
+/// and its edges indexed by latitude band.
 #[derive(Debug, Clone, PartialEq)]
 struct Ring {
     points: Vec<(f64, f64)>,
@@ -53,6 +54,71 @@ struct Ring {
     lon_max: f64,
     lat_min: f64,
     lat_max: f64,
+    bands: EdgeBands,
+}
+
+/// The edges of a ring by latitude band, so that the crossing-number test reads only the edges
+/// whose latitude span holds the point's: Eurasia's outer ring has about 20 000 edges, and the
+/// ground model asks it at every touchdown-event evaluation over land (a third of a GFS flight's
+/// instructions before this index). Exact: an edge that can cross the point's horizontal ray has
+/// min(y1, y2) ≤ lat ≤ max(y1, y2), and [`EdgeBands::band`] is monotone in latitude, so it is
+/// listed in the point's band; the test and the parity are those of the full scan.
+#[derive(Debug, Clone, PartialEq)]
+struct EdgeBands {
+    lat_min: f64,
+    /// Bands per degree of latitude.
+    per_deg: f64,
+    /// Edge `i` (points i, i + 1) of band `b` is `edges[start[b]..start[b + 1]]`.
+    start: Vec<u32>,
+    edges: Vec<u32>,
+}
+
+/// About this many edges per band on average (a ring's band count is its edge count over this,
+/// at least one).
+const EDGES_PER_BAND: usize = 8;
+
+impl EdgeBands {
+    fn new(points: &[(f64, f64)], lat_min: f64, lat_max: f64) -> Self {
+        let n_edges = points.len().saturating_sub(1);
+        let n_bands = (n_edges / EDGES_PER_BAND).max(1);
+        let span = lat_max - lat_min;
+        let per_deg = if span > 0.0 { n_bands as f64 / span } else { 0.0 };
+        let mut this = Self { lat_min, per_deg, start: vec![0; n_bands + 1], edges: Vec::new() };
+        let span_of = |this: &Self, i: usize| {
+            let (y1, y2) = (points[i].1, points[i + 1].1);
+            this.band(y1.min(y2))..=this.band(y1.max(y2))
+        };
+        // Count, then fill (compressed rows).
+        for i in 0..n_edges {
+            for b in span_of(&this, i) {
+                this.start[b + 1] += 1;
+            }
+        }
+        for b in 0..n_bands {
+            this.start[b + 1] += this.start[b];
+        }
+        let mut next = this.start.clone();
+        this.edges = vec![0; this.start[n_bands] as usize];
+        for i in 0..n_edges {
+            for b in span_of(&this, i) {
+                this.edges[next[b] as usize] = i as u32;
+                next[b] += 1;
+            }
+        }
+        this
+    }
+
+    /// The band of a latitude, clamped to the ring's bands (monotone in latitude).
+    fn band(&self, lat: f64) -> usize {
+        let last = self.start.len() - 2;
+        (((lat - self.lat_min) * self.per_deg).max(0.0) as usize).min(last)
+    }
+
+    /// The indices of the edges that may cross latitude `lat`.
+    fn at(&self, lat: f64) -> &[u32] {
+        let b = self.band(lat);
+        &self.edges[self.start[b] as usize..self.start[b + 1] as usize]
+    }
 }
 
 impl Ring {
@@ -65,7 +131,8 @@ impl Ring {
             lat_min = lat_min.min(y);
             lat_max = lat_max.max(y);
         }
-        Self { points, lon_min, lon_max, lat_min, lat_max }
+        let bands = EdgeBands::new(&points, lat_min, lat_max);
+        Self { points, lon_min, lon_max, lat_min, lat_max, bands }
     }
 
     /// Whether the point, or its copy 360° east or west, is inside (rings may reach past ±180°).
@@ -79,8 +146,8 @@ impl Ring {
             return false;
         }
         let mut inside = false;
-        for w in self.points.windows(2) {
-            let ((x1, y1), (x2, y2)) = (w[0], w[1]);
+        for &i in self.bands.at(lat) {
+            let ((x1, y1), (x2, y2)) = (self.points[i as usize], self.points[i as usize + 1]);
             if (y1 > lat) != (y2 > lat) && lon < x1 + (lat - y1) * (x2 - x1) / (y2 - y1) {
                 inside = !inside;
             }
@@ -568,6 +635,44 @@ pub fn in_lake(lat_deg: f64, lon_deg: f64) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_band_index_gives_the_full_scan() {
+        // The crossing-number test over every edge (the textbook form, W. R. Franklin's PNPOLY),
+        // against the banded one, on the largest rings of the land (Eurasia, Africa, the Americas,
+        // Antarctica): at a grid of points over each ring's box and at every 97th vertex's own
+        // latitude (a ray through a vertex, where a band boundary error would show).
+        fn full_scan(r: &Ring, lon: f64, lat: f64) -> bool {
+            let mut inside = false;
+            for w in r.points.windows(2) {
+                let ((x1, y1), (x2, y2)) = (w[0], w[1]);
+                if (y1 > lat) != (y2 > lat) && lon < x1 + (lat - y1) * (x2 - x1) / (y2 - y1) {
+                    inside = !inside;
+                }
+            }
+            inside
+        }
+        let land = LandPolygons::natural_earth_50m();
+        let mut rings: Vec<&Ring> = (0..land.polygons.len()).flat_map(|i| land.polygon(i).rings.iter()).collect();
+        rings.sort_by_key(|r| std::cmp::Reverse(r.points.len()));
+        let (mut checked, mut inside) = (0, 0);
+        for r in &rings[..6] {
+            assert!(r.bands.start.len() > 100, "a large ring has many bands");
+            let mut lats: Vec<f64> = (0..=60).map(|k| r.lat_min + (r.lat_max - r.lat_min) * k as f64 / 60.0).collect();
+            lats.extend(r.points.iter().step_by(97).map(|p| p.1));
+            for &lat in &lats {
+                for k in 0..=60 {
+                    let lon = r.lon_min + (r.lon_max - r.lon_min) * k as f64 / 60.0;
+                    let banded = r.contains_planar(lon, lat);
+                    assert_eq!(banded, full_scan(r, lon, lat), "{lat}, {lon}");
+                    checked += 1;
+                    inside += usize::from(banded);
+                }
+            }
+        }
+        // Both answers occur (the grid is not all outside).
+        assert!(inside > checked / 10 && inside < checked, "{inside} of {checked}");
+    }
 
     /// A unit-square polygon with a square hole, written as quantized, delta-encoded TopoJSON.
     const SQUARE_WITH_HOLE: &str = r#"{"type":"Topology","transform":{"scale":[0.1,0.1],"translate":[-180,-90]},
