@@ -504,6 +504,13 @@ impl Mission {
         &self.dispersions
     }
 
+    /// Checks dispersions `d` against this mission's scenario as the mission file's own are checked
+    /// (the helium dispersion against the fill, the latest launch, a lead-time wind error only for a
+    /// forecast that gives its run), for dispersions given beside the mission.
+    pub(crate) fn check_dispersions(&self, d: &Dispersions) -> Result<(), ZpbError> {
+        check_dispersions_for(&Validator { path: &self.path }, d, &self.scenario)
+    }
+
     /// Whether the mission has a `robust` block (a closed-loop, chance-constrained plan; see
     /// [`crate::plan_robust`]).
     pub fn is_robust(&self) -> bool {

@@ -234,3 +234,17 @@ fn the_lead_time_wind_error_spreads_landings_by_its_integral_over_the_flight() {
     let (e0, n0) = spread_km(&montecarlo(&m, &flat, 20));
     assert!(e0 < 1e-3 && n0 < 1e-3, "{e0} {n0}");
 }
+
+#[test]
+fn a_lead_time_wind_error_given_beside_a_mission_without_a_forecast_run_is_an_error() {
+    use crate::config::dispersions::LeadError;
+    // Mission A flies the paper's wind fit: there is no forecast run to count the lead time from.
+    let m = Mission::from_path(Path::new(env!("CARGO_MANIFEST_DIR")).join("strategies/mission-a.json")).unwrap();
+    let d = Dispersions {
+        wind: Some(WindDispersion::LeadTime),
+        wind_error_by_lead: vec![LeadError { lead_h: 0.0, rms_m_s: 2.0 }],
+        ..none()
+    };
+    let e = run(&m, &PAPER, &d, 2, 1, &Quiet).unwrap_err();
+    assert_eq!(crate::tests::field(&e), "dispersions.wind", "{e}");
+}

@@ -360,6 +360,7 @@ pub fn run(
     progress: &dyn Observer,
 ) -> Result<Report, ZpbError> {
     d.validate(&mission.path)?;
+    mission.check_dispersions(d)?;
     let done = Counter::new(progress, "montecarlo runs", Some(runs), 10);
     let results: Vec<RunResult> = (0..runs as u64)
         .into_par_iter()
