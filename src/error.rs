@@ -15,6 +15,8 @@ pub use crate::environment::surface::TopoJsonError;
 pub use crate::environment::terrain::{DemError, DemMiss, OutsideDem};
 pub use crate::environment::time::TimeParseError;
 pub use crate::environment::weather::gfs::{GribError, GribProblem};
+pub use crate::environment::weather::grib2::write::MemberError;
+pub use crate::environment::weather::grib2::{MessageError, MessageProblem, PackingError};
 pub use crate::environment::weather::sounding::{Place, SoundingError, SoundingProblem};
 pub use crate::sim::integrator::IntegrationError;
 pub use crate::sim::SimError;

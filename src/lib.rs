@@ -33,7 +33,8 @@
 //! `warning`.
 //! They are private to the crate; the CLI (the `zpb-cli` crate, `cli/`) uses the root and the
 //! modules [`output`] (its writers and texts), [`lists`] (the options' lists and ranges),
-//! [`reproduce`], [`fetch`] and [`bench`](mod@bench).
+//! [`reproduce`], [`fetch`], [`ensemble`] (GRIB2 members written for tests and examples) and
+//! [`bench`](mod@bench).
 //!
 //! Cargo features (all off by default, so that an embedder gets the physics without the writers):
 //! `output` (SVG plots, KML/GeoJSON, map pages, tables and text), `reproduce` (regenerates results/),
@@ -75,7 +76,7 @@ pub(crate) mod warning;
 
 // Inputs: validated once, then trusted.
 pub use balloon::form::{AlbedoArea, ConvectionArea, DragArea, DragLaw, ModelForm, SkyConstant, WallGain};
-pub use config::dispersions::{Dispersions, Fault, Faults, Jam, ModelVariant};
+pub use config::dispersions::{Dispersions, Fault, Faults, Jam, LeadError, ModelVariant, WindDispersion};
 pub use config::mission::{BallastRate, Decision, Decisions, LandingSurfaceRule, Mission, Requirements, ValveClose};
 pub use config::planner_settings::{Limit, PlannerSettings, PlannerSettingsBuilder};
 pub use config::scenario::{Scenario, EMBEDDED_PAPER_TABLE1};
@@ -109,8 +110,8 @@ pub use planner::optimize::{plan, plan_each, PlanResult, RateSearch, Termination
 
 // Studies of many flights.
 pub use analysis::montecarlo::{
-    dispersed_run, run as monte_carlo, Cluster, ClusterKind, DispersedRun, Ellipse, Footprint, Percentiles, Report,
-    RunResult, VariantStats,
+    dispersed_run, run as monte_carlo, Cluster, ClusterKind, DispersedRun, Ellipse, Footprint, MemberLanding,
+    MemberStats, Percentiles, Report, RunResult, VariantStats,
 };
 pub use analysis::sweeps::{
     ballast as ballast_table, helium as helium_table, launch_time as launch_time_table, launch_window, Cell, SweepCase,
@@ -213,9 +214,25 @@ pub fn trajectory(scenario: &Scenario, flight: &Flight) -> Vec<TrajectoryRow> {
 /// by one parser for every command (see its module documentation).
 pub use config::lists;
 
+/// Ensemble members written as GRIB2 files from a GFS file (a crop with its winds shifted): the
+/// members of the tests, the benchmarks and `scenarios/ensemble-example.json`
+/// (`cargo run --example ensemble_members`). A real ensemble comes from `zpb weather fetch --model gefs`.
+pub mod ensemble {
+    pub use crate::environment::weather::ensemble::{member_file, MemberRecipe};
+}
+
 /// Timing of flights, shared by `zpb bench` and the benchmarks.
 pub mod bench {
     pub use crate::analysis::bench::{median, median_time, time_baseline, time_scenario, BenchReport};
+
+    /// Unpacks every member of the scenario's ensemble not unpacked yet, the members in parallel
+    /// (a scenario reads and checks every member but unpacks only the one it flies); nothing for a
+    /// scenario whose weather is no ensemble.
+    pub fn unpack_ensemble(scenario: &crate::Scenario) {
+        if let Some(e) = scenario.ensemble() {
+            e.members.decode_all();
+        }
+    }
 }
 
 /// Downloading GFS forecasts for a flight (`zpb weather fetch`, feature `fetch`).
@@ -223,8 +240,8 @@ pub mod bench {
 pub mod fetch {
     pub use crate::environment::weather::fetch::{
         fetch, parse_run, DownloadFailure, FetchError, FetchRequest, FetchedFile, GeoBox, NotGrib, Refusal, Resolution,
-        TransferError, VerifyError, DEFAULT_DEADLINE_S, GFS_LEVELS_HPA, GFS_VARIABLES, MAX_FORECAST_HOUR,
-        NOMADS_FILTER_BASE,
+        TransferError, VerifyError, DEFAULT_DEADLINE_S, GEFS_LEVELS_HPA, GEFS_MEMBERS, GFS_LEVELS_HPA, GFS_VARIABLES,
+        MAX_FORECAST_HOUR, NOMADS_FILTER_BASE,
     };
     pub use crate::environment::weather::gfs::OutsideTime;
     // DEM tiles for a flight (`zpb terrain fetch`).
@@ -244,6 +261,20 @@ pub mod fetch {
         .expect("a GFS source is plain data");
         if let Some(object) = block.as_object_mut() {
             object.insert("kind".into(), "gfs".into());
+        }
+        block
+    }
+
+    /// The scenario's `atmosphere` or `wind` object for an ensemble whose members are GRIB2 files
+    /// (member number, its paths relative to the scenario file), e.g. `{"kind": "ensemble",
+    /// "members": [{"number": 0, "paths": [...]}, ...], "outside_time": "error"}`.
+    pub fn ensemble_source(members: Vec<(u32, Vec<String>)>, outside_time: OutsideTime) -> serde_json::Value {
+        use crate::config::scenario_file::{EnsembleMemberSource, EnsembleSource};
+        let members = members.into_iter().map(|(number, paths)| EnsembleMemberSource { number, paths }).collect();
+        let source = EnsembleSource { members, outside_time, outside_box: Default::default(), member: None };
+        let mut block = serde_json::to_value(source).expect("an ensemble source is plain data");
+        if let Some(object) = block.as_object_mut() {
+            object.insert("kind".into(), "ensemble".into());
         }
         block
     }

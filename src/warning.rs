@@ -47,6 +47,14 @@ pub enum WarningCode {
     FewLandings,
     /// A Monte Carlo run (or planner sample) whose flight failed; the others are kept.
     RunFailed,
+    /// A generic wind dispersion drawn on top of an ensemble's members (the uncertainty counted twice).
+    EnsembleWindDispersion,
+    /// Fewer Monte Carlo runs than twice the ensemble's members: per-member statistics are thin.
+    EnsembleMembersUndersampled,
+    /// Which member of an ensemble a single flight flies (informational).
+    EnsembleMember,
+    /// A mission's `fixed` wind dispersions not drawn because the weather is an ensemble (informational).
+    GenericWindDispersionOff,
     /// An actuator fault drawn for the flight acted (valve stuck closed or open, ballast jam).
     ActuatorFault,
 }
@@ -71,6 +79,10 @@ impl WarningCode {
             WarningCode::TimeLimitRaised => "time_limit_raised",
             WarningCode::FewLandings => "few_landings",
             WarningCode::RunFailed => "run_failed",
+            WarningCode::EnsembleWindDispersion => "ensemble_wind_dispersion",
+            WarningCode::EnsembleMembersUndersampled => "ensemble_members_undersampled",
+            WarningCode::GenericWindDispersionOff => "generic_wind_dispersion_off",
+            WarningCode::EnsembleMember => "ensemble_member",
             WarningCode::ActuatorFault => "actuator_fault",
         }
     }
@@ -85,6 +97,8 @@ impl WarningCode {
                 | WarningCode::WindHeldAboveTop
                 | WarningCode::GroundBelowSounding
                 | WarningCode::TimeLimitRaised
+                | WarningCode::GenericWindDispersionOff
+                | WarningCode::EnsembleMember
         )
     }
 }

@@ -61,6 +61,40 @@ pub struct PerturbationFile {
     /// Scales and turns the wind (unchanged when left out).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind: Option<WindPerturbationFile>,
+    /// Adds a wind error that grows with the forecast's lead time (a Monte Carlo run of
+    /// `dispersions.wind: lead_time`; none when left out). The wind must be a forecast whose GRIB2
+    /// files give its run: the lead time counts from the latest run among them.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind_error: Option<WindErrorFile>,
+}
+
+/// A wind error growing with lead time: per altitude band (band k covers [k·band_m, (k+1)·band_m) m,
+/// the last one everything above) one standard-normal vector for the whole flight, times the
+/// standard deviation per component at the lead time of the moment (`sd_by_lead`: rows with
+/// increasing lead, linear between them, the ends held).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct WindErrorFile {
+    pub sd_by_lead: Vec<WindErrorRowFile>,
+    pub band_m: f64,
+    pub bands: Vec<WindErrorBandFile>,
+}
+
+/// One row of a wind error's standard deviation (per component, m/s) against lead time after the
+/// forecast's run (s).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct WindErrorRowFile {
+    pub lead_s: f64,
+    pub sd_m_s: f64,
+}
+
+/// One altitude band's standard-normal error draws, east and north.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct WindErrorBandFile {
+    pub east: f64,
+    pub north: f64,
 }
 
 /// Every wind vector scaled by `speed_scale` times its band's and turned by
@@ -178,6 +212,8 @@ pub enum AtmosphereFile {
     Sounding(SoundingSource),
     /// Temperature and pressure of a GFS forecast (GRIB2), blended into USSA-1976 above its top level.
     Gfs(GfsSource),
+    /// Temperature and pressure of one member of an ensemble forecast (each member as `gfs`).
+    Ensemble(EnsembleSource),
 }
 
 /// GFS GRIB2 files named by a scenario.
@@ -196,6 +232,34 @@ pub struct GfsSource {
 
 fn is_hold(b: &OutsideBox) -> bool {
     *b == OutsideBox::Hold
+}
+
+/// An ensemble forecast named by a scenario (e.g. the GEFS, from `zpb weather fetch --model gefs`):
+/// its members, each GRIB2 files as a `gfs` source. A flight flies one member; a Monte Carlo draws
+/// one per run, with equal weights. When both the atmosphere and the wind name an ensemble it must be
+/// the same one (a run flies one member for both).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct EnsembleSource {
+    pub members: Vec<EnsembleMemberSource>,
+    /// As for `gfs`, for every member.
+    pub outside_time: OutsideTime,
+    /// As for `gfs`.
+    #[serde(default, skip_serializing_if = "is_hold")]
+    pub outside_box: OutsideBox,
+    /// The `number` of the member `simulate`, `plan` and the tables fly (`zpb simulate --member N`
+    /// sets it); when left out the control (number 0), or the first member if there is no control.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub member: Option<u32>,
+}
+
+/// One member of an ensemble: its number (0 the control, 1… the perturbed members, as GRIB2's
+/// perturbation number) and its files (one forecast time each), relative to the scenario file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct EnsembleMemberSource {
+    pub number: u32,
+    pub paths: Vec<String>,
 }
 
 /// A sounding file named by a scenario.
@@ -225,6 +289,8 @@ pub enum WindFile {
     Sounding(SoundingSource),
     /// The winds of a GFS forecast, in 4-D.
     Gfs(GfsSource),
+    /// The winds of one member of an ensemble forecast, in 4-D (see [`EnsembleSource`]).
+    Ensemble(EnsembleSource),
 }
 
 // Objects only, never arrays of their values (`crate::objects`).
@@ -240,9 +306,14 @@ crate::objects::objects_only!(
     TerrainFile => "terrain",
     AtmosphereFile => "atmosphere",
     GfsSource => "atmosphere` or `wind",
+    EnsembleSource => "atmosphere` or `wind",
+    EnsembleMemberSource => "members[*]",
     SoundingSource => "atmosphere` or `wind",
     WindFile => "wind",
     PerturbationFile => "perturbation",
     WindPerturbationFile => "perturbation.wind",
     WindBandFile => "perturbation.wind.bands[*]",
+    WindErrorFile => "perturbation.wind_error",
+    WindErrorRowFile => "perturbation.wind_error.sd_by_lead[*]",
+    WindErrorBandFile => "perturbation.wind_error.bands[*]",
 );

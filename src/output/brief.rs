@@ -351,8 +351,8 @@ impl Briefing {
             Ok(())
         };
         add("mission", &m.path)?;
-        if std::path::Path::new(sc.source_path()).is_file() {
-            add("scenario", sc.source_path())?;
+        if std::path::Path::new(sc.source()).is_file() {
+            add("scenario", sc.source())?;
         }
         for f in &inputs_echo.weather_files {
             add("weather", f)?;

@@ -177,16 +177,20 @@
     bounds.extend(f.getBounds());
   });
 
-  // Monte Carlo landings, coloured by outcome or by landing speed (the control switches).
+  // Monte Carlo landings, coloured by outcome, by landing speed or (an ensemble) by member (the
+  // control switches; an ensemble's landings start coloured by member).
   var landings = D.landings || [];
-  var landingMarkers = [], landingMode = "outcome";
-  var outcomeColour = {};
+  var members = D.landing_members || [];
+  var landingMarkers = [], landingMode = members.length > 0 ? "member" : "outcome";
+  var outcomeColour = {}, memberColour = {};
   (D.landing_classes || []).forEach(function (c) { outcomeColour[c.key] = c.colour; });
+  members.forEach(function (c) { memberColour[c.member] = c.colour; });
   var maxSpeed = 0;
   landings.forEach(function (x) { if (x.speed !== null) maxSpeed = Math.max(maxSpeed, x.speed); });
   var speedClasses = classes(Math.max(maxSpeed, 1), 8);
   function landingColour(x) {
     if (landingMode === "outcome") return outcomeColour[x.cluster] || "#777";
+    if (landingMode === "member") return memberColour[x.member] || "#777";
     return x.speed === null ? "#777" : rampColour(classOf(x.speed, speedClasses), speedClasses.count);
   }
   if (landings.length > 0) {
@@ -206,7 +210,9 @@
     toggle.onAdd = function () {
       var d = el("div", "zpb-legend zpb-toggle");
       d.appendChild(el("div", "zpb-head", "colour landings by"));
-      [["outcome", "outcome"], ["speed", "landing speed"]].forEach(function (o) {
+      var modes = [["outcome", "outcome"], ["speed", "landing speed"]];
+      if (members.length > 0) modes.unshift(["member", "ensemble member"]);
+      modes.forEach(function (o) {
         var lab = el("label", "zpb-row");
         var r = el("input");
         r.type = "radio";
@@ -231,6 +237,9 @@
         var w = swatchRow("#ffffff", "blue ring: landed in water", true);
         w.firstChild.style.border = "2px solid #1d5fa8";
         d.appendChild(w);
+      } else if (landingMode === "member") {
+        d.appendChild(el("div", "zpb-head", "landings by ensemble member"));
+        members.forEach(function (c) { if (c.runs > 0) d.appendChild(swatchRow(c.colour, c.label, true)); });
       } else {
         d.appendChild(el("div", "zpb-head", "landing speed (m/s)"));
         for (var i = speedClasses.count - 1; i >= 0; i -= 1) {

@@ -245,6 +245,11 @@ pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, mc: O
             o.push_str(&kml_point_style(&format!("landing-{}", k.as_str()), cluster_colour(k), 0.6));
         }
     }
+    if let Some(r) = mc {
+        for (m, c) in r.by_member.iter().zip(member_colours(r)) {
+            o.push_str(&kml_point_style(&format!("member-{}", m.member), c, 0.6));
+        }
+    }
     let tracks: Vec<Vec<TrackPoint>> = series.iter().map(|s| track_points(s.flight)).collect();
     o.push_str("<Folder><name>tracks</name>\n");
     for ((s, pts), style) in series.iter().zip(&tracks).zip(&ids) {
@@ -353,7 +358,13 @@ pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, mc: O
             }
             o.push_str("</Folder>\n");
         }
-        o.push_str("<Folder><name>landings</name>\n");
+        // An ensemble's landings are shown by member (as the map page starts); by cluster hidden.
+        let by_member = !r.by_member.is_empty();
+        o.push_str(if by_member {
+            "<Folder><name>landings</name><visibility>0</visibility>\n"
+        } else {
+            "<Folder><name>landings</name>\n"
+        });
         for kind in ClusterKind::ALL {
             let runs: Vec<&RunResult> =
                 r.results.iter().filter(|x| ClusterKind::of(x) == kind && x.landing_lat_deg.is_some()).collect();
@@ -376,6 +387,25 @@ pub fn kml(name: &str, series: &[Series<'_>], airspace: Option<&Airspace>, mc: O
             o.push_str("</Folder>\n");
         }
         o.push_str("</Folder>\n");
+        if by_member {
+            o.push_str("<Folder><name>landings by ensemble member</name>\n");
+            for m in &r.by_member {
+                let _ = writeln!(o, "<Folder><name>member {} ({} runs)</name>", m.member, m.runs);
+                for x in r.results.iter().filter(|x| x.member == Some(m.member)) {
+                    let (Some(la), Some(lo)) = (x.landing_lat_deg, x.landing_lon_deg) else { continue };
+                    o.push_str(&placemark(
+                        &format!("run {}", x.run),
+                        true,
+                        Some(&run_lines(x, &zone).join("; ")),
+                        x.landing_utc.as_deref(),
+                        &format!("member-{}", m.member),
+                        &kml_point(la, lo),
+                    ));
+                }
+                o.push_str("</Folder>\n");
+            }
+            o.push_str("</Folder>\n");
+        }
     }
     o.push_str("</Document>\n</kml>\n");
     o
@@ -400,10 +430,25 @@ pub fn cluster_colour(k: ClusterKind) -> Colour {
     }
 }
 
+/// The colours of an ensemble's members in a Monte Carlo report (one per entry of `by_member`, in
+/// its order, [`palette::case_colours`]), the same on the map page, in the KML and the GeoJSON.
+pub fn member_colours(r: &Report) -> Vec<Colour> {
+    palette::case_colours(r.by_member.len())
+}
+
+/// The colour of ensemble member `member` in a Monte Carlo report ([`member_colours`]).
+pub fn member_colour(r: &Report, member: u32) -> Option<Colour> {
+    let k = r.by_member.iter().position(|m| m.member == member)?;
+    member_colours(r).get(k).copied()
+}
+
 /// What a Monte Carlo run's popup and placemark say: the run, landing UTC and local time,
 /// position, surface, speed, outcome (cluster), and the requirements it missed.
 pub fn run_lines(x: &RunResult, zone: &LocalZone) -> Vec<String> {
     let mut lines = vec![format!("run {}", x.run)];
+    if let Some(m) = x.member {
+        lines.push(format!("ensemble member {m}"));
+    }
     lines.push(format!("landing {}", x.landing_utc.as_deref().map_or("–".into(), |t| utc_and_local(t, zone))));
     if let (Some(la), Some(lo)) = (x.landing_lat_deg, x.landing_lon_deg) {
         lines.push(position_text(la, lo));
@@ -773,7 +818,17 @@ pub fn montecarlo_landings_geojson(r: &Report) -> String {
         .results
         .iter()
         .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
-        .map(|(x, la, lo)| json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "launch_utc": x.launch_utc, "landing_utc": x.landing_utc, "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1), "landing_surface": x.landing_surface.map(|s| s.as_str())}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}}))
+        .map(|(x, la, lo)| {
+            let mut f = json!({"type": "Feature", "properties": {"run": x.run, "landing_speed_m_s": x.landing_speed_m_s, "outcome": x.outcome.as_str(), "launch_utc": x.launch_utc, "landing_utc": x.landing_utc, "cluster": ClusterKind::of(x).as_str(), "feasible": x.feasible, "success": x.success, "flight_time_s": round(x.flight_time_s, 1), "landing_surface": x.landing_surface.map(|s| s.as_str())}, "geometry": {"type": "Point", "coordinates": [round(lo, 6), round(la, 6)]}});
+            // An ensemble's runs: the member flown and its colour (as on the map page and in the KML).
+            if let Some(m) = x.member {
+                f["properties"]["member"] = json!(m);
+                if let Some(c) = member_colour(r, m) {
+                    f["properties"]["marker-color"] = json!(c.hex());
+                }
+            }
+            f
+        })
         .collect();
     if let Some(f) = &r.footprint {
         features.push(json!({"type": "Feature", "properties": {"name": "mean landing point", "radius95_km": f.radius95_km}, "geometry": {"type": "Point", "coordinates": [round(f.mean_lon_deg, 6), round(f.mean_lat_deg, 6)]}}));

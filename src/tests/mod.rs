@@ -5,6 +5,7 @@ mod closed_loop;
 mod config;
 mod descent_start;
 mod drift;
+mod ensemble;
 mod environment;
 mod flight;
 mod gfs;

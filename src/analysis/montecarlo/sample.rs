@@ -4,13 +4,17 @@
 //! so each run depends only on (seed, k): the same numbers with one thread and with many, and any
 //! run can be replayed alone. Normal deviates come from the Box–Muller transform. When the
 //! dispersions list model variants, the run's variant is drawn last, from one more uniform deviate of
-//! the same stream, so every other deviate is the same with or without them.
+//! the same stream, so every other deviate is the same with or without them. With `wind: lead_time`
+//! its wind errors are drawn after the ballast dispersion and before the variant; a scenario whose
+//! weather is an ensemble draws the run's member last of all (one uniform deviate, every member
+//! equally likely). The `fixed` wind deviates are drawn whichever wind dispersion is chosen (with a
+//! zero σ when it is not `fixed`), so that the other dispersions draw the same numbers.
 
-use crate::config::dispersions::{Dispersions, Faults};
+use crate::config::dispersions::{Dispersions, Faults, WindDispersion};
 use crate::config::scenario::Scenario;
 use crate::control::strategy::Strategy;
 use crate::environment::sun::SunEphemeris;
-use crate::environment::WindPerturbation;
+use crate::environment::{LeadTimeWindError, Wind, WindPerturbation};
 use crate::sim::setup::{ActuatorFaults, BallastJam, FlightSetup};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -64,6 +68,8 @@ pub struct DispersedRun {
     /// Index into [`Dispersions::model_variants`] of the variant this run flies (None without
     /// variants).
     pub variant: Option<usize>,
+    /// The number of the ensemble member this run flies (None when the weather is no ensemble).
+    pub member: Option<u32>,
 }
 
 #[cfg(test)]
@@ -115,6 +121,7 @@ fn disperse_absorptivity(o: &mut crate::balloon::heat::FilmOptics, delta: f64) {
 
 /// [`perturbed`], also saying which model variant the run flies.
 pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, seed: u64, run: u64) -> DispersedRun {
+    let d = &d.for_scenario(scenario.ensemble().is_some());
     let mut n = Normals::for_run(seed, run);
     let mut sc = scenario.clone();
     let helium = sc.setup.initial.helium_mass_kg;
@@ -140,6 +147,22 @@ pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, 
     // The hopper's flow error acts in the plant: delivered = factor × commanded (a flight computer
     // knows what it commands, not what is delivered).
     sc.setup.ballast_flow_factor = (1.0 + d.ballast_rate_sd * n.next()).max(0.0);
+    // The wind error growing with lead time, after the others (the mission checked that the wind is
+    // a forecast with a run time).
+    if d.wind == Some(WindDispersion::LeadTime) {
+        if let Wind::Gfs(field) = &sc.setup.environment.wind {
+            if let Some(run_unix_s) = field.latest_run_unix_s() {
+                let bands = (0..nbands).map(|_| (n.next(), n.next())).collect();
+                let sd_by_lead = d
+                    .wind_error_by_lead
+                    .iter()
+                    .map(|r| (r.lead_h * 3600.0, r.rms_m_s / std::f64::consts::SQRT_2))
+                    .collect();
+                sc.setup.environment.wind_error =
+                    Some(LeadTimeWindError { run_unix_s, sd_by_lead, band_m: d.wind_band_m, bands });
+            }
+        }
+    }
     // Model-form uncertainty: drawn after every other deviate, so they do not depend on it.
     let variant = (!d.model_variants.is_empty()).then(|| {
         let u: f64 = n.0.random::<f64>();
@@ -147,11 +170,18 @@ pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, 
         sc.setup.system.form = d.model_variants[k].model;
         k
     });
+    // The ensemble member, last: every member equally likely.
+    let member = scenario.ensemble().map(|e| {
+        let u: f64 = n.0.random::<f64>();
+        let k = ((u * e.members.len() as f64) as usize).min(e.members.len() - 1);
+        sc.fly_member_index(k);
+        e.members.number(k)
+    });
     sc.setup.faults = draw_faults(&d.faults, seed, run);
     if matches!(strategy, Strategy::ClosedLoop(c) if c.law.predictive.is_some() || c.descent_start.is_some()) {
         sc.setup.flight_computer_model = Some(Arc::new(flight_computer_model(scenario, &sc.setup)));
     }
-    DispersedRun { scenario: sc, strategy: strategy.clone(), variant }
+    DispersedRun { scenario: sc, strategy: strategy.clone(), variant, member }
 }
 
 /// What the flight computer of a dispersed run predicts with: the nominal scenario (balloon, fill,

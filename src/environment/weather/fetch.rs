@@ -11,7 +11,7 @@
 
 use crate::environment::earth;
 use crate::environment::time::{TimeParseError, UtcInstant};
-use crate::environment::weather::gfs::{GfsField, GribError};
+use crate::environment::weather::gfs::{GfsFiles, GribError, GribProblem};
 use crate::progress::Observer;
 use std::io::{Read as _, Write as _};
 use std::path::{Path, PathBuf};
@@ -27,6 +27,14 @@ pub const GFS_LEVELS_HPA: [f64; 31] = [
     1000.0, 975.0, 950.0, 925.0, 900.0, 850.0, 800.0, 750.0, 700.0, 650.0, 600.0, 550.0, 500.0, 450.0, 400.0, 350.0,
     300.0, 250.0, 200.0, 150.0, 100.0, 70.0, 50.0, 30.0, 20.0, 10.0, 7.0, 5.0, 3.0, 2.0, 1.0,
 ];
+
+/// Isobaric levels of the GEFS 0.5° pressure-level files of the first set (`pgrb2a`, NOMADS filter
+/// `filter_gefs_atmos_0p50a.pl`) holding HGT, TMP, UGRD and VGRD, hPa (NCEP GEFS v12 product
+/// inventory; other levels are in the second set, `pgrb2b`, which zpb does not fetch).
+pub const GEFS_LEVELS_HPA: [f64; 11] = [1000.0, 925.0, 850.0, 700.0, 500.0, 300.0, 250.0, 200.0, 100.0, 50.0, 10.0];
+
+/// Members of the GEFS (v12): the control (0) and 30 perturbed members (1–30).
+pub const GEFS_MEMBERS: u32 = 31;
 
 /// The four variables the GFS reader uses (NOMADS `var_` names).
 pub const GFS_VARIABLES: [&str; 4] = ["HGT", "TMP", "UGRD", "VGRD"];
@@ -163,6 +171,9 @@ pub struct FetchRequest {
     pub launch_lat_deg: f64,
     pub launch_lon_deg: f64,
     pub out_dir: PathBuf,
+    /// `None`: the GFS (deterministic); `Some(k)`: member k of the GEFS (0 the control `gec00`, 1–30
+    /// the perturbed `gep01`…`gep30`), 0.5° only.
+    pub ensemble_member: Option<u32>,
     /// Extra attempts after a failed one.
     pub retries: u32,
     /// Wait before the first retry, s; doubled before each next one.
@@ -291,6 +302,10 @@ pub enum VerifyError {
     Grib(GribError),
     #[error("no complete HGT, TMP, UGRD and VGRD on the level(s) {} hPa (the file has {have} complete levels)", join_levels(.missing))]
     MissingLevels { missing: Vec<f64>, have: usize },
+    #[error("message {message} is ensemble member {found}, not member {want}")]
+    WrongMember { message: usize, found: u8, want: u32 },
+    #[error("message {message} is no individual ensemble forecast (product template 4.{template}), not member {want}")]
+    NotMember { message: usize, template: u16, want: u32 },
     #[error("valid at {found}, not at run + {hour} h = {want}")]
     ValidTime { found: UtcInstant, hour: u32, want: UtcInstant },
     #[error("the grid does not cover the launch point {lat_deg}, {lon_deg}")]
@@ -379,6 +394,18 @@ impl FetchRequest {
         if !(self.retry_wait_s.is_finite() && (0.0..=600.0).contains(&self.retry_wait_s)) {
             return invalid("--retry-wait-s", self.retry_wait_s.to_string(), "seconds in [0, 600]");
         }
+        if let Some(k) = self.ensemble_member {
+            if k >= GEFS_MEMBERS {
+                return invalid("--members", k.to_string(), "GEFS members are 0 (the control) to 30");
+            }
+            if self.resolution != Resolution::Deg0p50 {
+                return invalid(
+                    "--grid",
+                    self.resolution.tag().to_string(),
+                    "the GEFS pressure-level files are on the 0.5° grid (0p50)",
+                );
+            }
+        }
         if self.retries > 20 {
             return invalid("--retries", self.retries.to_string(), "at most 20");
         }
@@ -394,11 +421,17 @@ impl FetchRequest {
     pub fn url(&self, forecast_hour: u32) -> String {
         let (day, hour) = self.run_fields();
         let base = self.base_url.trim_end_matches('/');
-        let mut url = format!(
-            "{base}/filter_gfs_{}.pl?dir=%2Fgfs.{day}%2F{hour:02}%2Fatmos&file={}",
-            self.resolution.tag(),
-            self.resolution.server_file(hour, forecast_hour)
-        );
+        let mut url = match self.ensemble_member {
+            None => format!(
+                "{base}/filter_gfs_{}.pl?dir=%2Fgfs.{day}%2F{hour:02}%2Fatmos&file={}",
+                self.resolution.tag(),
+                self.resolution.server_file(hour, forecast_hour)
+            ),
+            Some(k) => format!(
+                "{base}/filter_gefs_atmos_0p50a.pl?dir=%2Fgefs.{day}%2F{hour:02}%2Fatmos%2Fpgrb2ap5&file={}.t{hour:02}z.pgrb2a.0p50.f{forecast_hour:03}",
+                gefs_member_name(k)
+            ),
+        };
         for v in GFS_VARIABLES {
             url.push_str(&format!("&var_{v}=on"));
         }
@@ -418,12 +451,18 @@ impl FetchRequest {
     /// The name of one forecast hour's file in the output folder.
     pub fn file_name(&self, forecast_hour: u32) -> String {
         let (day, hour) = self.run_fields();
-        format!("gfs.{day}.t{hour:02}z.{}.f{forecast_hour:03}.grib2", self.resolution.tag())
+        match self.ensemble_member {
+            None => format!("gfs.{day}.t{hour:02}z.{}.f{forecast_hour:03}.grib2", self.resolution.tag()),
+            Some(k) => format!("gefs.{day}.t{hour:02}z.{}.0p50.f{forecast_hour:03}.grib2", gefs_member_name(k)),
+        }
     }
 
     /// One file in words, for messages: `GFS run 2026-12-13T00:00:00Z +3 h`.
     fn what(&self, forecast_hour: u32) -> String {
-        format!("GFS run {} +{forecast_hour} h", self.run)
+        match self.ensemble_member {
+            None => format!("GFS run {} +{forecast_hour} h", self.run),
+            Some(k) => format!("GEFS run {} member {k} +{forecast_hour} h", self.run),
+        }
     }
 
     fn valid_time(&self, forecast_hour: u32) -> UtcInstant {
@@ -436,7 +475,19 @@ impl FetchRequest {
         if bytes.len() < 4 || &bytes[..4] != b"GRIB" {
             return Err(VerifyError::NotGrib(not_grib(bytes)));
         }
-        let field = GfsField::from_files(vec![(String::new(), bytes.to_vec())]).map_err(VerifyError::Grib)?;
+        let field = GfsFiles::read(vec![(String::new(), bytes.to_vec())]).map_err(VerifyError::Grib)?;
+        if let Some(want) = self.ensemble_member {
+            // Every field of a member's file is that member's (GRIB2 template 4.1's perturbation number).
+            let fields = crate::environment::weather::grib2::fields(bytes).map_err(|e| {
+                VerifyError::Grib(GribError { source_name: String::new(), problem: GribProblem::Unreadable(e) })
+            })?;
+            if let Some(f) = fields.iter().find(|f| f.perturbation.map(u32::from) != Some(want)) {
+                return Err(match f.perturbation {
+                    Some(found) => VerifyError::WrongMember { message: f.message, found, want },
+                    None => VerifyError::NotMember { message: f.message, template: f.product_template, want },
+                });
+            }
+        }
         let have = field.levels_pa();
         let missing: Vec<f64> =
             self.levels_hpa.iter().copied().filter(|l| !have.iter().any(|p| (p - *l * 100.0).abs() < 1e-3)).collect();
@@ -466,6 +517,15 @@ impl FetchRequest {
             }
         }
         Ok(())
+    }
+}
+
+/// The GEFS file prefix of member `k`: `gec00` (the control), `gep01` … `gep30`.
+fn gefs_member_name(k: u32) -> String {
+    if k == 0 {
+        "gec00".into()
+    } else {
+        format!("gep{k:02}")
     }
 }
 
@@ -619,7 +679,7 @@ pub fn fetch(req: &FetchRequest, observer: &dyn Observer) -> Result<Vec<FetchedF
     std::fs::create_dir_all(dir).map_err(|source| FetchError::Io { path: dir.display().to_string(), source })?;
     let agent = agent(req.timeout_s, req.deadline_s);
     let total = req.hours.len();
-    let what = "GFS files";
+    let what = if req.ensemble_member.is_some() { "GEFS files" } else { "GFS files" };
     let mut out = Vec::with_capacity(total);
     for (k, &hour) in req.hours.iter().enumerate() {
         let name = req.file_name(hour);
