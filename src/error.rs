@@ -12,7 +12,7 @@ pub use crate::config::dispersions::UnknownVariant;
 pub use crate::config::lists::{DurationError, ListError, ListProblem, TooManyCases};
 pub use crate::environment::airspace::AirspaceError;
 pub use crate::environment::surface::TopoJsonError;
-pub use crate::environment::terrain::{DemError, DemMiss, OutsideDem};
+pub use crate::environment::terrain::{DemError, DemMiss, OutsideDem, RasterError};
 pub use crate::environment::time::TimeParseError;
 pub use crate::environment::weather::gfs::{GribError, GribProblem};
 pub use crate::environment::weather::sounding::{Place, SoundingError, SoundingProblem};
@@ -91,11 +91,12 @@ pub enum ZpbError {
     /// An output folder another run is writing into (`holder`: the process its lock names).
     #[error("cannot write `{}`: another zpb run{} is writing into this folder (its lock {} exists; remove it if no run is going on)", .dir.display(), .holder.as_ref().map_or(String::new(), |h| format!(" ({h})")), .lock.display())]
     Locked { dir: PathBuf, lock: PathBuf, holder: Option<String> },
+    #[cfg(feature = "output")]
     #[error("cannot draw `{path}`")]
     Plot {
         path: String,
         #[source]
-        source: Box<dyn StdError + Send + Sync>,
+        source: DrawError,
     },
 }
 
@@ -103,14 +104,7 @@ impl ZpbError {
     /// The whole message: this error's words and every source's, joined by `": "` (what the CLI
     /// prints, and the text to show a user anywhere else, e.g. a Python exception).
     pub fn chain(&self) -> String {
-        let mut text = self.to_string();
-        let mut next = self.source();
-        while let Some(e) = next {
-            text.push_str(": ");
-            text.push_str(&e.to_string());
-            next = e.source();
-        }
-        text
+        chain(self)
     }
 
     /// The field a validation error names (`Invalid` and `Input`), e.g. `launch.latitude_deg`.
@@ -122,10 +116,36 @@ impl ZpbError {
     }
 }
 
+/// The whole message of any error: its words and every source's, joined by `": "` (as `{:#}` of
+/// `anyhow` prints it); [`ZpbError::chain`] for zpb's own.
+pub fn chain(e: &(dyn StdError + 'static)) -> String {
+    let mut text = e.to_string();
+    let mut next = e.source();
+    while let Some(e) = next {
+        text.push_str(": ");
+        text.push_str(&e.to_string());
+        next = e.source();
+    }
+    text
+}
+
 impl From<IntegrationError> for ZpbError {
     fn from(e: IntegrationError) -> Self {
         ZpbError::Sim(SimError::Integration(e))
     }
+}
+
+#[cfg(feature = "output")]
+/// Why a chart could not be drawn (the chart is named by [`ZpbError::Plot`], which holds this).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum DrawError {
+    /// The SVG backend failed (plotters' error, kept as it is).
+    #[error("the SVG backend failed")]
+    Backend(#[from] plotters::drawing::DrawingAreaErrorKind<std::io::Error>),
+    /// A chart that cannot be drawn from the data it was given (`0` says what is missing).
+    #[error("nothing to draw: {0}")]
+    NothingToDraw(&'static str),
 }
 
 /// Why a JSON input could not be read as the object it should be.
@@ -171,13 +191,18 @@ pub enum InputError {
     /// A DEM without an elevation at the launch point (`terrain.outside` is "stop", or a tile
     /// there cannot be read).
     #[error("{}", launch_elevation(*.lat_deg, *.lon_deg, .miss))]
-    LaunchElevation { lat_deg: f64, lon_deg: f64, miss: DemMiss },
+    LaunchElevation {
+        lat_deg: f64,
+        lon_deg: f64,
+        #[source]
+        miss: DemMiss,
+    },
 }
 
 fn launch_elevation(lat: f64, lon: f64, miss: &DemMiss) -> String {
     match miss {
-        DemMiss::Read { .. } => format!("cannot give the elevation at the launch point ({lat}°, {lon}°): {miss}"),
-        _ => format!("has no elevation at the launch point ({lat}°, {lon}°): {miss} (`terrain.outside` is \"stop\"; add the tile, or choose \"fallback\" or \"sea_level\")"),
+        DemMiss::Read { .. } => format!("cannot give the elevation at the launch point ({lat}°, {lon}°)"),
+        _ => format!("has no elevation at the launch point ({lat}°, {lon}°) (`terrain.outside` is \"stop\"; add the tile, or choose \"fallback\" or \"sea_level\")"),
     }
 }
 

@@ -30,7 +30,23 @@ type Input = (String, Option<String>);
 /// (`note: …` about the inputs, `warning: …` about the result), for Python's `warnings`.
 type Output = (String, Vec<String>, Vec<String>);
 
-type Error = Box<dyn std::error::Error + Send + Sync>;
+/// What a call can fail with: zpb's error, or (never in practice) the JSON text of a result.
+enum Error {
+    Zpb(zpb::ZpbError),
+    Json(serde_json::Error),
+}
+
+impl From<zpb::ZpbError> for Error {
+    fn from(e: zpb::ZpbError) -> Self {
+        Error::Zpb(e)
+    }
+}
+
+impl From<serde_json::Error> for Error {
+    fn from(e: serde_json::Error) -> Self {
+        Error::Json(e)
+    }
+}
 
 /// A result's warnings as the CLI prints them: the `note:` lines' texts, then the `warning:` lines'.
 fn split(warnings: &[zpb::Warning]) -> (Vec<String>, Vec<String>) {
@@ -40,20 +56,16 @@ fn split(warnings: &[zpb::Warning]) -> (Vec<String>, Vec<String>) {
 }
 
 /// The message of `e` as the CLI prints it (`{:#}` of anyhow): the error and its causes, joined by `: `.
-fn message(e: &(dyn std::error::Error + 'static)) -> String {
-    let mut text = e.to_string();
-    let mut cause = e.source();
-    while let Some(c) = cause {
-        text.push_str(": ");
-        text.push_str(&c.to_string());
-        cause = c.source();
+fn message(e: &Error) -> String {
+    match e {
+        Error::Zpb(e) => e.chain(),
+        Error::Json(e) => format!("the result could not be written as JSON: {}", zpb::error::chain(e)),
     }
-    text
 }
 
 /// Runs `work` with the GIL released; its error becomes a [`ZpbError`].
 fn detached<T: Send>(py: Python<'_>, work: impl FnOnce() -> Result<T, Error> + Send) -> PyResult<T> {
-    py.detach(work).map_err(|e| ZpbError::new_err(message(e.as_ref())))
+    py.detach(work).map_err(|e| ZpbError::new_err(message(&e)))
 }
 
 /// The scenario; the embedded paper baseline when none is given.

@@ -59,7 +59,7 @@ pub enum ReadError {
     /// The client closed the connection or sent nothing in time before the request began.
     Closed,
     /// Not an HTTP/1.x request (400).
-    Malformed(String),
+    Malformed(Malformed),
     /// Request line and headers over the limit (431).
     HeadersTooLarge(usize),
     /// A body over the limit (413).
@@ -68,6 +68,19 @@ pub enum ReadError {
     LengthRequired,
     /// The request stopped arriving (408).
     Timeout,
+}
+
+/// How a request is not HTTP/1.x.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Malformed {
+    #[error("{0}")]
+    Syntax(httparse::Error),
+    #[error("incomplete request")]
+    Incomplete,
+    #[error("Content-Length `{0}` is not a number of bytes")]
+    ContentLength(String),
+    #[error("the body ended before its Content-Length")]
+    BodyEnded,
 }
 
 impl ReadError {
@@ -107,11 +120,7 @@ pub fn read_request(stream: &mut TcpStream, limits: &Limits) -> Result<Request, 
         }
         let n = stream.read(&mut buf[filled..]).map_err(|e| io_error(&e, filled > 0))?;
         if n == 0 {
-            return Err(if filled == 0 {
-                ReadError::Closed
-            } else {
-                ReadError::Malformed("incomplete request".into())
-            });
+            return Err(if filled == 0 { ReadError::Closed } else { ReadError::Malformed(Malformed::Incomplete) });
         }
         filled += n;
         let mut slots = [httparse::EMPTY_HEADER; MAX_HEADERS];
@@ -127,7 +136,7 @@ pub fn read_request(stream: &mut TcpStream, limits: &Limits) -> Result<Request, 
             }
             Ok(httparse::Status::Partial) => continue,
             Err(httparse::Error::TooManyHeaders) => return Err(ReadError::HeadersTooLarge(limits.header_bytes)),
-            Err(e) => return Err(ReadError::Malformed(e.to_string())),
+            Err(e) => return Err(ReadError::Malformed(Malformed::Syntax(e))),
         }
     };
     let header = |name: &str| headers.iter().find(|(n, _)| n == name).map(|(_, v)| v.as_str());
@@ -136,7 +145,7 @@ pub fn read_request(stream: &mut TcpStream, limits: &Limits) -> Result<Request, 
     }
     let length = match header("content-length") {
         None => 0,
-        Some(v) => v.parse::<usize>().map_err(|_| ReadError::Malformed(format!("Content-Length `{v}`")))?,
+        Some(v) => v.parse::<usize>().map_err(|_| ReadError::Malformed(Malformed::ContentLength(v.to_string())))?,
     };
     if length > limits.body_bytes {
         return Err(ReadError::BodyTooLarge { length, limit: limits.body_bytes });
@@ -147,7 +156,7 @@ pub fn read_request(stream: &mut TcpStream, limits: &Limits) -> Result<Request, 
         let start = body.len();
         body.resize(length, 0);
         stream.read_exact(&mut body[start..]).map_err(|e| match io_error(&e, true) {
-            ReadError::Closed => ReadError::Malformed("the body ended before its Content-Length".into()),
+            ReadError::Closed => ReadError::Malformed(Malformed::BodyEnded),
             other => other,
         })?;
     }

@@ -225,7 +225,8 @@ fn predict(state: &State, query: &[(String, String)]) -> Result<Answer, ApiError
         launch: Launch { time: launch_time, latitude_deg: lat, longitude_deg: lon, altitude_m: altitude },
         profile,
     };
-    let prediction = zpb::predict_profile(&state.weather, &req).map_err(|e| request_error(format!("{e}.")))?;
+    let prediction =
+        zpb::predict_profile(&state.weather, &req).map_err(|e| request_error(format!("{}.", zpb::error::chain(&e))))?;
     // The request echo: tawhiri's fields as parsed, the optional ones filled in.
     request.insert("profile".into(), json!(profile_name));
     request.insert("launch_latitude".into(), json!(lat));

@@ -40,6 +40,13 @@ impl From<ZpbError> for ApiError {
     }
 }
 
+/// A result that cannot be written as JSON (never in practice): the server's fault.
+impl From<serde_json::Error> for ApiError {
+    fn from(e: serde_json::Error) -> Self {
+        ApiError(500, format!("the answer could not be written as JSON: {}", zpb::error::chain(&e)))
+    }
+}
+
 fn bad(why: impl Into<String>) -> ApiError {
     ApiError(400, why.into())
 }
@@ -305,11 +312,11 @@ fn plan(state: &State, body: Value) -> Result<Value, ApiError> {
     Ok(if mission.is_robust() {
         let mut r = zpb::plan_robust(&mission, &Quiet)?;
         r.plan.summary.inputs = Some(mission.inputs_echo(&r.plan.strategy, None));
-        serde_json::to_value(&r).map_err(|e| ApiError(500, e.to_string()))?
+        serde_json::to_value(&r)?
     } else {
         let mut r = zpb::plan(&mission, &Quiet)?;
         r.summary.inputs = Some(mission.inputs_echo(&r.strategy, None));
-        serde_json::to_value(&r).map_err(|e| ApiError(500, e.to_string()))?
+        serde_json::to_value(&r)?
     })
 }
 
@@ -329,7 +336,7 @@ fn monte_carlo(state: &State, body: Value) -> Result<Value, ApiError> {
     };
     strategy.check_for(&path.unwrap_or_else(|| mission.source().to_string()), mission.scenario())?;
     let r = zpb::monte_carlo(&mission, &strategy, mission.dispersions(), runs, b.seed.unwrap_or(1), &Quiet)?;
-    serde_json::to_value(&r).map_err(|e| ApiError(500, e.to_string()))
+    Ok(serde_json::to_value(&r)?)
 }
 
 /// The files of `dir` that are missions (they have requirements; the others are strategies), each

@@ -27,7 +27,7 @@
 
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 /// The highest summit on Earth, m: Mount Everest, 8848.86 m (the 2020 China–Nepal survey).
 pub const HIGHEST_SUMMIT_M: f64 = 8848.86;
@@ -85,9 +85,9 @@ impl TileIndex {
     pub fn read(dir: &Path) -> Result<Self, DemError> {
         let path = dir.join(INDEX_FILE);
         match std::fs::read_to_string(&path) {
-            Ok(text) => serde_json::from_str(&text).map_err(|e| DemError::Index(e.to_string())),
+            Ok(text) => serde_json::from_str(&text).map_err(|source| DemError::IndexSyntax { path, source }),
             Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(Self::default()),
-            Err(e) => Err(DemError::Index(e.to_string())),
+            Err(source) => Err(DemError::IndexRead { path, source }),
         }
     }
 }
@@ -143,7 +143,8 @@ struct Raster {
     /// The box the raster answers for (south, north, west, east), degrees.
     cover: [f64; 4],
     nodata: Option<f64>,
-    heights: OnceLock<Result<Heights, String>>,
+    /// Shared by every flight that asks (so the error is too: an [`Arc`]).
+    heights: OnceLock<Result<Heights, Arc<RasterError>>>,
 }
 
 impl Raster {
@@ -188,33 +189,116 @@ impl PartialEq for Dem {
 }
 
 /// Problems opening a DEM folder.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum DemError {
-    #[error("cannot read the folder: {0}")]
-    Dir(String),
+    #[error("cannot read the folder `{}`", .dir.display())]
+    Dir {
+        dir: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
     #[error("`{0}` is not a tile name like N35E122.hgt or S01W078.hgt (south-west corner, latitude [S90, N89], longitude [W180, E179])")]
     Name(String),
-    #[error("`{file}` is {size} bytes; an .hgt tile has 3601² (1″), 1201² (3″) or 121² (30″) samples of 2 bytes ({} , {} or {} bytes)", 2 * 3601 * 3601, 2 * 1201 * 1201, 2 * 121 * 121)]
+    #[error("`{file}` is {size} bytes; an .hgt tile has 3601² (1″), 1201² (3″) or 121² (30″) samples of 2 bytes ({}, {} or {} bytes)", 2 * 3601 * 3601, 2 * 1201 * 1201, 2 * 121 * 121)]
     Size { file: String, size: u64 },
-    #[error("`{file}` is not a DEM zpb reads: {reason}")]
-    Raster { file: String, reason: String },
-    #[error("the index `{INDEX_FILE}` cannot be read: {0}")]
-    Index(String),
+    /// A raster whose file, tags or heights cannot be used (the source says why).
+    #[error("`{file}` is not a DEM zpb reads")]
+    Raster {
+        file: String,
+        #[source]
+        source: RasterError,
+    },
+    #[error("the index `{}` cannot be read", .path.display())]
+    IndexRead {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("the index `{}` is not the index `zpb terrain fetch` writes (remove it and fetch again)", .path.display())]
+    IndexSyntax {
+        path: PathBuf,
+        #[source]
+        source: serde_json::Error,
+    },
     #[error("holds no DEM tiles (.hgt, .hgt.gz or .tif, named like N35E122.hgt)")]
     Empty,
 }
 
+/// Why a DEM raster's file cannot be used: its bytes, its GeoTIFF tags or its heights. The file it
+/// concerns is named by the error that holds this one ([`DemError::Raster`], [`DemMiss::Read`]).
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RasterError {
+    #[error("cannot read it")]
+    Io(#[source] std::io::Error),
+    #[error("it is not a readable gzip file")]
+    Gzip(#[source] std::io::Error),
+    #[error("{bytes} bytes is too short for a gzip file (at least 18: header and trailer)")]
+    GzipTooShort { bytes: u64 },
+    #[error("it unpacks to more than {limit} bytes, more than the largest .hgt tile (3601² samples of 2 bytes)")]
+    Unpacked { limit: usize },
+    #[error("it is {bytes} bytes, not 3601², 1201² or 121² samples of 2 bytes ({}, {} or {} bytes)", 2 * 3601 * 3601, 2 * 1201 * 1201, 2 * 121 * 121)]
+    HgtSize { bytes: u64 },
+    /// A height outside [[`MIN_ELEVATION_M`], [`MAX_ELEVATION_M`]] (row from the north, column
+    /// from the west).
+    #[error("it holds {value_m} m at row {row}, column {column}: DEM heights must lie in [{MIN_ELEVATION_M}, {MAX_ELEVATION_M}] m (the Dead Sea shore is −430 m, Everest {HIGHEST_SUMMIT_M} m) or be voids (−32768); is it a DEM in metres?")]
+    Height { value_m: f64, row: usize, column: usize },
+    #[error("it is not a TIFF file zpb can decode")]
+    Tiff(#[source] tiff::TiffError),
+    #[error("it has {0:?} samples; one band (gray) of int16 or float32 heights is read")]
+    Color(tiff::ColorType),
+    #[error("its SampleFormat is {0}; signed integers (2) or IEEE floats (3) are read")]
+    SampleFormat(u16),
+    #[error("its samples are neither int16 nor float32 (convert it, e.g. `gdal_translate -ot Int16`)")]
+    SampleType,
+    /// A GeoTIFF tag a DEM needs that is missing or unreadable (`tag`: GeoKeyDirectory,
+    /// ModelPixelScale or ModelTiepoint).
+    #[error("it has no readable {tag} tag (a GeoTIFF DEM needs GeoKeyDirectory, ModelPixelScale and ModelTiepoint)")]
+    Tag {
+        tag: &'static str,
+        #[source]
+        source: tiff::TiffError,
+    },
+    #[error(
+        "it is not in geographic coordinates (GTModelTypeGeoKey 2); reproject it to latitude/longitude (EPSG:4326)"
+    )]
+    NotGeographic,
+    #[error("its ModelPixelScale ({scale:?}) or ModelTiepoint ({tiepoint:?}) is incomplete, or it has fewer than 2×2 pixels ({cols}×{rows}); a scale of 2 positive numbers and a tie point of 6 are needed")]
+    Placement { scale: Vec<f64>, tiepoint: Vec<f64>, cols: usize, rows: usize },
+    #[error("its extent {cover:?} (south, north, west, east) is not in degrees of latitude [-90, 90] and longitude [-360, 360]")]
+    Extent { cover: [f64; 4] },
+    #[error("it holds {found} samples, {expected} when the folder was opened (was it replaced meanwhile?)")]
+    SampleCount { found: usize, expected: usize },
+}
+
 /// Why the DEM has no elevation at a point.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[derive(Debug, Clone, thiserror::Error)]
 #[non_exhaustive]
 pub enum DemMiss {
     #[error("there is no tile {tile} in `{dir}`")]
     NoTile { tile: String, dir: String },
     #[error("the tile {tile} has only voids around this point")]
     Void { tile: String },
-    #[error("the tile `{path}` cannot be read: {cause}")]
-    Read { path: String, cause: String },
+    /// A tile that cannot be read (the error is the one of its first reading, shared).
+    #[error("the tile `{path}` cannot be read")]
+    Read {
+        path: String,
+        #[source]
+        source: Arc<RasterError>,
+    },
+}
+
+/// Misses are equal when they name the same tile (and, for `Read`, the same reading of it).
+impl PartialEq for DemMiss {
+    fn eq(&self, other: &Self) -> bool {
+        match (self, other) {
+            (DemMiss::NoTile { tile: a, dir: x }, DemMiss::NoTile { tile: b, dir: y }) => a == b && x == y,
+            (DemMiss::Void { tile: a }, DemMiss::Void { tile: b }) => a == b,
+            (DemMiss::Read { path: a, source: x }, DemMiss::Read { path: b, source: y }) => a == b && Arc::ptr_eq(x, y),
+            _ => false,
+        }
+    }
 }
 
 /// The tile name of the degree square with south-west corner (lat, lon).
@@ -257,15 +341,11 @@ pub fn hgt_samples(bytes: u64) -> Option<usize> {
 
 /// Checks a tile's heights: each in [[`MIN_ELEVATION_M`], [`MAX_ELEVATION_M`]] or a void. The
 /// error names the first sample outside (row from the north, column from the west) and its value.
-pub fn check_heights(values: impl Iterator<Item = Option<f64>>, cols: usize) -> Result<(), String> {
+pub fn check_heights(values: impl Iterator<Item = Option<f64>>, cols: usize) -> Result<(), RasterError> {
     for (k, z) in values.enumerate() {
         if let Some(z) = z {
             if !(MIN_ELEVATION_M..=MAX_ELEVATION_M).contains(&z) {
-                return Err(format!(
-                    "it holds {z} m at row {}, column {}: DEM heights must lie in [{MIN_ELEVATION_M}, {MAX_ELEVATION_M}] m (the Dead Sea shore is −430 m, Everest {HIGHEST_SUMMIT_M} m) or be voids (−32768); is it a DEM in metres?",
-                    k / cols,
-                    k % cols
-                ));
+                return Err(RasterError::Height { value_m: z, row: k / cols, column: k % cols });
             }
         }
     }
@@ -273,24 +353,20 @@ pub fn check_heights(values: impl Iterator<Item = Option<f64>>, cols: usize) -> 
 }
 
 /// Big-endian i16 samples of an unpacked `.hgt` tile, checked.
-pub fn decode_hgt(bytes: &[u8]) -> Result<Vec<i16>, String> {
-    let n = hgt_samples(bytes.len() as u64)
-        .ok_or_else(|| format!("it is {} bytes, not 3601², 1201² or 121² samples of 2 bytes", bytes.len()))?;
+pub fn decode_hgt(bytes: &[u8]) -> Result<Vec<i16>, RasterError> {
+    let n = hgt_samples(bytes.len() as u64).ok_or(RasterError::HgtSize { bytes: bytes.len() as u64 })?;
     let v: Vec<i16> = bytes.chunks_exact(2).map(|b| i16::from_be_bytes([b[0], b[1]])).collect();
     check_heights(v.iter().map(|&z| (z != VOID).then_some(f64::from(z))), n)?;
     Ok(v)
 }
 
 /// Unpacks a gzipped tile, refusing more than `limit` bytes (a damaged or hostile file).
-pub fn gunzip(packed: &[u8], limit: usize) -> Result<Vec<u8>, String> {
+pub fn gunzip(packed: &[u8], limit: usize) -> Result<Vec<u8>, RasterError> {
     use std::io::Read;
     let mut out = Vec::new();
-    flate2::read::GzDecoder::new(packed)
-        .take(limit as u64 + 1)
-        .read_to_end(&mut out)
-        .map_err(|e| format!("not a readable gzip file: {e}"))?;
+    flate2::read::GzDecoder::new(packed).take(limit as u64 + 1).read_to_end(&mut out).map_err(RasterError::Gzip)?;
     if out.len() > limit {
-        return Err(format!("it unpacks to more than {limit} bytes"));
+        return Err(RasterError::Unpacked { limit });
     }
     Ok(out)
 }
@@ -300,16 +376,16 @@ const MAX_HGT_BYTES: usize = 2 * 3601 * 3601;
 
 /// The uncompressed size a gzip file's trailer records (ISIZE, RFC 1952 §2.3.1: the last four
 /// bytes, little-endian, modulo 2³²).
-fn gzip_size(path: &Path) -> Result<u64, String> {
+fn gzip_size(path: &Path) -> Result<u64, RasterError> {
     use std::io::{Read, Seek, SeekFrom};
-    let mut f = std::fs::File::open(path).map_err(|e| e.to_string())?;
-    let len = f.metadata().map_err(|e| e.to_string())?.len();
+    let mut f = std::fs::File::open(path).map_err(RasterError::Io)?;
+    let len = f.metadata().map_err(RasterError::Io)?.len();
     if len < 18 {
-        return Err(format!("{len} bytes is too short for a gzip file"));
+        return Err(RasterError::GzipTooShort { bytes: len });
     }
-    f.seek(SeekFrom::End(-4)).map_err(|e| e.to_string())?;
+    f.seek(SeekFrom::End(-4)).map_err(RasterError::Io)?;
     let mut b = [0u8; 4];
-    f.read_exact(&mut b).map_err(|e| e.to_string())?;
+    f.read_exact(&mut b).map_err(RasterError::Io)?;
     Ok(u64::from(u32::from_le_bytes(b)))
 }
 
@@ -332,32 +408,35 @@ mod geotiff {
 
 /// The placement of a GeoTIFF raster, from its tags.
 fn open_geotiff(path: &Path, name: &str) -> Result<Raster, DemError> {
+    let fail = |source: RasterError| DemError::Raster { file: name.to_string(), source };
+    geotiff_placement(path, name).map_err(fail)
+}
+
+/// [`open_geotiff`]'s work: the tags read and checked.
+fn geotiff_placement(path: &Path, name: &str) -> Result<Raster, RasterError> {
     use tiff::tags::Tag;
-    let fail = |reason: String| DemError::Raster { file: name.to_string(), reason };
-    let file = std::fs::File::open(path).map_err(|e| fail(e.to_string()))?;
-    let mut d = tiff::decoder::Decoder::new(std::io::BufReader::new(file)).map_err(|e| fail(e.to_string()))?;
-    let (cols, rows) = d.dimensions().map_err(|e| fail(e.to_string()))?;
+    let file = std::fs::File::open(path).map_err(RasterError::Io)?;
+    let mut d = tiff::decoder::Decoder::new(std::io::BufReader::new(file)).map_err(RasterError::Tiff)?;
+    let (cols, rows) = d.dimensions().map_err(RasterError::Tiff)?;
     let (cols, rows) = (cols as usize, rows as usize);
-    match d.colortype().map_err(|e| fail(e.to_string()))? {
+    match d.colortype().map_err(RasterError::Tiff)? {
         tiff::ColorType::Gray(16 | 32) => {}
-        other => return Err(fail(format!("it has {other:?} samples; one band of int16 or float32 heights is read"))),
+        other => return Err(RasterError::Color(other)),
     }
-    let format = d.find_tag_unsigned::<u16>(Tag::SampleFormat).map_err(|e| fail(e.to_string()))?.unwrap_or(1);
+    let format = d.find_tag_unsigned::<u16>(Tag::SampleFormat).map_err(RasterError::Tiff)?.unwrap_or(1);
     if !matches!(format, 2 | 3) {
-        return Err(fail(format!("its SampleFormat is {format}; signed integers (2) or floats (3) are read")));
+        return Err(RasterError::SampleFormat(format));
     }
-    let keys = d.get_tag_u16_vec(Tag::GeoKeyDirectoryTag).map_err(|_| fail("it has no GeoKeyDirectory".into()))?;
+    let tag = |tag| move |source| RasterError::Tag { tag, source };
+    let keys = d.get_tag_u16_vec(Tag::GeoKeyDirectoryTag).map_err(tag("GeoKeyDirectory"))?;
     if geotiff::key(&keys, geotiff::GT_MODEL_TYPE) != Some(geotiff::MODEL_GEOGRAPHIC) {
-        return Err(fail(
-            "it is not in geographic coordinates (GTModelTypeGeoKey 2); reproject it to latitude/longitude (EPSG:4326)"
-                .into(),
-        ));
+        return Err(RasterError::NotGeographic);
     }
     let point = geotiff::key(&keys, geotiff::GT_RASTER_TYPE) == Some(geotiff::RASTER_PIXEL_IS_POINT);
-    let scale = d.get_tag_f64_vec(Tag::ModelPixelScaleTag).map_err(|_| fail("it has no ModelPixelScale".into()))?;
-    let tie = d.get_tag_f64_vec(Tag::ModelTiepointTag).map_err(|_| fail("it has no ModelTiepoint".into()))?;
+    let scale = d.get_tag_f64_vec(Tag::ModelPixelScaleTag).map_err(tag("ModelPixelScale"))?;
+    let tie = d.get_tag_f64_vec(Tag::ModelTiepointTag).map_err(tag("ModelTiepoint"))?;
     if scale.len() < 2 || tie.len() < 6 || !(scale[0] > 0.0 && scale[1] > 0.0) || rows < 2 || cols < 2 {
-        return Err(fail("its ModelPixelScale or ModelTiepoint is incomplete, or it has fewer than 2×2 pixels".into()));
+        return Err(RasterError::Placement { scale, tiepoint: tie, cols, rows });
     }
     let nodata =
         d.get_tag_ascii_string(Tag::GdalNodata).ok().and_then(|s| s.trim().trim_end_matches('\0').parse().ok());
@@ -372,7 +451,7 @@ fn open_geotiff(path: &Path, name: &str) -> Result<Raster, DemError> {
     // of 3600 samples per degree covers its degree), so neighbouring tiles meet without a gap.
     let cover = [north_edge - rows as f64 * dlat, north_edge, west_edge, west_edge + cols as f64 * dlon];
     if !(cover[0] >= -90.0 - 1e-6 && cover[1] <= 90.0 + 1e-6 && cover[2] >= -360.0 && cover[3] <= 360.0) {
-        return Err(fail(format!("its extent {cover:?} is not in degrees of latitude and longitude")));
+        return Err(RasterError::Extent { cover });
     }
     Ok(Raster {
         path: path.to_path_buf(),
@@ -393,11 +472,8 @@ fn open_geotiff(path: &Path, name: &str) -> Result<Raster, DemError> {
 /// An `.hgt` tile's placement (its name gives the corner, its size the spacing).
 fn open_hgt(path: &Path, file: &str, stem: &str, gz: bool) -> Result<Raster, DemError> {
     let (lat, lon) = parse_tile_name(stem).ok_or_else(|| DemError::Name(file.to_string()))?;
-    let size = if gz {
-        gzip_size(path).map_err(|reason| DemError::Raster { file: file.to_string(), reason })?
-    } else {
-        std::fs::metadata(path).map_err(|e| DemError::Dir(format!("{file}: {e}")))?.len()
-    };
+    let size = if gz { gzip_size(path) } else { std::fs::metadata(path).map(|m| m.len()).map_err(RasterError::Io) }
+        .map_err(|source| DemError::Raster { file: file.to_string(), source })?;
     let n = hgt_samples(size).ok_or_else(|| DemError::Size { file: file.to_string(), size })?;
     let step = 1.0 / (n - 1) as f64;
     let (s, w) = (f64::from(lat), f64::from(lon));
@@ -418,20 +494,20 @@ fn open_hgt(path: &Path, file: &str, stem: &str, gz: bool) -> Result<Raster, Dem
 }
 
 /// Reads a raster's heights, checked.
-fn read_raster(r: &Raster) -> Result<Heights, String> {
+fn read_raster(r: &Raster) -> Result<Heights, RasterError> {
     let heights = match r.format {
-        Format::Hgt => Heights::I16(decode_hgt(&std::fs::read(&r.path).map_err(|e| e.to_string())?)?),
+        Format::Hgt => Heights::I16(decode_hgt(&std::fs::read(&r.path).map_err(RasterError::Io)?)?),
         Format::HgtGz => {
-            let packed = std::fs::read(&r.path).map_err(|e| e.to_string())?;
+            let packed = std::fs::read(&r.path).map_err(RasterError::Io)?;
             Heights::I16(decode_hgt(&gunzip(&packed, MAX_HGT_BYTES)?)?)
         }
         Format::GeoTiff => {
-            let file = std::fs::File::open(&r.path).map_err(|e| e.to_string())?;
-            let mut d = tiff::decoder::Decoder::new(std::io::BufReader::new(file)).map_err(|e| e.to_string())?;
-            let h = match d.read_image().map_err(|e| e.to_string())? {
+            let file = std::fs::File::open(&r.path).map_err(RasterError::Io)?;
+            let mut d = tiff::decoder::Decoder::new(std::io::BufReader::new(file)).map_err(RasterError::Tiff)?;
+            let h = match d.read_image().map_err(RasterError::Tiff)? {
                 tiff::decoder::DecodingResult::I16(v) => Heights::I16(v),
                 tiff::decoder::DecodingResult::F32(v) => Heights::F32(v),
-                _ => return Err("its samples are neither int16 nor float32".into()),
+                _ => return Err(RasterError::SampleType),
             };
             let k = (0..h.len()).map(|k| h.get(k, r.nodata));
             check_heights(k, r.cols)?;
@@ -439,7 +515,7 @@ fn read_raster(r: &Raster) -> Result<Heights, String> {
         }
     };
     if heights.len() != r.rows * r.cols {
-        return Err(format!("it holds {} samples, {} when the folder was opened", heights.len(), r.rows * r.cols));
+        return Err(RasterError::SampleCount { found: heights.len(), expected: r.rows * r.cols });
     }
     Ok(heights)
 }
@@ -447,11 +523,12 @@ fn read_raster(r: &Raster) -> Result<Heights, String> {
 impl Dem {
     /// Indexes the DEM rasters of a folder (other files are ignored) and its fetch index.
     pub fn open(dir: &Path, outside: OutsideDem) -> Result<Self, DemError> {
-        let entries = std::fs::read_dir(dir).map_err(|e| DemError::Dir(e.to_string()))?;
+        let dir_error = |source| DemError::Dir { dir: dir.to_path_buf(), source };
+        let entries = std::fs::read_dir(dir).map_err(dir_error)?;
         let mut rasters: Vec<Raster> = Vec::new();
         let mut names: Vec<(PathBuf, String)> = Vec::new();
         for entry in entries {
-            let entry = entry.map_err(|e| DemError::Dir(e.to_string()))?;
+            let entry = entry.map_err(dir_error)?;
             names.push((entry.path(), entry.file_name().to_string_lossy().to_string()));
         }
         // In name order, so that where rasters overlap the first is the same on every machine.
@@ -529,9 +606,9 @@ impl Dem {
         };
         let heights = raster
             .heights
-            .get_or_init(|| read_raster(raster))
+            .get_or_init(|| read_raster(raster).map_err(Arc::new))
             .as_ref()
-            .map_err(|cause| DemMiss::Read { path: raster.path.display().to_string(), cause: cause.clone() })?;
+            .map_err(|source| DemMiss::Read { path: raster.path.display().to_string(), source: source.clone() })?;
         let y = ((raster.north - lat_deg) / raster.dlat).clamp(0.0, (raster.rows - 1) as f64);
         let x = ((lon - raster.west) / raster.dlon).clamp(0.0, (raster.cols - 1) as f64);
         let i = (y.floor() as usize).min(raster.rows - 2);
@@ -593,7 +670,7 @@ mod tests {
         v[3 * 121 + 7] = 12_000;
         let bytes: Vec<u8> = v.iter().flat_map(|z| z.to_be_bytes()).collect();
         let e = decode_hgt(&bytes).unwrap_err();
-        assert!(e.contains("12000 m at row 3, column 7") && e.contains("[-500, 9000]"), "{e}");
+        assert!(matches!(e, RasterError::Height { value_m: 12000.0, row: 3, column: 7 }), "{e:?}");
         // −500 and 9000 are allowed, −501 is not; voids are.
         v[3 * 121 + 7] = 9000;
         v[0] = -500;
@@ -602,7 +679,8 @@ mod tests {
         assert!(decode_hgt(&bytes).is_ok());
         v[0] = -501;
         let bytes: Vec<u8> = v.iter().flat_map(|z| z.to_be_bytes()).collect();
-        assert!(decode_hgt(&bytes).unwrap_err().contains("-501 m at row 0, column 0"));
+        let e = decode_hgt(&bytes).unwrap_err();
+        assert!(matches!(e, RasterError::Height { value_m: -501.0, row: 0, column: 0 }), "{e:?}");
     }
 
     #[test]

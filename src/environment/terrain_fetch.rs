@@ -123,7 +123,7 @@ enum Attempt {
     Got(Vec<i16>, u64),
     Missing,
     Transfer(TransferError),
-    Refused(String),
+    Refused(VerifyError),
     Fatal(FetchError),
 }
 
@@ -153,12 +153,12 @@ fn attempt(req: &TerrainRequest, agent: &ureq::Agent, tile: &str) -> Attempt {
     }
     let unpacked = match gunzip(&packed, 2 * 3601 * 3601) {
         Ok(b) => b,
-        Err(why) => return Attempt::Refused(why),
+        Err(why) => return Attempt::Refused(VerifyError::Tile(why)),
     };
     match decode_hgt(&unpacked) {
-        Ok(v) if v.len() == 121 * 121 => Attempt::Refused("a 121² (30″) tile is not SRTM (1201² or 3601²)".into()),
+        Ok(v) if v.len() == 121 * 121 => Attempt::Refused(VerifyError::NotSrtm),
         Ok(v) => Attempt::Got(v, unpacked.len() as u64),
-        Err(why) => Attempt::Refused(why),
+        Err(why) => Attempt::Refused(VerifyError::Tile(why)),
     }
 }
 
@@ -183,10 +183,7 @@ pub fn fetch_tiles(req: &TerrainRequest, observer: &dyn Observer) -> Result<Vec<
     req.check()?;
     let dir = &req.out_dir;
     std::fs::create_dir_all(dir).map_err(|source| FetchError::Io { path: dir.display().to_string(), source })?;
-    let mut index = TileIndex::read(dir).map_err(|e| FetchError::Io {
-        path: dir.join(INDEX_FILE).display().to_string(),
-        source: std::io::Error::other(e),
-    })?;
+    let mut index = TileIndex::read(dir)?;
     index.source = req.base_url.clone();
     let agent = agent(req.timeout_s, req.deadline_s);
     let tiles = req.tiles();
@@ -237,7 +234,7 @@ pub fn fetch_tiles(req: &TerrainRequest, observer: &dyn Observer) -> Result<Vec<
                         what: format!("terrain tile {tile}"),
                         url,
                         path: path.display().to_string(),
-                        failure: Box::new(VerifyError::Tile { reason: problem }),
+                        failure: Box::new(problem),
                         attempts: tries + 1,
                     })
                 }

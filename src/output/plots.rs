@@ -7,7 +7,7 @@ use crate::environment::airspace::{Airspace, LocalPlane};
 use crate::environment::earth;
 use crate::environment::surface::{on_box_edge, LandPolygons};
 use crate::environment::time::UtcInstant;
-use crate::error::ZpbError;
+use crate::error::{DrawError, ZpbError};
 use crate::output::files::write_file;
 use crate::output::maps::{cluster_colour, cluster_name, ellipse_ring, series_colours, sweep_colours, LonFrame};
 use crate::output::palette::{self, Colour, Legend, Mark};
@@ -21,22 +21,13 @@ const COLOURS: [RGBColor; 4] =
     [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189)];
 const SIZE: (u32, u32) = (900, 520);
 
-/// Why a chart could not be drawn: the backend's error, kept as it is.
-type DrawError = Box<dyn std::error::Error + Send + Sync>;
-
-/// A drawing error of any backend, kept.
-fn drawing<E: std::error::Error + Send + Sync + 'static>(e: plotters::drawing::DrawingAreaErrorKind<E>) -> DrawError {
-    Box::new(e)
-}
+/// Every chart here is drawn on plotters' SVG backend, whose errors are I/O errors.
+trait Svg: DrawingBackend<ErrorType = std::io::Error> {}
+impl<DB: DrawingBackend<ErrorType = std::io::Error>> Svg for DB {}
 
 fn plot_error(source: impl Into<DrawError>, name: &str) -> ZpbError {
     ZpbError::Plot { path: name.into(), source: source.into() }
 }
-
-/// A chart that cannot be drawn from the data it was given.
-#[derive(Debug, thiserror::Error)]
-#[error("{0}")]
-struct NothingToDraw(&'static str);
 
 /// The points of an ellipse around (cx, cy), km east/north.
 fn points_of(e: &Ellipse, cx: f64, cy: f64) -> Vec<(f64, f64)> {
@@ -48,7 +39,7 @@ type Chart2d<'a, DB> =
     ChartContext<'a, DB, Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>>;
 
 /// A titled chart with labelled axes on `root`: the frame every chart here uses.
-fn axes<'a, DB: DrawingBackend + 'a>(
+fn axes<'a, DB: Svg + 'a>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     x: (f64, f64),
@@ -61,7 +52,7 @@ fn axes<'a, DB: DrawingBackend + 'a>(
 
 /// [`axes`] with label formatters for x and y.
 #[allow(clippy::too_many_arguments)]
-fn axes_with<'a, DB: DrawingBackend + 'a>(
+fn axes_with<'a, DB: Svg + 'a>(
     root: &DrawingArea<DB, plotters::coord::Shift>,
     title: &str,
     x: (f64, f64),
@@ -76,8 +67,7 @@ fn axes_with<'a, DB: DrawingBackend + 'a>(
         .margin(15)
         .x_label_area_size(45)
         .y_label_area_size(y_label_area)
-        .build_cartesian_2d(x.0..x.1, y.0..y.1)
-        .map_err(|e| e.to_string())?;
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)?;
     chart
         .configure_mesh()
         .x_desc(desc.0)
@@ -85,8 +75,7 @@ fn axes_with<'a, DB: DrawingBackend + 'a>(
         .x_label_formatter(x_label)
         .y_label_formatter(y_label)
         .label_style(("sans-serif", 14))
-        .draw()
-        .map_err(|e| e.to_string())?;
+        .draw()?;
     Ok(chart)
 }
 
@@ -148,7 +137,7 @@ fn trim_number(v: f64) -> String {
 /// The legend box every chart uses.
 fn draw_legend<'a, DB, CT>(chart: &mut ChartContext<'a, DB, CT>, position: SeriesLabelPosition) -> Result<(), DrawError>
 where
-    DB: DrawingBackend + 'a,
+    DB: Svg + 'a,
     DB::ErrorType: 'static,
     CT: CoordTranslate,
 {
@@ -158,8 +147,8 @@ where
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
         .label_font(("sans-serif", 14))
-        .draw()
-        .map_err(drawing)
+        .draw()?;
+    Ok(())
 }
 
 /// Where the legend goes: of the corners and edge middles of the plot area, the one whose legend box
@@ -240,7 +229,7 @@ fn line_chart(
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, SIZE).into_drawing_area();
-        root.fill(&WHITE).map_err(drawing)?;
+        root.fill(&WHITE)?;
         let (x0, x1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.0)));
         let (y0, mut y1) = range(lines.iter().flat_map(|l| l.1.iter().map(|p| p.1)));
         let curves: Vec<&[(f64, f64)]> = lines.iter().map(|l| l.1.as_slice()).collect();
@@ -274,31 +263,28 @@ fn line_chart(
                     .x_label_area_size(45)
                     .top_x_label_area_size(top)
                     .y_label_area_size(70)
-                    .build_cartesian_2d(x0..x1, y0..y1)
-                    .map_err(|e| e.to_string())?
+                    .build_cartesian_2d(x0..x1, y0..y1)?
                     .set_secondary_coord(x0..x1, y0..y1);
                 c.configure_mesh()
                     .x_desc(desc)
                     .y_desc(y_desc)
                     .x_label_formatter(&|h| clock_label(reference, *h, with_day))
                     .label_style(("sans-serif", 14))
-                    .draw()
-                    .map_err(|e| e.to_string())?;
+                    .draw()?;
                 c.configure_secondary_axes()
                     .x_desc(x_desc)
                     .x_label_formatter(&|h| trim_number(*h))
                     .label_style(("sans-serif", 13))
-                    .draw()
-                    .map_err(|e| e.to_string())?;
+                    .draw()?;
                 draw_lines(&mut c, lines, colours, spot)?;
-                root.present().map_err(|e| e.to_string())?;
+                root.present()?;
                 drop(c);
                 drop(root);
                 return Ok(svg);
             }
         };
         draw_lines(&mut chart, lines, colours, spot)?;
-        root.present().map_err(|e| e.to_string())?;
+        root.present()?;
     }
     Ok(svg)
 }
@@ -311,15 +297,14 @@ fn draw_lines<'a, DB, CT>(
     spot: SeriesLabelPosition,
 ) -> Result<(), DrawError>
 where
-    DB: DrawingBackend + 'a,
+    DB: Svg + 'a,
     DB::ErrorType: 'static,
     CT: CoordTranslate<From = (f64, f64)>,
 {
     for (i, (label, pts)) in lines.iter().enumerate() {
         let c = colours.get(i).map_or(COLOURS[i % COLOURS.len()], |c| RGBColor(c.0, c.1, c.2));
         chart
-            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))
-            .map_err(|e| e.to_string())?
+            .draw_series(LineSeries::new(pts.iter().copied(), c.stroke_width(2)))?
             .label(label.as_str())
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], c.stroke_width(2)));
     }
@@ -550,7 +535,7 @@ pub fn map_picture(m: &MapPicture, size: (u32, u32)) -> Result<DrawnMap, DrawErr
     let mut data_px = Vec::new();
     {
         let root = SVGBackend::with_string(&mut svg, size).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        root.fill(&WHITE)?;
         let (left, right) = root.split_horizontally(plot_w as u32);
         let mut chart =
             axes_with(&left, &m.title, (x0, x1), (y0, y1), ("longitude", "latitude"), 70, &|v| lon_label(*v), &|v| {
@@ -564,15 +549,13 @@ pub fn map_picture(m: &MapPicture, size: (u32, u32)) -> Result<DrawnMap, DrawErr
         let to_xy = |p: &(f64, f64)| (frame.lon(p.1), p.0);
         for (ring, c, w) in &m.rings {
             let pts: Vec<(f64, f64)> = ring.iter().map(to_xy).collect();
-            chart
-                .draw_series(std::iter::once(Polygon::new(pts.clone(), rgb(*c).mix(0.08).filled())))
-                .map_err(|e| e.to_string())?;
-            chart.draw_series(LineSeries::new(pts, rgb(*c).stroke_width(*w))).map_err(|e| e.to_string())?;
+            chart.draw_series(std::iter::once(Polygon::new(pts.clone(), rgb(*c).mix(0.08).filled())))?;
+            chart.draw_series(LineSeries::new(pts, rgb(*c).stroke_width(*w)))?;
         }
         for (line, c, w) in &m.lines {
             let pts: Vec<(f64, f64)> = line.iter().map(to_xy).collect();
             data_px.extend(pts.iter().map(|&p| chart.backend_coord(&p)).map(|(a, b)| (f64::from(a), f64::from(b))));
-            chart.draw_series(LineSeries::new(pts, rgb(*c).stroke_width(*w))).map_err(|e| e.to_string())?;
+            chart.draw_series(LineSeries::new(pts, rgb(*c).stroke_width(*w)))?;
         }
         for p in &m.points {
             let xy = to_xy(&(p.lat_deg, p.lon_deg));
@@ -582,24 +565,18 @@ pub fn map_picture(m: &MapPicture, size: (u32, u32)) -> Result<DrawnMap, DrawErr
             let r = p.size as i32;
             match p.mark {
                 Mark::Cross => {
-                    chart
-                        .draw_series(std::iter::once(Cross::new(xy, r, c.stroke_width(3))))
-                        .map_err(|e| e.to_string())?;
+                    chart.draw_series(std::iter::once(Cross::new(xy, r, c.stroke_width(3))))?;
                 }
                 Mark::Area | Mark::Line => {
-                    chart
-                        .draw_series(std::iter::once(TriangleMarker::new(xy, r, c.filled())))
-                        .map_err(|e| e.to_string())?;
+                    chart.draw_series(std::iter::once(TriangleMarker::new(xy, r, c.filled())))?;
                 }
                 Mark::Dot => {
-                    chart
-                        .draw_series([Circle::new(xy, r, c.filled()), Circle::new(xy, r, BLACK.stroke_width(1))])
-                        .map_err(|e| e.to_string())?;
+                    chart.draw_series([Circle::new(xy, r, c.filled()), Circle::new(xy, r, BLACK.stroke_width(1))])?;
                 }
             }
             if let Some(t) = &p.text {
                 let font = ("sans-serif", 13).into_font().color(&BLACK);
-                left.draw(&Text::new(t.clone(), (bx + r + 2, by - 7), font)).map_err(|e| e.to_string())?;
+                left.draw(&Text::new(t.clone(), (bx + r + 2, by - 7), font))?;
             }
         }
         // The legend panel.
@@ -611,9 +588,7 @@ pub fn map_picture(m: &MapPicture, size: (u32, u32)) -> Result<DrawnMap, DrawErr
             legends.push(Legend::new("map").row(COAST, Mark::Line, "coastline (Natural Earth 1:50m)"));
         }
         for l in &legends {
-            right
-                .draw(&Text::new(l.heading.clone(), (x, y), ("sans-serif", 14).into_font().style(FontStyle::Bold)))
-                .map_err(|e| e.to_string())?;
+            right.draw(&Text::new(l.heading.clone(), (x, y), ("sans-serif", 14).into_font().style(FontStyle::Bold)))?;
             y += 20;
             for row in &l.rows {
                 let c = hex_rgb(&row.colour);
@@ -623,12 +598,9 @@ pub fn map_picture(m: &MapPicture, size: (u32, u32)) -> Result<DrawnMap, DrawErr
                     Mark::Area => right.draw(&Rectangle::new([(x, y + 1), (x + 20, y + 13)], c.stroke_width(2))),
                     Mark::Cross => right.draw(&Cross::new(mid, 5, c.stroke_width(3))),
                     Mark::Dot => right.draw(&Circle::new(mid, 5, c.filled())),
-                }
-                .map_err(|e| e.to_string())?;
+                }?;
                 for (k, part) in wrap(&row.label, 30).into_iter().enumerate() {
-                    right
-                        .draw(&Text::new(part, (x + 28, y + 16 * k as i32), font.clone()))
-                        .map_err(|e| e.to_string())?;
+                    right.draw(&Text::new(part, (x + 28, y + 16 * k as i32), font.clone()))?;
                     if k > 0 {
                         y += 16;
                     }
@@ -641,17 +613,17 @@ pub fn map_picture(m: &MapPicture, size: (u32, u32)) -> Result<DrawnMap, DrawErr
                 for (i, pair) in bar.stops.windows(2).enumerate() {
                     let c = hex_rgb(&pair[0]);
                     let xa = x + i as i32 * w;
-                    right.draw(&Rectangle::new([(xa, y), (xa + w, y + 12)], c.filled())).map_err(|e| e.to_string())?;
+                    right.draw(&Rectangle::new([(xa, y), (xa + w, y + 12)], c.filled()))?;
                 }
                 y += 16;
-                right.draw(&Text::new(bar.from.clone(), (x, y), font.clone())).map_err(|e| e.to_string())?;
+                right.draw(&Text::new(bar.from.clone(), (x, y), font.clone()))?;
                 y += 16;
-                right.draw(&Text::new(format!("→ {}", bar.to), (x, y), font.clone())).map_err(|e| e.to_string())?;
+                right.draw(&Text::new(format!("→ {}", bar.to), (x, y), font.clone()))?;
                 y += 19;
             }
             y += 10;
         }
-        root.present().map_err(|e| e.to_string())?;
+        root.present()?;
     }
     let legend_px = [plot_w, 0.0, f64::from(size.0), f64::from(size.1)];
     Ok(DrawnMap { svg, plot_px, legend_px, data_px })
@@ -883,16 +855,14 @@ pub fn briefing_map(
 
 /// Land inside the plot's box filled, and its coastline (Natural Earth 1:50m), under the tracks;
 /// whether any coast was drawn (for the legend).
-fn draw_land<'a, DB: DrawingBackend + 'a>(
+fn draw_land<'a, DB: Svg + 'a>(
     chart: &mut Chart2d<'a, DB>,
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
 ) -> Result<bool, DrawError> {
     let rings = LandPolygons::natural_earth_50m().rings_in_box(y0, y1, x0, x1);
     let (fill, coast) = (RGBColor(236, 229, 206), RGBColor(COAST.0, COAST.1, COAST.2));
-    chart
-        .draw_series(rings.iter().map(|r| Polygon::new(r.clone(), fill.mix(0.75).filled())))
-        .map_err(|e| e.to_string())?;
+    chart.draw_series(rings.iter().map(|r| Polygon::new(r.clone(), fill.mix(0.75).filled())))?;
     // The coast: each ring's edges, less those the clipping laid along the box.
     let mut paths: Vec<Vec<(f64, f64)>> = Vec::new();
     for r in &rings {
@@ -917,9 +887,7 @@ fn draw_land<'a, DB: DrawingBackend + 'a>(
     if paths.is_empty() {
         return Ok(false);
     }
-    chart
-        .draw_series(paths.into_iter().map(|p| PathElement::new(p, coast.stroke_width(1))))
-        .map_err(|e| e.to_string())?;
+    chart.draw_series(paths.into_iter().map(|p| PathElement::new(p, coast.stroke_width(1))))?;
     Ok(true)
 }
 
@@ -934,7 +902,7 @@ fn nice_below(x: f64) -> f64 {
 
 /// A scale bar in the lower left corner: a round length near a fifth of the plot's width, in km at
 /// the plot's middle latitude (WGS-84 prime-vertical radius).
-fn draw_scale_bar<'a, DB: DrawingBackend + 'a>(
+fn draw_scale_bar<'a, DB: Svg + 'a>(
     chart: &mut Chart2d<'a, DB>,
     (x0, x1): (f64, f64),
     (y0, y1): (f64, f64),
@@ -954,21 +922,18 @@ where
     let tick = 0.015 * (y1 - y0);
     let label = if bar_km >= 1.0 { format!("{bar_km:.0} km") } else { format!("{:.0} m", bar_km * 1000.0) };
     let black = BLACK.stroke_width(2);
-    chart
-        .draw_series([
-            PathElement::new(vec![(xa, y), (xb, y)], black),
-            PathElement::new(vec![(xa, y - tick), (xa, y + tick)], black),
-            PathElement::new(vec![(xb, y - tick), (xb, y + tick)], black),
-        ])
-        .map_err(drawing)?;
+    chart.draw_series([
+        PathElement::new(vec![(xa, y), (xb, y)], black),
+        PathElement::new(vec![(xa, y - tick), (xa, y + tick)], black),
+        PathElement::new(vec![(xb, y - tick), (xb, y + tick)], black),
+    ])?;
     chart
         // The text hangs below its anchor: lift it by its height (14 px of the ~400 px plot) over the bar.
         .draw_series(std::iter::once(Text::new(
             label,
             (xa, y + tick + 0.045 * (y1 - y0)),
             ("sans-serif", 14).into_font(),
-        )))
-        .map_err(drawing)?;
+        )))?;
     Ok(())
 }
 
@@ -977,7 +942,9 @@ where
 /// cluster's own 2σ ellipse, and the airspace boundary.
 pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> Result<PathBuf, ZpbError> {
     let name = "landing_scatter.svg";
-    let Some(f) = &r.footprint else { return Err(plot_error(NothingToDraw("fewer than two landings"), name)) };
+    let Some(f) = &r.footprint else {
+        return Err(plot_error(DrawError::NothingToDraw("fewer than two landings"), name));
+    };
     let plane = LocalPlane::new(f.mean_lat_deg, f.mean_lon_deg);
     let pts_of = |kind: ClusterKind| -> Vec<(f64, f64)> {
         r.results
@@ -1005,7 +972,7 @@ pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> R
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (700, 700)).into_drawing_area();
-        root.fill(&WHITE).map_err(|e| plot_error(drawing(e), name))?;
+        root.fill(&WHITE).map_err(|e| plot_error(e, name))?;
         let half = clusters
             .iter()
             .flat_map(|c| c.1.iter())
@@ -1033,7 +1000,7 @@ pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> R
             let grey = RGBColor(120, 120, 120);
             chart
                 .draw_series(LineSeries::new(boundary.clone(), grey.stroke_width(2)))
-                .map_err(|e| plot_error(drawing(e), name))?
+                .map_err(|e| plot_error(e, name))?
                 .label("airspace")
                 .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], grey.stroke_width(2)));
         }
@@ -1063,7 +1030,7 @@ pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> R
         let labels: Vec<&str> = labels.iter().map(String::as_str).collect();
         let spot = legend_spot(&curves, (-half, half), (-half, half), &labels, plot_area_px((700, 700), 60, 0)).0;
         draw_legend(&mut chart, spot).map_err(|e| plot_error(e, name))?;
-        root.present().map_err(|e| plot_error(drawing(e), name))?;
+        root.present().map_err(|e| plot_error(e, name))?;
     }
     write_file(dir, name, &svg)?;
     Ok(dir.join(name))
@@ -1073,7 +1040,7 @@ pub fn landing_scatter(dir: &Path, r: &Report, airspace: Option<&Airspace>) -> R
 pub fn ballast_chart(t: &Table) -> Result<String, ZpbError> {
     let col = |name: &str| t.columns.iter().position(|c| c.0 == name);
     let (Some(fi), Some(zi), Some(ri)) = (col("float_min"), col("drop_altitude_m"), col("rate_kg_s")) else {
-        return Err(plot_error(NothingToDraw("not a ballast table"), "ballast_rate.svg"));
+        return Err(plot_error(DrawError::NothingToDraw("not a ballast table"), "ballast_rate.svg"));
     };
     let mut lines: Vec<(String, Vec<(f64, f64)>)> = Vec::new();
     for r in &t.rows {

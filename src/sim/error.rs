@@ -10,8 +10,15 @@ pub enum SimError {
     /// would print it twice.)
     #[error("the flight could not be integrated: {0}")]
     Integration(IntegrationError),
-    #[error("the track comes down to {altitude_m:.0} m at {lat_deg:.4}° N, {lon_deg:.4}° E, {t_s:.0} s after launch, where the DEM gives no ground elevation: {miss}")]
-    Terrain { t_s: f64, altitude_m: f64, lat_deg: f64, lon_deg: f64, miss: DemMiss },
+    #[error("the track comes down to {altitude_m:.0} m at {lat_deg:.4}° N, {lon_deg:.4}° E, {t_s:.0} s after launch, where the DEM gives no ground elevation")]
+    Terrain {
+        t_s: f64,
+        altitude_m: f64,
+        lat_deg: f64,
+        lon_deg: f64,
+        #[source]
+        miss: DemMiss,
+    },
     #[error("the track leaves the forecast's horizontal box at {lat_deg:.4}° N, {lon_deg:.4}° E, {altitude_m:.0} m, {t_s:.0} s after launch (the scenario's `outside_box` is \"error\"; download a larger box, e.g. `zpb weather fetch --radius-km`, or choose \"hold\")")]
     OutsideWeatherBox { t_s: f64, altitude_m: f64, lat_deg: f64, lon_deg: f64 },
     #[error("internal error: `{field}` came out non-finite ({value}); please report this scenario")]

@@ -4,7 +4,7 @@
 
 use crate::config::scenario_file::TerrainFile;
 use crate::environment::ground::GroundSource;
-use crate::environment::terrain::{tile_name, Dem, DemError, DemMiss, OutsideDem, VOID};
+use crate::environment::terrain::{tile_name, Dem, DemError, DemMiss, OutsideDem, RasterError, VOID};
 use crate::error::InputError;
 use crate::sim::SimError;
 use crate::{fly, FlightOutcome, Scenario, Strategy, WarningCode, ZpbError};
@@ -331,14 +331,18 @@ fn a_tile_of_12000_m_is_refused_naming_it() {
     // tile is read on first use).
     let e = paper_with_dem("tall-launch", OutsideDem::Stop, 0.0, &[(39, 105)], |_, _, _, _| 12_000)
         .map(|r| r.0)
-        .unwrap_err()
-        .chain();
-    assert!(e.contains("terrain.hgt_dir") && e.contains("N39E105.hgt") && e.contains("12000 m at row 0"), "{e}");
+        .unwrap_err();
+    let ZpbError::Input { field, source, .. } = &e else { panic!("{e:?}") };
+    assert_eq!(field, "terrain.hgt_dir");
+    let InputError::LaunchElevation { miss: DemMiss::Read { path, source }, .. } = &**source else { panic!("{e:?}") };
+    assert!(path.ends_with("N39E105.hgt"), "{path}");
+    assert!(matches!(**source, RasterError::Height { value_m: 12000.0, row: 0, column: 0 }), "{source:?}");
     let tall = |la: i32, _: i32, _: usize, _: usize| if la == 38 { 12_000 } else { 0 };
     let (sc, _dem) = paper_with_dem("tall", OutsideDem::Fallback, 0.0, &region(), tall).unwrap();
     let e = fly(&sc, &Strategy::None {}).unwrap_err();
-    assert!(matches!(e, ZpbError::Sim(SimError::Terrain { .. })), "{e:?}");
-    assert!(e.to_string().contains("N38E10") && e.to_string().contains("12000 m"), "{e}");
+    let ZpbError::Sim(SimError::Terrain { miss: DemMiss::Read { path, source }, .. }) = &e else { panic!("{e:?}") };
+    assert!(path.contains("N38E10"), "{path}");
+    assert!(matches!(**source, RasterError::Height { value_m: 12000.0, .. }), "{source:?}");
 }
 
 #[test]
@@ -363,8 +367,16 @@ fn gzipped_tiles_read_as_the_unpacked_ones() {
     let mut enc = flate2::write::GzEncoder::new(Vec::new(), flate2::Compression::default());
     enc.write_all(&bytes[..1000]).unwrap();
     std::fs::write(bad.join("N39E105.hgt.gz"), enc.finish().unwrap()).unwrap();
-    let e = Dem::open(&bad, OutsideDem::Stop).unwrap_err().to_string();
-    assert!(e.contains("N39E105.hgt.gz") && e.contains("1000 bytes"), "{e}");
+    let e = Dem::open(&bad, OutsideDem::Stop).unwrap_err();
+    assert!(matches!(&e, DemError::Size { file, size: 1000 } if file == "N39E105.hgt.gz"), "{e:?}");
+    // Not a gzip file at all (a raw tile named .gz, truncated below the 18-byte minimum).
+    let junk = scratch("gz-junk");
+    std::fs::write(junk.join("N39E105.hgt.gz"), &bytes[..10]).unwrap();
+    let e = Dem::open(&junk, OutsideDem::Stop).unwrap_err();
+    assert!(
+        matches!(&e, DemError::Raster { file, source: RasterError::GzipTooShort { bytes: 10 } } if file == "N39E105.hgt.gz"),
+        "{e:?}"
+    );
 }
 
 /// Writes a single-band GeoTIFF (geographic, WGS-84) with the `tiff` crate's encoder: `cols` ×
@@ -449,6 +461,18 @@ fn geotiff_tiles_read_as_the_hgt_reader_reads_the_same_values() {
         image.encoder().write_tag(Tag::GeoKeyDirectoryTag, &[1u16, 1, 0, 1, 1024, 0, 1, 1][..]).unwrap();
         image.write_data(&[0i16; 4]).unwrap();
     }
-    let e = Dem::open(&proj, OutsideDem::Stop).unwrap_err().to_string();
-    assert!(e.contains("utm.tif") && e.contains("geographic"), "{e}");
+    let e = Dem::open(&proj, OutsideDem::Stop).unwrap_err();
+    assert!(matches!(&e, DemError::Raster { file, source: RasterError::NotGeographic } if file == "utm.tif"), "{e:?}");
+    // Unsigned 16-bit samples (SampleFormat 1): refused, naming the format.
+    let unsigned = scratch("tif-unsigned");
+    {
+        let file = std::fs::File::create(unsigned.join("u16.tif")).unwrap();
+        let mut enc = tiff::encoder::TiffEncoder::new(std::io::BufWriter::new(file)).unwrap();
+        enc.write_image::<tiff::encoder::colortype::Gray16>(2, 2, &[0u16; 4]).unwrap();
+    }
+    let e = Dem::open(&unsigned, OutsideDem::Stop).unwrap_err();
+    assert!(
+        matches!(&e, DemError::Raster { file, source: RasterError::SampleFormat(1) } if file == "u16.tif"),
+        "{e:?}"
+    );
 }

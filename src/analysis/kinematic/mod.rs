@@ -152,8 +152,16 @@ pub enum KinematicError {
     #[error("{field} = {value}: {rule}")]
     OutsideWeather { field: &'static str, value: String, rule: String },
     /// The track came down over ground the configured DEM has no elevation for.
-    #[error("the descent reaches ground the configured terrain does not cover at {lat_deg:.4}° N, {lon_deg:.4}° E ({time}): {cause}")]
-    NoGround { lat_deg: f64, lon_deg: f64, time: String, cause: DemMiss },
+    #[error(
+        "the descent reaches ground the configured terrain does not cover at {lat_deg:.4}° N, {lon_deg:.4}° E ({time})"
+    )]
+    NoGround {
+        lat_deg: f64,
+        lon_deg: f64,
+        time: String,
+        #[source]
+        cause: DemMiss,
+    },
 }
 
 fn invalid(field: &'static str, value: f64, rule: impl Into<String>) -> KinematicError {

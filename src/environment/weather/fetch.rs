@@ -217,6 +217,9 @@ pub enum FetchError {
         #[source]
         source: std::io::Error,
     },
+    /// The DEM folder's index (`zpb terrain fetch` resumes from it).
+    #[error(transparent)]
+    Dem(#[from] crate::environment::terrain::DemError),
 }
 
 /// "after 1 attempt", "after 3 attempts".
@@ -297,10 +300,29 @@ pub enum VerifyError {
     Launch { lat_deg: f64, lon_deg: f64 },
     #[error("the grid does not cover the box {area} (point {lat_deg}, {lon_deg} is outside)")]
     Area { area: GeoBox, lat_deg: f64, lon_deg: f64 },
-    /// A DEM tile that is not a complete SRTM tile in range (`zpb terrain fetch`; `reason` is
-    /// the DEM reader's words).
-    #[error("{reason}")]
-    Tile { reason: String },
+    /// A DEM tile that is not a complete SRTM tile in range (`zpb terrain fetch`: the DEM
+    /// reader's error, with its sources in the message as the other failures have theirs).
+    #[error("{}", Chain(.0))]
+    Tile(crate::environment::terrain::RasterError),
+    /// A 30″ tile (121² samples: the GLOBE layout zpb reads locally), where SRTM's are asked for.
+    #[error("a 121² (30″) tile is not SRTM (1201² or 3601²)")]
+    NotSrtm,
+}
+
+/// An error and its sources joined by ": ", for an error that is part of a message rather than its
+/// source.
+struct Chain<'a>(&'a (dyn std::error::Error + 'static));
+
+impl std::fmt::Display for Chain<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.0)?;
+        let mut next = self.0.source();
+        while let Some(e) = next {
+            write!(f, ": {e}")?;
+            next = e.source();
+        }
+        Ok(())
+    }
 }
 
 fn join_levels(levels: &[f64]) -> String {
