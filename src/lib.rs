@@ -99,7 +99,7 @@ pub use sim::trajectory::TrajectoryRow;
 
 // Planning.
 pub use analysis::robust::{
-    plan as plan_robust, plan_and_report as plan_robust_with_report, ConvexSteps, RobustPlan, Validation,
+    plan as plan_robust, plan_and_report as plan_robust_with_report, ConvexSteps, RobustPlan, SampleMargin, Validation,
 };
 pub use planner::assess::{Requirement, RequirementKind};
 pub use planner::ballast_rate::{softest_rate as ballast_rate, BallastRateAnswer};

@@ -49,6 +49,9 @@ pub enum WarningCode {
     RunFailed,
     /// An actuator fault drawn for the flight acted (valve stuck closed or open, ballast jam).
     ActuatorFault,
+    /// A robust mission's planner samples are too few to see its tightest chance requirement's
+    /// allowed miss (the zero-failure count, `planner::chance::zero_failure_samples`).
+    FewPlannerSamples,
 }
 
 impl WarningCode {
@@ -72,6 +75,7 @@ impl WarningCode {
             WarningCode::FewLandings => "few_landings",
             WarningCode::RunFailed => "run_failed",
             WarningCode::ActuatorFault => "actuator_fault",
+            WarningCode::FewPlannerSamples => "few_planner_samples",
         }
     }
 

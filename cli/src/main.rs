@@ -1149,6 +1149,8 @@ fn bench(runs: usize) -> Result<String> {
 /// A part of results/ that `zpb reproduce --only` regenerates alone.
 #[derive(Debug, Clone, Copy, clap::ValueEnum)]
 enum ReproducePart {
+    /// results/robust: Missions A–D and West, open loop, closed loop as written and the robust plan.
+    Robust,
     /// results/robust-latency90: Missions A–D at 90 s latency, the PI law against the predictive law.
     RobustLatency90,
 }
@@ -1157,6 +1159,9 @@ fn reproduce(out: PathBuf, missions: PathBuf, only: Option<ReproducePart>, quiet
     let mut shown = String::new();
     let written = match only {
         None => zpb::reproduce::all(&out, &missions, wanted(quiet))?,
+        Some(ReproducePart::Robust) => {
+            zpb::reproduce::part(zpb::reproduce::Part::Robust, &out, &missions, wanted(quiet))?
+        }
         Some(ReproducePart::RobustLatency90) => {
             zpb::reproduce::part(zpb::reproduce::Part::RobustLatency90, &out, &missions, wanted(quiet))?
         }

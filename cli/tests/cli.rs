@@ -451,7 +451,18 @@ fn model_variants_through_the_cli() {
 #[test]
 fn robust_plan_json_carries_the_validation_and_the_monte_carlo_reproduces_it() {
     let dir = temp_dir("robust-plan");
-    let out = zpb(&["plan", "strategies/mission-a-robust.json", "--json", "--out", dir.to_str().unwrap()]);
+    // The shipped mission with 16 planner samples (its 299 are slow in a debug build).
+    let mut j: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{}/strategies/mission-a-robust.json", common::ROOT)).unwrap(),
+    )
+    .unwrap();
+    j["scenario"] = format!("{}/scenarios/paper-table1-recovery.json", common::ROOT).into();
+    j["robust"]["samples"] = 16.into();
+    let mission = dir.join("mission-a-robust-16.json");
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(&mission, j.to_string()).unwrap();
+    let mission = mission.to_str().unwrap();
+    let out = zpb(&["plan", mission, "--json", "--out", dir.join("plan").to_str().unwrap()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let val = &v["validation"];
@@ -471,9 +482,9 @@ fn robust_plan_json_carries_the_validation_and_the_monte_carlo_reproduces_it() {
     let runs = val["runs"].to_string();
     let mc = zpb(&[
         "montecarlo",
-        "strategies/mission-a-robust.json",
+        mission,
         "--strategy",
-        dir.join("strategy.json").to_str().unwrap(),
+        dir.join("plan/strategy.json").to_str().unwrap(),
         "--runs",
         &runs,
         "--seed",
@@ -485,6 +496,8 @@ fn robust_plan_json_carries_the_validation_and_the_monte_carlo_reproduces_it() {
     let m: serde_json::Value = serde_json::from_slice(&mc.stdout).unwrap();
     assert_eq!(m["chance"], val["chance"]);
     assert_eq!(m["probability_inside_airspace"], val["p_inside_airspace"]);
+    // 16 samples cannot see the 1 % re-ascent allowance: the plan says so.
+    assert!(v["warnings"].as_array().unwrap().iter().any(|w| w["code"] == "few_planner_samples"), "{}", v["warnings"]);
     let _ = std::fs::remove_dir_all(&dir);
 }
 

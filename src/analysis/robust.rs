@@ -11,6 +11,17 @@
 //! (touchdown within 80 % of the limit; a descent that never slows below 0.5 m/s, the margin from
 //! climbing back; ballast spent). The weights keep the graded terms at the size of a failed sample
 //! or less; they were set once, not tuned to a result.
+//!
+//! A pass/fail count on N samples cannot see a tail of 1 %: a plan that passes all 32 samples can
+//! still climb back in 1.1 % of the validation's runs (Mission C, kp 0.81, before this term). So the
+//! cost also asks each chance requirement's margin (the slowest descent after the drop for
+//! re-ascent, the touchdown speed, the airspace clearance, the ballast reserve and the flight-time
+//! margin, each positive when met) to hold with its probability in the population, not just on the
+//! samples: the samples' mean must lie at least k sample standard deviations above the failure line,
+//! k the one-sided normal tolerance factor for N samples, coverage 1 − ε (ε the share of runs the
+//! requirement may miss) and confidence 95 % (`planner::chance::tolerance_factor`). Each margin that
+//! falls short adds `(k − mean/sd)/k` (at most 1: the size of every sample failing). The margins
+//! and their bounds are reported with the plan (`in_sample_margins`).
 
 use crate::analysis::montecarlo::{self, dispersed_run, Percentiles, Report};
 use crate::config::mission::{Decision, Mission, Robust};
@@ -19,7 +30,7 @@ use crate::control::strategy::{ClosedLoop, Strategy, Trigger};
 use crate::error::{PlanError, ZpbError};
 use crate::planner::assess::assess;
 use crate::planner::budget::{limit_of, with_settings, Budget};
-use crate::planner::chance::{judge, ChanceReport};
+use crate::planner::chance::{judge, tolerance_factor, zero_failure_samples, ChanceReport};
 use crate::planner::nelder_mead;
 use crate::planner::optimize::{PlanResult, Termination};
 use crate::planner::scenario_step::{self, LinearSample, ScenarioStep};
@@ -38,6 +49,8 @@ const TOUCHDOWN_KNEE: f64 = 0.8;
 const BALLAST_WEIGHT: f64 = 0.01;
 /// A descent that slows below this after the drop began is drifting towards re-ascent, m/s.
 const MIN_SLOWEST_DESCENT_M_S: f64 = 0.5;
+/// Confidence of the tolerance bounds on the samples' margins (see the module comment).
+const TOLERANCE_CONFIDENCE: f64 = 0.95;
 // The Nelder–Mead iterations and the scenario-approach convex steps after it (how many, their first
 // trust radius and their finite-difference step, in scaled units: fractions of each parameter's
 // range) are the planner's settings (`config::planner_settings`).
@@ -66,9 +79,50 @@ pub struct RobustPlan {
     pub plan: PlanResult,
     /// The in-sample success fraction of the chosen controller on the planner's N samples.
     pub in_sample_success_probability: f64,
+    /// Each chance requirement's margin over the planner's samples with its tolerance bound.
+    pub in_sample_margins: Vec<SampleMargin>,
     /// The scenario-approach convex steps after Nelder–Mead.
     pub convex_steps: ConvexSteps,
     pub validation: Validation,
+}
+
+/// One chance requirement's margin over the planner's N samples (positive: met): its mean and
+/// standard deviation, the share ε of runs allowed to miss it, the tolerance factor k for N samples
+/// (coverage 1 − ε, confidence 95 %) and the bound mean − k·sd, which must be ≥ 0 for the
+/// requirement to be trusted beyond the samples (on a normal margin).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[non_exhaustive]
+pub struct SampleMargin {
+    /// `slowest_descent_m_s` (re-ascent), `touchdown_margin_m_s`, `airspace_margin_km`,
+    /// `ballast_reserve_kg`, `flight_time_margin_s`.
+    pub name: String,
+    pub mean: f64,
+    pub sd: f64,
+    /// The smallest margin seen on the samples.
+    pub min: f64,
+    pub allowed_below: f64,
+    pub tolerance_factor: f64,
+    pub lower_bound: f64,
+}
+
+impl SampleMargin {
+    fn new(name: &str, values: &[f64], allowed_below: f64) -> Self {
+        let n = values.len().max(1) as f64;
+        let mean = values.iter().sum::<f64>() / n;
+        let sd = (values.iter().map(|v| (v - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0)).sqrt();
+        let eps = allowed_below.clamp(1e-6, 0.5);
+        let k = tolerance_factor(values.len(), 1.0 - eps, TOLERANCE_CONFIDENCE);
+        let min = values.iter().copied().fold(f64::INFINITY, f64::min);
+        Self { name: name.into(), mean, sd, min, allowed_below, tolerance_factor: k, lower_bound: mean - k * sd }
+    }
+
+    /// The cost of a bound below 0: (k − mean/sd)/k in [0, 1].
+    fn shortfall(&self) -> f64 {
+        if self.sd <= 0.0 {
+            return if self.mean > 0.0 { 0.0 } else { 1.0 };
+        }
+        ((self.tolerance_factor - self.mean / self.sd) / self.tolerance_factor).clamp(0.0, 1.0)
+    }
 }
 
 /// The scenario-approach steps (Clarabel) after Nelder–Mead: how many were flown and how many
@@ -139,6 +193,9 @@ fn slowest_descent_after_drop_m_s(flight: &crate::sim::flight::Flight) -> f64 {
     })
 }
 
+/// The best candidate so far: cost, parameters, in-sample success, margins.
+type Best = (f64, [f64; N_PARAMS], f64, Vec<SampleMargin>);
+
 struct Problem<'a> {
     mission: &'a Mission,
     rb: &'a Robust,
@@ -146,7 +203,7 @@ struct Problem<'a> {
     budget: Budget,
     free: Vec<usize>,
     flights: Counter<'a>,
-    best: Mutex<Option<(f64, [f64; N_PARAMS], f64)>>,
+    best: Mutex<Option<Best>>,
 }
 
 impl Problem<'_> {
@@ -201,6 +258,15 @@ impl Problem<'_> {
                 };
                 let v_min = slowest_descent_after_drop_m_s(&flight);
                 let ballast_fraction = a.ballast_used_kg / r.ballast_kg.max(1.0);
+                let c = &self.rb.chance;
+                let margins = [
+                    v_min,
+                    v_limit - v,
+                    a.requirement(crate::planner::assess::RequirementKind::AirspaceClearanceKm).value
+                        - c.airspace_margin_km.value,
+                    r.ballast_kg - a.ballast_used_kg - c.ballast_reserve_kg.value,
+                    r.max_flight_time_s - c.flight_time_margin_s.value - flight.final_time_s,
+                ];
                 let score = f64::from(u8::from(!j.success))
                     + TOUCHDOWN_WEIGHT * (v / v_limit - TOUCHDOWN_KNEE).max(0.0)
                     + 0.3 * ((MIN_SLOWEST_DESCENT_M_S - v_min).max(0.0) / MIN_SLOWEST_DESCENT_M_S).min(1.0)
@@ -211,18 +277,36 @@ impl Problem<'_> {
                     touchdown_m_s: v,
                     slowest_descent_m_s: v_min,
                     ballast_fraction,
+                    margins,
                 })
             })
             .collect()
     }
 
-    /// Mean score over the planner's samples and the in-sample success fraction.
-    fn score(&self, p: [f64; N_PARAMS]) -> Result<(f64, f64, Vec<SampleOutcome>), ZpbError> {
+    /// The chance requirements' margins over the samples (see [`SampleMargin`]).
+    fn margins(&self, per_run: &[SampleOutcome]) -> Vec<SampleMargin> {
+        let allowed = allowed_misses(&self.rb.chance);
+        MARGIN_NAMES
+            .iter()
+            .zip(allowed)
+            .enumerate()
+            .map(|(j, (name, eps))| {
+                let values: Vec<f64> = per_run.iter().map(|o| o.margins[j]).collect();
+                SampleMargin::new(name, &values, eps)
+            })
+            .collect()
+    }
+
+    /// Mean score over the planner's samples plus the margins' shortfalls, the in-sample success
+    /// fraction, the samples' outcomes and the margins.
+    fn score(&self, p: [f64; N_PARAMS]) -> Result<Scored, ZpbError> {
         let per_run = self.samples(p)?;
         let n = self.rb.samples as f64;
         let total: f64 = per_run.iter().map(|o| o.score).sum();
         let wins = per_run.iter().filter(|o| o.success).count();
-        Ok((total / n, wins as f64 / n, per_run))
+        let margins = self.margins(&per_run);
+        let tail: f64 = margins.iter().map(SampleMargin::shortfall).sum();
+        Ok(Scored { cost: total / n + tail, success: wins as f64 / n, per_run, margins })
     }
 
     /// The scenario-approach convex steps after Nelder–Mead (see `planner::scenario_step`): from the
@@ -232,11 +316,12 @@ impl Problem<'_> {
     /// falls (otherwise the trust region halves). Returns (steps tried, steps kept, the limit
     /// of the settings that cut them short).
     fn scenario_steps(&self) -> Result<(usize, usize, Option<Limit>), ZpbError> {
-        let Some((mut cost, p0, _)) = *self.best.lock().unwrap_or_else(|e| e.into_inner()) else {
+        let Some((mut cost, p0)) = self.best.lock().unwrap_or_else(|e| e.into_inner()).as_ref().map(|b| (b.0, b.1))
+        else {
             return Ok((0, 0, None));
         };
         let mut x = self.scaled(p0);
-        let mut base = self.score(self.params(&x))?.2;
+        let mut base = self.score(self.params(&x))?.per_run;
         let (mut tried, mut kept, mut trust) = (0, 0, self.settings.scenario_trust_radius);
         let v_limit = self.rb.chance.touchdown_speed_m_s.value;
         let fd = self.settings.scenario_difference_step;
@@ -286,8 +371,9 @@ impl Problem<'_> {
             }
             tried += 1;
             let xc: Vec<f64> = x.iter().zip(&delta).map(|(a, d)| (a + d).clamp(0.0, 1.0)).collect();
-            let (c, success, per_run) = self.score(self.params(&xc))?;
-            self.offer(c, self.params(&xc), success);
+            let scored = self.score(self.params(&xc))?;
+            let c = scored.cost;
+            let per_run = self.offer(self.params(&xc), scored);
             if c < cost {
                 (x, cost, base) = (xc, c, per_run);
                 kept += 1;
@@ -299,6 +385,18 @@ impl Problem<'_> {
     }
 }
 
+/// One candidate flown over the samples.
+struct Scored {
+    cost: f64,
+    success: f64,
+    per_run: Vec<SampleOutcome>,
+    margins: Vec<SampleMargin>,
+}
+
+/// The margins of [`SampleOutcome::margins`], in order.
+const MARGIN_NAMES: [&str; 5] =
+    ["slowest_descent_m_s", "touchdown_margin_m_s", "airspace_margin_km", "ballast_reserve_kg", "flight_time_margin_s"];
+
 /// One planner sample's outcome under a candidate.
 struct SampleOutcome {
     score: f64,
@@ -306,6 +404,8 @@ struct SampleOutcome {
     touchdown_m_s: f64,
     slowest_descent_m_s: f64,
     ballast_fraction: f64,
+    /// The chance requirements' margins ([`MARGIN_NAMES`]), positive when met.
+    margins: [f64; 5],
 }
 
 impl Problem<'_> {
@@ -316,18 +416,52 @@ impl Problem<'_> {
         self.budget.check(self.flights.count())?;
         let outside: f64 = x.iter().map(|v| (v - v.clamp(0.0, 1.0)).abs()).sum();
         let p = self.params(x);
-        let (cost, success, _) = self.score(p)?;
-        self.offer(cost, p, success);
+        let scored = self.score(p)?;
+        let cost = scored.cost;
+        self.offer(p, scored);
         Ok(cost + 10.0 * outside)
     }
 
-    /// Keeps the candidate if it is the best so far.
-    fn offer(&self, cost: f64, p: [f64; N_PARAMS], success: f64) {
+    /// Keeps the candidate if it is the best so far; returns its samples' outcomes.
+    fn offer(&self, p: [f64; N_PARAMS], s: Scored) -> Vec<SampleOutcome> {
         let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
-        if best.as_ref().is_none_or(|b| cost < b.0) {
-            *best = Some((cost, p, success));
+        if best.as_ref().is_none_or(|b| s.cost < b.0) {
+            *best = Some((s.cost, p, s.success, s.margins));
         }
+        s.per_run
     }
+}
+
+/// The allowed misses of the chance requirements: re-ascent, touchdown, airspace, ballast reserve,
+/// flight-time margin (the order of [`MARGIN_NAMES`]).
+fn allowed_misses(c: &crate::config::mission::ChanceRequirements) -> [f64; 5] {
+    [
+        c.max_reascent_probability,
+        1.0 - c.touchdown_speed_m_s.probability,
+        1.0 - c.airspace_margin_km.probability,
+        1.0 - c.ballast_reserve_kg.probability,
+        1.0 - c.flight_time_margin_s.probability,
+    ]
+}
+
+/// A warning when the planner's samples are fewer than the zero-failure count of the tightest
+/// allowed miss (success included) at the tolerance bounds' confidence: with fewer, a plan can pass
+/// every sample and still miss that requirement too often in the population.
+pub(crate) fn few_samples_warning(rb: &Robust) -> Option<crate::warning::Warning> {
+    let c = &rb.chance;
+    let tightest =
+        allowed_misses(c).into_iter().chain([1.0 - c.success_probability]).filter(|e| *e > 0.0).fold(1.0, f64::min);
+    let needed = zero_failure_samples(tightest, TOLERANCE_CONFIDENCE);
+    (rb.samples < needed).then(|| {
+        crate::warning::Warning::new(
+            crate::warning::WarningCode::FewPlannerSamples,
+            format!(
+                "robust.samples is {}: fewer than the {needed} samples on which a requirement allowed to miss in {tightest} of the runs would show a miss with {} % confidence; the plan may over-fit its samples",
+                rb.samples,
+                TOLERANCE_CONFIDENCE * 100.0
+            ),
+        )
+    })
 }
 
 /// Plans a robust mission (one with a `robust` block): the closed-loop controller's parameters by
@@ -407,7 +541,7 @@ fn plan_on_this_pool(
     }
     let evaluations = problem.flights.count();
     drop(problem.flights);
-    let (objective, p, in_sample) =
+    let (objective, p, in_sample, in_sample_margins) =
         problem.best.into_inner().unwrap_or_else(|e| e.into_inner()).ok_or_else(|| fail(PlanError::NothingFlown))?;
     let strategy = Strategy::ClosedLoop(controller_with(&rb.controller, p));
 
@@ -436,6 +570,9 @@ fn plan_on_this_pool(
         if !warnings.iter().any(|x| x.code == w.code) {
             warnings.push(w.clone());
         }
+    }
+    if let Some(w) = few_samples_warning(rb) {
+        warnings.push(w);
     }
     let mut binding: Vec<String> = Vec::new();
     if chance.success_probability < chance.required_success_probability {
@@ -467,6 +604,7 @@ fn plan_on_this_pool(
             warnings,
         },
         in_sample_success_probability: in_sample,
+        in_sample_margins,
         convex_steps: ConvexSteps { tried: convex_tried, kept: convex_kept },
         validation,
     };

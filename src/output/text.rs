@@ -239,6 +239,13 @@ pub fn readable_robust_plan(scenario: &Scenario, r: &crate::analysis::robust::Ro
     let mut o = readable_plan(scenario, &r.plan);
     let v = &r.validation;
     let _ = writeln!(o, "in sample   success {:.3} on the planner's samples", r.in_sample_success_probability);
+    for m in &r.in_sample_margins {
+        let _ = writeln!(
+            o,
+            "            {}: mean {:.3}, sd {:.3}, min {:.3}; mean - {:.2} sd = {:.3} (≥ 0 to trust it beyond the samples with {:.3} allowed below 0)",
+            m.name, m.mean, m.sd, m.min, m.tolerance_factor, m.lower_bound, m.allowed_below
+        );
+    }
     o.push_str(&readable_validation(v));
     o
 }

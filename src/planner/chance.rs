@@ -97,6 +97,73 @@ pub fn wilson95(successes: usize, n: usize) -> [f64; 2] {
     [(centre - half).max(0.0), (centre + half).min(1.0)]
 }
 
+/// The standard normal quantile Φ⁻¹(p) for 0 < p < 1: P. J. Acklam's rational approximation
+/// (relative error below 1.15e-9), used for the tolerance factors below.
+pub fn normal_quantile(p: f64) -> f64 {
+    const A: [f64; 6] = [
+        -3.969_683_028_665_376e1,
+        2.209_460_984_245_205e2,
+        -2.759_285_104_469_687e2,
+        1.383_577_518_672_69e2,
+        -3.066_479_806_614_716e1,
+        2.506_628_277_459_239,
+    ];
+    const B: [f64; 5] = [
+        -5.447_609_879_822_406e1,
+        1.615_858_368_580_409e2,
+        -1.556_989_798_598_866e2,
+        6.680_131_188_771_972e1,
+        -1.328_068_155_288_572e1,
+    ];
+    const C: [f64; 6] = [
+        -7.784_894_002_430_293e-3,
+        -3.223_964_580_411_365e-1,
+        -2.400_758_277_161_838,
+        -2.549_732_539_343_734,
+        4.374_664_141_464_968,
+        2.938_163_982_698_783,
+    ];
+    const D: [f64; 4] =
+        [7.784_695_709_041_462e-3, 3.224_671_290_700_398e-1, 2.445_134_137_142_996, 3.754_408_661_907_416];
+    let tail = |q: f64| {
+        (((((C[0] * q + C[1]) * q + C[2]) * q + C[3]) * q + C[4]) * q + C[5])
+            / ((((D[0] * q + D[1]) * q + D[2]) * q + D[3]) * q + 1.0)
+    };
+    let p = p.clamp(1e-300, 1.0 - 1e-16);
+    if p < 0.02425 {
+        tail((-2.0 * p.ln()).sqrt())
+    } else if p > 1.0 - 0.02425 {
+        -tail((-2.0 * (1.0 - p).ln()).sqrt())
+    } else {
+        let q = p - 0.5;
+        let r = q * q;
+        (((((A[0] * r + A[1]) * r + A[2]) * r + A[3]) * r + A[4]) * r + A[5]) * q
+            / (((((B[0] * r + B[1]) * r + B[2]) * r + B[3]) * r + B[4]) * r + 1.0)
+    }
+}
+
+/// The one-sided normal tolerance factor k for `n` samples: with confidence `confidence`, at least
+/// the fraction `coverage` of the population lies above mean − k·sd of the samples. The
+/// approximation of Natrella (1963) as given in the NIST/SEMATECH e-Handbook of Statistical Methods
+/// §7.2.6.3: k = (z_p + √(z_p² − a b))/a with a = 1 − z_γ²/(2(n − 1)), b = z_p² − z_γ²/n. It is what
+/// a margin seen on n samples must be worth, in sample standard deviations, before it may be
+/// trusted on the population: the fewer the samples, the larger k.
+pub fn tolerance_factor(n: usize, coverage: f64, confidence: f64) -> f64 {
+    let nf = (n.max(3)) as f64;
+    let (zp, zg) = (normal_quantile(coverage), normal_quantile(confidence));
+    let a = 1.0 - zg * zg / (2.0 * (nf - 1.0));
+    let b = zp * zp - zg * zg / nf;
+    (zp + (zp * zp - a * b).max(0.0).sqrt()) / a
+}
+
+/// The zero-failure (success-run) sample count: the fewest runs n with (1 − ε)ⁿ ≤ 1 − confidence,
+/// so that a plan meeting a requirement on all n runs misses it in more than the fraction ε of
+/// the population with probability at most 1 − confidence. Fewer samples cannot see a miss of ε.
+pub fn zero_failure_samples(allowed_miss: f64, confidence: f64) -> usize {
+    let eps = allowed_miss.clamp(1e-9, 1.0 - 1e-9);
+    ((1.0 - confidence).ln() / (1.0 - eps).ln()).ceil() as usize
+}
+
 /// The chance requirements over judged runs: success probability with its Wilson interval, and each
 /// entry against its own probability.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -190,7 +257,7 @@ impl ChanceReport {
 
 #[cfg(test)]
 mod tests {
-    use super::{water_result, wilson95, RunJudgement};
+    use super::{normal_quantile, tolerance_factor, water_result, wilson95, zero_failure_samples, RunJudgement};
 
     #[test]
     fn wilson_interval_matches_a_hand_computation() {
@@ -219,5 +286,38 @@ mod tests {
         let ok = water_result(0.3, &runs);
         assert!(ok.satisfied && ok.is_upper_bound() && (ok.probability - 0.3).abs() < 1e-12);
         assert!(!water_result(0.29, &runs).satisfied);
+    }
+
+    #[test]
+    fn normal_quantiles_match_the_tables() {
+        // Abramowitz & Stegun Table 26.5 / any normal table: z(0.975) = 1.959964, z(0.95) = 1.644854,
+        // z(0.99) = 2.326348, z(0.999) = 3.090232, and z(1 − p) = −z(p).
+        for (p, z) in [(0.975, 1.959_964), (0.95, 1.644_854), (0.99, 2.326_348), (0.999, 3.090_232), (0.5, 0.0)] {
+            assert!((normal_quantile(p) - z).abs() < 1e-6, "z({p}) = {}", normal_quantile(p));
+            assert!((normal_quantile(1.0 - p) + z).abs() < 1e-6);
+        }
+    }
+
+    #[test]
+    fn tolerance_factors_match_the_published_tables() {
+        // Exact one-sided normal tolerance factors (noncentral t; Natrella 1963 Table A-7, Odeh &
+        // Owen 1980): n = 10, p = 0.90, γ = 0.95: 2.355; n = 20, p = 0.95, γ = 0.95: 2.396;
+        // n = 30, p = 0.99, γ = 0.95: 3.064. The approximation is within 1.5 % of them, and tends to
+        // the normal quantile as n grows (z(0.99) = 2.326).
+        for (n, p, k) in [(10, 0.90, 2.355), (20, 0.95, 2.396), (30, 0.99, 3.064)] {
+            let got = tolerance_factor(n, p, 0.95);
+            assert!((got / k - 1.0).abs() < 0.015, "k({n}, {p}) = {got}, table {k}");
+        }
+        assert!((tolerance_factor(1_000_000, 0.99, 0.95) - 2.326).abs() < 0.01);
+        assert!(tolerance_factor(32, 0.99, 0.95) > tolerance_factor(256, 0.99, 0.95));
+    }
+
+    #[test]
+    fn zero_failure_counts_match_the_success_run_theorem() {
+        // The success-run theorem's tables (e.g. 299 runs without a failure demonstrate 99 %
+        // reliability at 95 % confidence, 59 runs 95 % at 95 %; the "rule of three" n ≈ 3/ε).
+        assert_eq!(zero_failure_samples(0.01, 0.95), 299);
+        assert_eq!(zero_failure_samples(0.05, 0.95), 59);
+        assert_eq!(zero_failure_samples(0.10, 0.90), 22);
     }
 }

@@ -52,6 +52,8 @@ fn staged(out: &Path, write: impl FnOnce(&Path) -> Result<Vec<PathBuf>, ZpbError
 /// A part of results/ that `zpb reproduce --only` regenerates alone.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Part {
+    /// results/robust (Missions A–D and West: open loop, closed loop as written, the robust plan).
+    Robust,
     /// results/robust-latency90 (Missions A–D at 90 s latency: the PI law against the predictive law).
     RobustLatency90,
 }
@@ -60,6 +62,7 @@ pub enum Part {
 /// [`all`]).
 pub fn part(part: Part, out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<Vec<PathBuf>, ZpbError> {
     staged(out, |dir| match part {
+        Part::Robust => robust::reproduce(dir, missions_dir, progress),
         Part::RobustLatency90 => latency90::reproduce(dir, missions_dir, progress),
     })
 }

@@ -122,7 +122,12 @@ fn mission_rows(
 fn law_text(strategy: &Strategy) -> String {
     match strategy {
         Strategy::ClosedLoop(c) => format!(
-            "kp {:.3} (kg/s)/(m/s), ki {:.5} (kg/s)/m, dead band {:.2} m/s, {}reference {}",
+            "{}kp {:.3} (kg/s)/(m/s), ki {:.5} (kg/s)/m, dead band {:.2} m/s, {}reference {}",
+            match c.valve.first().map(|a| a.open) {
+                Some(crate::control::strategy::Trigger::AfterFloat(t)) =>
+                    format!("valve opens {:.0} min after float, ", t / 60.0),
+                _ => String::new(),
+            },
             c.law.kp_kg_s_per_m_s,
             c.law.ki_kg_s_per_m,
             c.law.dead_band_m_s,
@@ -136,7 +141,7 @@ fn law_text(strategy: &Strategy) -> String {
 /// One line on a robust plan: its law, the optimiser's work, the validation's verdict.
 pub(super) fn plan_note(label: &str, plan: &robust::RobustPlan, rb: &crate::config::mission::Robust) -> String {
     format!(
-        "- **{label}** robust plan: {}; {} Nelder–Mead iterations ({:?}), {} of {} scenario-approach convex steps kept, {} planner flights on {} samples (in-sample success {:.3}); validation {} runs, seed {}: feasible **{}**{}.\n",
+        "- **{label}** robust plan: {}; {} Nelder–Mead iterations ({:?}), {} of {} scenario-approach convex steps kept, {} planner flights on {} samples (in-sample success {:.3}; margins' tolerance bounds {}); validation {} runs, seed {}: feasible **{}**{}.\n",
         law_text(&plan.plan.strategy),
         plan.plan.iterations,
         plan.plan.termination,
@@ -145,6 +150,7 @@ pub(super) fn plan_note(label: &str, plan: &robust::RobustPlan, rb: &crate::conf
         plan.plan.evaluations,
         rb.samples,
         plan.in_sample_success_probability,
+        plan.in_sample_margins.iter().map(|m| format!("{} {:.3}", m.name, m.lower_bound)).collect::<Vec<_>>().join(", "),
         rb.validation.runs,
         rb.validation.seed,
         plan.plan.feasible,
@@ -187,7 +193,8 @@ pub fn reproduce(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Re
     let _ = writeln!(md, "\n## The robust plans\n\n{notes}");
     let _ = writeln!(md, "## Reading\n");
     let _ = writeln!(md, "The open-loop plans sit on the re-ascent threshold: under the dispersions a large share of the runs climbs back after the drop (and lands hours later, far away, often outside the airspace) and most of the others land hard, so few meet every requirement (table). Feedback on the measured descent speed removes the cliff: the law drops ballast only while the balloon descends faster than the reference, so the dispersions of the valve, the ballast rate, the heating and the drag are absorbed instead of crossing a threshold. An integral term made it worse in the hand trials (it keeps dropping after the speed is back under the reference, and with 30 s latency and a 60 s filter that over-drops near the ground, where 20 kg of ballast is the difference between 2 m/s and climbing); the planner is free to use one and keeps it small. Touchdown is aimed at about 2 m/s rather than 0: with noisy sensing a lower target over-drops, and dropped ballast cannot be taken back.\n");
-    let _ = writeln!(md, "West: the 6 h float that carries the balloon toward the recovery zone also spreads it: the airspace (a corridor to 108 km west) and the ballast reserve bind, and the descent controller cannot fix a float drift. The remedy lies in the float timing (or a cut-down on airspace clearance), not in the descent law.\n");
+    let _ = writeln!(md, "West: the 6 h float of the mission as written (the open-loop plan and the closed loop as written) carries the balloon toward the corridor's west edge and spreads it: the airspace (a corridor to 108 km west) and the ballast reserve bind, and the descent controller cannot fix a float drift. So the robust plan chooses the valve opening after float (`robust.free.valve_open_after_float_s`) together with the gains and the reference over the same samples; its float and its validation are in its line above.\n");
+    let _ = writeln!(md, "The planner flies each candidate over the mission's `robust.samples`, here {}: the zero-failure (success-run) count for the tightest allowed miss (re-ascent, 1 %) at 95 % confidence, below which `zpb plan` warns (`few_planner_samples`). With 32 it over-fitted them: Mission C's plan passed every sample and climbed back in 1.1 % of the validation's runs. Each chance requirement's margin must also clear its one-sided normal tolerance bound on the samples (the bounds in the lines above; `zpb plan` prints each margin's mean, spread and minimum).\n", crate::planner::chance::zero_failure_samples(0.01, 0.95));
     let _ = writeln!(md, "Per plan: `mission-X/{{open_loop,closed_loop,robust}}/` with `montecarlo.json`, `landings.csv`, `landings.geojson` (outcome, cluster, feasibility, time per landing), `landing_scatter.svg` (coloured by cluster, airspace drawn), `footprint.kml`/`.geojson`, `map.html` (landings by outcome or landing speed, the ellipses); `robust/` also `plan.json` (with `validation`), `strategy.json`, `scenario.json`, the nominal flight. `zpb montecarlo strategies/mission-a-robust.json --strategy results/robust/mission-a/robust/strategy.json --runs 1000 --seed 11` reproduces the robust row.\n");
     write_file(&dir, "README.md", &md)?;
     written.push(dir.join("README.md"));

@@ -50,6 +50,11 @@ fn the_planner_moves_a_failing_reference_to_a_soft_touchdown() {
     assert!(r.plan.feasible, "{:?}", r.plan.binding);
     assert_eq!(r.validation.success_probability, 1.0);
     assert!(r.plan.summary.landing_speed_m_s.unwrap() <= 3.0);
+    // Every sample is the nominal flight, so each margin has no spread and its mean is the planned
+    // flight's own margin (the touchdown margin is the limit less the planned landing speed).
+    let touchdown = r.in_sample_margins.iter().find(|m| m.name == "touchdown_margin_m_s").unwrap();
+    assert!(touchdown.sd < 1e-9 && (touchdown.lower_bound - touchdown.mean).abs() < 1e-9, "{touchdown:?}");
+    assert!((touchdown.mean - (3.0 - r.plan.summary.landing_speed_m_s.unwrap())).abs() < 1e-9, "{touchdown:?}");
     // Wilson interval for 100 of 100: lower end 100/(100 + 1.96²) = 0.9630.
     assert!((r.validation.ci95[0] - 0.9630).abs() < 1e-3 && r.validation.ci95[1] == 1.0);
 }
@@ -120,4 +125,26 @@ fn bad_robust_missions_are_clear_errors() {
     );
     // A cut-down rule needs the scenario's parachute.
     check(&|j| j["scenario"] = "../scenarios/paper-table1.json".into(), "termination");
+}
+
+#[test]
+fn the_shipped_robust_missions_have_the_samples_to_see_their_allowed_misses() {
+    // The over-fitting of 32 samples: Mission C's plan passed all 32 and climbed back in 1.1 % of
+    // the validation's runs, where 1 % is allowed. By the success-run theorem a requirement allowed
+    // to miss in 1 % of the runs needs n runs without a miss with 0.99ⁿ ≤ 0.05 to be shown at 95 %
+    // confidence: ln 0.05 / ln 0.99 = 298.07, so 299 (0.99²⁹⁹ = 0.0495). Fewer samples warn.
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies"));
+    for x in ["a", "b", "c", "d", "west"] {
+        let path = dir.join(format!("mission-{x}-robust.json"));
+        let mut j: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&path).unwrap()).unwrap();
+        let m = Mission::from_path(&path).unwrap();
+        let rb = m.robust.as_ref().unwrap();
+        assert!(rb.samples >= 299 && robust::few_samples_warning(rb).is_none(), "{x}: {} samples", rb.samples);
+        j["robust"]["samples"] = 298.into();
+        let file: MissionFile = serde_json::from_value(j).unwrap();
+        let few = Mission::from_file("few.json", file, dir).unwrap();
+        let w = robust::few_samples_warning(few.robust.as_ref().unwrap()).expect("298 samples must warn");
+        assert_eq!(w.code, crate::warning::WarningCode::FewPlannerSamples);
+        assert!(w.message.contains("299"), "{}", w.message);
+    }
 }
