@@ -1,6 +1,8 @@
 //! `cargo bench --bench table -- --out results/bench`: the benchmark table of issue 11 — the baseline
 //! flight, the plans of Missions A–D on one thread and on two (with the same numbers), the Monte
-//! Carlo of Mission A, the GFS scenario load and the robust plan of Mission A: wall time, and
+//! Carlo of Mission A, the Monte Carlo of Mission A at 180 s latency (with the runs that leave the
+//! airspace without termination), the GFS scenario load and the robust plans of Missions A and West:
+//! wall time, and
 //! instructions counted by `valgrind --tool=callgrind` (deterministic for a given binary and input;
 //! "n/a" when valgrind is not installed), each with its ratio to the table it replaces
 //! (`bench.json` in the same folder). Without `--out` the table is printed.
@@ -280,6 +282,35 @@ fn measure() -> Vec<Row> {
         seconds: t0.elapsed().as_secs_f64(),
         instructions: per_unit("montecarlo", 10, 20),
     });
+    // Issue 21's target at 180 s latency: no run leaves the airspace without termination.
+    let m = mission("mission-a-latency180");
+    // The mission file's controller as written (its `robust.controller`), as a strategy.
+    let file: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{ROOT}/strategies/mission-a-latency180.json"))
+            .unwrap_or_else(|e| fail(&e.to_string())),
+    )
+    .unwrap_or_else(|e| fail(&e.to_string()));
+    let mut controller = file["robust"]["controller"].clone();
+    controller["kind"] = "closed_loop".into();
+    let strategy = zpb::Strategy::from_value(controller).unwrap_or_else(|e| fail(&e.to_string()));
+    let t0 = Instant::now();
+    let r = zpb::monte_carlo(&m, &strategy, m.dispersions(), 1000, 11, &Quiet).unwrap_or_else(|e| fail(&e.to_string()));
+    let seconds = t0.elapsed().as_secs_f64();
+    let out_untermed = r
+        .results
+        .iter()
+        .filter(|x| x.airspace_clearance_km < 0.0 && x.outcome != zpb::FlightOutcome::Terminated)
+        .count();
+    let terminated = r.results.iter().filter(|x| x.outcome == zpb::FlightOutcome::Terminated).count();
+    rows.push(Row {
+        key: "montecarlo-latency180",
+        what: format!(
+            "Monte Carlo of mission-a-latency180's predictive law as written (180 s latency), 1000 runs, seed 11, all threads: {out_untermed} runs left the airspace without termination, {terminated} terminated, P(success) {:.3}",
+            r.chance.as_ref().map_or(f64::NAN, |c| c.success_probability)
+        ),
+        seconds,
+        instructions: None,
+    });
     let (s, _) = median_time(5, || zpb::Scenario::from_path(format!("{ROOT}/scenarios/gfs-2011-01-15.json")))
         .unwrap_or_else(|e| fail(&e.to_string()));
     rows.push(Row {
@@ -306,6 +337,19 @@ fn measure() -> Vec<Row> {
             instructions: None,
         });
     }
+    // The slowest robust mission: West, its float time free with the gains.
+    let west = mission("mission-west-robust");
+    let t0 = Instant::now();
+    let p = zpb::plan_robust(&west, &Quiet).unwrap_or_else(|e| fail(&e.to_string()));
+    rows.push(Row {
+        key: "robust-west-2",
+        what: format!(
+            "robust plan of Mission West (float time free) with its {}-run validation, all threads ({} planner flights)",
+            p.validation.runs, p.plan.evaluations
+        ),
+        seconds: t0.elapsed().as_secs_f64(),
+        instructions: None,
+    });
     rows.push(Row {
         key: "robust-speedup",
         what: format!("robust plan: speed-up on 2 threads (same plan: {})", robust_plans[0].1 == robust_plans[1].1),
