@@ -57,6 +57,9 @@ pub enum WarningCode {
     GenericWindDispersionOff,
     /// An actuator fault drawn for the flight acted (valve stuck closed or open, ballast jam).
     ActuatorFault,
+    /// A robust mission's planner samples are too few to see its tightest chance requirement's
+    /// allowed miss (the zero-failure count, `planner::chance::zero_failure_samples`).
+    FewPlannerSamples,
 }
 
 impl WarningCode {
@@ -84,6 +87,7 @@ impl WarningCode {
             WarningCode::GenericWindDispersionOff => "generic_wind_dispersion_off",
             WarningCode::EnsembleMember => "ensemble_member",
             WarningCode::ActuatorFault => "actuator_fault",
+            WarningCode::FewPlannerSamples => "few_planner_samples",
         }
     }
 
