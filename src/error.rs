@@ -10,6 +10,7 @@
 pub use crate::balloon::form::UnknownChoice;
 pub use crate::config::dispersions::UnknownVariant;
 pub use crate::config::lists::{DurationError, ListError, ListProblem, TooManyCases};
+pub use crate::config::telemetry::TelemetryError;
 pub use crate::environment::airspace::AirspaceError;
 pub use crate::environment::surface::TopoJsonError;
 pub use crate::environment::terrain::{DemError, DemMiss, OutsideDem};
@@ -79,6 +80,13 @@ pub enum ZpbError {
     /// A calibration against observations that found no answer (`reason` says why).
     #[error("fitting `{what}` failed: {reason}")]
     Fit { what: String, reason: &'static str },
+    /// A telemetry file that cannot be used at all (`zpb track`); single bad rows are warnings.
+    #[error("telemetry `{path}`")]
+    Telemetry {
+        path: String,
+        #[source]
+        source: crate::config::telemetry::TelemetryError,
+    },
     #[error("cannot write `{}`", .path.display())]
     Write {
         path: PathBuf,

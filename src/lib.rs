@@ -116,7 +116,12 @@ pub use analysis::sweeps::{
     ballast as ballast_table, helium as helium_table, launch_time as launch_time_table, launch_window, Cell, SweepCase,
     SweepLanding, Table,
 };
+pub use analysis::track::{
+    track, Fit, FittedParameter, TelemetryUse, TrackFootprint, TrackOptions, TrackPlan, TrackPrediction, TrackReport,
+    Tracked, WindBand,
+};
 pub use analysis::weather::{profile as weather_profile, Profile, ProfileRow};
+pub use config::telemetry::{RejectedRow, Telemetry, TelemetryFormat, TelemetryPoint};
 pub use error::ZpbError;
 pub use progress::{Observer, Quiet};
 pub use warning::{Warning, WarningCode};

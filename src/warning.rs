@@ -49,6 +49,12 @@ pub enum WarningCode {
     RunFailed,
     /// An actuator fault drawn for the flight acted (valve stuck closed or open, ballast jam).
     ActuatorFault,
+    /// A telemetry row that was not used (its line and the reason are in the message).
+    TelemetryRowRejected,
+    /// A fitted parameter that the telemetry so far cannot identify: it stays at its prior.
+    ParameterAtPrior,
+    /// Telemetry points outside the flight (before launch, after the time limit) that were left out.
+    TelemetryOutsideFlight,
 }
 
 impl WarningCode {
@@ -72,6 +78,9 @@ impl WarningCode {
             WarningCode::FewLandings => "few_landings",
             WarningCode::RunFailed => "run_failed",
             WarningCode::ActuatorFault => "actuator_fault",
+            WarningCode::TelemetryRowRejected => "telemetry_row_rejected",
+            WarningCode::ParameterAtPrior => "parameter_at_prior",
+            WarningCode::TelemetryOutsideFlight => "telemetry_outside_flight",
         }
     }
 
@@ -85,6 +94,7 @@ impl WarningCode {
                 | WarningCode::WindHeldAboveTop
                 | WarningCode::GroundBelowSounding
                 | WarningCode::TimeLimitRaised
+                | WarningCode::ParameterAtPrior
         )
     }
 }

@@ -6,4 +6,5 @@ pub mod kinematic;
 pub mod montecarlo;
 pub mod robust;
 pub mod sweeps;
+pub mod track;
 pub mod weather;

@@ -8,5 +8,6 @@ pub mod planner_settings;
 pub mod scenario;
 pub mod scenario_file;
 pub mod strategy;
+pub mod telemetry;
 pub mod validate;
 pub mod weather_source;

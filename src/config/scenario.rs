@@ -231,6 +231,7 @@ impl Scenario {
             sun: SunEphemeris::new(f.sun, launch_time, f.time_limit_s),
             launch_time,
             wind_perturbation,
+            wind_correction: None,
             ground,
             ground_model,
             outside_box,

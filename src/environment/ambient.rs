@@ -53,6 +53,9 @@ pub struct Environment {
     pub launch_time: UtcInstant,
     /// None as read from a scenario; Monte Carlo sets it.
     pub wind_perturbation: Option<WindPerturbation>,
+    /// None as read from a scenario; `zpb track` sets the winds it observed (added after any
+    /// perturbation).
+    pub wind_correction: Option<Arc<WindCorrection>>,
     pub ground: Ground,
     /// The height of the ground under any point, with its source (DEM, forecast orography, flat).
     pub ground_model: GroundModel,
@@ -121,6 +124,38 @@ impl WindPerturbation {
     }
 }
 
+/// Winds observed along a flight, as corrections to the forecast per altitude band: band k (from
+/// the ground up, of height `band_m`) adds (east, north) m/s where it was observed, weighted by
+/// exp(−|t − t_observed| / `memory_s`), so that an observed wind is used again through the same
+/// heights (on the descent) and fades back into the forecast as time passes.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindCorrection {
+    pub band_m: f64,
+    /// Per band: (east m/s, north m/s, when observed s after launch), or None (not observed).
+    pub bands: Vec<Option<(f64, f64, f64)>>,
+    pub memory_s: f64,
+}
+
+impl WindCorrection {
+    /// The correction (east, north) m/s at an altitude and time.
+    pub fn at(&self, altitude_m: f64, t_s: f64) -> (f64, f64) {
+        // Above the top band its correction holds.
+        let k = ((altitude_m.max(0.0) / self.band_m) as usize).min(self.bands.len().saturating_sub(1));
+        match self.bands.get(k).copied().flatten() {
+            Some((e, n, t_obs)) => {
+                let w = (-(t_s - t_obs).abs() / self.memory_s).exp();
+                (w * e, w * n)
+            }
+            None => (0.0, 0.0),
+        }
+    }
+
+    fn apply(&self, w: WindVector, altitude_m: f64, t_s: f64) -> WindVector {
+        let (e, n) = self.at(altitude_m, t_s);
+        WindVector { east_m_s: w.east_m_s + e, north_m_s: w.north_m_s + n }
+    }
+}
+
 /// Ambient conditions at one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ambient {
@@ -178,9 +213,15 @@ impl Environment {
     ) -> (AirState, WindVector) {
         let unix_s = self.launch_time.unix_seconds() + t_s;
         let (lat, lon) = (latitude_rad.to_degrees(), longitude_rad.to_degrees());
-        let perturb = |w: WindVector| match &self.wind_perturbation {
-            Some(p) => p.apply(w, altitude_m),
-            None => w,
+        let perturb = |w: WindVector| {
+            let w = match &self.wind_perturbation {
+                Some(p) => p.apply(w, altitude_m),
+                None => w,
+            };
+            match &self.wind_correction {
+                Some(c) => c.apply(w, altitude_m, t_s),
+                None => w,
+            }
         };
         if let (Atmosphere::Gfs(a), Wind::Gfs(w)) = (&self.atmosphere, &self.wind) {
             if Arc::ptr_eq(a, w) {

@@ -16,4 +16,4 @@ pub mod time;
 pub mod weather;
 pub mod wind;
 
-pub use ambient::{Ambient, Atmosphere, Environment, Ground, Wind, WindPerturbation};
+pub use ambient::{Ambient, Atmosphere, Environment, Ground, Wind, WindCorrection, WindPerturbation};

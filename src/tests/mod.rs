@@ -21,6 +21,7 @@ mod robust;
 mod sampling;
 mod surface;
 mod terrain;
+mod track;
 mod validation;
 mod variants;
 mod weather;

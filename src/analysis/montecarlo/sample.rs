@@ -102,7 +102,7 @@ pub fn select_variant(probabilities: impl Iterator<Item = f64>, u: f64) -> usize
 /// film, 1σ above its 0.33, so 16 % of the runs sat on the bound and the realised σ was 0.0173, not
 /// the configured 0.02.) The draw is clamped only where α would leave [0, 1] — 16σ away on that film —
 /// and where α + τ would fall below `MIN_ABSORBED_OR_TRANSMITTED` (a film reflecting nearly all).
-fn disperse_absorptivity(o: &mut crate::balloon::heat::FilmOptics, delta: f64) {
+pub(crate) fn disperse_absorptivity(o: &mut crate::balloon::heat::FilmOptics, delta: f64) {
     use crate::config::scenario::MIN_ABSORBED_OR_TRANSMITTED;
     let (a0, t0) = (o.solar_absorptivity, o.solar_transmissivity);
     // The transmitted share of what is not absorbed (1 when nothing is left to share: α0 = 1).
