@@ -71,6 +71,48 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Fits the model to a flight's telemetry so far and predicts the rest of it: the helium fill, a
+    /// drag scale and the film's solar absorptivity from the altitude (least squares, with
+    /// uncertainties from the Jacobian; a parameter the data cannot see yet stays at its prior and a
+    /// note says so), and per altitude band the wind's correction (east, north) from the drift; then
+    /// the flight from the last telemetry point with the fitted model and the observed winds
+    /// (used again on the descent through the same heights, fading into the forecast over 6 h), and
+    /// a seeded Monte Carlo footprint over the fitted uncertainties.
+    ///
+    /// Telemetry: CSV with `time_utc, latitude_deg, longitude_deg, altitude_m` (optional
+    /// `pressure_hpa, air_temperature_c, gas_temperature_c, vertical_speed_m_s`) or a SondeHub-Amateur
+    /// JSON export (docs/telemetry.md); bad rows are reported (line, reason) and not used. `--json`
+    /// prints one object with `fit`, `prediction`, `footprint`, `plan` and `warnings`; `--out DIR`
+    /// writes `track.json`, the predicted flight's files and plots as `simulate --out` does, with the
+    /// telemetry drawn beside the prediction.
+    Track {
+        /// Scenario file of the flight (its launch time and site are the flight's).
+        scenario: PathBuf,
+        /// Telemetry file: CSV or SondeHub-Amateur JSON.
+        #[arg(long, value_name = "FILE")]
+        telemetry: PathBuf,
+        /// Strategy the balloon flies (uncontrolled when left out).
+        #[arg(long, value_name = "FILE")]
+        strategy: Option<PathBuf>,
+        /// Mission file: its dispersions are the fit's priors (re-planning its decisions is not done yet; `plan` says so).
+        #[arg(long, value_name = "FILE")]
+        mission: Option<PathBuf>,
+        /// Monte Carlo runs of the footprint, 0 to 100 000.
+        #[arg(long, value_name = "N", default_value_t = 200)]
+        runs: usize,
+        /// Seed of the footprint (run k draws from stream k of this seed).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Print one JSON object: fit, prediction, footprint, plan, warnings.
+        #[arg(long)]
+        json: bool,
+        /// Also write track.json, the prediction's summary, trajectory, plots and maps (with the telemetry) into DIR.
+        #[arg(long, value_name = "DIR")]
+        out: Option<PathBuf>,
+        /// No progress on stderr (there is none when stderr is not a terminal either).
+        #[arg(long)]
+        quiet: bool,
+    },
     /// "Which ballast rate for a drop at M metres?": with the paper's strategy (float MIN minutes,
     /// valve open until descending through M, then ballast), the rate with the softest landing, and
     /// its landing speed, ballast used, range, flight time, outcome, and the rate from which the
@@ -753,6 +795,69 @@ fn robust_plan(mission: &Mission, json: bool, out: Option<PathBuf>, quiet: bool)
     })
 }
 
+struct TrackArgs {
+    scenario: PathBuf,
+    telemetry: PathBuf,
+    strategy: Option<PathBuf>,
+    mission: Option<PathBuf>,
+    runs: usize,
+    seed: u64,
+    json: bool,
+    out: Option<PathBuf>,
+}
+
+fn track(a: TrackArgs) -> Result<String> {
+    if a.runs > 100_000 {
+        anyhow::bail!("--runs {} is more than 100000", a.runs);
+    }
+    let scenario = Scenario::from_path(&a.scenario)?;
+    print_warnings(scenario.warnings());
+    let strategy = load_strategy_for(&a.strategy, &scenario)?;
+    let telemetry = zpb::Telemetry::from_path(&a.telemetry)?;
+    let mut options = zpb::TrackOptions { runs: a.runs, seed: a.seed, ..Default::default() };
+    if let Some(m) = &a.mission {
+        options.priors = load_mission(m)?.dispersions().clone();
+        options.replan = true;
+    }
+    let tracked = zpb::track(&scenario, &strategy, &telemetry, &options)?;
+    let report = &tracked.report;
+    print_warnings(&report.warnings);
+    if let Some(target) = &a.out {
+        let staged = interrupt::open(target)?;
+        let dir = staged.path();
+        let fitted = &tracked.fitted_scenario;
+        write_file(dir, "track.json", &serde_json::to_string_pretty(report)?)?;
+        write_flight(dir, fitted, &tracked.predicted_flight, &report.prediction.summary)
+            .with_context(|| format!("writing results into {}", target.display()))?;
+        let observed = tracked.telemetry_flight();
+        let series = [
+            Series {
+                label: "prediction from the last telemetry point".into(),
+                scenario: fitted,
+                flight: &tracked.predicted_flight,
+                kind: zpb::output::TrackKind::Planned,
+            },
+            Series {
+                label: "telemetry".into(),
+                scenario: fitted,
+                flight: &observed,
+                kind: zpb::output::TrackKind::Uncontrolled,
+            },
+        ];
+        write_pictures(dir, scenario.name(), &series, None)?;
+        staged.commit()?;
+    }
+    Ok(if a.json {
+        serde_json::to_string(report)? + "\n"
+    } else {
+        let mut shown = text::readable_track(report);
+        if let Some(dir) = &a.out {
+            shown.push_str(&format!("files written to {}\n", dir.display()));
+        }
+        shown
+    })
+}
+
 fn ballast_rate(drop_altitude: f64, float_min: f64, scenario: Option<PathBuf>, json: bool) -> Result<String> {
     let mut shown = String::new();
     // The arguments first: a wrong one is the only line printed.
@@ -1255,6 +1360,9 @@ fn run(cli: Cli) -> Result<String> {
     match cli.command {
         Command::Simulate { scenario, strategy, json, out } => simulate(scenario, strategy, json, out),
         Command::Plan { mission, json, out, quiet } => plan(mission, json, out, quiet),
+        Command::Track { scenario, telemetry, strategy, mission, runs, seed, json, out, quiet: _ } => {
+            track(TrackArgs { scenario, telemetry, strategy, mission, runs, seed, json, out })
+        }
         Command::BallastRate { drop_altitude, float_min, scenario, json } => {
             ballast_rate(drop_altitude, float_min, scenario, json)
         }

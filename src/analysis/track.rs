@@ -26,11 +26,12 @@ use crate::analysis::montecarlo::stats::{footprint, Footprint};
 use crate::config::dispersions::Dispersions;
 use crate::config::scenario::Scenario;
 use crate::config::telemetry::{RejectedRow, Telemetry, TelemetryFormat, TelemetryPoint};
+use crate::control::controller::Controller;
 use crate::control::strategy::Strategy;
 use crate::environment::earth;
 use crate::environment::WindCorrection;
 use crate::error::ZpbError;
-use crate::sim::flight::{simulate, simulate_from, Flight, FlightOutcome, SimOptions, Start};
+use crate::sim::flight::{continue_from, simulate, simulate_until, Flight, FlightOutcome, SimOptions, Start};
 use crate::sim::setup::FlightSetup;
 use crate::sim::summary::Summary;
 use crate::warning::{Warning, WarningCode};
@@ -93,11 +94,14 @@ pub struct TrackOptions {
     /// Monte Carlo runs of the footprint (0: none).
     pub runs: usize,
     pub seed: u64,
+    /// A mission was given: its remaining decisions should be re-planned from the current state (not
+    /// done yet: the report's `plan` says so).
+    pub replan: bool,
 }
 
 impl Default for TrackOptions {
     fn default() -> Self {
-        Self { priors: Dispersions::default(), runs: 200, seed: 1 }
+        Self { priors: Dispersions::default(), runs: 200, seed: 1, replan: false }
     }
 }
 
@@ -414,10 +418,11 @@ fn altitudes(
     strategy: &Strategy,
     obs: &[(f64, f64)],
     x: &[f64],
-) -> Result<(Vec<f64>, Flight), ZpbError> {
+) -> Result<(Vec<f64>, Flight, Controller), ZpbError> {
     let setup = setup_for(base, p, x);
-    let f = simulate(&setup, strategy, &SimOptions::default().sample_interval_s(FIT_SAMPLE_S))?;
-    Ok((obs.iter().map(|(t, _)| altitude_at(&f, *t)).collect(), f))
+    let opts = SimOptions::default().sample_interval_s(FIT_SAMPLE_S);
+    let (f, c) = simulate_until(&setup, strategy, &opts, setup.time_limit_s)?;
+    Ok((obs.iter().map(|(t, _)| altitude_at(&f, *t)).collect(), f, c))
 }
 
 fn rms(a: &[f64], b: &[(f64, f64)]) -> f64 {
@@ -471,7 +476,7 @@ pub fn track(
     // The vertical fit.
     let obs: Vec<(f64, f64)> = thinned(&observed, FIT_SPACING_S).iter().map(|(t, p)| (*t, p.altitude_m)).collect();
     let evaluations = Mutex::new(0usize);
-    let (prior_alt, _) = altitudes(&fit_base, &priors, strategy, &obs, &[0.0; N_PARAMS])?;
+    let (prior_alt, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &[0.0; N_PARAMS])?;
     let altitude_rms_prior_m = rms(&prior_alt, &obs);
     let mut x_best = vec![0.0; N_PARAMS];
     let mut sd_alt = ALTITUDE_SD_START_M;
@@ -481,7 +486,7 @@ pub fn track(
     for pass in 0..2 {
         let best = Mutex::new((f64::INFINITY, x_best.clone()));
         let cost = |x: &[f64]| -> Result<f64, ZpbError> {
-            let (h, _) = altitudes(&fit_base, &priors, strategy, &obs, x)?;
+            let (h, _, _) = altitudes(&fit_base, &priors, strategy, &obs, x)?;
             *evaluations.lock().unwrap_or_else(|e| e.into_inner()) += 1;
             let c = h.iter().zip(&obs).map(|(a, (_, b))| ((a - b) / sd_alt).powi(2)).sum::<f64>()
                 + x.iter().map(|v| v * v).sum::<f64>();
@@ -500,7 +505,7 @@ pub fn track(
         crate::planner::nelder_mead::minimise(&cost, simplex, FIT_MAX_ITERS, FIT_SD_TOLERANCE, "track fit")?;
         x_best = best.into_inner().unwrap_or_else(|e| e.into_inner()).1;
         // Residuals and Jacobian at the optimum.
-        let (h, _) = altitudes(&fit_base, &priors, strategy, &obs, &x_best)?;
+        let (h, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &x_best)?;
         let r: Vec<f64> = h.iter().zip(&obs).map(|(a, (_, b))| a - b).collect();
         let dof = (obs.len() as f64 - N_PARAMS as f64).max(1.0);
         residual_sd = (r.iter().map(|v| v * v).sum::<f64>() / dof).sqrt();
@@ -509,8 +514,8 @@ pub fn track(
             let (mut xp, mut xm) = (x_best.clone(), x_best.clone());
             xp[j] += JACOBIAN_STEP;
             xm[j] -= JACOBIAN_STEP;
-            let (hp, _) = altitudes(&fit_base, &priors, strategy, &obs, &xp)?;
-            let (hm, _) = altitudes(&fit_base, &priors, strategy, &obs, &xm)?;
+            let (hp, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &xp)?;
+            let (hm, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &xm)?;
             for i in 0..obs.len() {
                 jac[(i, j)] = (hp[i] - hm[i]) / (2.0 * JACOBIAN_STEP);
             }
@@ -576,7 +581,7 @@ pub fn track(
         .collect();
 
     // The fitted flight to the last point, and the start of the prediction.
-    let (fitted_alt, fitted_flight) = altitudes(&fit_base, &priors, strategy, &obs, &x_used)?;
+    let (fitted_alt, fitted_flight, controller) = altitudes(&fit_base, &priors, strategy, &obs, &x_used)?;
     let altitude_rms_m = rms(&fitted_alt, &obs);
     let vz_obs = last.vertical_speed_m_s.unwrap_or_else(|| {
         let back = observed.iter().rev().find(|(t, _)| last_t - t >= WIND_WINDOW_S).unwrap_or(&observed[0]);
@@ -591,7 +596,7 @@ pub fn track(
     let start = Start { t_s: last_t, state, float_reached_s };
     let fitted_setup = setup_for(&base, &priors, &x_used);
     let opts = SimOptions::default();
-    let predicted_flight = simulate_from(&fitted_setup, &start, strategy, &opts, limit)?;
+    let predicted_flight = continue_from(&fitted_setup, &start, strategy, controller.clone(), &opts, limit)?;
     let summary = Summary::new(&fitted_setup, &predicted_flight)?;
     warnings.extend(summary.warnings.iter().cloned());
     let preflight = simulate(&scenario.setup, strategy, &opts)?;
@@ -642,7 +647,7 @@ pub fn track(
             s.environment.wind_correction = Some(Arc::new(WindCorrection { bands, ..correction.clone() }));
             let mut st = start;
             st.state.helium_mass_kg = (start.state.helium_mass_kg + priors.helium_sd_kg * dz[0]).max(0.0);
-            let f = simulate_from(&s, &st, strategy, &opts, limit).ok()?;
+            let f = continue_from(&s, &st, strategy, controller.clone(), &opts, limit).ok()?;
             (f.outcome == FlightOutcome::Landed)
                 .then(|| (f.final_state.latitude_deg(), f.final_state.longitude_deg(), f.final_time_s))
         })
@@ -685,7 +690,14 @@ pub fn track(
             fit,
             prediction,
             footprint,
-            plan: TrackPlan { status: "not_requested", message: "no mission given".into() },
+            plan: if options.replan {
+                TrackPlan {
+                    status: "not_done",
+                    message: "re-planning the remaining decisions from a state aloft is not implemented yet: the prediction flies the strategy as given".into(),
+                }
+            } else {
+                TrackPlan { status: "not_requested", message: "no mission given".into() }
+            },
             warnings,
         },
         fitted_scenario: {
@@ -697,4 +709,35 @@ pub fn track(
         predicted_flight,
         observed,
     })
+}
+
+impl Tracked {
+    /// The telemetry as a flight to draw beside the prediction: one sample per `FIT_SPACING_S`, at
+    /// the observed altitude and position (the other components are the fitted flight's there).
+    pub fn telemetry_flight(&self) -> Flight {
+        let mut f = self.fitted_flight.clone();
+        let pts = thinned(&self.observed, FIT_SPACING_S);
+        let state_at = |t: f64| {
+            let s = &self.fitted_flight.samples;
+            let k = s.partition_point(|x| x.t_s <= t).saturating_sub(1);
+            s.get(k).map_or(self.fitted_flight.final_state, |x| x.state)
+        };
+        let Some(modes) = f.samples.first().map(|s| s.modes) else { return f };
+        f.samples = pts
+            .iter()
+            .map(|(t, p)| {
+                let mut state = state_at(*t);
+                state.altitude_m = p.altitude_m;
+                state.latitude_rad = p.latitude_deg.to_radians();
+                state.longitude_rad = p.longitude_deg.to_radians();
+                crate::sim::flight::Sample { t_s: *t, state, modes }
+            })
+            .collect();
+        if let Some(last) = f.samples.pop() {
+            f.final_time_s = last.t_s;
+            f.final_state = last.state;
+        }
+        f.events.clear();
+        f
+    }
 }

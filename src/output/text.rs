@@ -432,6 +432,86 @@ pub fn strategy_words(strategy: &Strategy) -> String {
     parts.join("; ")
 }
 
+/// `zpb track`'s readable report: the telemetry used, each fitted parameter, the observed winds, the
+/// prediction from the last point and its footprint.
+pub fn readable_track(r: &crate::analysis::track::TrackReport) -> String {
+    let mut s = String::new();
+    let t = &r.fit.telemetry;
+    let _ = writeln!(
+        s,
+        "telemetry {}: {} points ({} used, {} rows rejected), {} to {} ({} after launch)",
+        t.name,
+        t.points,
+        t.used,
+        t.rejected.len(),
+        t.first_utc,
+        t.last_utc,
+        duration_words(t.last_t_s)
+    );
+    let _ = writeln!(
+        s,
+        "fit: altitude RMS {:.1} m (pre-flight model {:.1} m) over {} points, {} flights",
+        r.fit.altitude_rms_m, r.fit.altitude_rms_prior_m, r.fit.altitude_points, r.fit.evaluations
+    );
+    for p in &r.fit.parameters {
+        let note = if p.identified { String::new() } else { "  (not identified yet: the prior)".to_string() };
+        let _ = writeln!(
+            s,
+            "  {:<20} {:>10.4} ± {:<8.4} prior {:.4} ± {:.4} {}{note}",
+            p.name, p.value, p.sd, p.prior, p.prior_sd, p.unit
+        );
+    }
+    let seen: Vec<_> = r.fit.wind_bands.iter().filter(|b| b.observed).collect();
+    let _ = writeln!(s, "observed winds minus forecast, {} of {} bands:", seen.len(), r.fit.wind_bands.len());
+    for b in seen {
+        let _ = writeln!(
+            s,
+            "  {:>6.0}–{:<6.0} m  east {:+.2} ± {:.2}  north {:+.2} ± {:.2} m/s  ({} windows)",
+            b.bottom_m, b.top_m, b.east_m_s, b.east_sd_m_s, b.north_m_s, b.north_sd_m_s, b.windows
+        );
+    }
+    let p = &r.prediction;
+    let _ = writeln!(
+        s,
+        "prediction from {} ({:.0} m, {:+.1} m/s): {}",
+        p.from_utc,
+        p.from_altitude_m,
+        p.from_vertical_speed_m_s,
+        p.outcome.as_str()
+    );
+    if let (Some(lat), Some(lon), Some(utc)) = (p.landing_lat_deg, p.landing_lon_deg, &p.landing_utc) {
+        let _ =
+            writeln!(s, "  landing {utc} at {lat:.4}°, {lon:.4}°, {:.2} m/s", p.landing_speed_m_s.unwrap_or(f64::NAN));
+    }
+    if let (Some(lat), Some(lon)) = (p.preflight_landing_lat_deg, p.preflight_landing_lon_deg) {
+        let _ = writeln!(s, "  (pre-flight prediction: {lat:.4}°, {lon:.4}°)");
+    }
+    let f = &r.footprint;
+    match &f.footprint {
+        Some(fp) => {
+            let _ = writeln!(
+                s,
+                "footprint ({} of {} runs landed, seed {}): mean {:.4}°, {:.4}°, 95 % within {:.1} km, 1σ ellipse {:.1} × {:.1} km; landing {} … {}",
+                f.landed,
+                f.runs,
+                f.seed,
+                fp.mean_lat_deg,
+                fp.mean_lon_deg,
+                fp.radius95_km,
+                fp.sigma1.semi_major_km,
+                fp.sigma1.semi_minor_km,
+                f.landing_utc_p5.as_deref().unwrap_or("?"),
+                f.landing_utc_p95.as_deref().unwrap_or("?")
+            );
+        }
+        None => {
+            let _ = writeln!(s, "footprint: {} of {} runs landed (no footprint)", f.landed, f.runs);
+        }
+    }
+    let _ = writeln!(s, "plan: {} ({})", r.plan.status, r.plan.message);
+    s
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

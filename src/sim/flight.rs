@@ -391,7 +391,7 @@ pub struct Start {
 /// Flies `setup` under `strategy`.
 pub fn simulate(setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> Result<Flight, SimError> {
     let start = Start { t_s: 0.0, state: setup.initial, float_reached_s: None };
-    fly_from(setup, &start, strategy, opts, setup.time_limit_s, true)
+    fly_from(setup, &start, strategy, None, opts, setup.time_limit_s, true).map(|(f, _)| f)
 }
 
 /// Flies `setup` under `strategy` from `start` (a point of a flight, its time after launch) until
@@ -404,17 +404,44 @@ pub fn simulate_from(
     opts: &SimOptions,
     end_s: f64,
 ) -> Result<Flight, SimError> {
-    fly_from(setup, start, strategy, opts, end_s, false)
+    fly_from(setup, start, strategy, None, opts, end_s, false).map(|(f, _)| f)
+}
+
+/// A flight under way, in two pieces (`zpb track`): [`simulate`] until `end_s` with the control state
+/// there (the rules that fired, a law's state), which [`continue_from`] takes on from another state.
+pub fn simulate_until(
+    setup: &FlightSetup,
+    strategy: &Strategy,
+    opts: &SimOptions,
+    end_s: f64,
+) -> Result<(Flight, Controller), SimError> {
+    let start = Start { t_s: 0.0, state: setup.initial, float_reached_s: None };
+    fly_from(setup, &start, strategy, None, opts, end_s, true)
+}
+
+/// Flies on from `start` with the control state `controller` of the flight so far (from
+/// [`simulate_until`]): rules that fired before do not fire again, and an altitude trigger crossed
+/// before is not waited for.
+pub fn continue_from(
+    setup: &FlightSetup,
+    start: &Start,
+    strategy: &Strategy,
+    controller: Controller,
+    opts: &SimOptions,
+    end_s: f64,
+) -> Result<Flight, SimError> {
+    fly_from(setup, start, strategy, Some(controller), opts, end_s, false).map(|(f, _)| f)
 }
 
 fn fly_from(
     setup: &FlightSetup,
     start: &Start,
     strategy: &Strategy,
+    controller: Option<Controller>,
     opts: &SimOptions,
     end_s: f64,
     at_launch: bool,
-) -> Result<Flight, SimError> {
+) -> Result<(Flight, Controller), SimError> {
     let mut state = start.state;
     let t0 = start.t_s;
     let mut modes = Modes { full: false, valve_open: false, ballast_gate_open: false, ballast_rate_kg_s: 0.0 };
@@ -440,7 +467,7 @@ fn fly_from(
         flight.message = format!(
             "no lift: free lift at launch is {launch_free_lift_kg:.1} kg (buoyancy minus weight); add helium or lighten the load"
         );
-        return Ok(flight);
+        return Ok((flight, Controller::new(strategy, (setup.launch_lat_deg, setup.launch_lon_deg))));
     }
     let gas_floor_kg = GAS_EXHAUSTED_FRACTION * setup.initial.helium_mass_kg;
     let (sensors, onboard) = match strategy {
@@ -453,7 +480,8 @@ fn fly_from(
     let mut run = Run {
         setup,
         opts,
-        controller: Controller::new(strategy, (setup.launch_lat_deg, setup.launch_lon_deg)),
+        controller: controller
+            .unwrap_or_else(|| Controller::new(strategy, (setup.launch_lat_deg, setup.launch_lon_deg))),
         sensors,
         onboard,
         plant: Plant::default(),
@@ -530,7 +558,7 @@ fn fly_from(
             )
         }
     };
-    Ok(flight)
+    Ok((flight, run.controller))
 }
 
 /// What the valve and the hopper do, given what they are commanded and the flight's faults: the

@@ -125,3 +125,29 @@ fn at_float_the_fit_finds_the_hidden_truth_and_the_landing_error_shrinks_threefo
     eprintln!("landing error: pre-flight {pre:.2} km, at float {now:.2} km");
     assert!(now <= pre / 3.0, "at float {now:.2} km, pre-flight {pre:.2} km");
 }
+
+#[test]
+fn the_footprint_is_the_same_with_one_thread_and_many_and_the_fit_says_what_it_cannot_see() {
+    let t = truth();
+    // Twenty minutes of ascent only.
+    let tel = telemetry(&t, 1200.0);
+    let opts = TrackOptions { runs: 16, seed: 7, ..TrackOptions::default() };
+    let one = rayon::ThreadPoolBuilder::new().num_threads(1).build().unwrap();
+    let a = one.install(|| track(&t.scenario, &t.strategy, &tel, &opts)).unwrap();
+    let b = track(&t.scenario, &t.strategy, &tel, &opts).unwrap();
+    assert_eq!(a.report.footprint, b.report.footprint);
+    assert!(a.report.footprint.landed > 0);
+    // The film's absorptivity is not seen by 20 minutes of ascent: held at its prior, with its σ, and
+    // a note says so.
+    let alpha = &a.report.fit.parameters[2];
+    assert!(!alpha.identified);
+    assert_eq!((alpha.value, alpha.sd), (alpha.prior, alpha.prior_sd));
+    assert!(a
+        .report
+        .warnings
+        .iter()
+        .any(|w| w.code == crate::warning::WarningCode::ParameterAtPrior && w.message.contains("solar_absorptivity")));
+    // Bands above the telemetry's top are not observed.
+    let top = a.report.fit.wind_bands.last().unwrap();
+    assert!(a.report.fit.wind_bands.iter().any(|b| b.observed) && top.top_m <= 8000.0, "{top:?}");
+}
