@@ -135,6 +135,28 @@ fn on_threads<T: Send>(n: usize, work: impl FnOnce() -> T + Send) -> T {
     rayon::ThreadPoolBuilder::new().num_threads(n).build().unwrap_or_else(|e| fail(&e.to_string())).install(work)
 }
 
+/// Two hours of 1 Hz telemetry (CSV text) of a truth flight: the paper's balloon 4 kg lighter under
+/// Mission A's strategy; with the nominal scenario and the strategy that `zpb track` is given.
+fn track_telemetry() -> (String, zpb::Scenario, zpb::Strategy) {
+    let sc = zpb::Scenario::embedded_default();
+    let strategy = zpb::Strategy::paper(1800.0, 10_000.0, 1.023).unwrap_or_else(|e| fail(&e.to_string()));
+    let truth = sc.with_helium_mass(sc.helium_mass_kg() - 4.0).unwrap_or_else(|e| fail(&e.to_string()));
+    let f = zpb::simulate_with(&truth, &strategy, &zpb::SimOptions::default().sample_interval_s(1.0))
+        .unwrap_or_else(|e| fail(&e.to_string()));
+    let mut csv = String::from("time_utc,latitude_deg,longitude_deg,altitude_m\n");
+    for s in f.samples.iter().filter(|s| s.t_s > 0.0 && s.t_s <= 7200.0) {
+        let st = &s.state;
+        csv.push_str(&format!(
+            "{},{:.6},{:.6},{:.1}\n",
+            sc.launch_time().plus_seconds(s.t_s).format(0),
+            st.latitude_deg(),
+            st.longitude_deg(),
+            st.altitude_m
+        ));
+    }
+    (csv, sc, strategy)
+}
+
 /// One row of the table.
 struct Row {
     key: &'static str,
@@ -287,6 +309,22 @@ fn measure() -> Vec<Row> {
         what: "GFS scenario load (3.8 MB GRIB2), median of 5".into(),
         seconds: s,
         instructions: per_unit("gfs-load", 0, 1),
+    });
+    let (tel, sc, strategy) = track_telemetry();
+    let t0 = Instant::now();
+    let telemetry = zpb::Telemetry::from_text(&tel, "bench").unwrap_or_else(|e| fail(&e.to_string()));
+    let tracked =
+        zpb::track(&sc, &strategy, &telemetry, &zpb::TrackOptions::default()).unwrap_or_else(|e| fail(&e.to_string()));
+    rows.push(Row {
+        key: "track-2h",
+        what: format!(
+            "`zpb track` on 2 h of 1 Hz telemetry ({} points, Mission A's strategy, a truth 4 kg lighter): read, fit ({} flights), prediction and a {}-run footprint, all threads",
+            telemetry.points().len(),
+            tracked.report.fit.evaluations,
+            tracked.report.footprint.runs
+        ),
+        seconds: t0.elapsed().as_secs_f64(),
+        instructions: None,
     });
     let robust = mission("mission-a-robust");
     let mut robust_plans = Vec::new();
