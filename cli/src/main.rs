@@ -1256,6 +1256,8 @@ fn bench(runs: usize) -> Result<String> {
 enum ReproducePart {
     /// results/robust-latency90: Missions A–D at 90 s latency, the PI law against the predictive law.
     RobustLatency90,
+    /// results/validation/track: `zpb track` against a synthetic truth as the telemetry accumulates.
+    Track,
 }
 
 fn reproduce(out: PathBuf, missions: PathBuf, only: Option<ReproducePart>, quiet: bool) -> Result<String> {
@@ -1264,6 +1266,9 @@ fn reproduce(out: PathBuf, missions: PathBuf, only: Option<ReproducePart>, quiet
         None => zpb::reproduce::all(&out, &missions, wanted(quiet))?,
         Some(ReproducePart::RobustLatency90) => {
             zpb::reproduce::part(zpb::reproduce::Part::RobustLatency90, &out, &missions, wanted(quiet))?
+        }
+        Some(ReproducePart::Track) => {
+            zpb::reproduce::part(zpb::reproduce::Part::Track, &out, &missions, wanted(quiet))?
         }
     };
     for w in written {

@@ -408,7 +408,7 @@ fn fit_winds(
     }
     // Above the highest band: the top band's correction holds (the flight may climb above the
     // telemetry so far).
-    (bands, WindCorrection { band_m, bands: corr, memory_s: WIND_MEMORY_S })
+    (bands, WindCorrection { band_m, bands: corr, memory_s: WIND_MEMORY_S, background: Vec::new() })
 }
 
 /// The simulated altitudes at the fit's points for whitened parameters `x`.
@@ -637,6 +637,8 @@ pub fn track(
             let dz = chol * z;
             let x: Vec<f64> = (0..N_PARAMS).map(|j| x_used[j] + dz[j]).collect();
             let mut s = setup_for(&scenario.setup, &priors, &x);
+            // Each band: the observed correction drawn from its σ, and the forecast's own error
+            // drawn from the prior, which takes over as the observation ages.
             let bands = wind_bands
                 .iter()
                 .map(|b| {
@@ -644,7 +646,9 @@ pub fn track(
                     Some((b.east_m_s + b.east_sd_m_s * normal(), b.north_m_s + b.north_sd_m_s * normal(), t))
                 })
                 .collect();
-            s.environment.wind_correction = Some(Arc::new(WindCorrection { bands, ..correction.clone() }));
+            let background =
+                wind_bands.iter().map(|_| (WIND_PRIOR_SD_M_S * normal(), WIND_PRIOR_SD_M_S * normal())).collect();
+            s.environment.wind_correction = Some(Arc::new(WindCorrection { bands, background, ..correction.clone() }));
             let mut st = start;
             st.state.helium_mass_kg = (start.state.helium_mass_kg + priors.helium_sd_kg * dz[0]).max(0.0);
             let f = continue_from(&s, &st, strategy, controller.clone(), &opts, limit).ok()?;
@@ -739,5 +743,102 @@ impl Tracked {
         }
         f.events.clear();
         f
+    }
+}
+
+/// Synthetic truths for the validation of the fit (the tests and results/validation/track): a truth
+/// flight with hidden parameters and a wind error, sampled as noisy telemetry.
+pub(crate) mod synthetic {
+    use crate::config::scenario::Scenario;
+    use crate::config::telemetry::{Telemetry, TelemetryPoint};
+    use crate::control::strategy::Strategy;
+    use crate::environment::WindCorrection;
+    use crate::error::ZpbError;
+    use crate::sim::flight::{simulate, Flight, SimOptions};
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+    use std::sync::Arc;
+
+    /// The hidden truth: −4 kg of helium (prior σ 3 kg), drag × 1.06 (prior σ 0.05), and a forecast
+    /// whose wind is wrong by (east −3, north +2) m/s at every height, constant in time.
+    pub const HELIUM_OFFSET_KG: f64 = -4.0;
+    pub const DRAG_SCALE: f64 = 1.06;
+    pub const WIND_ERROR_M_S: (f64, f64) = (-3.0, 2.0);
+
+    /// GPS-like noise of the telemetry: 5 m in altitude, 3 m horizontally (one σ).
+    pub const ALT_NOISE_M: f64 = 5.0;
+    pub const POS_NOISE_M: f64 = 3.0;
+
+    pub struct Truth {
+        /// The nominal scenario (what the tracker is given).
+        pub scenario: Scenario,
+        pub strategy: Strategy,
+        /// The truth's flight, sampled every second.
+        pub flight: Flight,
+    }
+
+    /// The paper's Table 1 balloon under Mission A's strategy (Tang et al. 2022, Table 2: 30 min
+    /// float, vent to 10 km, ballast 1.023 kg/s), flown with the hidden parameters.
+    pub fn truth() -> Result<Truth, ZpbError> {
+        let scenario = Scenario::embedded_default();
+        let strategy = Strategy::paper(1800.0, 10_000.0, 1.023)?;
+        let mut s = scenario.setup.clone();
+        s.initial.helium_mass_kg += HELIUM_OFFSET_KG;
+        s.scales.drag *= DRAG_SCALE;
+        s.environment.wind_correction = Some(Arc::new(WindCorrection {
+            band_m: 1000.0,
+            bands: vec![Some((WIND_ERROR_M_S.0, WIND_ERROR_M_S.1, 0.0)); 60],
+            memory_s: f64::INFINITY,
+            background: Vec::new(),
+        }));
+        let flight = simulate(&s, &strategy, &SimOptions::default().sample_interval_s(1.0))?;
+        Ok(Truth { scenario, strategy, flight })
+    }
+
+    /// The truth's samples up to `until_s` as 1 Hz telemetry with noise (seeded).
+    pub fn telemetry(t: &Truth, until_s: f64) -> Telemetry {
+        let mut rng = ChaCha8Rng::seed_from_u64(22);
+        let mut normal = || {
+            let u1: f64 = 1.0 - rng.random::<f64>();
+            let u2: f64 = rng.random::<f64>();
+            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        };
+        let launch = t.scenario.launch_time();
+        let points = t
+            .flight
+            .samples
+            .iter()
+            .filter(|s| s.t_s > 0.0 && s.t_s <= until_s)
+            .enumerate()
+            .map(|(i, s)| {
+                let lat = s.state.latitude_deg();
+                let dn = POS_NOISE_M * normal() / 111_000.0;
+                let de = POS_NOISE_M * normal() / (111_000.0 * lat.to_radians().cos());
+                TelemetryPoint {
+                    line: i + 2,
+                    time: launch.plus_seconds(s.t_s),
+                    latitude_deg: lat + dn,
+                    longitude_deg: s.state.longitude_deg() + de,
+                    altitude_m: s.state.altitude_m + ALT_NOISE_M * normal(),
+                    pressure_pa: None,
+                    air_temperature_k: None,
+                    gas_temperature_k: None,
+                    vertical_speed_m_s: None,
+                }
+            })
+            .collect();
+        Telemetry::from_points("truth", points)
+    }
+
+    /// Distance of a predicted landing from the truth's, km.
+    pub fn miss_km(lat: Option<f64>, lon: Option<f64>, truth: &Flight) -> Option<f64> {
+        let (lat, lon) = (lat?, lon?);
+        let (d, _) = crate::environment::earth::geodesic_inverse(
+            lat,
+            lon,
+            truth.final_state.latitude_deg(),
+            truth.final_state.longitude_deg(),
+        );
+        Some(d / 1000.0)
     }
 }

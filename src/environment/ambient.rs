@@ -127,13 +127,18 @@ impl WindPerturbation {
 /// Winds observed along a flight, as corrections to the forecast per altitude band: band k (from
 /// the ground up, of height `band_m`) adds (east, north) m/s where it was observed, weighted by
 /// exp(−|t − t_observed| / `memory_s`), so that an observed wind is used again through the same
-/// heights (on the descent) and fades back into the forecast as time passes.
+/// heights (on the descent) and fades back into the forecast as time passes. A Monte Carlo run adds
+/// its draw of the forecast's own error (`background`, per band) with the complementary weight, so
+/// that the uncertainty grows back to the forecast's as the observation ages.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindCorrection {
     pub band_m: f64,
     /// Per band: (east m/s, north m/s, when observed s after launch), or None (not observed).
     pub bands: Vec<Option<(f64, f64, f64)>>,
     pub memory_s: f64,
+    /// Per band: the forecast's error (east, north) m/s, weighted 1 − the observation's weight
+    /// (empty: none, the forecast as it is).
+    pub background: Vec<(f64, f64)>,
 }
 
 impl WindCorrection {
@@ -141,12 +146,14 @@ impl WindCorrection {
     pub fn at(&self, altitude_m: f64, t_s: f64) -> (f64, f64) {
         // Above the top band its correction holds.
         let k = ((altitude_m.max(0.0) / self.band_m) as usize).min(self.bands.len().saturating_sub(1));
+        let (be, bn) =
+            self.background.get(k.min(self.background.len().saturating_sub(1))).copied().unwrap_or((0.0, 0.0));
         match self.bands.get(k).copied().flatten() {
             Some((e, n, t_obs)) => {
                 let w = (-(t_s - t_obs).abs() / self.memory_s).exp();
-                (w * e, w * n)
+                (w * e + (1.0 - w) * be, w * n + (1.0 - w) * bn)
             }
-            None => (0.0, 0.0),
+            None => (be, bn),
         }
     }
 

@@ -8,6 +8,7 @@ pub(crate) mod missions;
 pub(crate) mod montecarlo;
 pub(crate) mod robust;
 pub(crate) mod sweeps;
+pub(crate) mod track;
 pub(crate) mod validation;
 pub(crate) mod variants;
 
@@ -26,6 +27,7 @@ pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<V
         written.extend(variants::reproduce(dir)?);
         written.extend(validation::reproduce(dir)?);
         written.extend(validation::reproduce_missions(dir, missions_dir, progress)?);
+        written.extend(track::reproduce(dir)?);
         let (files, missions) = missions::reproduce(dir, missions_dir, progress)?;
         written.extend(files);
         let (files, sweeps) = sweeps::reproduce(dir, missions_dir, progress)?;
@@ -54,6 +56,8 @@ fn staged(out: &Path, write: impl FnOnce(&Path) -> Result<Vec<PathBuf>, ZpbError
 pub enum Part {
     /// results/robust-latency90 (Missions A–D at 90 s latency: the PI law against the predictive law).
     RobustLatency90,
+    /// results/validation/track (`zpb track` against a synthetic truth, as the telemetry accumulates).
+    Track,
 }
 
 /// Regenerates one part of results/ under `out`, leaving the rest as it is (staged and committed as
@@ -61,6 +65,7 @@ pub enum Part {
 pub fn part(part: Part, out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<Vec<PathBuf>, ZpbError> {
     staged(out, |dir| match part {
         Part::RobustLatency90 => latency90::reproduce(dir, missions_dir, progress),
+        Part::Track => track::reproduce(dir),
     })
 }
 
