@@ -748,6 +748,7 @@ impl Tracked {
 
 /// Synthetic truths for the validation of the fit (the tests and results/validation/track): a truth
 /// flight with hidden parameters and a wind error, sampled as noisy telemetry.
+#[cfg(any(test, feature = "reproduce"))]
 pub(crate) mod synthetic {
     use crate::config::scenario::Scenario;
     use crate::config::telemetry::{Telemetry, TelemetryPoint};
