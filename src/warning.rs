@@ -60,6 +60,12 @@ pub enum WarningCode {
     /// A robust mission's planner samples are too few to see its tightest chance requirement's
     /// allowed miss (the zero-failure count, `planner::chance::zero_failure_samples`).
     FewPlannerSamples,
+    /// A telemetry row that was not used (its line and the reason are in the message).
+    TelemetryRowRejected,
+    /// A fitted parameter that the telemetry so far cannot identify: it stays at its prior.
+    ParameterAtPrior,
+    /// Telemetry points outside the flight (before launch, after the time limit) that were left out.
+    TelemetryOutsideFlight,
 }
 
 impl WarningCode {
@@ -88,6 +94,9 @@ impl WarningCode {
             WarningCode::EnsembleMember => "ensemble_member",
             WarningCode::ActuatorFault => "actuator_fault",
             WarningCode::FewPlannerSamples => "few_planner_samples",
+            WarningCode::TelemetryRowRejected => "telemetry_row_rejected",
+            WarningCode::ParameterAtPrior => "parameter_at_prior",
+            WarningCode::TelemetryOutsideFlight => "telemetry_outside_flight",
         }
     }
 
@@ -103,6 +112,7 @@ impl WarningCode {
                 | WarningCode::TimeLimitRaised
                 | WarningCode::GenericWindDispersionOff
                 | WarningCode::EnsembleMember
+                | WarningCode::ParameterAtPrior
         )
     }
 }

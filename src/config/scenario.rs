@@ -252,6 +252,7 @@ impl Scenario {
             launch_time,
             wind_error,
             wind_perturbation,
+            wind_correction: None,
             ground,
             ground_model,
             outside_box,

@@ -56,6 +56,9 @@ pub struct Environment {
     /// A wind error growing with the forecast's lead time: None as read from a scenario; a Monte
     /// Carlo with `wind: lead_time` sets it.
     pub wind_error: Option<LeadTimeWindError>,
+    /// None as read from a scenario; `zpb track` sets the winds it observed (added after any
+    /// perturbation).
+    pub wind_correction: Option<Arc<WindCorrection>>,
     pub ground: Ground,
     /// The height of the ground under any point, with its source (DEM, forecast orography, flat).
     pub ground_model: GroundModel,
@@ -163,6 +166,45 @@ impl LeadTimeWindError {
     }
 }
 
+/// Winds observed along a flight, as corrections to the forecast per altitude band: band k (from
+/// the ground up, of height `band_m`) adds (east, north) m/s where it was observed, weighted by
+/// exp(−|t − t_observed| / `memory_s`), so that an observed wind is used again through the same
+/// heights (on the descent) and fades back into the forecast as time passes. A Monte Carlo run adds
+/// its draw of the forecast's own error (`background`, per band) with the complementary weight, so
+/// that the uncertainty grows back to the forecast's as the observation ages.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindCorrection {
+    pub band_m: f64,
+    /// Per band: (east m/s, north m/s, when observed s after launch), or None (not observed).
+    pub bands: Vec<Option<(f64, f64, f64)>>,
+    pub memory_s: f64,
+    /// Per band: the forecast's error (east, north) m/s, weighted 1 − the observation's weight
+    /// (empty: none, the forecast as it is).
+    pub background: Vec<(f64, f64)>,
+}
+
+impl WindCorrection {
+    /// The correction (east, north) m/s at an altitude and time.
+    pub fn at(&self, altitude_m: f64, t_s: f64) -> (f64, f64) {
+        // Above the top band its correction holds.
+        let k = ((altitude_m.max(0.0) / self.band_m) as usize).min(self.bands.len().saturating_sub(1));
+        let (be, bn) =
+            self.background.get(k.min(self.background.len().saturating_sub(1))).copied().unwrap_or((0.0, 0.0));
+        match self.bands.get(k).copied().flatten() {
+            Some((e, n, t_obs)) => {
+                let w = (-(t_s - t_obs).abs() / self.memory_s).exp();
+                (w * e + (1.0 - w) * be, w * n + (1.0 - w) * bn)
+            }
+            None => (be, bn),
+        }
+    }
+
+    fn apply(&self, w: WindVector, altitude_m: f64, t_s: f64) -> WindVector {
+        let (e, n) = self.at(altitude_m, t_s);
+        WindVector { east_m_s: w.east_m_s + e, north_m_s: w.north_m_s + n }
+    }
+}
+
 /// Ambient conditions at one point.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Ambient {
@@ -225,8 +267,12 @@ impl Environment {
                 Some(p) => p.apply(w, altitude_m),
                 None => w,
             };
-            match &self.wind_error {
+            let w = match &self.wind_error {
                 Some(e) => e.apply(w, unix_s, altitude_m),
+                None => w,
+            };
+            match &self.wind_correction {
+                Some(c) => c.apply(w, altitude_m, t_s),
                 None => w,
             }
         };

@@ -16,4 +16,6 @@ pub mod time;
 pub mod weather;
 pub mod wind;
 
-pub use ambient::{Ambient, Atmosphere, Environment, Ground, LeadTimeWindError, Wind, WindPerturbation};
+pub use ambient::{
+    Ambient, Atmosphere, Environment, Ground, LeadTimeWindError, Wind, WindCorrection, WindPerturbation,
+};

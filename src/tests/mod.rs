@@ -22,6 +22,7 @@ mod robust;
 mod sampling;
 mod surface;
 mod terrain;
+mod track;
 mod validation;
 mod variants;
 mod weather;
