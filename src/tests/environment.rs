@@ -276,3 +276,63 @@ fn great_circle_bounds_the_geodesic_and_the_bounded_minimum_is_exact() {
     assert_eq!(a.min_clearance_km(&track), brute);
     assert!(brute < 0.0, "the test track leaves the circle ({brute} km)");
 }
+
+/// The 2001 equinoxes and solstices (U.S. Naval Observatory, "Earth's Seasons": 20 Mar 13:31, 21 Jun
+/// 07:38, 22 Sep 23:04, 21 Dec 19:21 UT): the Sun's declination is 0 at an equinox and ±ε at a
+/// solstice, with the obliquity of the ecliptic ε = 23.4393° in 2001 (IAU 1980: 23°26′21.448″ at J2000,
+/// −46.8″ per century).
+const SEASONS_2001: [(&str, f64); 4] = [
+    ("2001-03-20T13:31:00Z", 0.0),
+    ("2001-06-21T07:38:00Z", 23.4393),
+    ("2001-09-22T23:04:00Z", 0.0),
+    ("2001-12-21T19:21:00Z", -23.4393),
+];
+
+/// The equation of time (apparent minus mean solar time, minutes) in 2001 at 12:00 UT: its extremes,
+/// −14 min 20 s near 12 February and +16 min 24 s near 4 November (Royal Greenwich Observatory
+/// information sheet, as tabulated by geoastro.de for 2001), and its zeros near 15 April, 14 June,
+/// 1 September and 25 December (Oxford Dictionary of Astronomy, "equation of time").
+const EQUATION_OF_TIME_2001: [(&str, f64); 6] = [
+    ("2001-02-12T12:00:00Z", -14.0 - 20.0 / 60.0),
+    ("2001-04-15T12:00:00Z", 0.0),
+    ("2001-06-14T12:00:00Z", 0.0),
+    ("2001-09-01T12:00:00Z", 0.0),
+    ("2001-11-04T12:00:00Z", 16.0 + 24.0 / 60.0),
+    ("2001-12-25T12:00:00Z", 0.0),
+];
+
+#[test]
+fn noaa_declination_and_equation_of_time_match_the_almanac() {
+    // The NOAA algorithm is good to ~0.01° in declination (docs/MODEL.md §2.3) and to a few seconds in
+    // the equation of time; the zero dates are given to the day, over which the equation of time moves by
+    // up to 0.3 min.
+    for (utc, want_deg) in SEASONS_2001 {
+        let (decl, _) = SunModel::Noaa.time_terms(UtcInstant::parse(utc).unwrap());
+        let got = decl.to_degrees();
+        assert!((got - want_deg).abs() < 0.01, "{utc}: NOAA declination {got}° vs {want_deg}°");
+    }
+    for (utc, want_min) in EQUATION_OF_TIME_2001 {
+        let (_, eot) = SunModel::Noaa.time_terms(UtcInstant::parse(utc).unwrap());
+        let tol = if want_min == 0.0 { 0.35 } else { 0.1 };
+        assert!((eot - want_min).abs() < tol, "{utc}: NOAA equation of time {eot} min vs {want_min} min");
+    }
+}
+
+#[test]
+fn paper_declination_and_time_difference_match_the_almanac() {
+    // The paper's eqs 9, 12–13 (Cooper's declination and its ΔTH) against the same almanac values: at
+    // the solstices Cooper's 23.45° amplitude is within 0.02° of ε, at the equinoxes it is up to 1° off
+    // (docs/MODEL.md §2.3); ΔTH follows the equation of time within 0.5 min at its extremes and 1 min at
+    // its zeros.
+    for (utc, want_deg) in SEASONS_2001 {
+        let (decl, _) = SunModel::Paper.time_terms(UtcInstant::parse(utc).unwrap());
+        let got = decl.to_degrees();
+        let tol = if want_deg == 0.0 { 1.1 } else { 0.02 };
+        assert!((got - want_deg).abs() < tol, "{utc}: paper declination {got}° vs {want_deg}°");
+    }
+    for (utc, want_min) in EQUATION_OF_TIME_2001 {
+        let (_, dth) = SunModel::Paper.time_terms(UtcInstant::parse(utc).unwrap());
+        let tol = if want_min == 0.0 { 1.0 } else { 0.5 };
+        assert!((dth - want_min).abs() < tol, "{utc}: paper ΔTH {dth} min vs {want_min} min");
+    }
+}
