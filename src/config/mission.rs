@@ -324,6 +324,16 @@ fn check_dispersions_for(v: &Validator<'_>, d: &Dispersions, scenario: &Scenario
         ));
     }
     let env = &scenario.setup.environment;
+    if d.wind_for(scenario.ensemble().is_some()) == crate::config::dispersions::WindDispersion::LeadTime {
+        let run_known = matches!(&env.wind, crate::environment::Wind::Gfs(f) if f.latest_run_unix_s().is_some());
+        if !run_known {
+            return Err(v.fail(
+                "dispersions.wind",
+                "\"lead_time\"",
+                "the wind's error grows from its forecast's run: the scenario's wind must be a forecast whose GRIB2 files give the run (`kind` `gfs` or `ensemble`)",
+            ));
+        }
+    }
     let latest_delay_s = LAUNCH_DELAY_SIGMAS * d.launch_delay_sd_s;
     let end = env.launch_time.plus_seconds(latest_delay_s + scenario.setup.time_limit_s);
     if end > UtcInstant::LATEST {
@@ -421,6 +431,15 @@ impl Mission {
         let dispersions = file.dispersions.unwrap_or_default();
         dispersions.validate(path)?;
         check_dispersions_for(&v, &dispersions, &scenario)?;
+        let ensemble = scenario.ensemble().is_some();
+        if ensemble && dispersions.wind.is_none() && dispersions.fixed_wind_changed() {
+            scenario.add_warning(crate::warning::Warning::new(
+                crate::warning::WarningCode::GenericWindDispersionOff,
+                "the weather is an ensemble, so the generic wind dispersions are off by default (the members carry the forecast's uncertainty): the mission's wind_speed_scale_sd, wind_direction_sd_deg and wind_band_* are not drawn; set `dispersions.wind` to `fixed` to draw them on top of the members",
+            ));
+        }
+        // As the runs draw them: the wind dispersion resolved for the scenario.
+        let dispersions = dispersions.for_scenario(ensemble);
         if let Some(rb) = &file.robust {
             check_robust(&v, rb, &requirements)?;
             Strategy::ClosedLoop(rb.controller.clone()).validate_as(path, "robust.controller.")?;
@@ -479,9 +498,17 @@ impl Mission {
         &self.requirements
     }
 
-    /// The mission's dispersions (the documented defaults where the file gives none).
+    /// The mission's dispersions as its runs draw them: the documented defaults where the file gives
+    /// none, and the wind dispersion resolved for the scenario (`none` by default for an ensemble).
     pub fn dispersions(&self) -> &Dispersions {
         &self.dispersions
+    }
+
+    /// Checks dispersions `d` against this mission's scenario as the mission file's own are checked
+    /// (the helium dispersion against the fill, the latest launch, a lead-time wind error only for a
+    /// forecast that gives its run), for dispersions given beside the mission.
+    pub(crate) fn check_dispersions(&self, d: &Dispersions) -> Result<(), ZpbError> {
+        check_dispersions_for(&Validator { path: &self.path }, d, &self.scenario)
     }
 
     /// Whether the mission has a `robust` block (a closed-loop, chance-constrained plan; see

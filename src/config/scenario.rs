@@ -5,10 +5,12 @@ use crate::balloon::dynamics::DragModel;
 use crate::balloon::geometry::Size;
 use crate::balloon::heat::FilmOptics;
 use crate::balloon::system::{BalloonParameters, BalloonSystem};
+use crate::config::dispersions::MAX_LEAD_ERROR_M_S;
+use crate::config::ensemble::EnsembleWeather;
 use crate::config::scenario_file::{
-    AtmosphereFile, BalloonFile, GfsSource, GroundFile, InitialFile, LaunchFile, OpticsFile, PayloadFile,
-    PerturbationFile, ScenarioFile, SoundingSource, TerrainFile, ValvesFile, WindBandFile, WindFile,
-    WindPerturbationFile,
+    AtmosphereFile, BalloonFile, EnsembleSource, GfsSource, GroundFile, InitialFile, LaunchFile, OpticsFile,
+    PayloadFile, PerturbationFile, ScenarioFile, SoundingSource, TerrainFile, ValvesFile, WindBandFile,
+    WindErrorBandFile, WindErrorFile, WindErrorRowFile, WindFile, WindPerturbationFile,
 };
 use crate::config::validate::{read_file, read_json, read_json_value, Interval, Validator};
 use crate::config::weather_source::{load_sounding, GfsCache};
@@ -23,7 +25,7 @@ use crate::environment::weather::gfs::OutsideBox;
 use crate::environment::weather::sounding::Sounding;
 use crate::environment::weather::sounding::BLEND_DEPTH_M;
 use crate::environment::wind::{WindProfile, WindTable};
-use crate::environment::{Atmosphere, Environment, Ground, Wind, WindPerturbation};
+use crate::environment::{Atmosphere, Environment, Ground, LeadTimeWindError, Wind, WindPerturbation};
 use crate::error::{InputError, ZpbError};
 use crate::sim::model::fullness;
 use crate::sim::setup::{FlightSetup, TermScales};
@@ -118,7 +120,9 @@ pub struct Scenario {
     sources: Sources,
     /// What the inputs rest on that the user should know (missing sounding values skipped, the
     /// ground assumed flat, …): the head of every summary's `warnings`.
-    warnings: Vec<Warning>,
+    pub(super) warnings: Vec<Warning>,
+    /// The ensemble forecast the weather comes from and the member flown (`None`: no ensemble).
+    pub(super) ensemble: Option<EnsembleWeather>,
 }
 
 /// The files a scenario's weather and terrain were read from, as its file names them (relative to
@@ -136,13 +140,19 @@ struct Sources {
 enum WeatherFiles {
     Sounding(SoundingSource),
     Gfs(GfsSource),
+    /// Every member's files; the member flown is the scenario's [`EnsembleWeather::flown`].
+    Ensemble(EnsembleSource),
 }
 
 impl WeatherFiles {
-    fn paths(&self) -> Vec<&String> {
+    /// The files read for a flight: for an ensemble, those of member `member`.
+    fn paths(&self, member: Option<u32>) -> Vec<&String> {
         match self {
             WeatherFiles::Sounding(s) => vec![&s.path],
             WeatherFiles::Gfs(g) => g.paths.iter().collect(),
+            WeatherFiles::Ensemble(e) => {
+                e.members.iter().filter(|m| Some(m.number) == member).flat_map(|m| &m.paths).collect()
+            }
         }
     }
 }
@@ -210,26 +220,37 @@ impl Scenario {
         let mut gfs = GfsCache::default();
         let atmosphere = atmosphere(&v, &f, base, &mut gfs, &mut notes)?;
         let wind = wind(&v, &f, base, &mut gfs, &mut notes)?;
+        let ensemble = gfs.ensemble_weather(&f);
         let dem = terrain(&v, &f, base)?;
         let (drag_scale, ballast_flow_factor, wind_perturbation) = perturbation(&v, f.perturbation.as_ref())?;
+        let wind_error = wind_error(&v, f.perturbation.as_ref().and_then(|p| p.wind_error.as_ref()), &wind)?;
         let gfs = match (&atmosphere, &wind) {
             (Atmosphere::Gfs(g), _) | (_, Wind::Gfs(g)) => Some(g.clone()),
             _ => None,
         };
         let ground_model = GroundModel::new(dem, gfs, f.ground.elevation_m);
         ground_warnings(&v, &f, &ground_model, &mut notes)?;
-        let box_error =
-            |g: Option<&crate::config::scenario_file::GfsSource>| g.is_some_and(|g| g.outside_box == OutsideBox::Error);
-        let outside_box = match (&f.atmosphere, &f.wind) {
-            (AtmosphereFile::Gfs(a), _) if box_error(Some(a)) => OutsideBox::Error,
-            (_, WindFile::Gfs(w)) if box_error(Some(w)) => OutsideBox::Error,
+        let box_of_atmosphere = match &f.atmosphere {
+            AtmosphereFile::Gfs(a) => a.outside_box,
+            AtmosphereFile::Ensemble(e) => e.outside_box,
             _ => OutsideBox::Hold,
+        };
+        let box_of_wind = match &f.wind {
+            WindFile::Gfs(w) => w.outside_box,
+            WindFile::Ensemble(e) => e.outside_box,
+            _ => OutsideBox::Hold,
+        };
+        let outside_box = if [box_of_atmosphere, box_of_wind].contains(&OutsideBox::Error) {
+            OutsideBox::Error
+        } else {
+            OutsideBox::Hold
         };
         let environment = Environment {
             atmosphere,
             wind,
             sun: SunEphemeris::new(f.sun, launch_time, f.time_limit_s),
             launch_time,
+            wind_error,
             wind_perturbation,
             ground,
             ground_model,
@@ -249,9 +270,13 @@ impl Scenario {
             flight_computer_model: None,
         };
         check_fill(&v, &setup)?;
+        if let Some(e) = &ensemble {
+            notes.push(Warning::new(WarningCode::EnsembleMember, e.flown_note()));
+        }
         let files = |w: &_| match w {
             AtmosphereFile::Sounding(s) => Some(WeatherFiles::Sounding(s.clone())),
             AtmosphereFile::Gfs(g) => Some(WeatherFiles::Gfs(g.clone())),
+            AtmosphereFile::Ensemble(e) => Some(WeatherFiles::Ensemble(e.clone())),
             AtmosphereFile::Ussa1976 { .. } => None,
         };
         let sources = Sources {
@@ -259,6 +284,7 @@ impl Scenario {
             wind: match &f.wind {
                 WindFile::Sounding(s) => Some(WeatherFiles::Sounding(s.clone())),
                 WindFile::Gfs(g) => Some(WeatherFiles::Gfs(g.clone())),
+                WindFile::Ensemble(e) => Some(WeatherFiles::Ensemble(e.clone())),
                 WindFile::PaperFit {} | WindFile::Table { .. } => None,
             },
             terrain: f.terrain.clone(),
@@ -271,6 +297,7 @@ impl Scenario {
             setup,
             sources,
             warnings: notes,
+            ensemble,
         })
     }
 
@@ -279,12 +306,12 @@ impl Scenario {
         &self.name
     }
 
-    /// The scenario's `description`, if it has one.
-    /// Where the scenario came from: its file, or a name for an inline or embedded one.
-    pub(crate) fn source_path(&self) -> &str {
-        &self.path
+    /// The ensemble forecast the weather comes from, with the member flown (`None`: no ensemble).
+    pub(crate) fn ensemble(&self) -> Option<&EnsembleWeather> {
+        self.ensemble.as_ref()
     }
 
+    /// The scenario's `description`, if it has one.
     pub fn description(&self) -> Option<&str> {
         self.description.as_deref()
     }
@@ -379,19 +406,24 @@ impl Scenario {
     /// any) and the weather source with the files it reads (as found from the working folder).
     pub fn inputs_echo(&self, strategy: &Strategy, strategy_path: Option<&str>) -> Inputs {
         let env = &self.setup.environment;
+        let ensemble = |w: &Option<WeatherFiles>| matches!(w, Some(WeatherFiles::Ensemble(_)));
         let atmosphere = match env.atmosphere {
+            _ if ensemble(&self.sources.atmosphere) => "ensemble",
             Atmosphere::Standard(_) => "ussa1976",
             Atmosphere::Sounding(_) => "sounding",
             Atmosphere::Gfs(_) => "gfs",
         };
         let wind = match (&env.wind, &self.sources.wind) {
+            _ if ensemble(&self.sources.wind) => "ensemble",
             (Wind::Gfs(_), _) => "gfs",
             (Wind::Profile(_), Some(_)) => "sounding",
             (Wind::Profile(WindProfile::PaperFit(_)), None) => "paper_fit",
             (Wind::Profile(WindProfile::Table(_)), None) => "table",
         };
+        // An ensemble's files: those of the member flown.
+        let member = self.ensemble_member();
         let files: Vec<&String> =
-            self.sources.atmosphere.iter().chain(&self.sources.wind).flat_map(WeatherFiles::paths).collect();
+            self.sources.atmosphere.iter().chain(&self.sources.wind).flat_map(|w| w.paths(member)).collect();
         let mut weather_files: Vec<String> =
             files.iter().map(|p| self.base_dir.join(p).display().to_string()).collect();
         weather_files.dedup();
@@ -404,6 +436,7 @@ impl Scenario {
             atmosphere: atmosphere.to_string(),
             wind: wind.to_string(),
             weather_files,
+            ensemble_member: self.ensemble_member(),
         }
     }
 
@@ -442,11 +475,13 @@ impl Scenario {
         match &mut f.atmosphere {
             AtmosphereFile::Sounding(s) => absolute(&mut s.path),
             AtmosphereFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
+            AtmosphereFile::Ensemble(e) => e.members.iter_mut().flat_map(|m| &mut m.paths).for_each(absolute),
             AtmosphereFile::Ussa1976 { .. } => {}
         }
         match &mut f.wind {
             WindFile::Sounding(s) => absolute(&mut s.path),
             WindFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
+            WindFile::Ensemble(e) => e.members.iter_mut().flat_map(|m| &mut m.paths).for_each(absolute),
             WindFile::PaperFit {} | WindFile::Table { .. } => {}
         }
         if let Some(t) = &mut f.terrain {
@@ -461,11 +496,17 @@ impl Scenario {
         let (sys, env, i) = (&s.system, &s.environment, &s.initial);
         let o = &sys.optics;
         let weather = |files: &Option<WeatherFiles>| files.clone().expect("a sounding or GFS source names its files");
+        // An ensemble names the member flown (a Monte Carlo run's draw replays so).
+        let member = |mut e: EnsembleSource| {
+            e.member = self.ensemble_member();
+            e
+        };
         let atmosphere = match &env.atmosphere {
             Atmosphere::Standard(u) => AtmosphereFile::Ussa1976 { temperature_offset_k: u.temperature_offset_k() },
             Atmosphere::Sounding(_) | Atmosphere::Gfs(_) => match weather(&self.sources.atmosphere) {
                 WeatherFiles::Sounding(x) => AtmosphereFile::Sounding(x),
                 WeatherFiles::Gfs(g) => AtmosphereFile::Gfs(g),
+                WeatherFiles::Ensemble(e) => AtmosphereFile::Ensemble(member(e)),
             },
         };
         let wind = match (&env.wind, &self.sources.wind) {
@@ -474,6 +515,7 @@ impl Scenario {
             _ => match weather(&self.sources.wind) {
                 WeatherFiles::Sounding(x) => WindFile::Sounding(x),
                 WeatherFiles::Gfs(g) => WindFile::Gfs(g),
+                WeatherFiles::Ensemble(e) => WindFile::Ensemble(member(e)),
             },
         };
         let wind_perturbation = env.wind_perturbation.as_ref().map(|w| WindPerturbationFile {
@@ -487,8 +529,16 @@ impl Scenario {
         });
         let drag_scale = (s.scales.drag != 1.0).then_some(s.scales.drag);
         let ballast_flow_scale = (s.ballast_flow_factor != 1.0).then_some(s.ballast_flow_factor);
-        let perturbation = (drag_scale.is_some() || ballast_flow_scale.is_some() || wind_perturbation.is_some())
-            .then_some(PerturbationFile { drag_scale, ballast_flow_scale, wind: wind_perturbation });
+        let wind_error = env.wind_error.as_ref().map(|e| WindErrorFile {
+            sd_by_lead: e.sd_by_lead.iter().map(|&(lead_s, sd_m_s)| WindErrorRowFile { lead_s, sd_m_s }).collect(),
+            band_m: e.band_m,
+            bands: e.bands.iter().map(|&(east, north)| WindErrorBandFile { east, north }).collect(),
+        });
+        let perturbation = (drag_scale.is_some()
+            || ballast_flow_scale.is_some()
+            || wind_perturbation.is_some()
+            || wind_error.is_some())
+        .then_some(PerturbationFile { drag_scale, ballast_flow_scale, wind: wind_perturbation, wind_error });
         ScenarioFile {
             name: self.name.clone(),
             description: self.description.clone(),
@@ -603,6 +653,59 @@ fn perturbation(
     }
     let bands = w.bands.iter().map(|b| (b.speed_scale, b.direction_offset_deg)).collect();
     Ok((drag, flow, Some(WindPerturbation::new(w.speed_scale, w.direction_offset_deg, w.band_m, bands))))
+}
+
+/// A Monte Carlo run's lead-time wind error written into a scenario file (`perturbation.wind_error`):
+/// standard deviations in [0, 50] m/s at leads in [0, 1000 h] s that increase, the band height
+/// [100, 1e5] m, 1 to 1000 bands of standard-normal draws in [−100, 100]. The lead time counts from
+/// the wind forecast's latest run, so the wind must be a forecast whose GRIB2 files give it.
+fn wind_error(
+    v: &Validator<'_>,
+    e: Option<&WindErrorFile>,
+    wind: &Wind,
+) -> Result<Option<LeadTimeWindError>, ZpbError> {
+    let Some(e) = e else { return Ok(None) };
+    let Some(run_unix_s) = (match wind {
+        Wind::Gfs(f) => f.latest_run_unix_s(),
+        Wind::Profile(_) => None,
+    }) else {
+        return Err(v.fail(
+            "perturbation.wind_error",
+            "{…}",
+            "the error grows from the wind forecast's run: the wind must be a forecast whose GRIB2 files give the run (`kind` `gfs` or `ensemble`)",
+        ));
+    };
+    let rows = &e.sd_by_lead;
+    if rows.is_empty() || rows.len() > 1000 {
+        return Err(v.fail("perturbation.wind_error.sd_by_lead", rows.len(), "needs 1 to 1000 rows"));
+    }
+    for (k, r) in rows.iter().enumerate() {
+        let field = format!("perturbation.wind_error.sd_by_lead[{k}]");
+        v.range(&format!("{field}.lead_s"), r.lead_s, Interval::closed(0.0, 1000.0 * 3600.0), "s")?;
+        v.range(&format!("{field}.sd_m_s"), r.sd_m_s, Interval::closed(0.0, MAX_LEAD_ERROR_M_S), "m/s")?;
+        if k > 0 && r.lead_s <= rows[k - 1].lead_s {
+            return Err(v.fail(
+                &format!("{field}.lead_s"),
+                r.lead_s,
+                format!("lead times must increase (the row before gives {} s)", rows[k - 1].lead_s),
+            ));
+        }
+    }
+    v.range("perturbation.wind_error.band_m", e.band_m, Interval::closed(100.0, 1.0e5), "m")?;
+    if e.bands.is_empty() || e.bands.len() > 1000 {
+        return Err(v.fail("perturbation.wind_error.bands", e.bands.len(), "needs 1 to 1000 bands"));
+    }
+    let draw = Interval::closed(-100.0, 100.0);
+    for (k, b) in e.bands.iter().enumerate() {
+        v.range(&format!("perturbation.wind_error.bands[{k}].east"), b.east, draw, "")?;
+        v.range(&format!("perturbation.wind_error.bands[{k}].north"), b.north, draw, "")?;
+    }
+    Ok(Some(LeadTimeWindError {
+        run_unix_s,
+        sd_by_lead: rows.iter().map(|r| (r.lead_s, r.sd_m_s)).collect(),
+        band_m: e.band_m,
+        bands: e.bands.iter().map(|b| (b.east, b.north)).collect(),
+    }))
 }
 
 fn optics(v: &Validator<'_>, f: &ScenarioFile) -> Result<FilmOptics, ZpbError> {
@@ -836,6 +939,7 @@ fn atmosphere(
             Atmosphere::Standard(Ussa1976::with_offset(*temperature_offset_k))
         }
         AtmosphereFile::Gfs(src) => Atmosphere::Gfs(gfs.load(v, "atmosphere", src, base, f, notes)?),
+        AtmosphereFile::Ensemble(src) => Atmosphere::Gfs(gfs.ensemble(v, "atmosphere", src, base, f, notes)?),
         AtmosphereFile::Sounding(src) => {
             let sounding = load_sounding(v, "atmosphere", src, base)?;
             let atm = sounding.atmosphere().map_err(|e| v.unusable("atmosphere.path", &src.path, e))?;
@@ -879,6 +983,7 @@ fn wind(
 ) -> Result<Wind, ZpbError> {
     Ok(match &f.wind {
         WindFile::Gfs(src) => Wind::Gfs(gfs.load(v, "wind", src, base, f, notes)?),
+        WindFile::Ensemble(src) => Wind::Gfs(gfs.ensemble(v, "wind", src, base, f, notes)?),
         WindFile::PaperFit {} => Wind::Profile(WindProfile::PaperFit(Default::default())),
         WindFile::Table { rows } => Wind::Profile(WindProfile::Table(wind_table(v, rows)?)),
         WindFile::Sounding(src) => {

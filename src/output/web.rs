@@ -16,8 +16,8 @@ use crate::environment::airspace::Airspace;
 use crate::output::files::round;
 use crate::output::localtime::LocalZone;
 use crate::output::maps::{
-    cluster_colour, cluster_name, ellipse_ring, ellipse_text, launch_zone, position_text, run_lines, sweep_colours,
-    sweep_lines, track_points, LonFrame, PointInfo,
+    cluster_colour, cluster_name, ellipse_ring, ellipse_text, launch_zone, member_colours, position_text, run_lines,
+    sweep_colours, sweep_lines, track_points, LonFrame, PointInfo,
 };
 use crate::output::palette::{self, Legend, Mark};
 use crate::output::Series;
@@ -144,10 +144,14 @@ pub fn montecarlo_page(r: &Report, nominal: &Series<'_>, airspace: Option<&Airsp
         .iter()
         .filter_map(|x| Some((x, x.landing_lat_deg?, x.landing_lon_deg?)))
         .map(|(x, la, lo)| {
-            json!({"run": x.run, "lat": round(la, 6), "lon": round(frame.lon(lo), 6),
+            let mut l = json!({"run": x.run, "lat": round(la, 6), "lon": round(frame.lon(lo), 6),
                 "cluster": ClusterKind::of(x).as_str(), "speed": x.landing_speed_m_s.map(|v| round(v, 3)),
                 "water": x.landing_surface == Some(crate::environment::surface::Surface::Water),
-                "success": x.success, "lines": run_lines(x, &zone)})
+                "success": x.success, "lines": run_lines(x, &zone)});
+            if let Some(m) = x.member {
+                l["member"] = json!(m);
+            }
+            l
         })
         .collect();
     let classes: Vec<Value> = r
@@ -177,6 +181,19 @@ pub fn montecarlo_page(r: &Report, nominal: &Series<'_>, airspace: Option<&Airsp
     ];
     let mut data = json!({"kind": "montecarlo", "title": title, "tracks": [track(nominal, frame)], "landings": landings,
         "landing_classes": classes, "risk_lines": risk, "nominal_on_top": true});
+    if !r.by_member.is_empty() {
+        let colours = member_colours(r);
+        let members: Vec<Value> = r
+            .by_member
+            .iter()
+            .zip(colours)
+            .map(|(m, c)| {
+                json!({"member": m.member, "colour": c.hex(), "runs": m.runs,
+                    "label": format!("member {} ({} runs)", m.member, m.runs)})
+            })
+            .collect();
+        data["landing_members"] = json!(members);
+    }
     airspace_data(&mut data, airspace, frame);
     page(&title, data, land, frame)
 }

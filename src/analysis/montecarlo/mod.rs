@@ -5,6 +5,6 @@ pub mod run;
 pub mod sample;
 pub mod stats;
 
-pub use run::{run, Cluster, ClusterKind, Report, RunResult, VariantStats};
+pub use run::{run, Cluster, ClusterKind, MemberLanding, MemberStats, Report, RunResult, VariantStats};
 pub use sample::{dispersed_run, DispersedRun};
 pub use stats::{Ellipse, Footprint, Percentiles};

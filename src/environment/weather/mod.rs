@@ -1,9 +1,11 @@
 //! Real weather: radiosonde soundings (University of Wyoming CSV, IGRA2) and GFS GRIB2 forecasts, as
 //! wind and atmosphere sources. Environment-side only: nothing here knows about the balloon.
 
+pub mod ensemble;
 #[cfg(feature = "fetch")]
 pub mod fetch;
 pub mod gfs;
+pub(crate) mod grib2;
 pub mod sounding;
 
 use crate::environment::atmosphere::{AirState, Ussa1976, R_AIR_J_KG_K};
