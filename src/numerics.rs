@@ -344,3 +344,14 @@ mod cbrt_tests {
         assert_eq!(cbrt(f64::NEG_INFINITY), f64::NEG_INFINITY);
     }
 }
+
+/// A standard normal deviate from two uniform draws of `rng` (the Box–Muller transform, cosine
+/// branch; G. E. P. Box and M. E. Muller, Ann. Math. Statist. 29 (1958) 610). u1 is taken on (0, 1]
+/// so that its logarithm is finite. The one place every seeded stream of the crate (Monte Carlo
+/// runs, sensor noise, the track footprint) turns uniforms into normals, so that a replay draws the
+/// same numbers.
+pub fn standard_normal(rng: &mut impl rand::Rng) -> f64 {
+    let u1: f64 = 1.0 - rng.random::<f64>(); // (0, 1]
+    let u2: f64 = rng.random::<f64>();
+    (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+}

@@ -25,6 +25,20 @@ fn temp_dir(name: &str) -> PathBuf {
     d
 }
 
+/// Removes a test's folders (`temp_dir` of each name) when the test ends, unless it failed (then
+/// they stay for a look): a run of this file writes about 100 MB per Monte Carlo.
+struct Cleanup(&'static [&'static str]);
+
+impl Drop for Cleanup {
+    fn drop(&mut self) {
+        if !std::thread::panicking() {
+            for name in self.0 {
+                let _ = std::fs::remove_dir_all(temp_dir(name));
+            }
+        }
+    }
+}
+
 fn ok(out: std::process::Output) -> String {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     String::from_utf8(out.stdout).unwrap()
@@ -147,12 +161,14 @@ fn every_run_replays(mission: &str, strategy: &Path, name: &str, runs: usize, mi
 
 #[test]
 fn every_run_of_an_open_loop_monte_carlo_replays_from_its_files() {
+    let _cleanup = Cleanup(&["open"]);
     let strategy = Path::new(ROOT).join("results/missions/mission-a/strategy.json");
     every_run_replays("strategies/mission-a.json", &strategy, "open", RUNS, RUNS / 2);
 }
 
 #[test]
 fn every_run_of_a_closed_loop_monte_carlo_with_sensing_noise_replays_from_its_files() {
+    let _cleanup = Cleanup(&["closed", "closed-strategy"]);
     // The robust mission's controller as its file writes it (sensing noise 0.3 m/s and 10 m, 30 s
     // latency, 20 s samples), as a strategy file.
     let text = std::fs::read_to_string(Path::new(ROOT).join("strategies/mission-a-robust.json")).unwrap();
@@ -177,6 +193,7 @@ fn ensemble_plan(name: &str) -> PathBuf {
 
 #[test]
 fn every_run_of_an_ensemble_monte_carlo_replays_from_its_files_with_its_member() {
+    let _cleanup = Cleanup(&["ensemble", "ensemble-plan"]);
     let plan = ensemble_plan("ensemble");
     // The open-loop plan made on the control climbs back in about 40 % of the dispersed runs (the
     // rest land), so a quarter of the runs landing is the check that they are flown at all.
@@ -185,6 +202,7 @@ fn every_run_of_an_ensemble_monte_carlo_replays_from_its_files_with_its_member()
 
 #[test]
 fn every_run_with_the_lead_time_wind_error_replays_from_its_files() {
+    let _cleanup = Cleanup(&["lead-time", "lead-time-plan", "lead-time-mission"]);
     // The example ensemble mission with the lead-time wind error on top (rows made up for the test:
     // 0 m/s at the members' run, 2 m/s at +5 days).
     let root = Path::new(ROOT);

@@ -31,12 +31,13 @@ use crate::control::strategy::Strategy;
 use crate::environment::earth;
 use crate::environment::WindCorrection;
 use crate::error::ZpbError;
+use crate::numerics::standard_normal;
 use crate::sim::flight::{continue_from, simulate, simulate_until, Flight, FlightOutcome, SimOptions, Start};
 use crate::sim::setup::FlightSetup;
 use crate::sim::summary::Summary;
 use crate::warning::{Warning, WarningCode};
 use nalgebra::{DMatrix, Matrix3};
-use rand::{Rng, SeedableRng};
+use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rayon::prelude::*;
 use serde::Serialize;
@@ -628,11 +629,7 @@ pub fn track(
         .map(|k| {
             let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
             rng.set_stream(k);
-            let mut normal = || {
-                let u1: f64 = 1.0 - rng.random::<f64>();
-                let u2: f64 = rng.random::<f64>();
-                (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-            };
+            let mut normal = || standard_normal(&mut rng);
             let z = nalgebra::Vector3::new(normal(), normal(), normal());
             let dz = chol * z;
             let x: Vec<f64> = (0..N_PARAMS).map(|j| x_used[j] + dz[j]).collect();
@@ -755,8 +752,9 @@ pub(crate) mod synthetic {
     use crate::control::strategy::Strategy;
     use crate::environment::WindCorrection;
     use crate::error::ZpbError;
+    use crate::numerics::standard_normal;
     use crate::sim::flight::{simulate, Flight, SimOptions};
-    use rand::{Rng, SeedableRng};
+    use rand::SeedableRng;
     use rand_chacha::ChaCha8Rng;
     use std::sync::Arc;
 
@@ -799,11 +797,7 @@ pub(crate) mod synthetic {
     /// The truth's samples up to `until_s` as 1 Hz telemetry with noise (seeded).
     pub fn telemetry(t: &Truth, until_s: f64) -> Telemetry {
         let mut rng = ChaCha8Rng::seed_from_u64(22);
-        let mut normal = || {
-            let u1: f64 = 1.0 - rng.random::<f64>();
-            let u2: f64 = rng.random::<f64>();
-            (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
-        };
+        let mut normal = || standard_normal(&mut rng);
         let launch = t.scenario.launch_time();
         let points = t
             .flight

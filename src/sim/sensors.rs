@@ -36,9 +36,7 @@ impl SensorModel {
 
     /// A normal deviate (Box–Muller).
     fn normal(&mut self) -> f64 {
-        let u1: f64 = 1.0 - self.rng.random::<f64>(); // (0, 1]
-        let u2: f64 = self.rng.random::<f64>();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        crate::numerics::standard_normal(&mut self.rng)
     }
 
     /// The measurement at `t_s` of the true state `s`. Every deviate is drawn at every sample, in a

@@ -30,9 +30,7 @@ impl Normals {
         Self(rng)
     }
     fn next(&mut self) -> f64 {
-        let u1: f64 = 1.0 - self.0.random::<f64>(); // (0, 1]
-        let u2: f64 = self.0.random::<f64>();
-        (-2.0 * u1.ln()).sqrt() * (2.0 * std::f64::consts::PI * u2).cos()
+        crate::numerics::standard_normal(&mut self.0)
     }
 }
 
