@@ -10,7 +10,7 @@
 pub use crate::balloon::form::UnknownChoice;
 pub use crate::config::dispersions::UnknownVariant;
 pub use crate::config::lists::{DurationError, ListError, ListProblem, TooManyCases};
-pub use crate::config::telemetry::TelemetryError;
+pub use crate::config::telemetry::{RowProblem, TelemetryError};
 pub use crate::environment::airspace::AirspaceError;
 pub use crate::environment::surface::TopoJsonError;
 pub use crate::environment::terrain::{DemError, DemMiss, OutsideDem, RasterError};

@@ -122,7 +122,7 @@ pub use analysis::track::{
     Tracked, WindBand,
 };
 pub use analysis::weather::{profile as weather_profile, Profile, ProfileRow};
-pub use config::telemetry::{RejectedRow, Telemetry, TelemetryFormat, TelemetryPoint};
+pub use config::telemetry::{RejectedRow, RowProblem, Telemetry, TelemetryFormat, TelemetryPoint};
 pub use error::ZpbError;
 pub use progress::{Observer, Quiet};
 pub use warning::{Warning, WarningCode};

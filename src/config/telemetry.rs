@@ -5,7 +5,7 @@
 //!
 //! docs/telemetry.md describes both formats.
 
-use crate::environment::time::UtcInstant;
+use crate::environment::time::{TimeParseError, UtcInstant};
 use crate::warning::{Warning, WarningCode};
 use serde::Serialize;
 use std::path::Path;
@@ -46,11 +46,51 @@ pub struct TelemetryPoint {
     pub vertical_speed_m_s: Option<f64>,
 }
 
-/// A row that was not used, and why.
-#[derive(Debug, Clone, PartialEq, Eq, Serialize)]
+/// A row that was not used, and why (written as `{line, reason}` in JSON, the reason in words).
+#[derive(Debug, Clone, PartialEq)]
 pub struct RejectedRow {
     pub line: usize,
-    pub reason: String,
+    pub problem: RowProblem,
+}
+
+impl Serialize for RejectedRow {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("RejectedRow", 2)?;
+        st.serialize_field("line", &self.line)?;
+        st.serialize_field("reason", &self.problem.to_string())?;
+        st.end()
+    }
+}
+
+/// Why one telemetry row is not used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum RowProblem {
+    #[error("{found} fields where the header has {expected}")]
+    FieldCount { found: usize, expected: usize },
+    #[error("{field}: {source}")]
+    Time {
+        field: &'static str,
+        #[source]
+        source: TimeParseError,
+    },
+    #[error("datetime = {value}: not a time text")]
+    TimeNotText { value: String },
+    #[error("no `datetime`")]
+    NoTime,
+    #[error("{field} is missing")]
+    Missing { field: &'static str },
+    #[error("{field} is not a number")]
+    NotANumber { field: &'static str },
+    #[error("{field} = {value}: must be within {min} … {max}")]
+    OutOfRange { field: &'static str, value: f64, min: f64, max: f64 },
+    #[error("time_utc {time} repeats that of line {line}")]
+    TimeRepeats { time: String, line: usize },
+    #[error("a jump of {distance_m:.0} m in {dt_s:.0} s from line {line} ({:.0} m/s, more than {MAX_HORIZONTAL_SPEED_M_S} m/s: a GPS glitch)", distance_m / dt_s)]
+    HorizontalJump { distance_m: f64, dt_s: f64, line: usize },
+    #[error("an altitude change of {change_m:.0} m in {dt_s:.0} s from line {line} ({:.0} m/s, more than {MAX_VERTICAL_SPEED_M_S} m/s: a GPS glitch)", change_m / dt_s)]
+    VerticalJump { change_m: f64, dt_s: f64, line: usize },
 }
 
 /// Telemetry read and checked: the accepted points in time order, the rejected rows, and the
@@ -87,8 +127,8 @@ pub enum TelemetryError {
     Json(#[source] serde_json::Error),
     #[error("not a SondeHub telemetry export: {0}")]
     NotSondehub(&'static str),
-    #[error("no usable point: {rejected} rows rejected (first: line {first_line}: {first_reason})")]
-    NothingUsable { rejected: usize, first_line: usize, first_reason: String },
+    #[error("no usable point: {rejected} rows rejected (first: line {first_line}: {first})")]
+    NothingUsable { rejected: usize, first_line: usize, first: RowProblem },
     #[error("no telemetry row at all (only a header)")]
     NoRows,
 }
@@ -96,7 +136,7 @@ pub enum TelemetryError {
 /// One row's raw values before its checks.
 struct Raw {
     line: usize,
-    time: Result<UtcInstant, String>,
+    time: Result<UtcInstant, RowProblem>,
     lat: Option<f64>,
     lon: Option<f64>,
     alt: Option<f64>,
@@ -139,7 +179,7 @@ impl Telemetry {
             return Err(wrap(TelemetryError::NothingUsable {
                 rejected: rejected.len(),
                 first_line: first.line,
-                first_reason: first.reason.clone(),
+                first: first.problem.clone(),
             }));
         }
         Ok(Self { name: name.to_string(), format, points, rejected })
@@ -184,7 +224,7 @@ impl Telemetry {
             .map(|r| {
                 Warning::new(
                     WarningCode::TelemetryRowRejected,
-                    format!("telemetry `{}` line {}: {}; the row is not used", self.name, r.line, r.reason),
+                    format!("telemetry `{}` line {}: {}; the row is not used", self.name, r.line, r.problem),
                 )
             })
             .collect();
@@ -241,7 +281,7 @@ fn csv_rows(text: &str) -> Result<Vec<Raw>, TelemetryError> {
         if fields.len() != names.len() {
             rows.push(Raw {
                 line: line_no,
-                time: Err(format!("{} fields where the header has {}", fields.len(), names.len())),
+                time: Err(RowProblem::FieldCount { found: fields.len(), expected: names.len() }),
                 lat: None,
                 lon: None,
                 alt: None,
@@ -256,7 +296,7 @@ fn csv_rows(text: &str) -> Result<Vec<Raw>, TelemetryError> {
         let time_text = fields[time_c].trim().trim_matches('"');
         rows.push(Raw {
             line: line_no,
-            time: UtcInstant::parse(time_text).map_err(|e| format!("time_utc = {time_text}: {e}")),
+            time: UtcInstant::parse(time_text).map_err(|source| RowProblem::Time { field: "time_utc", source }),
             lat: number(fields[lat_c]),
             lon: number(fields[lon_c]),
             alt: number(fields[alt_c]),
@@ -293,9 +333,11 @@ fn sondehub_rows(text: &str) -> Result<Vec<Raw>, TelemetryError> {
         .enumerate()
         .map(|(i, o)| {
             let time = match o.get("datetime") {
-                Some(serde_json::Value::String(s)) => UtcInstant::parse(s).map_err(|e| format!("datetime = {s}: {e}")),
-                Some(v) => Err(format!("datetime = {v}: not a time text")),
-                None => Err("no `datetime`".to_string()),
+                Some(serde_json::Value::String(s)) => {
+                    UtcInstant::parse(s).map_err(|source| RowProblem::Time { field: "datetime", source })
+                }
+                Some(v) => Err(RowProblem::TimeNotText { value: v.to_string() }),
+                None => Err(RowProblem::NoTime),
             };
             Raw {
                 line: i + 1,
@@ -359,27 +401,28 @@ fn check(mut raws: Vec<Raw>) -> (Vec<TelemetryPoint>, Vec<RejectedRow>) {
     for (_, r) in keyed {
         match point(&r, points.last()) {
             Ok(p) => points.push(p),
-            Err(reason) => rejected.push(RejectedRow { line: r.line, reason }),
+            Err(problem) => rejected.push(RejectedRow { line: r.line, problem }),
         }
     }
     rejected.sort_by_key(|r| r.line);
     (points, rejected)
 }
 
-fn point(r: &Raw, last: Option<&TelemetryPoint>) -> Result<TelemetryPoint, String> {
+fn point(r: &Raw, last: Option<&TelemetryPoint>) -> Result<TelemetryPoint, RowProblem> {
     let time = r.time.clone()?;
-    let field = |name: &str, v: Option<f64>, lo: f64, hi: f64| -> Result<f64, String> {
+    let field = |field: &'static str, v: Option<f64>, min: f64, max: f64| -> Result<f64, RowProblem> {
         match v {
-            None => Err(format!("{name} is missing")),
-            Some(x) if !x.is_finite() => Err(format!("{name} is not a number")),
-            Some(x) if !(lo..=hi).contains(&x) => Err(format!("{name} = {x}: must be within {lo} … {hi}")),
+            None => Err(RowProblem::Missing { field }),
+            Some(x) if !x.is_finite() => Err(RowProblem::NotANumber { field }),
+            Some(value) if !(min..=max).contains(&value) => Err(RowProblem::OutOfRange { field, value, min, max }),
             Some(x) => Ok(x),
         }
     };
     let latitude_deg = field("latitude_deg", r.lat, -90.0, 90.0)?;
     let longitude_deg = crate::environment::earth::normalize_lon_deg(field("longitude_deg", r.lon, -180.0, 360.0)?);
     let altitude_m = field("altitude_m", r.alt, ALTITUDE_RANGE_M.0, ALTITUDE_RANGE_M.1)?;
-    let optional = |name: &str, v: Option<f64>, lo: f64, hi: f64| v.map(|x| field(name, Some(x), lo, hi)).transpose();
+    let optional =
+        |name: &'static str, v: Option<f64>, lo: f64, hi: f64| v.map(|x| field(name, Some(x), lo, hi)).transpose();
     let pressure_pa = optional("pressure_hpa (×100)", r.pressure_pa, 0.0, 110_000.0)?;
     let air_temperature_k = optional("air_temperature (K)", r.air_temperature_k, 150.0, 350.0)?;
     let gas_temperature_k = optional("gas_temperature (K)", r.gas_temperature_k, 100.0, 400.0)?;
@@ -387,7 +430,7 @@ fn point(r: &Raw, last: Option<&TelemetryPoint>) -> Result<TelemetryPoint, Strin
     if let Some(l) = last {
         let dt = time.unix_seconds() - l.time.unix_seconds();
         if dt <= 0.0 {
-            return Err(format!("time_utc {} repeats that of line {}", time.format(1), l.line));
+            return Err(RowProblem::TimeRepeats { time: time.format(1), line: l.line });
         }
         let d = crate::environment::earth::haversine_m(
             l.latitude_deg.to_radians(),
@@ -396,20 +439,11 @@ fn point(r: &Raw, last: Option<&TelemetryPoint>) -> Result<TelemetryPoint, Strin
             longitude_deg.to_radians(),
         );
         if d / dt > MAX_HORIZONTAL_SPEED_M_S {
-            return Err(format!(
-                "a jump of {:.0} m in {dt:.0} s from line {} ({:.0} m/s, more than {MAX_HORIZONTAL_SPEED_M_S} m/s: a GPS glitch)",
-                d,
-                l.line,
-                d / dt
-            ));
+            return Err(RowProblem::HorizontalJump { distance_m: d, dt_s: dt, line: l.line });
         }
         let vz = (altitude_m - l.altitude_m) / dt;
         if vz.abs() > MAX_VERTICAL_SPEED_M_S {
-            return Err(format!(
-                "an altitude change of {:.0} m in {dt:.0} s from line {} ({vz:.0} m/s, more than {MAX_VERTICAL_SPEED_M_S} m/s: a GPS glitch)",
-                altitude_m - l.altitude_m,
-                l.line
-            ));
+            return Err(RowProblem::VerticalJump { change_m: altitude_m - l.altitude_m, dt_s: dt, line: l.line });
         }
     }
     Ok(TelemetryPoint {
@@ -448,8 +482,17 @@ mod tests {
         assert_eq!(lines, [2, 3, 7, 10]);
         let bad: Vec<usize> = t.rejected().iter().map(|r| r.line).collect();
         assert_eq!(bad, [4, 5, 6, 8, 9]);
-        assert!(t.rejected()[0].reason.contains("latitude_deg = 95"), "{}", t.rejected()[0].reason);
-        assert!(t.rejected()[4].reason.contains("GPS glitch"));
+        let problems: Vec<&RowProblem> = t.rejected().iter().map(|r| &r.problem).collect();
+        assert!(matches!(problems[0], RowProblem::OutOfRange { field: "latitude_deg", value, .. } if *value == 95.0));
+        assert_eq!(*problems[1], RowProblem::NotANumber { field: "altitude_m" });
+        assert_eq!(*problems[2], RowProblem::FieldCount { found: 4, expected: 5 });
+        assert!(matches!(problems[3], RowProblem::TimeRepeats { line: 7, .. }));
+        // Line 9: 0.10° of latitude (≈ 11.1 km) in 10 s from line 7.
+        assert!(
+            matches!(problems[4], RowProblem::HorizontalJump { distance_m, dt_s, line: 7 } if (distance_m / 1000.0 - 11.1).abs() < 0.1 && *dt_s == 10.0),
+            "{:?}",
+            problems[4]
+        );
         assert_eq!(t.points()[0].vertical_speed_m_s, Some(5.0));
         assert_eq!(t.points()[1].vertical_speed_m_s, None);
         let w = t.warnings();
@@ -460,13 +503,27 @@ mod tests {
 
     #[test]
     fn csv_header_problems_are_errors_that_name_the_column() {
-        let e = Telemetry::from_text("time_utc,latitude_deg,altitude_m\n", "t.csv").unwrap_err();
-        assert!(e.chain().contains("`longitude_deg`"), "{}", e.chain());
-        let e = Telemetry::from_text("time_utc,latitude_deg,longitude_deg,altitude_m,speed\n", "t.csv").unwrap_err();
-        assert!(e.chain().contains("unknown column `speed`"), "{}", e.chain());
-        let e = Telemetry::from_text("time_utc,latitude_deg,longitude_deg,altitude_m\nx,1,2,3\n", "t.csv").unwrap_err();
-        assert!(e.chain().contains("no usable point") && e.chain().contains("line 2"), "{}", e.chain());
-        assert!(Telemetry::from_text("  \n", "t.csv").unwrap_err().chain().contains("empty"));
+        let problem = |text: &str| match Telemetry::from_text(text, "t.csv").unwrap_err() {
+            crate::ZpbError::Telemetry { source, .. } => source,
+            e => panic!("not a telemetry error: {e}"),
+        };
+        let e = problem("time_utc,latitude_deg,altitude_m\n");
+        assert!(matches!(e, TelemetryError::MissingColumn { column: "longitude_deg" }), "{e}");
+        let e = problem("time_utc,latitude_deg,longitude_deg,altitude_m,speed\n");
+        assert!(matches!(&e, TelemetryError::UnknownColumn { column } if column == "speed"), "{e}");
+        let e = problem("time_utc,latitude_deg,longitude_deg,altitude_m\nx,1,2,3\n");
+        assert!(
+            matches!(
+                e,
+                TelemetryError::NothingUsable {
+                    rejected: 1,
+                    first_line: 2,
+                    first: RowProblem::Time { field: "time_utc", .. }
+                }
+            ),
+            "{e}"
+        );
+        assert!(matches!(problem("  \n"), TelemetryError::Empty));
     }
 
     #[test]
@@ -483,7 +540,10 @@ mod tests {
         assert_eq!(t.points().len(), 2);
         assert_eq!(t.points()[0].altitude_m, 330.0);
         assert!((t.points()[1].pressure_pa.unwrap() - 97_230.0).abs() < 1e-6);
-        assert_eq!(t.rejected()[0], RejectedRow { line: 3, reason: "latitude_deg is missing".into() });
-        assert!(Telemetry::from_text(r#"[1, 2]"#, "s.json").unwrap_err().chain().contains("SondeHub"));
+        assert_eq!(t.rejected()[0], RejectedRow { line: 3, problem: RowProblem::Missing { field: "latitude_deg" } });
+        assert!(matches!(
+            Telemetry::from_text(r#"[1, 2]"#, "s.json"),
+            Err(crate::ZpbError::Telemetry { source: TelemetryError::NotSondehub(_), .. })
+        ));
     }
 }
