@@ -232,3 +232,37 @@ fn every_run_with_the_lead_time_wind_error_replays_from_its_files() {
     assert!(e["bands"].as_array().is_some_and(|b| !b.is_empty()), "{e}");
     assert_eq!(e["sd_by_lead"][1]["sd_m_s"].as_f64(), Some(2.0 / 2f64.sqrt()), "{e}");
 }
+
+#[test]
+fn every_run_with_actuator_faults_replays_from_its_files() {
+    let _cleanup = Cleanup(&["faults", "faults-mission"]);
+    // Mission A's plan with faults drawn often (probabilities made up for the test): the valve stuck
+    // closed 10 min or open 2 min, the hopper jammed 5 min within the first 30 min of ballast.
+    let root = Path::new(ROOT);
+    let text = std::fs::read_to_string(root.join("strategies/mission-a.json")).unwrap();
+    let mut mission: serde_json::Value = serde_json::from_str(&text).unwrap();
+    mission["scenario"] = root.join("scenarios/paper-table1.json").to_string_lossy().to_string().into();
+    mission["dispersions"] = serde_json::json!({ "faults": {
+        "valve_stuck_closed": {"probability": 0.4, "duration_s": 600.0},
+        "valve_stuck_open": {"probability": 0.3, "duration_s": 120.0},
+        "ballast_jam": {"probability": 0.5, "duration_s": 300.0, "within_s": 1800.0}
+    }});
+    let dir = temp_dir("faults-mission");
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("mission.json");
+    std::fs::write(&path, mission.to_string()).unwrap();
+    let strategy = root.join("results/missions/mission-a/strategy.json");
+    every_run_replays(&path.to_string_lossy(), &strategy, "faults", ENSEMBLE_RUNS, ENSEMBLE_RUNS / 4);
+    // The written scenarios carry the runs' faults: with these probabilities most runs have one.
+    let with_faults = (0..ENSEMBLE_RUNS)
+        .filter(|k| {
+            let run = std::env::temp_dir()
+                .join(format!("zpb-replay-{}-faults", std::process::id()))
+                .join(format!("run-{k}"))
+                .join("scenario.json");
+            let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run).unwrap()).unwrap();
+            written["perturbation"]["faults"].is_object()
+        })
+        .count();
+    assert!(with_faults >= ENSEMBLE_RUNS / 2, "{with_faults} of {ENSEMBLE_RUNS} runs wrote faults");
+}

@@ -8,9 +8,9 @@ use crate::balloon::system::{BalloonParameters, BalloonSystem};
 use crate::config::dispersions::MAX_LEAD_ERROR_M_S;
 use crate::config::ensemble::EnsembleWeather;
 use crate::config::scenario_file::{
-    AtmosphereFile, BalloonFile, EnsembleSource, GfsSource, GroundFile, InitialFile, LaunchFile, OpticsFile,
-    PayloadFile, PerturbationFile, ScenarioFile, SoundingSource, TerrainFile, ValvesFile, WindBandFile,
-    WindErrorBandFile, WindErrorFile, WindErrorRowFile, WindFile, WindPerturbationFile,
+    AtmosphereFile, BallastJamFile, BalloonFile, EnsembleSource, FaultsFile, GfsSource, GroundFile, InitialFile,
+    LaunchFile, OpticsFile, PayloadFile, PerturbationFile, ScenarioFile, SoundingSource, TerrainFile, ValvesFile,
+    WindBandFile, WindErrorBandFile, WindErrorFile, WindErrorRowFile, WindFile, WindPerturbationFile,
 };
 use crate::config::validate::{read_file, read_json, read_json_value, Interval, Validator};
 use crate::config::weather_source::{load_sounding, GfsCache};
@@ -28,7 +28,7 @@ use crate::environment::wind::{WindProfile, WindTable};
 use crate::environment::{Atmosphere, Environment, Ground, LeadTimeWindError, Wind, WindPerturbation};
 use crate::error::{InputError, ZpbError};
 use crate::sim::model::fullness;
-use crate::sim::setup::{FlightSetup, TermScales};
+use crate::sim::setup::{ActuatorFaults, BallastJam, FlightSetup, TermScales};
 use crate::sim::state::FlightState;
 use crate::sim::summary::Inputs;
 use crate::warning::{Warning, WarningCode};
@@ -267,7 +267,7 @@ impl Scenario {
             scales: TermScales { drag: drag_scale, ..TermScales::MODEL },
             parachute: parachute(&v, &f)?,
             ballast_flow_factor,
-            faults: Default::default(),
+            faults: faults(&v, f.perturbation.as_ref().and_then(|p| p.faults.as_ref()))?,
             flight_computer_model: None,
         };
         check_fill(&v, &setup)?;
@@ -535,11 +535,18 @@ impl Scenario {
             band_m: e.band_m,
             bands: e.bands.iter().map(|&(east, north)| WindErrorBandFile { east, north }).collect(),
         });
+        let fl = &s.faults;
+        let faults = (*fl != ActuatorFaults::default()).then_some(FaultsFile {
+            valve_stuck_closed_s: (fl.valve_stuck_closed_s > 0.0).then_some(fl.valve_stuck_closed_s),
+            valve_stuck_open_s: (fl.valve_stuck_open_s > 0.0).then_some(fl.valve_stuck_open_s),
+            ballast_jam: fl.ballast_jam.map(|j| BallastJamFile { start_s: j.start_s, duration_s: j.duration_s }),
+        });
         let perturbation = (drag_scale.is_some()
             || ballast_flow_scale.is_some()
             || wind_perturbation.is_some()
-            || wind_error.is_some())
-        .then_some(PerturbationFile { drag_scale, ballast_flow_scale, wind: wind_perturbation, wind_error });
+            || wind_error.is_some()
+            || faults.is_some())
+        .then_some(PerturbationFile { drag_scale, ballast_flow_scale, wind: wind_perturbation, wind_error, faults });
         ScenarioFile {
             name: self.name.clone(),
             description: self.description.clone(),
@@ -654,6 +661,30 @@ fn perturbation(
     }
     let bands = w.bands.iter().map(|b| (b.speed_scale, b.direction_offset_deg)).collect();
     Ok((drag, flow, Some(WindPerturbation::new(w.speed_scale, w.direction_offset_deg, w.band_m, bands))))
+}
+
+/// A Monte Carlo run's actuator faults written into a scenario file (`perturbation.faults`): each
+/// duration in (0, 86 400] s as `dispersions.faults` allows, the jam's start in [0, 86 400] s.
+fn faults(v: &Validator<'_>, f: Option<&FaultsFile>) -> Result<ActuatorFaults, ZpbError> {
+    let Some(f) = f else { return Ok(ActuatorFaults::default()) };
+    let d = Interval::left_open(0.0, 86_400.0);
+    let duration = |name: &str, x: Option<f64>| x.map_or(Ok(0.0), |s| v.range(name, s, d, "s"));
+    Ok(ActuatorFaults {
+        valve_stuck_closed_s: duration("perturbation.faults.valve_stuck_closed_s", f.valve_stuck_closed_s)?,
+        valve_stuck_open_s: duration("perturbation.faults.valve_stuck_open_s", f.valve_stuck_open_s)?,
+        ballast_jam: match f.ballast_jam {
+            Some(j) => Some(BallastJam {
+                start_s: v.range(
+                    "perturbation.faults.ballast_jam.start_s",
+                    j.start_s,
+                    Interval::closed(0.0, 86_400.0),
+                    "s",
+                )?,
+                duration_s: v.range("perturbation.faults.ballast_jam.duration_s", j.duration_s, d, "s")?,
+            }),
+            None => None,
+        },
+    })
 }
 
 /// A Monte Carlo run's lead-time wind error written into a scenario file (`perturbation.wind_error`):

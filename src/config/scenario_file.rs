@@ -66,6 +66,32 @@ pub struct PerturbationFile {
     /// files give its run: the lead time counts from the latest run among them.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind_error: Option<WindErrorFile>,
+    /// The actuator faults the flight meets (a Monte Carlo run's draws of `dispersions.faults`;
+    /// none when left out).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub faults: Option<FaultsFile>,
+}
+
+/// Actuator faults of one flight: the valve stays closed this long after it is first commanded open,
+/// or open this long after it is first commanded closed (s; left out: no such fault); the hopper
+/// delivers nothing for `duration_s` from `start_s` after the first ballast command.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct FaultsFile {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub valve_stuck_closed_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub valve_stuck_open_s: Option<f64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ballast_jam: Option<BallastJamFile>,
+}
+
+/// A jam of the ballast hopper: from `start_s` after the first ballast command, for `duration_s`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(remote = "Self", deny_unknown_fields)]
+pub struct BallastJamFile {
+    pub start_s: f64,
+    pub duration_s: f64,
 }
 
 /// A wind error growing with lead time: per altitude band (band k covers [k·band_m, (k+1)·band_m) m,
@@ -316,4 +342,6 @@ crate::objects::objects_only!(
     WindErrorFile => "perturbation.wind_error",
     WindErrorRowFile => "perturbation.wind_error.sd_by_lead[*]",
     WindErrorBandFile => "perturbation.wind_error.bands[*]",
+    FaultsFile => "perturbation.faults",
+    BallastJamFile => "perturbation.faults.ballast_jam",
 );
