@@ -5,12 +5,12 @@
 //! hour of `file=` (its grid is global, so it covers any box). Failures are scripted per request.
 
 mod common;
-use common::zpb;
+use common::{zpb, Scratch};
 
 use std::collections::HashMap;
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::sync::{Arc, Mutex};
 use zpb::fetch::{
     self, DownloadFailure, FetchError, FetchRequest, GeoBox, NotGrib, Refusal, Resolution, TransferError, VerifyError,
@@ -198,32 +198,8 @@ fn answer(mut s: TcpStream, file: &[u8], script: &dyn Fn(&str, usize) -> Reply, 
     }
 }
 
-/// A scratch folder, removed when the test ends.
-struct Scratch(PathBuf);
-
-impl std::ops::Deref for Scratch {
-    type Target = Path;
-    fn deref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl AsRef<Path> for Scratch {
-    fn as_ref(&self) -> &Path {
-        &self.0
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 fn temp_dir(name: &str) -> Scratch {
-    let d = std::env::temp_dir().join(format!("zpb-fetch-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    Scratch(d)
+    Scratch::new("fetch", name)
 }
 
 fn request(server: &Server, hours: Vec<u32>, out: &Path) -> FetchRequest {

@@ -6,12 +6,11 @@
 //! by k m/s towards the east), so that the members are told apart by their files and their flights.
 
 mod common;
-use common::zpb;
+use common::{zpb, Scratch};
 
 use std::collections::HashMap;
 use std::io::{Read, Write};
 use std::net::{TcpListener, TcpStream};
-use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use zpb::ensemble::{member_file, MemberRecipe};
 
@@ -85,17 +84,8 @@ fn answer(mut s: TcpStream, file: &[u8], number_for: fn(u8) -> u8, log: &Mutex<V
     send(&mut s, "200 OK", &member_file("shipped", file, &recipe).unwrap());
 }
 
-struct Scratch(PathBuf);
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
 fn temp_dir(name: &str) -> Scratch {
-    let d = std::env::temp_dir().join(format!("zpb-gefs-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    Scratch(d)
+    Scratch::new("gefs", name)
 }
 
 fn args<'a>(server: &'a Server, out: &'a str, extra: &[&'a str]) -> Vec<&'a str> {
@@ -110,7 +100,7 @@ fn args<'a>(server: &'a Server, out: &'a str, extra: &[&'a str]) -> Vec<&'a str>
 fn gefs_members_are_fetched_verified_and_written_as_an_ensemble_scenario_that_flies_each_member() {
     let server = serve(|k| k);
     let out = temp_dir("members");
-    let out_s = out.0.to_string_lossy().to_string();
+    let out_s = out.to_string_lossy().to_string();
     let a = args(&server, &out_s, &["--members", "0:2:1", "--scenario", "scenarios/gfs-2011-01-15.json"]);
     let a = [a, vec!["--outside-time", "hold"]].concat();
     let r = zpb(&a);
@@ -136,7 +126,7 @@ fn gefs_members_are_fetched_verified_and_written_as_an_ensemble_scenario_that_fl
     }
     // The ensemble block, in gefs-source.json and in the scenario.
     let source: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.0.join("gefs-source.json")).unwrap()).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(out.join("gefs-source.json")).unwrap()).unwrap();
     let wind = &source["wind"];
     assert_eq!(wind["kind"], "ensemble");
     assert_eq!(wind["outside_time"], "hold");
@@ -146,7 +136,7 @@ fn gefs_members_are_fetched_verified_and_written_as_an_ensemble_scenario_that_fl
     assert_eq!(source["atmosphere"], source["wind"]);
     // Each member flies; member 2's winds are 2 m/s more easterly everywhere, so it lands east of
     // the control by about 2 m/s times the flight time (not exactly: it samples other winds).
-    let scenario = out.0.join("scenario.json").to_string_lossy().to_string();
+    let scenario = out.join("scenario.json").to_string_lossy().to_string();
     let fly = |member: &str| {
         let sim = zpb(&["simulate", &scenario, "--member", member, "--json"]);
         assert!(sim.status.success(), "{}", String::from_utf8_lossy(&sim.stderr));
@@ -176,14 +166,14 @@ fn a_file_of_another_member_is_refused_and_bad_member_options_are_errors() {
     // The server sends the control's file whatever member is asked for.
     let server = serve(|_| 0);
     let out = temp_dir("wrong");
-    let out_s = out.0.to_string_lossy().to_string();
+    let out_s = out.to_string_lossy().to_string();
     let r = zpb(&args(&server, &out_s, &["--members", "0,1"]));
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert_eq!(r.status.code(), Some(1), "{stderr}");
     assert!(stderr.contains("GEFS run 2011-01-10T12:00:00Z member 1 +120 h is refused"), "{stderr}");
     assert!(stderr.contains("is ensemble member 0, not member 1"), "{stderr}");
     let names: Vec<String> =
-        std::fs::read_dir(&out.0).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
+        std::fs::read_dir(&*out).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     assert_eq!(names, ["gefs.20110110.t12z.gec00.0p50.f120.grib2"], "member 1's file not kept, no source block");
     for (extra, words) in [
         (vec![], "--model gefs needs --members"),

@@ -651,6 +651,12 @@ fn wrap(text: &str, width: usize) -> Vec<String> {
     lines
 }
 
+/// The launch of a flight as a map point: a black triangle (the ground track and the briefing map).
+fn launch_point(s: &Series<'_>) -> MapPoint {
+    let (lat_deg, lon_deg) = s.scenario.launch_deg();
+    MapPoint { lat_deg, lon_deg, colour: Colour(0, 0, 0), mark: Mark::Line, size: 8, text: None }
+}
+
 /// The ground track picture of flights: each track in its colour, the launch (triangle) and each
 /// end (cross), the airspace, the land, a scale bar, the legend beside the map.
 pub fn ground_track(series: &[Series<'_>], airspace: Option<&Airspace>) -> Result<DrawnMap, DrawError> {
@@ -690,17 +696,7 @@ pub fn ground_track(series: &[Series<'_>], airspace: Option<&Airspace>) -> Resul
             text: None,
         });
     }
-    if let Some(s) = series.first() {
-        let (la, lo) = s.scenario.launch_deg();
-        m.points.push(MapPoint {
-            lat_deg: la,
-            lon_deg: lo,
-            colour: Colour(0, 0, 0),
-            mark: Mark::Line,
-            size: 8,
-            text: None,
-        });
-    }
+    m.points.extend(series.first().map(launch_point));
     legend = legend.row(Colour(0, 0, 0), Mark::Line, "launch (triangle)").row(
         Colour(0, 0, 0),
         Mark::Cross,
@@ -792,15 +788,7 @@ pub fn briefing_map(
         tracks = tracks.row(palette::GREY, Mark::Area, "airspace");
     }
     if let Some(s) = series.first() {
-        let (la, lo) = s.scenario.launch_deg();
-        m.points.push(MapPoint {
-            lat_deg: la,
-            lon_deg: lo,
-            colour: Colour(0, 0, 0),
-            mark: Mark::Line,
-            size: 8,
-            text: None,
-        });
+        m.points.push(launch_point(s));
         tracks = tracks.row(Colour(0, 0, 0), Mark::Line, "launch (triangle)");
     }
     if let Some(r) = r {
