@@ -501,6 +501,73 @@ fn robust_plan_json_carries_the_validation_and_the_monte_carlo_reproduces_it() {
     let _ = std::fs::remove_dir_all(&dir);
 }
 
+#[test]
+fn a_robust_plan_lowers_the_law_start_when_only_a_lower_start_lands_in_time_and_simulate_confirms_it() {
+    // Mission A robust without dispersions or sensor noise (every sample and every validation run is
+    // the nominal flight), only the law start free in [5.5, 10] km, and a flight-time limit of
+    // 8300 s. Known answer, flown here with `zpb simulate` and not by the planner: the controller as
+    // written (law from 10 km) lands after 8340 s, too late; a law that starts lower lets the
+    // balloon fall faster below 10 km and lands in time (6-7 km: about 8270-8280 s, measured). The
+    // plan must write a lower start into its strategy and that strategy, flown alone, must land
+    // within 8300 s and under 3 m/s.
+    let dir = temp_dir("law-start");
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut j: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(format!("{}/strategies/mission-a-robust.json", common::ROOT)).unwrap(),
+    )
+    .unwrap();
+    j["scenario"] = format!("{}/scenarios/paper-table1-recovery.json", common::ROOT).into();
+    j["dispersions"] = serde_json::json!({
+        "helium_mass_sd_kg": 0.0, "launch_delay_sd_s": 0.0, "wind_speed_scale_sd": 0.0,
+        "wind_direction_sd_deg": 0.0, "wind_band_speed_sd": 0.0, "wind_band_direction_sd_deg": 0.0,
+        "drag_scale_sd": 0.0, "solar_absorptivity_sd": 0.0, "ir_emissivity_sd": 0.0,
+        "valve_coefficient_sd": 0.0, "ballast_rate_sd": 0.0
+    });
+    j["requirements"]["max_flight_time_s"] = 8300.0.into();
+    let rb = &mut j["robust"];
+    rb["controller"]["sensing"]["vertical_speed_noise_m_s"] = 0.0.into();
+    rb["controller"]["sensing"]["altitude_noise_m"] = 0.0.into();
+    rb["samples"] = 4.into();
+    rb["validation"]["runs"] = 100.into();
+    rb["free"] = serde_json::json!({
+        "kp_kg_s_per_m_s": {"fixed": 0.5}, "ki_kg_s_per_m": {"fixed": 0.0}, "dead_band_m_s": {"fixed": 0.1},
+        "touchdown_speed_m_s": {"fixed": 2.0}, "reference_scale": {"fixed": 1.0},
+        "law_start_altitude_m": {"free": [5500.0, 10000.0]}
+    });
+    let mut written = j["robust"]["controller"].clone();
+    written["kind"] = "closed_loop".into();
+    let written_path = dir.join("written.json");
+    std::fs::write(&written_path, written.to_string()).unwrap();
+    let mission = dir.join("law-start.json");
+    std::fs::write(&mission, j.to_string()).unwrap();
+    let fly = |strategy: &std::path::Path| -> serde_json::Value {
+        let out = zpb(&[
+            "simulate",
+            "scenarios/paper-table1-recovery.json",
+            "--strategy",
+            strategy.to_str().unwrap(),
+            "--json",
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice(&out.stdout).unwrap()
+    };
+    let late = fly(&written_path);
+    assert!(late["flight_time_s"].as_f64().unwrap() > 8300.0, "the controller as written must land late: {late}");
+
+    let out = zpb(&["plan", mission.to_str().unwrap(), "--json", "--quiet", "--out", dir.join("plan").to_str().unwrap()]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let z = v["strategy"]["ballast_start"]["descending_through_m"].as_f64().unwrap();
+    assert!((5500.0..8000.0).contains(&z), "law start {z} m");
+    assert_eq!(v["feasible"], true, "{}", v["binding"]);
+    assert_eq!(v["validation"]["success_probability"], 1.0);
+    let flown = fly(&dir.join("plan/strategy.json"));
+    assert_eq!(flown["outcome"], "landed");
+    assert!(flown["flight_time_s"].as_f64().unwrap() <= 8300.0, "{flown}");
+    assert!(flown["landing_speed_m_s"].as_f64().unwrap() <= 3.0, "{flown}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
 /// A mission on the GFS example (it lands in the Yellow Sea) with the water requirements of issue 20:
 /// `landing_surface: land` and `max_water_probability`.
 fn water_mission(dir: &std::path::Path, scenario: &str) -> String {

@@ -36,7 +36,7 @@ use crate::planner::optimize::{PlanResult, Termination};
 use crate::planner::scenario_step::{self, LinearSample, ScenarioStep};
 use crate::progress::{Counter, Observer};
 use crate::sim::flight::{simulate, SimOptions};
-use crate::sim::summary::Summary;
+use crate::sim::summary::{Summary, FLOAT_BAND_M};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::Mutex;
@@ -135,10 +135,14 @@ pub struct ConvexSteps {
 }
 
 /// Number of parameters the robust planner can choose.
-const N_PARAMS: usize = 6;
+const N_PARAMS: usize = 7;
+
+/// Index of the law start's altitude in the parameters.
+const LAW_START: usize = 6;
 
 /// The parameters in a fixed order: kp, ki, dead band, touchdown speed, reference scale, valve
-/// opening after float (fixed at the template's when the mission leaves it out).
+/// opening after float, law start altitude (the last two fixed at the template's when the mission
+/// leaves them out).
 fn decisions(rb: &Robust) -> [Decision; N_PARAMS] {
     let f = &rb.free;
     let t = template_values(&rb.controller);
@@ -149,6 +153,7 @@ fn decisions(rb: &Robust) -> [Decision; N_PARAMS] {
         f.touchdown_speed_m_s,
         f.reference_scale,
         f.valve_open_after_float_s.unwrap_or(Decision::Fixed(t[5])),
+        f.law_start_altitude_m.unwrap_or(Decision::Fixed(t[LAW_START])),
     ]
 }
 
@@ -158,12 +163,14 @@ fn template_values(c: &ClosedLoop) -> [f64; N_PARAMS] {
         Some(Trigger::AfterFloat(s)) => s,
         _ => 0.0,
     };
-    [c.law.kp_kg_s_per_m_s, c.law.ki_kg_s_per_m, c.law.dead_band_m_s, c.reference[0][1], 1.0, open]
+    let law_start = c.ballast_start.altitude().map_or(0.0, |a| a.z_m);
+    [c.law.kp_kg_s_per_m_s, c.law.ki_kg_s_per_m, c.law.dead_band_m_s, c.reference[0][1], 1.0, open, law_start]
 }
 
 /// The controller with parameters `p`: the law's gains and dead band, the reference
-/// v(z) = touchdown + scale · (v_template(z) − v_template(lowest row)), and the first valve opening
-/// (when it opens after float).
+/// v(z) = touchdown + scale · (v_template(z) − v_template(lowest row)), the first valve opening
+/// (when it opens after float) and the altitude where the law starts (when it starts on one,
+/// above sea level or above the ground as the template's trigger is).
 pub fn controller_with(template: &ClosedLoop, p: [f64; N_PARAMS]) -> ClosedLoop {
     let mut c = template.clone();
     if let Some(a) = c.valve.first_mut() {
@@ -171,6 +178,11 @@ pub fn controller_with(template: &ClosedLoop, p: [f64; N_PARAMS]) -> ClosedLoop 
             a.open = Trigger::AfterFloat(p[5]);
         }
     }
+    c.ballast_start = match template.ballast_start {
+        Trigger::DescendingThrough(_) => Trigger::DescendingThrough(p[LAW_START]),
+        Trigger::DescendingThroughAboveGround(_) => Trigger::DescendingThroughAboveGround(p[LAW_START]),
+        other => other,
+    };
     c.law.kp_kg_s_per_m_s = p[0];
     c.law.ki_kg_s_per_m = p[1];
     c.law.dead_band_m_s = p[2];
@@ -464,6 +476,45 @@ pub(crate) fn few_samples_warning(rb: &Robust) -> Option<crate::warning::Warning
     })
 }
 
+/// A free law start (`robust.free.law_start_altitude_m`) must lie below the float of the nominal
+/// flight less the float band ([`FLOAT_BAND_M`]): a law armed in the band could start on the float's
+/// own oscillations, and one above the float never starts. The float altitude needs a flight, so this
+/// part of the field's validation is the planner's (the rest is the mission's).
+pub(crate) fn check_law_start_below_float(mission: &Mission, rb: &Robust) -> Result<(), ZpbError> {
+    let (Some(d), Some(trigger)) = (rb.free.law_start_altitude_m, rb.controller.ballast_start.altitude()) else {
+        return Ok(());
+    };
+    let setup = &mission.scenario.setup;
+    let flight = simulate(setup, &Strategy::ClosedLoop(rb.controller.clone()), &SimOptions::default())?;
+    let float = flight.float_reached_s.and_then(|tf| flight.events.iter().find(|e| e.t_s == tf)).map(|e| e.state);
+    let [a, b] = d.bounds();
+    let v = crate::config::validate::Validator { path: &mission.path };
+    let field = "robust.free.law_start_altitude_m";
+    let Some(s) = float else {
+        return Err(v.fail(field, format!("[{a}, {b}]"), "the nominal flight never reaches float, so the law start cannot be placed below it"));
+    };
+    let (float_m, unit) = if trigger.above_ground {
+        let ground_m = setup
+            .environment
+            .ground_at(s.latitude_rad, s.longitude_rad)
+            .map_or(setup.environment.ground.elevation_m, |g| g.height_m);
+        (s.altitude_m - ground_m, "m above the ground")
+    } else {
+        (s.altitude_m, "m")
+    };
+    let highest_m = float_m - FLOAT_BAND_M;
+    if b > highest_m {
+        return Err(v.fail(
+            field,
+            format!("[{a}, {b}]"),
+            format!(
+                "the law must start below the float: the upper bound at most {highest_m:.0} {unit} (the nominal float at {float_m:.0} {unit} less the {FLOAT_BAND_M} m float band)"
+            ),
+        ));
+    }
+    Ok(())
+}
+
 /// Plans a robust mission (one with a `robust` block): the closed-loop controller's parameters by
 /// Nelder–Mead over the mission's dispersed samples, scenario-approach convex steps, then the
 /// validation Monte Carlo on a fresh seed, which decides `feasible`.
@@ -499,6 +550,7 @@ fn plan_on_this_pool(
 ) -> Result<(RobustPlan, Report), ZpbError> {
     let fail = |source| ZpbError::Plan { mission: mission.path.clone(), source };
     let rb = mission.robust.as_ref().ok_or_else(|| fail(PlanError::NotRobust))?;
+    check_law_start_below_float(mission, rb)?;
     let dec = decisions(rb);
     let free: Vec<usize> = (0..N_PARAMS).filter(|&i| dec[i].is_free()).collect();
     let problem = Problem {

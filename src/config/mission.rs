@@ -232,6 +232,11 @@ pub struct RobustFree {
     /// controller's own trigger is kept).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub valve_open_after_float_s: Option<Decision>,
+    /// Altitude of the controller's `ballast_start` trigger, where the ballast law starts (the drop
+    /// altitude), m: above sea level for `descending_through_m`, above the ground for
+    /// `descending_through_above_ground_m` (optional: left out, the controller's own is kept).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law_start_altitude_m: Option<Decision>,
 }
 
 /// A requirement with the probability it must hold.
@@ -441,7 +446,7 @@ impl Mission {
         // As the runs draw them: the wind dispersion resolved for the scenario.
         let dispersions = dispersions.for_scenario(ensemble);
         if let Some(rb) = &file.robust {
-            check_robust(&v, rb, &requirements)?;
+            check_robust(&v, rb, &requirements, scenario.setup.environment.ground.elevation_m)?;
             Strategy::ClosedLoop(rb.controller.clone()).validate_as(path, "robust.controller.")?;
             Strategy::ClosedLoop(rb.controller.clone()).check_for(path, &scenario)?;
         }
@@ -586,6 +591,9 @@ fn check_requirements(v: &Validator<'_>, r: &RequirementsFile, suspended_mass_kg
     Ok(())
 }
 
+/// The highest drop altitude (valve close, ballast start, law start) a mission may give, m.
+const MAX_DROP_ALTITUDE_M: f64 = 40_000.0;
+
 /// A decision's bounds must be ordered and inside [lo, hi]; a free one needs room.
 fn check_decision(
     v: &Validator<'_>,
@@ -623,10 +631,10 @@ fn check_decisions(v: &Validator<'_>, d: &Decisions, r: &Requirements, ground_m:
         ));
     }
     match &d.valve_close {
-        ValveClose::AltitudeM(z) => check_decision(v, "decisions.valve_close.altitude_m", z, 0.0, 40_000.0, "m")?,
+        ValveClose::AltitudeM(z) => check_decision(v, "decisions.valve_close.altitude_m", z, 0.0, MAX_DROP_ALTITUDE_M, "m")?,
         ValveClose::DurationS(s) => check_decision(v, "decisions.valve_close.duration_s", s, 1.0, 86_400.0, "s")?,
     }
-    check_decision(v, "decisions.ballast_drop_altitude_m", &d.ballast_drop_altitude_m, 0.0, 40_000.0, "m")?;
+    check_decision(v, "decisions.ballast_drop_altitude_m", &d.ballast_drop_altitude_m, 0.0, MAX_DROP_ALTITUDE_M, "m")?;
     let rates = d.ballast_rate.rates();
     let edges = d.ballast_rate.lower_edges_m();
     if rates.is_empty() || rates.len() > 8 {
@@ -690,7 +698,7 @@ fn check_objective(v: &Validator<'_>, o: &Objective) -> Result<(), ZpbError> {
     Ok(())
 }
 
-fn check_robust(v: &Validator<'_>, rb: &Robust, r: &Requirements) -> Result<(), ZpbError> {
+fn check_robust(v: &Validator<'_>, rb: &Robust, r: &Requirements, ground_m: f64) -> Result<(), ZpbError> {
     let f = &rb.free;
     check_decision(v, "robust.free.kp_kg_s_per_m_s", &f.kp_kg_s_per_m_s, 0.0, 1000.0, "(kg/s)/(m/s)")?;
     check_decision(v, "robust.free.ki_kg_s_per_m", &f.ki_kg_s_per_m, 0.0, 1000.0, "(kg/s)/m")?;
@@ -716,6 +724,9 @@ fn check_robust(v: &Validator<'_>, rb: &Robust, r: &Requirements) -> Result<(), 
                 "needs the controller's first valve action to open on `after_float_s`",
             ));
         }
+    }
+    if let Some(d) = &f.law_start_altitude_m {
+        check_law_start(v, d, &rb.controller, ground_m)?;
     }
     let c = &rb.chance;
     let p = Interval::left_open(0.0, 1.0);
@@ -758,6 +769,29 @@ fn check_robust(v: &Validator<'_>, rb: &Robust, r: &Requirements) -> Result<(), 
             rb.controller.sensing.latency_s,
             format!("must be shorter than max_flight_time_s = {} s", r.max_flight_time_s),
         ));
+    }
+    Ok(())
+}
+
+/// `robust.free.law_start_altitude_m`: the controller's law must start on an altitude trigger, and
+/// the bounds must lie above the ground (the scenario's ground elevation for an altitude above sea
+/// level) and at most [`MAX_DROP_ALTITUDE_M`]. That they lie below the float is checked by the planner,
+/// which flies the nominal flight (`analysis::robust`).
+fn check_law_start(v: &Validator<'_>, d: &Decision, controller: &ClosedLoop, ground_m: f64) -> Result<(), ZpbError> {
+    const FIELD: &str = "robust.free.law_start_altitude_m";
+    let [a, b] = d.bounds();
+    let Some(trigger) = controller.ballast_start.altitude() else {
+        return Err(v.fail(
+            FIELD,
+            format!("[{a}, {b}]"),
+            "needs the controller's `ballast_start` to be an altitude trigger (`descending_through_m` or `descending_through_above_ground_m`)",
+        ));
+    };
+    let (lo, unit) =
+        if trigger.above_ground { (0.0, "m above the ground") } else { (ground_m, "m (above the ground elevation)") };
+    check_decision(v, FIELD, d, lo, MAX_DROP_ALTITUDE_M, unit)?;
+    if a <= lo {
+        return Err(v.fail(FIELD, format!("[{a}, {b}]"), format!("the law must start above the ground: bounds within ({lo}, {MAX_DROP_ALTITUDE_M}] {unit}")));
     }
     Ok(())
 }

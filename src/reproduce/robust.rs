@@ -122,12 +122,17 @@ fn mission_rows(
 fn law_text(strategy: &Strategy) -> String {
     match strategy {
         Strategy::ClosedLoop(c) => format!(
-            "{}kp {:.3} (kg/s)/(m/s), ki {:.5} (kg/s)/m, dead band {:.2} m/s, {}reference {}",
+            "{}{}kp {:.3} (kg/s)/(m/s), ki {:.5} (kg/s)/m, dead band {:.2} m/s, {}reference {}",
             match c.valve.first().map(|a| a.open) {
                 Some(crate::control::strategy::Trigger::AfterFloat(t)) =>
                     format!("valve opens {:.0} min after float, ", t / 60.0),
                 _ => String::new(),
             },
+            c.ballast_start.altitude().map_or(String::new(), |a| format!(
+                "law starts descending through {:.0} m{}, ",
+                a.z_m,
+                if a.above_ground { " above the ground" } else { "" }
+            )),
             c.law.kp_kg_s_per_m_s,
             c.law.ki_kg_s_per_m,
             c.law.dead_band_m_s,

@@ -148,3 +148,81 @@ fn the_shipped_robust_missions_have_the_samples_to_see_their_allowed_misses() {
         assert!(w.message.contains("299"), "{}", w.message);
     }
 }
+
+#[test]
+fn a_free_law_start_needs_an_altitude_trigger_above_the_ground_and_below_the_float() {
+    let dir = Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies"));
+    let load = |edit: &dyn Fn(&mut serde_json::Value)| {
+        let mut j: serde_json::Value = serde_json::from_str(ROBUST_A).unwrap();
+        edit(&mut j);
+        let file: MissionFile = serde_json::from_value(j).unwrap();
+        Mission::from_file("law.json", file, dir)
+    };
+    let free = |lo: f64, hi: f64| move |j: &mut serde_json::Value| {
+        j["robust"]["free"]["law_start_altitude_m"] = serde_json::json!({"free": [lo, hi]});
+    };
+    const FIELD: &str = "robust.free.law_start_altitude_m";
+    let rejected = |e: crate::ZpbError, value: &str, says: &str| match &e {
+        crate::ZpbError::Invalid { path, field, value: v, rule } => {
+            assert_eq!((path.as_str(), field.as_str(), v.as_str()), ("law.json", FIELD, value), "{e}");
+            assert!(rule.contains(says), "{e}");
+        }
+        other => panic!("not an Invalid error: {other}"),
+    };
+    // A law that starts on time, not on an altitude.
+    let on_time = |j: &mut serde_json::Value| {
+        free(5000.0, 9000.0)(j);
+        j["robust"]["controller"]["ballast_start"] = serde_json::json!({"time_s": 9000});
+    };
+    rejected(load(&on_time).unwrap_err(), "[5000, 9000]", "ballast_start");
+    // At the ground (paper-table1-recovery: ground elevation 0 m), above the 40 km ceiling,
+    // unordered, and free without room.
+    rejected(load(&free(0.0, 9000.0)).unwrap_err(), "[0, 9000]", "above the ground");
+    rejected(load(&free(5000.0, 45_000.0)).unwrap_err(), "[5000, 45000]", "40000");
+    rejected(load(&free(9000.0, 5000.0)).unwrap_err(), "[9000, 5000]", "ordered");
+    rejected(load(&free(5000.0, 5000.0)).unwrap_err(), "[5000, 5000]", "lower < upper");
+    // Above the ground under the balloon: the floor is 0 m above it.
+    let above_ground = |lo: f64| move |j: &mut serde_json::Value| {
+        free(lo, 9000.0)(j);
+        j["robust"]["controller"]["ballast_start"] = serde_json::json!({"descending_through_above_ground_m": 10000});
+    };
+    rejected(load(&above_ground(-10.0)).unwrap_err(), "[-10, 9000]", "above the ground");
+    assert!(load(&above_ground(100.0)).is_ok());
+
+    // Below the float less its 500 m band: the float altitude from the template's own nominal flight
+    // (flown here, not by the check).
+    let m = load(&free(5000.0, 9000.0)).unwrap();
+    let rb = m.robust.as_ref().unwrap();
+    let float_m =
+        crate::fly(&m.scenario, &crate::Strategy::ClosedLoop(rb.controller.clone())).unwrap().1.float_altitude_m.unwrap();
+    assert!((19_000.0..21_000.0).contains(&float_m), "{float_m}");
+    robust::check_law_start_below_float(&m, rb).unwrap();
+    let near = float_m - 500.0 + 50.0;
+    let high = load(&free(5000.0, near)).unwrap();
+    rejected(
+        robust::check_law_start_below_float(&high, high.robust.as_ref().unwrap()).unwrap_err(),
+        &format!("[5000, {near}]"),
+        &format!("at most {:.0} m", float_m - 500.0),
+    );
+    let below = load(&free(5000.0, float_m - 550.0)).unwrap();
+    robust::check_law_start_below_float(&below, below.robust.as_ref().unwrap()).unwrap();
+    // And `plan` refuses it before flying its samples.
+    rejected(robust::plan(&high, &Quiet).unwrap_err(), &format!("[5000, {near}]"), "below the float");
+}
+
+#[test]
+fn a_law_start_fixed_at_the_controllers_own_altitude_plans_as_without_the_field() {
+    // Left out, the law start is the controller's own (10 km) and not a parameter: written as fixed
+    // at that altitude the plan (its strategy's bytes, its cost, its flights) is the same.
+    let small = |j: &mut serde_json::Value| j["planner"] = serde_json::json!({"max_evaluations": 24});
+    let without = synthetic(small);
+    let fixed = synthetic(|j| {
+        small(j);
+        j["robust"]["free"]["law_start_altitude_m"] = serde_json::json!({"fixed": 10000});
+    });
+    let (a, b) = (robust::plan(&without, &Quiet).unwrap(), robust::plan(&fixed, &Quiet).unwrap());
+    assert_eq!(serde_json::to_string(&a.plan.strategy).unwrap(), serde_json::to_string(&b.plan.strategy).unwrap());
+    assert_eq!((a.plan.objective, a.plan.evaluations), (b.plan.objective, b.plan.evaluations));
+    let crate::Strategy::ClosedLoop(c) = &a.plan.strategy else { panic!("not closed loop") };
+    assert_eq!(c.ballast_start, crate::control::strategy::Trigger::DescendingThrough(10000.0));
+}
