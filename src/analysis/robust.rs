@@ -491,7 +491,11 @@ pub(crate) fn check_law_start_below_float(mission: &Mission, rb: &Robust) -> Res
     let v = crate::config::validate::Validator { path: &mission.path };
     let field = "robust.free.law_start_altitude_m";
     let Some(s) = float else {
-        return Err(v.fail(field, format!("[{a}, {b}]"), "the nominal flight never reaches float, so the law start cannot be placed below it"));
+        return Err(v.fail(
+            field,
+            format!("[{a}, {b}]"),
+            "the nominal flight never reaches float, so the law start cannot be placed below it",
+        ));
     };
     let (float_m, unit) = if trigger.above_ground {
         let ground_m = setup

@@ -631,7 +631,9 @@ fn check_decisions(v: &Validator<'_>, d: &Decisions, r: &Requirements, ground_m:
         ));
     }
     match &d.valve_close {
-        ValveClose::AltitudeM(z) => check_decision(v, "decisions.valve_close.altitude_m", z, 0.0, MAX_DROP_ALTITUDE_M, "m")?,
+        ValveClose::AltitudeM(z) => {
+            check_decision(v, "decisions.valve_close.altitude_m", z, 0.0, MAX_DROP_ALTITUDE_M, "m")?
+        }
         ValveClose::DurationS(s) => check_decision(v, "decisions.valve_close.duration_s", s, 1.0, 86_400.0, "s")?,
     }
     check_decision(v, "decisions.ballast_drop_altitude_m", &d.ballast_drop_altitude_m, 0.0, MAX_DROP_ALTITUDE_M, "m")?;
@@ -791,7 +793,11 @@ fn check_law_start(v: &Validator<'_>, d: &Decision, controller: &ClosedLoop, gro
         if trigger.above_ground { (0.0, "m above the ground") } else { (ground_m, "m (above the ground elevation)") };
     check_decision(v, FIELD, d, lo, MAX_DROP_ALTITUDE_M, unit)?;
     if a <= lo {
-        return Err(v.fail(FIELD, format!("[{a}, {b}]"), format!("the law must start above the ground: bounds within ({lo}, {MAX_DROP_ALTITUDE_M}] {unit}")));
+        return Err(v.fail(
+            FIELD,
+            format!("[{a}, {b}]"),
+            format!("the law must start above the ground: bounds within ({lo}, {MAX_DROP_ALTITUDE_M}] {unit}"),
+        ));
     }
     Ok(())
 }

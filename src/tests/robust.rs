@@ -158,8 +158,10 @@ fn a_free_law_start_needs_an_altitude_trigger_above_the_ground_and_below_the_flo
         let file: MissionFile = serde_json::from_value(j).unwrap();
         Mission::from_file("law.json", file, dir)
     };
-    let free = |lo: f64, hi: f64| move |j: &mut serde_json::Value| {
-        j["robust"]["free"]["law_start_altitude_m"] = serde_json::json!({"free": [lo, hi]});
+    let free = |lo: f64, hi: f64| {
+        move |j: &mut serde_json::Value| {
+            j["robust"]["free"]["law_start_altitude_m"] = serde_json::json!({"free": [lo, hi]});
+        }
     };
     const FIELD: &str = "robust.free.law_start_altitude_m";
     let rejected = |e: crate::ZpbError, value: &str, says: &str| match &e {
@@ -182,9 +184,12 @@ fn a_free_law_start_needs_an_altitude_trigger_above_the_ground_and_below_the_flo
     rejected(load(&free(9000.0, 5000.0)).unwrap_err(), "[9000, 5000]", "ordered");
     rejected(load(&free(5000.0, 5000.0)).unwrap_err(), "[5000, 5000]", "lower < upper");
     // Above the ground under the balloon: the floor is 0 m above it.
-    let above_ground = |lo: f64| move |j: &mut serde_json::Value| {
-        free(lo, 9000.0)(j);
-        j["robust"]["controller"]["ballast_start"] = serde_json::json!({"descending_through_above_ground_m": 10000});
+    let above_ground = |lo: f64| {
+        move |j: &mut serde_json::Value| {
+            free(lo, 9000.0)(j);
+            j["robust"]["controller"]["ballast_start"] =
+                serde_json::json!({"descending_through_above_ground_m": 10000});
+        }
     };
     rejected(load(&above_ground(-10.0)).unwrap_err(), "[-10, 9000]", "above the ground");
     assert!(load(&above_ground(100.0)).is_ok());
@@ -193,8 +198,11 @@ fn a_free_law_start_needs_an_altitude_trigger_above_the_ground_and_below_the_flo
     // (flown here, not by the check).
     let m = load(&free(5000.0, 9000.0)).unwrap();
     let rb = m.robust.as_ref().unwrap();
-    let float_m =
-        crate::fly(&m.scenario, &crate::Strategy::ClosedLoop(rb.controller.clone())).unwrap().1.float_altitude_m.unwrap();
+    let float_m = crate::fly(&m.scenario, &crate::Strategy::ClosedLoop(rb.controller.clone()))
+        .unwrap()
+        .1
+        .float_altitude_m
+        .unwrap();
     assert!((19_000.0..21_000.0).contains(&float_m), "{float_m}");
     robust::check_law_start_below_float(&m, rb).unwrap();
     let near = float_m - 500.0 + 50.0;
