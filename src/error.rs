@@ -238,6 +238,9 @@ pub enum PlanError {
     Threads(#[source] rayon::ThreadPoolBuildError),
     #[error("the validation Monte Carlo has no chance report")]
     NoChanceReport,
+    /// `zpb track --mission`: the mission's scenario is not the tracked flight's.
+    #[error("the mission is for another flight: its scenario's {field} is {mission_value}, the tracked scenario's {scenario_value}")]
+    OtherFlight { field: &'static str, mission_value: String, scenario_value: String },
     /// The planning was stopped from outside (the ascent check found the answer first); never
     /// returned by [`crate::plan`].
     #[error("stopped")]

@@ -118,8 +118,8 @@ pub use analysis::sweeps::{
     SweepLanding, Table,
 };
 pub use analysis::track::{
-    track, Fit, FittedParameter, TelemetryUse, TrackFootprint, TrackOptions, TrackPlan, TrackPrediction, TrackReport,
-    Tracked, WindBand,
+    track, DecisionState, Fit, FittedParameter, PlanStatus, PlannedDecision, PlannedLanding, TelemetryUse,
+    TrackFootprint, TrackOptions, TrackPlan, TrackPrediction, TrackReport, Tracked, WindBand,
 };
 pub use analysis::weather::{profile as weather_profile, Profile, ProfileRow};
 pub use config::telemetry::{RejectedRow, RowProblem, Telemetry, TelemetryFormat, TelemetryPoint};

@@ -850,8 +850,9 @@ fn track(a: TrackArgs) -> Result<String> {
     let telemetry = zpb::Telemetry::from_path(&a.telemetry)?;
     let mut options = zpb::TrackOptions { runs: a.runs, seed: a.seed, ..Default::default() };
     if let Some(m) = &a.mission {
-        options.priors = load_mission(m)?.dispersions().clone();
-        options.replan = true;
+        let mission = load_mission(m)?;
+        options.priors = mission.dispersions().clone();
+        options.mission = Some(mission);
     }
     let tracked = zpb::track(&scenario, &strategy, &telemetry, &options)?;
     let report = &tracked.report;
@@ -861,6 +862,9 @@ fn track(a: TrackArgs) -> Result<String> {
         let dir = staged.path();
         let fitted = &tracked.fitted_scenario;
         write_file(dir, "track.json", &serde_json::to_string_pretty(report)?)?;
+        if let Some(st) = &report.plan.strategy {
+            write_file(dir, "replanned-strategy.json", &(serde_json::to_string_pretty(st)? + "\n"))?;
+        }
         write_flight(dir, fitted, &tracked.predicted_flight, &report.prediction.summary)
             .with_context(|| format!("writing results into {}", target.display()))?;
         let observed = tracked.telemetry_flight();

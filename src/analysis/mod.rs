@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod kinematic;
 pub mod montecarlo;
+pub mod replan;
 pub mod robust;
 pub mod sweeps;
 pub mod track;

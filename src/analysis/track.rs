@@ -23,7 +23,10 @@
 
 use crate::analysis::montecarlo::sample::disperse_absorptivity;
 use crate::analysis::montecarlo::stats::{footprint, Footprint};
+use crate::analysis::replan::{check_mission_for, replan, FlightSoFar};
+pub use crate::analysis::replan::{DecisionState, PlanStatus, PlannedDecision, PlannedLanding, TrackPlan};
 use crate::config::dispersions::Dispersions;
+use crate::config::mission::Mission;
 use crate::config::scenario::Scenario;
 use crate::config::telemetry::{RejectedRow, Telemetry, TelemetryFormat, TelemetryPoint};
 use crate::control::controller::Controller;
@@ -95,14 +98,14 @@ pub struct TrackOptions {
     /// Monte Carlo runs of the footprint (0: none).
     pub runs: usize,
     pub seed: u64,
-    /// A mission was given: its remaining decisions should be re-planned from the current state (not
-    /// done yet: the report's `plan` says so).
-    pub replan: bool,
+    /// A mission: its remaining decisions are re-planned from the current state (the report's
+    /// `plan`). It must be for the tracked flight (the same launch, balloon and ballast).
+    pub mission: Option<Mission>,
 }
 
 impl Default for TrackOptions {
     fn default() -> Self {
-        Self { priors: Dispersions::default(), runs: 200, seed: 1, replan: false }
+        Self { priors: Dispersions::default(), runs: 200, seed: 1, mission: None }
     }
 }
 
@@ -210,14 +213,6 @@ pub struct TrackFootprint {
     pub landing_utc_p5: Option<String>,
     pub landing_utc_p50: Option<String>,
     pub landing_utc_p95: Option<String>,
-}
-
-/// Re-planning of the remaining decisions.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct TrackPlan {
-    /// `not_requested` (no mission), `not_done`.
-    pub status: &'static str,
-    pub message: String,
 }
 
 /// Everything `zpb track --json` prints.
@@ -437,6 +432,9 @@ pub fn track(
     telemetry: &Telemetry,
     options: &TrackOptions,
 ) -> Result<Tracked, ZpbError> {
+    if let Some(m) = &options.mission {
+        check_mission_for(m, scenario)?;
+    }
     let mut warnings = telemetry.warnings();
     let launch = scenario.launch_time();
     let limit = scenario.time_limit_s();
@@ -686,21 +684,16 @@ pub fn track(
         evaluations: evaluations.into_inner().unwrap_or_else(|e| e.into_inner()),
     };
     let _ = residual_sd;
+    let plan = match &options.mission {
+        None => TrackPlan::not_requested(),
+        Some(m) => replan(
+            m,
+            strategy,
+            &FlightSoFar { fitted: &fitted_setup, flight: &fitted_flight, start, altitude_m: last.altitude_m },
+        )?,
+    };
     Ok(Tracked {
-        report: TrackReport {
-            fit,
-            prediction,
-            footprint,
-            plan: if options.replan {
-                TrackPlan {
-                    status: "not_done",
-                    message: "re-planning the remaining decisions from a state aloft is not implemented yet: the prediction flies the strategy as given".into(),
-                }
-            } else {
-                TrackPlan { status: "not_requested", message: "no mission given".into() }
-            },
-            warnings,
-        },
+        report: TrackReport { fit, prediction, footprint, plan, warnings },
         fitted_scenario: {
             let mut sc = scenario.clone();
             sc.setup = fitted_setup;

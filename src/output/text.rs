@@ -539,7 +539,24 @@ pub fn readable_track(r: &crate::analysis::track::TrackReport) -> String {
             let _ = writeln!(s, "footprint: {} of {} runs landed (no footprint)", f.landed, f.runs);
         }
     }
-    let _ = writeln!(s, "plan: {} ({})", r.plan.status, r.plan.message);
+    let plan = &r.plan;
+    let _ = writeln!(s, "plan: {} ({})", plan.status.as_str(), plan.message);
+    for d in &plan.decisions {
+        let old = d.old.map_or_else(|| "-".to_string(), |v| format!("{v:.4}"));
+        let _ = writeln!(s, "  {:<26} {:<16} {old:>12} -> {:.4}", d.name, d.state.as_str(), d.new);
+    }
+    if let Some(l) = &plan.landing {
+        if let (Some(lat), Some(lon), Some(utc)) = (l.landing_lat_deg, l.landing_lon_deg, &l.landing_utc) {
+            let _ = writeln!(
+                s,
+                "  under the re-planned strategy: landing {utc} at {lat:.4}°, {lon:.4}°, {:.2} m/s, {:.0} kg ballast left",
+                l.landing_speed_m_s.unwrap_or(f64::NAN),
+                l.ballast_final_kg
+            );
+        } else {
+            let _ = writeln!(s, "  under the re-planned strategy: {}", l.outcome.as_str());
+        }
+    }
     s
 }
 

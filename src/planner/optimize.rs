@@ -18,7 +18,7 @@ use crate::planner::budget::{limit_of, with_settings, Budget};
 use crate::planner::nelder_mead;
 use crate::planner::subproblem::{self, RateStep};
 use crate::progress::{Counter, Observer};
-use crate::sim::flight::{simulate, Flight, FlightOutcome, SimOptions};
+use crate::sim::flight::{continue_from, simulate, simulate_until, Flight, FlightOutcome, SimOptions, Start};
 use crate::sim::setup::FlightSetup;
 use crate::sim::summary::Summary;
 use crate::warning::Warning;
@@ -82,6 +82,56 @@ impl Controls {
                 .map(|(z, &k)| BallastAction { start: Trigger::DescendingThrough(z), rate_kg_s: k, duration_s: None })
                 .collect(),
         }
+    }
+}
+
+/// A flight under way that a plan starts from (`zpb track --mission`): every candidate strategy is
+/// flown on `to_now` (the fitted model, its time limit the current time) to give the control state of
+/// the flight so far under that strategy (the decisions that have passed are the same in every
+/// candidate, and the open ones cannot act before now, so this is the flown state), then on from
+/// `start` (the observed state) with the mission's model; the judged flight is the two pieces joined.
+#[derive(Debug, Clone)]
+pub(crate) struct Resume {
+    pub to_now: FlightSetup,
+    pub start: Start,
+}
+
+impl Resume {
+    /// `strategy` flown on `setup` from the current state, joined to the flight so far.
+    pub(crate) fn fly(&self, setup: &FlightSetup, strategy: &Strategy, opts: &SimOptions) -> Result<Flight, ZpbError> {
+        let (past, controller) = simulate_until(&self.to_now, strategy, &SimOptions::default(), self.start.t_s)?;
+        let rest = continue_from(setup, &self.start, strategy, controller, opts, setup.time_limit_s)?;
+        Ok(joined(past, rest))
+    }
+}
+
+/// A flight's first piece (to the start of `rest`) followed by `rest`: the samples and events of
+/// both, the launch values of the first, the end of the second.
+pub(crate) fn joined(past: Flight, rest: Flight) -> Flight {
+    let t0 = rest.samples.first().map_or(rest.final_time_s, |s| s.t_s);
+    let mut samples: Vec<_> = past.samples.into_iter().filter(|s| s.t_s < t0).collect();
+    samples.extend(rest.samples);
+    // The first piece's end is no event of the flight, nor are its triggers still to come unmet.
+    let mut events: Vec<_> =
+        past.events.into_iter().filter(|e| e.t_s <= t0 && e.kind != crate::sim::flight::EventKind::TimeLimit).collect();
+    events.extend(rest.events);
+    let mut warnings: Vec<Warning> =
+        past.warnings.into_iter().filter(|w| w.code != crate::warning::WarningCode::TriggerNeverMet).collect();
+    for w in rest.warnings {
+        if !warnings.contains(&w) {
+            warnings.push(w);
+        }
+    }
+    Flight {
+        samples,
+        events,
+        warnings,
+        initial: past.initial,
+        launch_free_lift_kg: past.launch_free_lift_kg,
+        accepted_steps: past.accepted_steps + rest.accepted_steps,
+        rejected_steps: past.rejected_steps + rest.rejected_steps,
+        rhs_evaluations: past.rhs_evaluations + rest.rhs_evaluations,
+        ..rest
     }
 }
 
@@ -161,6 +211,21 @@ struct Planner<'a> {
     searches: Mutex<Vec<([f64; 3], RateSearch)>>,
     /// Set when the plan is not wanted any more (the ascent alone leaves the airspace).
     stop: &'a AtomicBool,
+    /// The flight under way the plan starts from (`None`: from launch).
+    resume: Option<&'a Resume>,
+}
+
+/// `strategy` flown on `setup`, from launch or from the flight under way.
+fn fly(
+    resume: Option<&Resume>,
+    setup: &FlightSetup,
+    strategy: &Strategy,
+    opts: &SimOptions,
+) -> Result<Flight, ZpbError> {
+    match resume {
+        None => Ok(simulate(setup, strategy, opts)?),
+        Some(r) => r.fly(setup, strategy, opts),
+    }
 }
 
 impl Planner<'_> {
@@ -171,7 +236,7 @@ impl Planner<'_> {
         let strategy = controls.strategy(self.mission);
         let setup = &self.setup;
         let opts = SimOptions { stop_climb_after_drop_m: Some(self.settings.climb_stop_m), ..SimOptions::default() };
-        let flight = simulate(setup, &strategy, &opts)?;
+        let flight = fly(self.resume, setup, &strategy, &opts)?;
         let summary = Summary::new(setup, &flight)?;
         let a = assess(self.mission, &flight, summary);
         let mut best = self.best.lock().unwrap_or_else(|e| e.into_inner());
@@ -612,12 +677,23 @@ fn plan_on_this_pool(
             }
             a
         },
-        || optimise(mission, settings, planning_limit_s, &leaves, progress),
+        || optimise(mission, settings, planning_limit_s, &leaves, None, progress),
     );
     match ascent? {
         Some(answer) => Ok(answer),
         None => planned,
     }
+}
+
+/// Plans `mission`'s decisions for a flight under way (`zpb track --mission`): every candidate flies
+/// from `resume`'s current state on the mission's scenario (the fitted model), and is judged as the
+/// whole flight, the part flown so far included. The decisions that have passed are the mission's
+/// fixed ones (the caller fixes them as flown).
+pub(crate) fn plan_from(mission: &Mission, resume: &Resume, progress: &dyn Observer) -> Result<PlanResult, ZpbError> {
+    with_settings(mission, |settings| {
+        let planning_limit_s = settings.flight_time_factor * mission.requirements.max_flight_time_s;
+        optimise(mission, settings, planning_limit_s, &AtomicBool::new(false), Some(resume), progress)
+    })
 }
 
 /// The planning proper (see [`plan`]); gives up with an error as soon as `stop` is set.
@@ -626,6 +702,7 @@ fn optimise(
     settings: &PlannerSettings,
     planning_limit_s: f64,
     stop: &AtomicBool,
+    resume: Option<&Resume>,
     progress: &dyn Observer,
 ) -> Result<PlanResult, ZpbError> {
     let fail = |source| ZpbError::Plan { mission: mission.path.clone(), source };
@@ -642,6 +719,7 @@ fn optimise(
         best: Mutex::new(None),
         searches: Mutex::new(Vec::new()),
         stop,
+        resume,
     };
     let dec = timing_decisions(mission);
     let free: Vec<usize> = (0..3).filter(|&i| dec[i].is_free()).collect();
@@ -680,7 +758,7 @@ fn optimise(
         short
     } else {
         let setup = &mission.scenario.setup;
-        let flight = simulate(setup, &controls.strategy(mission), &SimOptions::default())?;
+        let flight = fly(resume, setup, &controls.strategy(mission), &SimOptions::default())?;
         assess(mission, &flight, Summary::new(setup, &flight)?)
     };
     let timing = controls.timing();
