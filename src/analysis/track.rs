@@ -767,6 +767,10 @@ pub(crate) mod synthetic {
         pub strategy: Strategy,
         /// The truth's flight, sampled every second.
         pub flight: Flight,
+        /// The truth's model (the hidden parameters and winds), to fly other strategies on (the
+        /// re-planning tests; results/validation/track does not).
+        #[cfg_attr(not(test), allow(dead_code))]
+        pub setup: crate::sim::setup::FlightSetup,
     }
 
     /// The paper's Table 1 balloon under Mission A's strategy (Tang et al. 2022, Table 2: 30 min
@@ -784,7 +788,7 @@ pub(crate) mod synthetic {
             background: Vec::new(),
         }));
         let flight = simulate(&s, &strategy, &SimOptions::default().sample_interval_s(1.0))?;
-        Ok(Truth { scenario, strategy, flight })
+        Ok(Truth { scenario, strategy, flight, setup: s })
     }
 
     /// The truth's samples up to `until_s` as 1 Hz telemetry with noise (seeded).

@@ -18,6 +18,7 @@ mod physics_terms;
 mod planner;
 mod planning;
 mod plots;
+mod replan;
 mod robust;
 mod sampling;
 mod surface;
