@@ -101,3 +101,133 @@ fn telemetry_without_a_usable_row_is_an_error_that_names_the_first_bad_line() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// The time after float at which a flight's descent starts (the float's length), s: flight time
+/// minus the ascent and the descent from 500 m below float (the summary's own split).
+fn float_s(summary: &serde_json::Value) -> f64 {
+    let f = |k: &str| summary[k].as_f64().unwrap_or_else(|| panic!("no `{k}`"));
+    f("flight_time_s") - f("ascent_time_s") - f("descent_time_s")
+}
+
+/// Mission A flown as the paper flew it (strategies/paper-mission-a.json, 1.023 kg/s) is the truth;
+/// its telemetry to `until_s` is tracked with the mission. Returns the `track --json` object and the
+/// folder written by `--out`.
+fn track_mission_a(dir: &std::path::Path, until_s: f64) -> (serde_json::Value, std::path::PathBuf) {
+    let truth = dir.join("truth");
+    let out = zpb(&[
+        "simulate",
+        "scenarios/paper-table1.json",
+        "--strategy",
+        "strategies/paper-mission-a.json",
+        "--out",
+        truth.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let traj = std::fs::read_to_string(truth.join("trajectory.csv")).unwrap();
+    let tel = dir.join("telemetry.csv");
+    std::fs::write(&tel, telemetry_from(&traj, until_s)).unwrap();
+    let files = dir.join("track");
+    let out = zpb(&[
+        "track",
+        "scenarios/paper-table1.json",
+        "--telemetry",
+        tel.to_str().unwrap(),
+        "--strategy",
+        "strategies/paper-mission-a.json",
+        "--mission",
+        "strategies/mission-a.json",
+        "--runs",
+        "0",
+        "--json",
+        "--out",
+        files.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    (serde_json::from_slice(&out.stdout).unwrap(), files)
+}
+
+#[test]
+fn track_with_a_mission_during_ascent_replans_the_rate_and_simulate_flies_it_within_the_requirements() {
+    let dir = temp_dir("replan");
+    // 40 minutes of ascent (float is reached at 55 min): nothing has passed.
+    let (v, files) = track_mission_a(&dir, 2400.0);
+    let plan = &v["plan"];
+    assert_eq!(plan["status"], "replanned", "{plan}");
+    assert_eq!(plan["prediction_flies"], "given_strategy");
+    let d = plan["decisions"].as_array().unwrap();
+    let names: Vec<&str> = d.iter().map(|x| x["name"].as_str().unwrap()).collect();
+    assert_eq!(
+        names,
+        ["valve_open_after_float_s", "valve_close_altitude_m", "ballast_drop_altitude_m", "ballast_rate_kg_s[0]"]
+    );
+    let states: Vec<&str> = d.iter().map(|x| x["state"].as_str().unwrap()).collect();
+    assert_eq!(states, ["fixed_by_mission", "fixed_by_mission", "fixed_by_mission", "replanned"]);
+    assert_eq!(d[3]["old"], 1.023);
+    // The independent answer: the fitted model is the truth's own (the telemetry is its flight), so
+    // the re-planned rate is the one `zpb plan` finds for the mission from launch.
+    let out = zpb(&["plan", "strategies/mission-a.json", "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let planned: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let rate_from_launch = planned["strategy"]["ballast"][0]["rate_kg_s"].as_f64().unwrap();
+    let rate = d[3]["new"].as_f64().unwrap();
+    assert!((rate - rate_from_launch).abs() < 2e-4, "re-planned {rate}, from launch {rate_from_launch}");
+    // The written strategy flown by `zpb simulate` on the scenario meets Mission A's requirements
+    // (strategies/mission-a.json: 1 m/s, 150 km around the launch, 1500 kg of ballast, 3 h, 30 min float).
+    let written = files.join("replanned-strategy.json");
+    let out = zpb(&["simulate", "scenarios/paper-table1.json", "--strategy", written.to_str().unwrap(), "--json"]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(s["outcome"], "landed");
+    let f = |k: &str| s[k].as_f64().unwrap();
+    assert!(f("landing_speed_m_s") <= 1.0, "{s}");
+    assert!(f("max_distance_km") < 150.0 && f("ballast_final_kg") > 0.0 && f("flight_time_s") <= 10_800.0, "{s}");
+    assert!(float_s(&s) >= 1800.0, "float {} s", float_s(&s));
+    // The plan's predicted landing is that flight's (the same model from the observed state).
+    let l = &plan["landing"];
+    assert!((l["landing_speed_m_s"].as_f64().unwrap() - f("landing_speed_m_s")).abs() < 0.2, "{l} vs {s}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn track_with_a_mission_after_the_ballast_drop_has_nothing_left() {
+    let dir = temp_dir("nothing-left");
+    // The drop starts at 10 km on the descent (~6400 s): by 7000 s every decision has passed.
+    let (v, _) = track_mission_a(&dir, 7000.0);
+    let plan = &v["plan"];
+    assert_eq!(plan["status"], "nothing_left", "{plan}");
+    for d in plan["decisions"].as_array().unwrap() {
+        assert_eq!(d["state"], "passed", "{d}");
+        let (old, new) = (d["old"].as_f64().unwrap(), d["new"].as_f64().unwrap());
+        assert!((old - new).abs() <= 1e-6 * old.max(1.0), "{d}");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
+
+#[test]
+fn a_mission_for_another_flight_is_an_error_that_names_what_differs() {
+    let dir = temp_dir("other-flight");
+    std::fs::create_dir_all(&dir).unwrap();
+    // The same balloon launched a day later.
+    let text = std::fs::read_to_string(format!("{}/scenarios/paper-table1.json", common::ROOT)).unwrap();
+    let other = dir.join("next-day.json");
+    std::fs::write(&other, text.replace("2019-08-08T16:00:00Z", "2019-08-09T16:00:00Z")).unwrap();
+    let tel = dir.join("t.csv");
+    std::fs::write(&tel, "time_utc,latitude_deg,longitude_deg,altitude_m\n2019-08-09T16:10:00Z,39,105,3000\n2019-08-09T16:11:00Z,39,105,3300\n").unwrap();
+    let out = zpb(&[
+        "track",
+        other.to_str().unwrap(),
+        "--telemetry",
+        tel.to_str().unwrap(),
+        "--mission",
+        "strategies/mission-a.json",
+    ]);
+    assert!(!out.status.success());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("another flight")
+            && stderr.contains("launch time is 2019-08-08T16:00:00Z")
+            && stderr.contains("2019-08-09T16:00:00Z"),
+        "{stderr}"
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}
