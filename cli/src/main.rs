@@ -81,7 +81,10 @@ enum Command {
     /// note says so), and per altitude band the wind's correction (east, north) from the drift; then
     /// the flight from the last telemetry point with the fitted model and the observed winds
     /// (used again on the descent through the same heights, fading into the forecast over 6 h), and
-    /// a seeded Monte Carlo footprint over the fitted uncertainties.
+    /// a seeded Monte Carlo footprint over the fitted uncertainties. With `--mission`, the mission's
+    /// decisions still to come (valve timing, drop altitude, rates) are re-planned from the last
+    /// telemetry point on the fitted model (those that have passed stay as flown); the prediction
+    /// keeps flying the strategy as given.
     ///
     /// Telemetry: CSV with `time_utc, latitude_deg, longitude_deg, altitude_m` (optional
     /// `pressure_hpa, air_temperature_c, gas_temperature_c, vertical_speed_m_s`) or a SondeHub-Amateur
@@ -98,7 +101,7 @@ enum Command {
         /// Strategy the balloon flies (uncontrolled when left out).
         #[arg(long, value_name = "FILE")]
         strategy: Option<PathBuf>,
-        /// Mission file: its dispersions are the fit's priors (re-planning its decisions is not done yet; `plan` says so).
+        /// Mission file for this flight: its dispersions are the fit's priors, and its open decisions are re-planned from the last point on the fitted model (`plan`; `--out` writes replanned-strategy.json).
         #[arg(long, value_name = "FILE")]
         mission: Option<PathBuf>,
         /// Monte Carlo runs of the footprint, 0 to 100 000.
