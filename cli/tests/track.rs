@@ -231,3 +231,59 @@ fn a_mission_for_another_flight_is_an_error_that_names_what_differs() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn track_with_a_mission_no_plan_can_meet_is_infeasible_with_the_reason_and_a_closed_loop_is_unsupported() {
+    let dir = temp_dir("infeasible");
+    let truth = dir.join("truth");
+    let out = zpb(&[
+        "simulate",
+        "scenarios/paper-table1.json",
+        "--strategy",
+        "strategies/paper-mission-a.json",
+        "--out",
+        truth.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let tel = dir.join("telemetry.csv");
+    std::fs::write(&tel, telemetry_from(&std::fs::read_to_string(truth.join("trajectory.csv")).unwrap(), 2400.0))
+        .unwrap();
+    // Mission A with a 30 km circle: the flight lands ~46 km away, and `zpb plan` finds no rate that
+    // keeps it inside from launch either (the independent answer).
+    let text = std::fs::read_to_string(format!("{}/strategies/mission-a.json", common::ROOT)).unwrap();
+    let mut m: serde_json::Value = serde_json::from_str(&text).unwrap();
+    m["scenario"] = format!("{}/scenarios/paper-table1.json", common::ROOT).into();
+    m["requirements"]["airspace"]["radius_km"] = 30.0.into();
+    let small = dir.join("mission-a-30km.json");
+    std::fs::write(&small, m.to_string()).unwrap();
+    let out = zpb(&["plan", small.to_str().unwrap(), "--json"]);
+    let from_launch: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(from_launch["feasible"], false);
+    let run = |strategy: &str| {
+        let out = zpb(&[
+            "track",
+            "scenarios/paper-table1.json",
+            "--telemetry",
+            tel.to_str().unwrap(),
+            "--strategy",
+            strategy,
+            "--mission",
+            small.to_str().unwrap(),
+            "--runs",
+            "0",
+            "--json",
+        ]);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        serde_json::from_slice::<serde_json::Value>(&out.stdout).unwrap()["plan"].clone()
+    };
+    let plan = run("strategies/paper-mission-a.json");
+    assert_eq!(plan["status"], "infeasible", "{plan}");
+    let binding = plan["binding"].as_array().unwrap();
+    assert!(binding[0].as_str().unwrap().starts_with("airspace_clearance_km"), "{plan}");
+    assert!(plan["message"].as_str().unwrap().contains("airspace_clearance_km"), "{plan}");
+    // A closed-loop strategy's gains are not re-planned from a state aloft: said, not guessed.
+    let plan = run("strategies/closed-loop-example.json");
+    assert_eq!(plan["status"], "unsupported", "{plan}");
+    assert!(plan.get("strategy").is_none());
+    let _ = std::fs::remove_dir_all(&dir);
+}
