@@ -88,3 +88,45 @@ fn a_mission_for_another_flight_is_a_named_error_before_any_fit() {
         other => panic!("{:?}", other.map(|r| r.report.plan)),
     }
 }
+
+#[test]
+fn on_the_descent_the_passed_opening_stays_and_the_open_altitudes_lie_below_the_balloon() {
+    // strategies/mission-free.json leaves every decision free; the truth opened its valve 1800 s
+    // after float and is descending through 12 km toward its 10 km drop.
+    let t = truth().unwrap();
+    let now_s = t
+        .flight
+        .samples
+        .iter()
+        .find(|s| s.state.vertical_speed_m_s < -1.0 && s.state.altitude_m < 12_000.0)
+        .expect("the truth descends")
+        .t_s;
+    let altitude_now_m = t.flight.samples.iter().find(|s| s.t_s == now_s).unwrap().state.altitude_m;
+    let mission = Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-free.json"))
+        .unwrap()
+        .with_planner_settings(
+            crate::config::planner_settings::PlannerSettings::builder().max_evaluations(40).build().unwrap(),
+        )
+        .unwrap();
+    let tel = telemetry(&t, now_s);
+    let opts = TrackOptions { runs: 0, mission: Some(mission), ..TrackOptions::default() };
+    let plan = track(&t.scenario, &t.strategy, &tel, &opts).unwrap().report.plan;
+    let d = &plan.decisions;
+    assert_eq!(d[0].state, DecisionState::Passed);
+    assert!((d[0].new - 1800.0).abs() < 1e-6, "{:?}", d[0]);
+    // The valve's closing and the drop are still to come: re-planned below the balloon (10 m under
+    // the lower of the observed and fitted altitudes; the telemetry's noise is 5 m).
+    for k in [1, 2] {
+        assert_eq!(d[k].state, DecisionState::Replanned, "{:?}", d[k]);
+        let [lo, hi] = d[k].bounds.unwrap();
+        assert_eq!(lo, 6000.0);
+        assert!(hi < altitude_now_m - 10.0 + 20.0 && hi > altitude_now_m - 10.0 - 30.0, "{hi} vs {altitude_now_m}");
+        assert!(d[k].new >= lo && d[k].new <= hi, "{:?}", d[k]);
+    }
+    // The re-planned strategy flown on the truth from launch is the truth's flight up to now: what
+    // has passed was kept as flown, and nothing still to come acts before now.
+    let f = simulate(&t.setup, plan.strategy.as_ref().unwrap(), &SimOptions::default().sample_interval_s(1.0)).unwrap();
+    let at =
+        |fl: &crate::sim::flight::Flight| fl.samples.iter().find(|s| s.t_s >= now_s - 0.5).unwrap().state.altitude_m;
+    assert!((at(&f) - at(&t.flight)).abs() < 1.0, "{} vs {}", at(&f), at(&t.flight));
+}
