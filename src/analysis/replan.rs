@@ -23,7 +23,7 @@ use crate::control::controller::Action;
 use crate::control::strategy::Strategy;
 use crate::error::{PlanError, ZpbError};
 use crate::planner::assess::Requirement;
-use crate::planner::optimize::{plan_from, Resume, Termination};
+use crate::planner::optimize::{plan_from, timing_decisions, Resume, Termination};
 use crate::progress::Quiet;
 use crate::sim::flight::{EventKind, Flight, FlightOutcome, Start};
 use crate::sim::setup::FlightSetup;
@@ -463,12 +463,7 @@ fn state_of(d: Decision) -> (Decision, DecisionState) {
 }
 
 fn timing_or_rates_free(m: &Mission) -> bool {
-    let d = &m.decisions;
-    let close = match d.valve_close {
-        ValveClose::AltitudeM(x) | ValveClose::DurationS(x) => x,
-    };
-    [d.valve_open_after_float_s, close, d.ballast_drop_altitude_m].iter().any(Decision::is_free)
-        || d.ballast_rate.rates().iter().any(Decision::is_free)
+    timing_decisions(m).iter().any(Decision::is_free) || m.decisions.ballast_rate.rates().iter().any(Decision::is_free)
 }
 
 /// Decision `i` (in the order of [`replan`]'s table) in a planned (timed) strategy.

@@ -136,7 +136,7 @@ pub(crate) fn joined(past: Flight, rest: Flight) -> Flight {
 }
 
 /// The free timing decisions, in order: valve opening, valve close (altitude or duration), drop altitude.
-fn timing_decisions(mission: &Mission) -> [Decision; 3] {
+pub(crate) fn timing_decisions(mission: &Mission) -> [Decision; 3] {
     let d = &mission.decisions;
     let close = match d.valve_close {
         ValveClose::AltitudeM(x) | ValveClose::DurationS(x) => x,
