@@ -3,7 +3,8 @@
 //! unlike wall time), with the landing point's move under 100× tighter tolerances (the flight's
 //! convergence resolution). The closed-loop long float is flown again with the drag crisis taken
 //! out (a constant C_d, and the natural-shape law), which tells the cost of eq 44's kinks from the
-//! cost of the law's oscillation itself. Run: `cargo run --release --example float_costs`.
+//! cost of the law's oscillation itself. Run: `cargo run --release --example float_costs`; strategy
+//! files given as arguments are flown on the long-float scenario too.
 
 use std::error::Error;
 use zpb::{fly_with, geodesic, Scenario, SimOptions, Strategy, ZpbError};
@@ -24,21 +25,24 @@ fn strategy(name: &str) -> Result<Strategy, ZpbError> {
 
 fn main() -> Result<(), Box<dyn Error>> {
     let closed = strategy("long-float-closed-loop")?;
-    let flights = [
-        ("baseline flight", Scenario::embedded_default(), Strategy::none()),
-        ("long float, open loop", long_float(|_| ())?, strategy("long-float-timed")?),
-        ("long float, closed loop", long_float(|_| ())?, closed.clone()),
+    let mut flights: Vec<(String, Scenario, Strategy)> = vec![
+        ("baseline flight".into(), Scenario::embedded_default(), Strategy::none()),
+        ("long float, open loop".into(), long_float(|_| ())?, strategy("long-float-timed")?),
+        ("long float, closed loop".into(), long_float(|_| ())?, closed.clone()),
         (
-            "long float, closed loop, constant C_d 0.45",
+            "long float, closed loop, constant C_d 0.45".into(),
             long_float(|v| v["drag"] = serde_json::json!({ "kind": "constant", "cd": 0.45 }))?,
             closed.clone(),
         ),
         (
-            "long float, closed loop, natural-shape drag",
+            "long float, closed loop, natural-shape drag".into(),
             long_float(|v| v["model"] = serde_json::json!({ "drag_law": "natural_shape" }))?,
             closed,
         ),
     ];
+    for path in std::env::args().skip(1) {
+        flights.push((path.clone(), long_float(|_| ())?, Strategy::from_path(&path)?));
+    }
     println!("| flight | outcome | hours | accepted steps | rejected | rhs calls | rhs calls per hour | over the baseline's | landing moved at 0.01× tolerances (m) |");
     println!("|---|---|---:|---:|---:|---:|---:|---:|---:|");
     let mut baseline_per_hour = None;
