@@ -33,16 +33,32 @@ fn telemetry_from(trajectory: &str, until_s: f64) -> String {
     out
 }
 
-#[test]
-fn track_json_fits_predicts_and_reports_the_bad_rows() {
-    let dir = temp_dir("json");
+/// Flies the paper's Table 1 scenario (with `strategy`, if any) into `dir/truth` and writes its
+/// first `until_s` seconds as telemetry (`telemetry_from`) to `dir/telemetry.csv`. Returns the
+/// telemetry file and the truth's `--json` summary.
+fn truth_telemetry(
+    dir: &std::path::Path,
+    strategy: Option<&str>,
+    until_s: f64,
+) -> (std::path::PathBuf, serde_json::Value) {
     let truth = dir.join("truth");
-    let out = zpb(&["simulate", "scenarios/paper-table1.json", "--out", truth.to_str().unwrap(), "--json"]);
+    let mut args = vec!["simulate", "scenarios/paper-table1.json", "--out", truth.to_str().unwrap(), "--json"];
+    if let Some(s) = strategy {
+        args.extend(["--strategy", s]);
+    }
+    let out = zpb(&args);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let summary: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let traj = std::fs::read_to_string(truth.join("trajectory.csv")).unwrap();
     let tel = dir.join("telemetry.csv");
-    std::fs::write(&tel, telemetry_from(&traj, 2400.0)).unwrap();
+    std::fs::write(&tel, telemetry_from(&traj, until_s)).unwrap();
+    (tel, summary)
+}
+
+#[test]
+fn track_json_fits_predicts_and_reports_the_bad_rows() {
+    let dir = temp_dir("json");
+    let (tel, summary) = truth_telemetry(&dir, None, 2400.0);
     let files = dir.join("track");
     let out = zpb(&[
         "track",
@@ -113,19 +129,7 @@ fn float_s(summary: &serde_json::Value) -> f64 {
 /// its telemetry to `until_s` is tracked with the mission. Returns the `track --json` object and the
 /// folder written by `--out`.
 fn track_mission_a(dir: &std::path::Path, until_s: f64) -> (serde_json::Value, std::path::PathBuf) {
-    let truth = dir.join("truth");
-    let out = zpb(&[
-        "simulate",
-        "scenarios/paper-table1.json",
-        "--strategy",
-        "strategies/paper-mission-a.json",
-        "--out",
-        truth.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let traj = std::fs::read_to_string(truth.join("trajectory.csv")).unwrap();
-    let tel = dir.join("telemetry.csv");
-    std::fs::write(&tel, telemetry_from(&traj, until_s)).unwrap();
+    let (tel, _) = truth_telemetry(dir, Some("strategies/paper-mission-a.json"), until_s);
     let files = dir.join("track");
     let out = zpb(&[
         "track",
@@ -235,19 +239,7 @@ fn a_mission_for_another_flight_is_an_error_that_names_what_differs() {
 #[test]
 fn track_with_a_mission_no_plan_can_meet_is_infeasible_with_the_reason_and_a_closed_loop_is_unsupported() {
     let dir = temp_dir("infeasible");
-    let truth = dir.join("truth");
-    let out = zpb(&[
-        "simulate",
-        "scenarios/paper-table1.json",
-        "--strategy",
-        "strategies/paper-mission-a.json",
-        "--out",
-        truth.to_str().unwrap(),
-    ]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let tel = dir.join("telemetry.csv");
-    std::fs::write(&tel, telemetry_from(&std::fs::read_to_string(truth.join("trajectory.csv")).unwrap(), 2400.0))
-        .unwrap();
+    let (tel, _) = truth_telemetry(&dir, Some("strategies/paper-mission-a.json"), 2400.0);
     // Mission A with a 30 km circle: the flight lands ~46 km away, and `zpb plan` finds no rate that
     // keeps it inside from launch either (the independent answer).
     let text = std::fs::read_to_string(format!("{}/strategies/mission-a.json", common::ROOT)).unwrap();
