@@ -5,7 +5,8 @@
 //! 0.11 m and 5e-7 m/s), for every one of 50 runs: of Mission A's plan (open loop: helium, launch
 //! delay, wind, drag, optics, valve and ballast-rate draws), and of the closed-loop controller of
 //! `strategies/mission-a-robust.json` (the same draws and its sensing noise, whose seed the run mixes
-//! into the written strategy). Through an ensemble (`strategies/mission-ensemble-example.json`, 20
+//! into the written strategy), and of the predictive controller of `strategies/mission-a-latency90.json`
+//! (whose flight computer predicts with the nominal scenario: `perturbation.flight_computer`). Through an ensemble (`strategies/mission-ensemble-example.json`, 20
 //! runs) each run's written scenario names the member it drew (`member`, the `member` column of
 //! `landings.csv`), alone and with the lead-time wind error (`dispersions.wind: lead_time`, its draws
 //! in the scenario's `perturbation.wind_error`).
@@ -23,6 +24,14 @@ fn temp_dir(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("zpb-replay-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&d);
     d
+}
+
+/// The scenario file written for run `k` of the Monte Carlo in `temp_dir(name)` (left by
+/// [`every_run_replays`]).
+fn written_scenario(name: &str, k: usize) -> serde_json::Value {
+    let dir = std::env::temp_dir().join(format!("zpb-replay-{}-{name}", std::process::id()));
+    let text = std::fs::read_to_string(dir.join(format!("run-{k}")).join("scenario.json")).unwrap();
+    serde_json::from_str(&text).unwrap()
 }
 
 /// Removes a test's folders (`temp_dir` of each name) when the test ends, unless it failed (then
@@ -166,21 +175,52 @@ fn every_run_of_an_open_loop_monte_carlo_replays_from_its_files() {
     every_run_replays("strategies/mission-a.json", &strategy, "open", RUNS, RUNS / 2);
 }
 
-#[test]
-fn every_run_of_a_closed_loop_monte_carlo_with_sensing_noise_replays_from_its_files() {
-    let _cleanup = Cleanup(&["closed", "closed-strategy"]);
-    // The robust mission's controller as its file writes it (sensing noise 0.3 m/s and 10 m, 30 s
-    // latency, 20 s samples), as a strategy file.
-    let text = std::fs::read_to_string(Path::new(ROOT).join("strategies/mission-a-robust.json")).unwrap();
+/// A robust mission's controller as its file writes it, as a strategy file in `temp_dir(name)`.
+fn controller_file(mission: &str, name: &str) -> (PathBuf, serde_json::Value) {
+    let text = std::fs::read_to_string(Path::new(ROOT).join(mission)).unwrap();
     let mission: serde_json::Value = serde_json::from_str(&text).unwrap();
     let mut controller = mission["robust"]["controller"].clone();
     assert!(controller["sensing"]["vertical_speed_noise_m_s"].as_f64().unwrap() > 0.0, "a noisy controller");
     controller["kind"] = "closed_loop".into();
-    let dir = temp_dir("closed-strategy");
+    let dir = temp_dir(name);
     std::fs::create_dir_all(&dir).unwrap();
     let strategy = dir.join("controller.json");
     std::fs::write(&strategy, controller.to_string()).unwrap();
+    (strategy, controller)
+}
+
+#[test]
+fn every_run_of_a_closed_loop_monte_carlo_with_sensing_noise_replays_from_its_files() {
+    let _cleanup = Cleanup(&["closed", "closed-strategy"]);
+    // The robust mission's controller (sensing noise 0.3 m/s and 10 m, 30 s latency, 20 s samples).
+    let (strategy, _) = controller_file("strategies/mission-a-robust.json", "closed-strategy");
     every_run_replays("strategies/mission-a-robust.json", &strategy, "closed", RUNS, RUNS / 2);
+}
+
+#[test]
+fn every_run_of_a_predictive_closed_loop_monte_carlo_replays_from_its_files() {
+    let _cleanup = Cleanup(&["predictive", "predictive-strategy"]);
+    // The 90 s latency mission's controller: its predictive law flies the flight computer's model
+    // (the nominal balloon in the nominal forecast, launched when the run launched) while the truth
+    // is the dispersed run, so the written scenario must carry that model
+    // (`perturbation.flight_computer`): flown with the run's own scenario as its model, run 0 lands
+    // 150 m from the record.
+    let mission = "strategies/mission-a-latency90.json";
+    let (strategy, controller) = controller_file(mission, "predictive-strategy");
+    assert!(controller["law"]["predictive"].is_object(), "a predictive law");
+    every_run_replays(mission, &strategy, "predictive", RUNS, RUNS / 2);
+    // Each written model is the nominal fill, not the run's dispersed one.
+    let nominal: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(Path::new(ROOT).join("scenarios/paper-table1-recovery.json")).unwrap(),
+    )
+    .unwrap();
+    for k in 0..RUNS {
+        let written = written_scenario("predictive", k);
+        let model = &written["perturbation"]["flight_computer"];
+        assert_eq!(model["initial"], nominal["initial"], "run {k}: the model's fill");
+        assert_ne!(written["initial"], nominal["initial"], "run {k}: the run's own fill");
+        assert_eq!(model["launch"]["time_utc"], written["launch"]["time_utc"], "run {k}: the model's launch");
+    }
 }
 
 /// The example ensemble mission's plan (made on the control member), as a strategy file.
@@ -225,9 +265,7 @@ fn every_run_with_the_lead_time_wind_error_replays_from_its_files() {
         ENSEMBLE_RUNS / 4,
     );
     // The written scenarios carry the run's lead-time draws.
-    let run0 = std::env::temp_dir().join(format!("zpb-replay-{}-lead-time", std::process::id())).join("run-0");
-    let written: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(run0.join("scenario.json")).unwrap()).unwrap();
+    let written = written_scenario("lead-time", 0);
     let e = &written["perturbation"]["wind_error"];
     assert!(e["bands"].as_array().is_some_and(|b| !b.is_empty()), "{e}");
     assert_eq!(e["sd_by_lead"][1]["sd_m_s"].as_f64(), Some(2.0 / 2f64.sqrt()), "{e}");
@@ -254,15 +292,7 @@ fn every_run_with_actuator_faults_replays_from_its_files() {
     let strategy = root.join("results/missions/mission-a/strategy.json");
     every_run_replays(&path.to_string_lossy(), &strategy, "faults", ENSEMBLE_RUNS, ENSEMBLE_RUNS / 4);
     // The written scenarios carry the runs' faults: with these probabilities most runs have one.
-    let with_faults = (0..ENSEMBLE_RUNS)
-        .filter(|k| {
-            let run = std::env::temp_dir()
-                .join(format!("zpb-replay-{}-faults", std::process::id()))
-                .join(format!("run-{k}"))
-                .join("scenario.json");
-            let written: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(run).unwrap()).unwrap();
-            written["perturbation"]["faults"].is_object()
-        })
-        .count();
+    let with_faults =
+        (0..ENSEMBLE_RUNS).filter(|&k| written_scenario("faults", k)["perturbation"]["faults"].is_object()).count();
     assert!(with_faults >= ENSEMBLE_RUNS / 2, "{with_faults} of {ENSEMBLE_RUNS} runs wrote faults");
 }

@@ -51,6 +51,11 @@ impl Scenario {
         e.flown = index;
         let field = e.members.field(index);
         let env = &mut self.setup.environment;
+        // The ground's forecast heights are the member's too (as the scenario's reading takes them:
+        // from the atmosphere's forecast, else the wind's), so that the run's file replays it.
+        if e.atmosphere || !matches!(env.atmosphere, Atmosphere::Gfs(_)) {
+            env.ground_model.orography = Some(field.clone()).filter(|g| g.has_orography());
+        }
         if e.atmosphere {
             env.atmosphere = Atmosphere::Gfs(field.clone());
         }

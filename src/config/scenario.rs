@@ -209,6 +209,12 @@ impl Scenario {
     /// Validates a parsed scenario whose relative file names start at `base`; `path` names it in
     /// messages.
     pub(crate) fn from_file_in(path: &str, f: ScenarioFile, base: &Path) -> Result<Self, ZpbError> {
+        Self::validate(path, f, base, GfsCache::default())
+    }
+
+    /// [`Scenario::from_file_in`] with the weather files `gfs` has read already (none, or those of
+    /// the scenario this one is nested in).
+    fn validate(path: &str, f: ScenarioFile, base: &Path, mut gfs: GfsCache) -> Result<Self, ZpbError> {
         let v = Validator { path };
         let mut notes: Vec<Warning> = Vec::new();
         let system = balloon_system(&v, &f)?;
@@ -217,18 +223,18 @@ impl Scenario {
         let ground = ground(&v, &f)?;
         v.positive("time_limit_s", f.time_limit_s, MAX_TIME_LIMIT_S, "s")?;
         check_writable_times(&v, &f, launch_time)?;
-        let mut gfs = GfsCache::default();
         let atmosphere = atmosphere(&v, &f, base, &mut gfs, &mut notes)?;
         let wind = wind(&v, &f, base, &mut gfs, &mut notes)?;
         let ensemble = gfs.ensemble_weather(&f);
+        let flight_computer_model = flight_computer(&v, &f, base, &gfs)?;
         let dem = terrain(&v, &f, base)?;
         let (drag_scale, ballast_flow_factor, wind_perturbation) = perturbation(&v, f.perturbation.as_ref())?;
         let wind_error = wind_error(&v, f.perturbation.as_ref().and_then(|p| p.wind_error.as_ref()), &wind)?;
-        let gfs = match (&atmosphere, &wind) {
+        let forecast = match (&atmosphere, &wind) {
             (Atmosphere::Gfs(g), _) | (_, Wind::Gfs(g)) => Some(g.clone()),
             _ => None,
         };
-        let ground_model = GroundModel::new(dem, gfs, f.ground.elevation_m);
+        let ground_model = GroundModel::new(dem, forecast, f.ground.elevation_m);
         ground_warnings(&v, &f, &ground_model, &mut notes)?;
         let box_of_atmosphere = match &f.atmosphere {
             AtmosphereFile::Gfs(a) => a.outside_box,
@@ -268,7 +274,7 @@ impl Scenario {
             parachute: parachute(&v, &f)?,
             ballast_flow_factor,
             faults: faults(&v, f.perturbation.as_ref().and_then(|p| p.faults.as_ref()))?,
-            flight_computer_model: None,
+            flight_computer_model,
         };
         check_fill(&v, &setup)?;
         if let Some(e) = &ensemble {
@@ -446,7 +452,8 @@ impl Scenario {
     /// `zpb simulate` of the saved file) flies exactly this scenario. A Monte Carlo run's dispersed
     /// scenario ([`crate::DispersedRun`]) keeps its draws: the perturbed values in their fields, the
     /// launch delay in `launch.time_utc` (to the fraction of a second that reads back exactly), the
-    /// drag and wind perturbations in its `perturbation` block.
+    /// drag and wind perturbations in its `perturbation` block, and the model its flight computer
+    /// predicts with (the nominal scenario) as `perturbation.flight_computer`.
     ///
     /// ```
     /// let scenario = zpb::Scenario::embedded_default();
@@ -469,37 +476,24 @@ impl Scenario {
     /// The scenario file with every file it names as an absolute path.
     fn portable_file(&self) -> ScenarioFile {
         let mut f = self.to_file();
-        let absolute = |p: &mut String| {
-            let full = self.base_dir.join(&*p);
-            *p = full.canonicalize().unwrap_or(full).to_string_lossy().to_string();
-        };
-        match &mut f.atmosphere {
-            AtmosphereFile::Sounding(s) => absolute(&mut s.path),
-            AtmosphereFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
-            AtmosphereFile::Ensemble(e) => e.members.iter_mut().flat_map(|m| &mut m.paths).for_each(absolute),
-            AtmosphereFile::Ussa1976 { .. } => {}
-        }
-        match &mut f.wind {
-            WindFile::Sounding(s) => absolute(&mut s.path),
-            WindFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
-            WindFile::Ensemble(e) => e.members.iter_mut().flat_map(|m| &mut m.paths).for_each(absolute),
-            WindFile::PaperFit {} | WindFile::Table { .. } => {}
-        }
-        if let Some(t) = &mut f.terrain {
-            absolute(&mut t.hgt_dir);
-        }
+        absolute_paths(&mut f, &self.base_dir);
         f
     }
 
     /// The scenario as its file says it, relative names kept (see [`Scenario::to_json`]).
     pub(crate) fn to_file(&self) -> ScenarioFile {
-        let s = &self.setup;
+        self.file_of(&self.setup, self.ensemble_member())
+    }
+
+    /// The scenario file of `s`, this scenario's flight set-up or its flight computer's model,
+    /// flying ensemble member `member` (with this scenario's name and weather files).
+    fn file_of(&self, s: &FlightSetup, member: Option<u32>) -> ScenarioFile {
         let (sys, env, i) = (&s.system, &s.environment, &s.initial);
         let o = &sys.optics;
         let weather = |files: &Option<WeatherFiles>| files.clone().expect("a sounding or GFS source names its files");
         // An ensemble names the member flown (a Monte Carlo run's draw replays so).
         let member = |mut e: EnsembleSource| {
-            e.member = self.ensemble_member();
+            e.member = member;
             e
         };
         let atmosphere = match &env.atmosphere {
@@ -541,12 +535,22 @@ impl Scenario {
             valve_stuck_open_s: (fl.valve_stuck_open_s > 0.0).then_some(fl.valve_stuck_open_s),
             ballast_jam: fl.ballast_jam.map(|j| BallastJamFile { start_s: j.start_s, duration_s: j.duration_s }),
         });
+        // The flight computer's model (one level: a model has none of its own).
+        let flight_computer = s.flight_computer_model.as_deref().map(|m| Box::new(self.file_of(m, self.member_of(m))));
         let perturbation = (drag_scale.is_some()
             || ballast_flow_scale.is_some()
             || wind_perturbation.is_some()
             || wind_error.is_some()
-            || faults.is_some())
-        .then_some(PerturbationFile { drag_scale, ballast_flow_scale, wind: wind_perturbation, wind_error, faults });
+            || faults.is_some()
+            || flight_computer.is_some())
+        .then_some(PerturbationFile {
+            drag_scale,
+            ballast_flow_scale,
+            wind: wind_perturbation,
+            wind_error,
+            faults,
+            flight_computer,
+        });
         ScenarioFile {
             name: self.name.clone(),
             description: self.description.clone(),
@@ -570,7 +574,10 @@ impl Scenario {
             // The suspended mass as given when `payload + ballast` rounds back to it (it does
             // whenever the ballast is at least half the suspended mass, and for any ballast within a
             // rounding error of the last digit otherwise).
-            payload: PayloadFile { suspended_mass_kg: self.suspended_mass_kg(), ballast_kg: i.ballast_mass_kg },
+            payload: PayloadFile {
+                suspended_mass_kg: sys.payload_mass_kg + i.ballast_mass_kg,
+                ballast_kg: i.ballast_mass_kg,
+            },
             initial: InitialFile {
                 helium_mass_kg: i.helium_mass_kg,
                 film_temperature_k: i.film_temperature_k,
@@ -599,6 +606,20 @@ impl Scenario {
         }
     }
 
+    /// The number of the ensemble member the flight computer's model `m` flies: the member whose
+    /// field its weather is (`None`: the weather is no ensemble).
+    fn member_of(&self, m: &FlightSetup) -> Option<u32> {
+        let e = self.ensemble.as_ref()?;
+        let field = match (&m.environment.wind, &m.environment.atmosphere) {
+            (Wind::Gfs(g), _) if e.wind => g,
+            (_, Atmosphere::Gfs(g)) if e.atmosphere => g,
+            _ => return self.ensemble_member(),
+        };
+        // The model's field is one of the ensemble's unpacked members (the nominal scenario's, a
+        // clone of it, or read from the same files through `GfsCache::nested`).
+        Some(e.members.number(e.members.index_of_field(field).unwrap_or(e.flown)))
+    }
+
     /// A copy with `launch.time_utc` and `initial.helium_mass_kg` replaced where given (the hour a
     /// crew launches, the helium it filled), validated like the file's values; the same scenario
     /// when neither is given.
@@ -618,6 +639,33 @@ impl Scenario {
                 f.initial.helium_mass_kg = m;
             }
         })
+    }
+}
+
+/// Makes every file `f` names (soundings, GRIB2, the DEM, and those of its flight computer's
+/// model) an absolute path, from the folder `base` its relative names start at.
+fn absolute_paths(f: &mut ScenarioFile, base: &Path) {
+    let absolute = |p: &mut String| {
+        let full = base.join(&*p);
+        *p = full.canonicalize().unwrap_or(full).to_string_lossy().to_string();
+    };
+    match &mut f.atmosphere {
+        AtmosphereFile::Sounding(s) => absolute(&mut s.path),
+        AtmosphereFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
+        AtmosphereFile::Ensemble(e) => e.members.iter_mut().flat_map(|m| &mut m.paths).for_each(absolute),
+        AtmosphereFile::Ussa1976 { .. } => {}
+    }
+    match &mut f.wind {
+        WindFile::Sounding(s) => absolute(&mut s.path),
+        WindFile::Gfs(g) => g.paths.iter_mut().for_each(absolute),
+        WindFile::Ensemble(e) => e.members.iter_mut().flat_map(|m| &mut m.paths).for_each(absolute),
+        WindFile::PaperFit {} | WindFile::Table { .. } => {}
+    }
+    if let Some(t) = &mut f.terrain {
+        absolute(&mut t.hgt_dir);
+    }
+    if let Some(onboard) = f.perturbation.as_mut().and_then(|p| p.flight_computer.as_deref_mut()) {
+        absolute_paths(onboard, base);
     }
 }
 
@@ -661,6 +709,45 @@ fn perturbation(
     }
     let bands = w.bands.iter().map(|b| (b.speed_scale, b.direction_offset_deg)).collect();
     Ok((drag, flow, Some(WindPerturbation::new(w.speed_scale, w.direction_offset_deg, w.band_m, bands))))
+}
+
+/// The field of the flight computer's model in a scenario file.
+const FLIGHT_COMPUTER_FIELD: &str = "perturbation.flight_computer";
+
+/// The flight computer's model a scenario file gives (`perturbation.flight_computer`): a scenario
+/// of its own, validated as one (its relative file names from the same folder, the weather files
+/// already read not read again), its errors naming their fields under `perturbation.flight_computer`;
+/// it may not name a model of its own.
+fn flight_computer(
+    v: &Validator<'_>,
+    f: &ScenarioFile,
+    base: &Path,
+    gfs: &GfsCache,
+) -> Result<Option<Arc<FlightSetup>>, ZpbError> {
+    let Some(onboard) = f.perturbation.as_ref().and_then(|p| p.flight_computer.as_deref()) else { return Ok(None) };
+    if onboard.perturbation.as_ref().is_some_and(|p| p.flight_computer.is_some()) {
+        return Err(v.fail(
+            &format!("{FLIGHT_COMPUTER_FIELD}.perturbation.flight_computer"),
+            "{…}",
+            "the flight computer's model has no flight computer of its own: leave it out",
+        ));
+    }
+    let model = Scenario::validate(v.path, onboard.clone(), base, gfs.nested())
+        .map_err(|e| within(FLIGHT_COMPUTER_FIELD, e))?;
+    Ok(Some(Arc::new(model.setup)))
+}
+
+/// `e` with the field it names (if it names one) as a field inside `parent`.
+fn within(parent: &str, e: ZpbError) -> ZpbError {
+    match e {
+        ZpbError::Invalid { path, field, value, rule } => {
+            ZpbError::Invalid { path, field: format!("{parent}.{field}"), value, rule }
+        }
+        ZpbError::Input { path, field, value, source } => {
+            ZpbError::Input { path, field: format!("{parent}.{field}"), value, source }
+        }
+        e => e,
+    }
 }
 
 /// A Monte Carlo run's actuator faults written into a scenario file (`perturbation.faults`): each

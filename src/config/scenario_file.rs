@@ -70,6 +70,12 @@ pub struct PerturbationFile {
     /// none when left out).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub faults: Option<FaultsFile>,
+    /// The model a closed-loop strategy's flight computer predicts with (`law.predictive`,
+    /// `descent_start`): a whole scenario, as this file's format, its files relative to this file's
+    /// folder (a Monte Carlo run's: the nominal scenario launched when the run launched). Left out:
+    /// the flight computer predicts with this scenario itself. It has no `flight_computer` of its own.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub flight_computer: Option<Box<ScenarioFile>>,
 }
 
 /// Actuator faults of one flight: the valve stays closed this long after it is first commanded open,

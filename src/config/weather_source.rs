@@ -28,6 +28,22 @@ pub struct GfsCache {
     loaded: Option<(Vec<String>, Arc<GfsField>)>,
     /// The ensemble, as named, and the index of the member flown.
     ensemble: Option<(EnsembleSource, Arc<GfsEnsemble>, usize)>,
+    /// The ensemble of the scenario this one is nested in (see [`GfsCache::nested`]), as named.
+    outer_ensemble: Option<(EnsembleSource, Arc<GfsEnsemble>)>,
+}
+
+impl GfsCache {
+    /// The cache for a scenario nested in the one this cache read (the flight computer's model,
+    /// `perturbation.flight_computer`): the GFS files already read are not read again, nor is the
+    /// same ensemble, of which the nested scenario may fly another member (so that its member shares
+    /// the outer scenario's unpacked field).
+    pub fn nested(&self) -> GfsCache {
+        GfsCache {
+            loaded: self.loaded.clone(),
+            ensemble: None,
+            outer_ensemble: self.ensemble.as_ref().map(|(src, members, _)| (src.clone(), members.clone())),
+        }
+    }
 }
 
 /// Reads GRIB2 files named by `field.paths` (relative to `base`) and checks them without unpacking.
@@ -124,6 +140,13 @@ impl GfsCache {
                 "names another ensemble than the atmosphere: a run flies one member for both, so give both the same members and `member` (or one of them another kind)",
             ));
         }
+        if let Some((named, members)) = &self.outer_ensemble {
+            if (EnsembleSource { member: src.member, ..named.clone() }) == *src {
+                let flown = flown_index(v, field, members, src.member)?;
+                self.ensemble = Some((src.clone(), members.clone(), flown));
+                return Ok(members.field(flown));
+            }
+        }
         let n = src.members.len();
         if n == 0 || n > MAX_ENSEMBLE_MEMBERS {
             return Err(v.fail(
@@ -163,16 +186,7 @@ impl GfsCache {
             spans.push(span);
         }
         let ensemble = Arc::new(GfsEnsemble::new(members));
-        let flown = match src.member {
-            Some(number) => ensemble.index_of(number).ok_or_else(|| {
-                v.fail(
-                    &format!("{field}.member"),
-                    number,
-                    format!("must be the number of one of the members ({})", numbers(&ensemble.numbers())),
-                )
-            })?,
-            None => ensemble.index_of(0).unwrap_or(0),
-        };
+        let flown = flown_index(v, field, &ensemble, src.member)?;
         let mut distinct = spans.clone();
         distinct.dedup();
         let valid = if distinct.len() == 1 {
@@ -206,6 +220,21 @@ impl GfsCache {
             atmosphere: matches!(f.atmosphere, AtmosphereFile::Ensemble(_)),
             wind: matches!(f.wind, WindFile::Ensemble(_)),
         })
+    }
+}
+
+/// The index of the member an ensemble source's `member` names: when left out the control (number
+/// 0), or the first member if there is no control.
+fn flown_index(v: &Validator<'_>, field: &str, ensemble: &GfsEnsemble, member: Option<u32>) -> Result<usize, ZpbError> {
+    match member {
+        Some(number) => ensemble.index_of(number).ok_or_else(|| {
+            v.fail(
+                &format!("{field}.member"),
+                number,
+                format!("must be the number of one of the members ({})", numbers(&ensemble.numbers())),
+            )
+        }),
+        None => Ok(ensemble.index_of(0).unwrap_or(0)),
     }
 }
 

@@ -198,3 +198,36 @@ fn strategies_are_validated() {
         Strategy::from_path(&p).unwrap_or_else(|e| panic!("{p}: {e}"));
     }
 }
+
+#[test]
+fn a_flight_computers_model_is_validated_as_a_scenario_one_level_deep() {
+    // `perturbation.flight_computer` holds a whole scenario, read and validated as one; its errors
+    // name their fields under it.
+    let mut model = base_json();
+    model["initial"]["helium_mass_kg"] = serde_json::json!(600.0);
+    model["perturbation"] = serde_json::json!({"drag_scale": 1.2});
+    let mut v = base_json();
+    v["perturbation"] = serde_json::json!({ "flight_computer": model.clone() });
+    let sc = Scenario::from_value(v).unwrap();
+    let onboard = sc.setup.flight_computer_model.as_deref().unwrap();
+    assert_eq!((onboard.initial.helium_mass_kg, onboard.scales.drag), (600.0, 1.2));
+    assert_eq!(sc.setup.onboard_model().initial.helium_mass_kg, 600.0);
+    assert_eq!(sc.helium_mass_kg(), 626.5, "the truth keeps its own fill");
+    assert_eq!(sc.to_json()["perturbation"]["flight_computer"], model);
+    let mut bad = model.clone();
+    bad["initial"]["helium_mass_kg"] = serde_json::json!(-1.0);
+    let e = error_for("perturbation", serde_json::json!({ "flight_computer": bad }));
+    assert_eq!(named(&e), ("perturbation.flight_computer.initial.helium_mass_kg", "-1"), "{e}");
+    // No model inside the model.
+    let mut deeper = model.clone();
+    deeper["perturbation"]["flight_computer"] = base_json();
+    let e = error_for("perturbation", serde_json::json!({ "flight_computer": deeper }));
+    assert_eq!(named(&e).0, "perturbation.flight_computer.perturbation.flight_computer", "{e}");
+    // Objects only, unknown fields refused.
+    let mut unknown = model.clone();
+    unknown["balloon"]["colour"] = serde_json::json!("red");
+    for bad in [unknown, serde_json::json!([1.0])] {
+        let e = error_for("perturbation", serde_json::json!({ "flight_computer": bad }));
+        assert!(matches!(e, ZpbError::Json { what: "scenario", .. }), "{e}");
+    }
+}

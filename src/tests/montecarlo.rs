@@ -6,6 +6,7 @@ use crate::config::dispersions::Dispersions;
 use crate::config::mission::Mission;
 use crate::tests::invalid;
 use crate::Strategy;
+use std::sync::Arc;
 
 fn mission_a() -> Mission {
     Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a.json")).unwrap()
@@ -283,4 +284,55 @@ fn a_dispersed_run_written_as_files_is_the_same_flight_problem_bit_for_bit() {
             assert_eq!(again, direct, "run {k}");
         }
     }
+}
+
+#[test]
+fn a_predictive_runs_flight_computer_model_survives_its_scenario_file() {
+    // A closed-loop strategy whose law predicts (`mission-a-latency90.json`'s) flies a model of the
+    // nominal balloon in the nominal forecast while the truth is the dispersed run: written as a
+    // scenario file (`perturbation.flight_computer`) and read back, the model is the same, field for
+    // field, and so is the flight. Through the example ensemble the run flies the member it drew
+    // while the model keeps the nominal member (the control).
+    let latency90 =
+        Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-a-latency90.json")).unwrap();
+    let controller = Strategy::ClosedLoop(latency90.robust.as_ref().unwrap().controller.clone());
+    let ensemble =
+        Mission::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/strategies/mission-ensemble-example.json")).unwrap();
+    let mut other_member = false;
+    for m in [&latency90, &ensemble] {
+        for k in 0..3u64 {
+            let run = crate::dispersed_run(&m.scenario, &controller, m.dispersions(), 11, k);
+            let model = run.scenario.setup.flight_computer_model.as_deref().expect("a predictive law's model");
+            // The model is the nominal fill (an independent number: the scenario file's), launched
+            // when the run launched; the run's own fill is dispersed.
+            assert_eq!(model.initial.helium_mass_kg, m.scenario.helium_mass_kg(), "run {k}");
+            assert_ne!(run.scenario.helium_mass_kg(), m.scenario.helium_mass_kg(), "run {k}");
+            assert_eq!(model.environment.launch_time, run.scenario.launch_time(), "run {k}");
+            let written = run.scenario.to_json();
+            let scenario = crate::Scenario::from_json(&written.to_string()).unwrap();
+            // (`assert!`, not `assert_eq!`: a set-up prints its whole forecast.)
+            let same_model = scenario.setup.flight_computer_model == run.scenario.setup.flight_computer_model;
+            assert!(same_model, "run {k}: the flight computer's model read back differs");
+            assert!(scenario.setup == run.scenario.setup, "run {k}: the set-up read back differs");
+            assert_eq!(scenario.to_json(), written, "run {k}");
+            // The same flight (the warnings aside: the run's keep the nominal member's note).
+            let ((direct, mut a), (again, mut b)) =
+                (crate::fly(&run.scenario, &run.strategy).unwrap(), crate::fly(&scenario, &run.strategy).unwrap());
+            assert!(again == direct, "run {k}: the flight read back differs");
+            (a.warnings, b.warnings) = (Vec::new(), Vec::new());
+            assert_eq!(a, b, "run {k}");
+            if let Some(member) = run.member {
+                let onboard = &written["perturbation"]["flight_computer"];
+                assert_eq!(written["wind"]["member"], member, "run {k}");
+                assert_eq!(onboard["wind"]["member"], m.scenario.ensemble_member().unwrap(), "run {k}");
+                other_member |= member != m.scenario.ensemble_member().unwrap();
+                // Read back, the model's member is the ensemble's own (read and unpacked once).
+                let e = scenario.ensemble().unwrap();
+                let nominal = e.members.field(e.members.index_of(m.scenario.ensemble_member().unwrap()).unwrap());
+                let read = scenario.setup.flight_computer_model.as_deref().unwrap();
+                assert!(matches!(&read.environment.wind, crate::environment::Wind::Gfs(g) if Arc::ptr_eq(g, &nominal)));
+            }
+        }
+    }
+    assert!(other_member, "no run drew another member than the model's");
 }

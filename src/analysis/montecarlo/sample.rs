@@ -183,9 +183,11 @@ pub fn perturbed_run(scenario: &Scenario, strategy: &Strategy, d: &Dispersions, 
 }
 
 /// What the flight computer of a dispersed run predicts with: the nominal scenario (balloon, fill,
-/// forecast, model), launched when this run launched (the launch time is known on board).
+/// forecast, model), launched when this run launched (the launch time is known on board); or, when
+/// the nominal scenario names a flight computer's model of its own, that one (a model has none).
 fn flight_computer_model(nominal: &Scenario, run: &FlightSetup) -> FlightSetup {
-    let mut m = nominal.setup.clone();
+    let mut m = nominal.setup.onboard_model().clone();
+    m.flight_computer_model = None;
     let env = &mut m.environment;
     if env.launch_time != run.environment.launch_time {
         env.launch_time = run.environment.launch_time;

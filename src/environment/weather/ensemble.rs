@@ -59,6 +59,14 @@ impl GfsEnsemble {
         m.field.get_or_init(|| Arc::new(m.files.decode())).clone()
     }
 
+    /// The index of the unpacked member whose field `field` is (the same one, else an equal one);
+    /// `None` when no unpacked member has it.
+    pub fn index_of_field(&self, field: &Arc<GfsField>) -> Option<usize> {
+        let unpacked = |m: &EnsembleMember| m.field.get().cloned();
+        (self.members.iter().position(|m| unpacked(m).is_some_and(|f| Arc::ptr_eq(&f, field))))
+            .or_else(|| self.members.iter().position(|m| unpacked(m).is_some_and(|f| *f == **field)))
+    }
+
     /// Unpacks every member not unpacked yet, the members in parallel.
     pub fn decode_all(&self) {
         use rayon::prelude::*;
