@@ -715,8 +715,8 @@ fn perturbation(
 const FLIGHT_COMPUTER_FIELD: &str = "perturbation.flight_computer";
 
 /// The flight computer's model a scenario file gives (`perturbation.flight_computer`): a scenario
-/// of its own, validated as one (its relative file names from the same folder, the weather files
-/// already read not read again), its errors naming their fields under `perturbation.flight_computer`;
+/// of its own, validated as one (its relative file names from the same folder; the weather files
+/// already read are not read again when it has the same launch, time limit and weather), its errors naming their fields under `perturbation.flight_computer`;
 /// it may not name a model of its own.
 fn flight_computer(
     v: &Validator<'_>,
@@ -732,7 +732,7 @@ fn flight_computer(
             "the flight computer's model has no flight computer of its own: leave it out",
         ));
     }
-    let model = Scenario::validate(v.path, onboard.clone(), base, gfs.nested())
+    let model = Scenario::validate(v.path, onboard.clone(), base, gfs.nested(f))
         .map_err(|e| within(FLIGHT_COMPUTER_FIELD, e))?;
     Ok(Some(Arc::new(model.setup)))
 }

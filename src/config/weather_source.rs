@@ -28,21 +28,69 @@ pub struct GfsCache {
     loaded: Option<(Vec<String>, Arc<GfsField>)>,
     /// The ensemble, as named, and the index of the member flown.
     ensemble: Option<(EnsembleSource, Arc<GfsEnsemble>, usize)>,
-    /// The ensemble of the scenario this one is nested in (see [`GfsCache::nested`]), as named.
-    outer_ensemble: Option<(EnsembleSource, Arc<GfsEnsemble>)>,
+    /// What the scenario this one is nested in read (see [`GfsCache::nested`]).
+    outer: Option<Box<Outer>>,
+}
+
+/// The forecasts a scenario read, for a scenario nested in it, and the flight they were checked for.
+struct Outer {
+    loaded: Option<(Vec<String>, Arc<GfsField>)>,
+    ensemble: Option<(EnsembleSource, Arc<GfsEnsemble>)>,
+    /// What the outer scenario's checks of its forecasts depended on: they hold for a nested
+    /// scenario that has the same.
+    checked_for: CheckedFor,
+}
+
+/// What the checks of a scenario's forecasts depend on (see [`check_coverage`]): the launch, the
+/// time limit and the weather sources (whichever ensemble member they fly).
+#[derive(PartialEq)]
+struct CheckedFor {
+    launch: (f64, f64, String),
+    time_limit_s: f64,
+    atmosphere: AtmosphereFile,
+    wind: WindFile,
+}
+
+impl CheckedFor {
+    fn of(f: &ScenarioFile) -> Self {
+        let (mut atmosphere, mut wind) = (f.atmosphere.clone(), f.wind.clone());
+        if let AtmosphereFile::Ensemble(e) = &mut atmosphere {
+            e.member = None;
+        }
+        if let WindFile::Ensemble(e) = &mut wind {
+            e.member = None;
+        }
+        let l = &f.launch;
+        Self {
+            launch: (l.latitude_deg, l.longitude_deg, l.time_utc.clone()),
+            time_limit_s: f.time_limit_s,
+            atmosphere,
+            wind,
+        }
+    }
 }
 
 impl GfsCache {
-    /// The cache for a scenario nested in the one this cache read (the flight computer's model,
-    /// `perturbation.flight_computer`): the GFS files already read are not read again, nor is the
-    /// same ensemble, of which the nested scenario may fly another member (so that its member shares
+    /// The cache for a scenario nested in `outer`, the one this cache read (the flight computer's
+    /// model, `perturbation.flight_computer`): when the nested scenario has the same launch, time
+    /// limit and weather sources (so that the checks of the files hold for it), the GFS files already read are not read
+    /// again, nor is the same ensemble, of which the nested scenario may fly another member (sharing
     /// the outer scenario's unpacked field).
-    pub fn nested(&self) -> GfsCache {
+    pub fn nested(&self, outer: &ScenarioFile) -> GfsCache {
         GfsCache {
-            loaded: self.loaded.clone(),
+            loaded: None,
             ensemble: None,
-            outer_ensemble: self.ensemble.as_ref().map(|(src, members, _)| (src.clone(), members.clone())),
+            outer: Some(Box::new(Outer {
+                loaded: self.loaded.clone(),
+                ensemble: self.ensemble.as_ref().map(|(src, members, _)| (src.clone(), members.clone())),
+                checked_for: CheckedFor::of(outer),
+            })),
         }
+    }
+
+    /// What the outer scenario read, if it was checked for the flight of `f`.
+    fn outer_for(&self, f: &ScenarioFile) -> Option<&Outer> {
+        self.outer.as_deref().filter(|o| o.checked_for == CheckedFor::of(f))
     }
 }
 
@@ -101,6 +149,12 @@ impl GfsCache {
                 return Ok(field.clone());
             }
         }
+        if let Some((paths, field)) = self.outer_for(f).and_then(|o| o.loaded.clone()) {
+            if paths == src.paths {
+                self.loaded = Some((paths, field.clone()));
+                return Ok(field);
+            }
+        }
         let files = read_gfs_files(v, field, &src.paths, base)?;
         let span = check_coverage(v, field, &files, src.outside_time, f)?;
         notes.push(Warning::new(
@@ -140,11 +194,12 @@ impl GfsCache {
                 "names another ensemble than the atmosphere: a run flies one member for both, so give both the same members and `member` (or one of them another kind)",
             ));
         }
-        if let Some((named, members)) = &self.outer_ensemble {
-            if (EnsembleSource { member: src.member, ..named.clone() }) == *src {
-                let flown = flown_index(v, field, members, src.member)?;
-                self.ensemble = Some((src.clone(), members.clone(), flown));
-                return Ok(members.field(flown));
+        if let Some((named, members)) = self.outer_for(f).and_then(|o| o.ensemble.clone()) {
+            if (EnsembleSource { member: src.member, ..named }) == *src {
+                let flown = flown_index(v, field, &members, src.member)?;
+                let chosen = members.field(flown);
+                self.ensemble = Some((src.clone(), members, flown));
+                return Ok(chosen);
             }
         }
         let n = src.members.len();

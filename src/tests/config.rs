@@ -231,3 +231,33 @@ fn a_flight_computers_model_is_validated_as_a_scenario_one_level_deep() {
         assert!(matches!(e, ZpbError::Json { what: "scenario", .. }), "{e}");
     }
 }
+
+#[test]
+fn a_flight_computers_model_shares_the_forecast_read_only_for_the_same_flight() {
+    // The model of a GFS scenario names the same files: for the same launch it flies the field
+    // already read (one decode); launched outside the grid it is checked afresh and refused.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let text = std::fs::read_to_string(dir.join("gfs-2011-01-15.json")).unwrap();
+    let outer: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut v = outer.clone();
+    v["perturbation"] = serde_json::json!({ "flight_computer": outer.clone() });
+    let sc = Scenario::from_value_in(v.clone(), "test.json", &dir).unwrap();
+    let (crate::environment::Wind::Gfs(truth), crate::environment::Wind::Gfs(model)) =
+        (&sc.setup.environment.wind, &sc.setup.flight_computer_model.as_deref().unwrap().environment.wind)
+    else {
+        panic!("GFS winds")
+    };
+    assert!(std::sync::Arc::ptr_eq(truth, model), "the model reads the files again");
+    // Launched elsewhere, it reads the files itself; asked to stay within the forecast's valid
+    // times (one forecast time, so no flight does), it is checked as a scenario of its own.
+    v["perturbation"]["flight_computer"]["launch"]["latitude_deg"] = serde_json::json!(40.5);
+    let sc = Scenario::from_value_in(v.clone(), "test.json", &dir).unwrap();
+    let model = &sc.setup.flight_computer_model.as_deref().unwrap().environment.wind;
+    assert!(matches!(model, crate::environment::Wind::Gfs(m) if !std::sync::Arc::ptr_eq(truth, m)));
+    v["perturbation"]["flight_computer"]["launch"]["latitude_deg"] = serde_json::json!(40.0);
+    for source in ["atmosphere", "wind"] {
+        v["perturbation"]["flight_computer"][source]["outside_time"] = serde_json::json!("error");
+    }
+    let e = Scenario::from_value_in(v, "test.json", &dir).unwrap_err();
+    assert_eq!(named(&e), ("perturbation.flight_computer.atmosphere.outside_time", "error"), "{e}");
+}
