@@ -198,3 +198,66 @@ fn strategies_are_validated() {
         Strategy::from_path(&p).unwrap_or_else(|e| panic!("{p}: {e}"));
     }
 }
+
+#[test]
+fn a_flight_computers_model_is_validated_as_a_scenario_one_level_deep() {
+    // `perturbation.flight_computer` holds a whole scenario, read and validated as one; its errors
+    // name their fields under it.
+    let mut model = base_json();
+    model["initial"]["helium_mass_kg"] = serde_json::json!(600.0);
+    model["perturbation"] = serde_json::json!({"drag_scale": 1.2});
+    let mut v = base_json();
+    v["perturbation"] = serde_json::json!({ "flight_computer": model.clone() });
+    let sc = Scenario::from_value(v).unwrap();
+    let onboard = sc.setup.flight_computer_model.as_deref().unwrap();
+    assert_eq!((onboard.initial.helium_mass_kg, onboard.scales.drag), (600.0, 1.2));
+    assert_eq!(sc.setup.onboard_model().initial.helium_mass_kg, 600.0);
+    assert_eq!(sc.helium_mass_kg(), 626.5, "the truth keeps its own fill");
+    assert_eq!(sc.to_json()["perturbation"]["flight_computer"], model);
+    let mut bad = model.clone();
+    bad["initial"]["helium_mass_kg"] = serde_json::json!(-1.0);
+    let e = error_for("perturbation", serde_json::json!({ "flight_computer": bad }));
+    assert_eq!(named(&e), ("perturbation.flight_computer.initial.helium_mass_kg", "-1"), "{e}");
+    // No model inside the model.
+    let mut deeper = model.clone();
+    deeper["perturbation"]["flight_computer"] = base_json();
+    let e = error_for("perturbation", serde_json::json!({ "flight_computer": deeper }));
+    assert_eq!(named(&e).0, "perturbation.flight_computer.perturbation.flight_computer", "{e}");
+    // Objects only, unknown fields refused.
+    let mut unknown = model.clone();
+    unknown["balloon"]["colour"] = serde_json::json!("red");
+    for bad in [unknown, serde_json::json!([1.0])] {
+        let e = error_for("perturbation", serde_json::json!({ "flight_computer": bad }));
+        assert!(matches!(e, ZpbError::Json { what: "scenario", .. }), "{e}");
+    }
+}
+
+#[test]
+fn a_flight_computers_model_shares_the_forecast_read_only_for_the_same_flight() {
+    // The model of a GFS scenario names the same files: for the same launch it flies the field
+    // already read (one decode); launched outside the grid it is checked afresh and refused.
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("scenarios");
+    let text = std::fs::read_to_string(dir.join("gfs-2011-01-15.json")).unwrap();
+    let outer: serde_json::Value = serde_json::from_str(&text).unwrap();
+    let mut v = outer.clone();
+    v["perturbation"] = serde_json::json!({ "flight_computer": outer.clone() });
+    let sc = Scenario::from_value_in(v.clone(), "test.json", &dir).unwrap();
+    let (crate::environment::Wind::Gfs(truth), crate::environment::Wind::Gfs(model)) =
+        (&sc.setup.environment.wind, &sc.setup.flight_computer_model.as_deref().unwrap().environment.wind)
+    else {
+        panic!("GFS winds")
+    };
+    assert!(std::sync::Arc::ptr_eq(truth, model), "the model reads the files again");
+    // Launched elsewhere, it reads the files itself; asked to stay within the forecast's valid
+    // times (one forecast time, so no flight does), it is checked as a scenario of its own.
+    v["perturbation"]["flight_computer"]["launch"]["latitude_deg"] = serde_json::json!(40.5);
+    let sc = Scenario::from_value_in(v.clone(), "test.json", &dir).unwrap();
+    let model = &sc.setup.flight_computer_model.as_deref().unwrap().environment.wind;
+    assert!(matches!(model, crate::environment::Wind::Gfs(m) if !std::sync::Arc::ptr_eq(truth, m)));
+    v["perturbation"]["flight_computer"]["launch"]["latitude_deg"] = serde_json::json!(40.0);
+    for source in ["atmosphere", "wind"] {
+        v["perturbation"]["flight_computer"][source]["outside_time"] = serde_json::json!("error");
+    }
+    let e = Scenario::from_value_in(v, "test.json", &dir).unwrap_err();
+    assert_eq!(named(&e), ("perturbation.flight_computer.atmosphere.outside_time", "error"), "{e}");
+}
