@@ -1334,6 +1334,8 @@ enum ReproducePart {
     RobustLatency90,
     /// results/validation/track: `zpb track` against a synthetic truth as the telemetry accumulates.
     Track,
+    /// results/validation/bexus32/track: `zpb track` on the real BEXUS 32 trace cut at several times.
+    TrackBexus32,
 }
 
 fn reproduce(out: PathBuf, missions: PathBuf, only: Option<ReproducePart>, quiet: bool) -> Result<String> {
@@ -1348,6 +1350,9 @@ fn reproduce(out: PathBuf, missions: PathBuf, only: Option<ReproducePart>, quiet
         }
         Some(ReproducePart::Track) => {
             zpb::reproduce::part(zpb::reproduce::Part::Track, &out, &missions, wanted(quiet))?
+        }
+        Some(ReproducePart::TrackBexus32) => {
+            zpb::reproduce::part(zpb::reproduce::Part::TrackBexus32, &out, &missions, wanted(quiet))?
         }
     };
     for w in written {

@@ -2,6 +2,7 @@
 //! variants, missions, sweeps, Monte Carlo, and the point-by-point index).
 
 pub(crate) mod baseline;
+pub(crate) mod bexus32_track;
 pub(crate) mod index;
 pub(crate) mod latency90;
 pub(crate) mod missions;
@@ -28,6 +29,7 @@ pub fn all(out: &Path, missions_dir: &Path, progress: &dyn Observer) -> Result<V
         written.extend(validation::reproduce(dir)?);
         written.extend(validation::reproduce_missions(dir, missions_dir, progress)?);
         written.extend(track::reproduce(dir)?);
+        written.extend(bexus32_track::reproduce(dir)?);
         let (files, missions) = missions::reproduce(dir, missions_dir, progress)?;
         written.extend(files);
         let (files, sweeps) = sweeps::reproduce(dir, missions_dir, progress)?;
@@ -60,6 +62,9 @@ pub enum Part {
     RobustLatency90,
     /// results/validation/track (`zpb track` against a synthetic truth, as the telemetry accumulates).
     Track,
+    /// results/validation/bexus32/track (`zpb track` on the real BEXUS 32 trace, cut at several
+    /// times, against the rest of the trace).
+    TrackBexus32,
 }
 
 /// Regenerates one part of results/ under `out`, leaving the rest as it is (staged and committed as
@@ -69,6 +74,7 @@ pub fn part(part: Part, out: &Path, missions_dir: &Path, progress: &dyn Observer
         Part::Robust => robust::reproduce(dir, missions_dir, progress),
         Part::RobustLatency90 => latency90::reproduce(dir, missions_dir, progress),
         Part::Track => track::reproduce(dir),
+        Part::TrackBexus32 => bexus32_track::reproduce(dir),
     })
 }
 

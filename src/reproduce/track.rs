@@ -8,6 +8,7 @@ use crate::analysis::track::synthetic::{self, miss_km};
 use crate::analysis::track::{track, TrackOptions, TrackReport};
 use crate::error::ZpbError;
 use crate::output::files::write_file;
+use crate::output::plots::chart;
 use serde_json::json;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -36,6 +37,8 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     let _ = writeln!(md, "| telemetry up to | helium (kg) | drag scale | absorptivity | bands observed | landing error (km) | pre-flight error (km) | ratio | footprint 95 % radius (km) |");
     let _ = writeln!(md, "|---|---:|---:|---:|---:|---:|---:|---:|---:|");
     let mut rows = Vec::new();
+    // The plot's lines: (telemetry up to min, km) per row.
+    let (mut now_line, mut pre_line, mut radius_line) = (Vec::new(), Vec::new(), Vec::new());
     // The largest |fitted − truth| / σ of the fill and the drag over the rows, and where.
     let mut worst: (f64, String) = (0.0, String::new());
     for (label, until_s) in &times {
@@ -75,8 +78,12 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             f(r.footprint.footprint.as_ref().map(|fp| fp.radius95_km)),
         );
         rows.push(row_json(label, *until_s, &r, now, pre));
+        let minutes = until_s / 60.0;
+        now_line.extend(now.map(|v| (minutes, v)));
+        pre_line.extend(pre.map(|v| (minutes, v)));
+        radius_line.extend(r.footprint.footprint.as_ref().map(|fp| (minutes, fp.radius95_km)));
     }
-    let _ = writeln!(md, "\nTruth: helium {truth_helium:.1} kg, drag scale {}, absorptivity 0.330 (not perturbed). Landing error: geodesic distance of the predicted landing from the truth's. The issue's target (by float the error at most a third of the pre-flight one) is the `ratio` column at `float reached`; `src/tests/track.rs` asserts it.\n", synthetic::DRAG_SCALE);
+    let _ = writeln!(md, "\nTruth: helium {truth_helium:.1} kg, drag scale {}, absorptivity 0.330 (not perturbed). Landing error: geodesic distance of the predicted landing from the truth's. The issue's target (by float the error at most a third of the pre-flight one) is the `ratio` column at `float reached`; `src/tests/track.rs` asserts it. [`error.svg`](error.svg) draws the landing error, the pre-flight error and the footprint's 95 % radius against the telemetry time.\n", synthetic::DRAG_SCALE);
     let _ = writeln!(md, "## Reading\n");
     let _ = writeln!(
         md,
@@ -87,7 +94,22 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
     write_file(&dir, "README.md", &md)?;
     let body = json!({"truth": {"helium_mass_kg": truth_helium, "drag_scale": synthetic::DRAG_SCALE, "wind_error_east_m_s": synthetic::WIND_ERROR_M_S.0, "wind_error_north_m_s": synthetic::WIND_ERROR_M_S.1, "landing_utc": t.scenario.launch_time().plus_seconds(t.flight.final_time_s).format(0)}, "rows": rows});
     write_file(&dir, "track.json", &(serde_json::to_string_pretty(&body).unwrap_or_default() + "\n"))?;
-    Ok(vec![dir.join("README.md"), dir.join("track.json")])
+    let lines = [
+        ("landing error".to_string(), now_line),
+        ("pre-flight landing error".to_string(), pre_line),
+        ("footprint 95 % radius".to_string(), radius_line),
+    ];
+    write_file(
+        &dir,
+        "error.svg",
+        &chart(
+            "zpb track against a synthetic truth: landing error vs telemetry time",
+            "telemetry up to (min after launch)",
+            "distance (km)",
+            &lines,
+        )?,
+    )?;
+    Ok(vec![dir.join("README.md"), dir.join("track.json"), dir.join("error.svg")])
 }
 
 fn row_json(label: &str, until_s: f64, r: &TrackReport, now: Option<f64>, pre: Option<f64>) -> serde_json::Value {

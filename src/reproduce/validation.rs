@@ -32,7 +32,7 @@ use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
 /// The GPS trace (copy of `shared/data/flights/bexus32/gps-10s.csv`, provenance in its README).
-const TRACE_CSV: &str = include_str!("../../data/flights/bexus32/gps-10s.csv");
+pub(crate) const TRACE_CSV: &str = include_str!("../../data/flights/bexus32/gps-10s.csv");
 /// Where the trace is, for messages and outputs.
 pub const TRACE_PATH: &str = "data/flights/bexus32/gps-10s.csv";
 /// The validated scenario (natural-shape drag, polyethylene film), embedded; its relative sounding
@@ -878,6 +878,8 @@ fn readme(runs: &[CaseRun], measured: &Measured, shipped_matches: bool) -> Strin
     let _ = writeln!(md, "- The 7–9 km bump of the trace ({} m/s) and its dip at 9–13 km are sharper than any model gives: they follow the day's lapse rate and cloud, which USSA-1976 does not hold; the sun was {}° high at launch and {}° at float, so the film optics (not measured on this balloon; PE01 is Loon's film, a close relative) and the albedo seen through the day's cloud are the remaining thermal unknowns.", opt(m.bands_m_s[1], 2), sun(Some(0.0)), sun(validated.fit.observed.time_to_float_s));
     let _ = writeln!(md, "- The float drift (measured {} m/h over the last hour, model {} m/h) is not reproduced: the model's float holds its altitude while the sun climbs to {}°, the balloon sank. A zero-pressure balloon at float sinks when its gas loses heat or helium faster than the model has it; the model has no helium loss through the film and no IR environment of the day (cloud below the balloon changes the Earth's infrared it absorbs). This is the float's heat balance, not the ascent's, and is left as a known deviation.", opt(m.float_drift_m_h, 0), opt(validated.fit.observed.float_drift_m_h, 0), sun(Some(measured.window.1)));
     let _ = writeln!(md, "- The float altitude is fitted (the suspended mass is unknown), so it tests nothing; the fitted total mass ({:.0} kg with the film) is within BEXUS practice (a gondola of up to 100 kg of experiments plus the flight train).", validated.fit.suspended_kg + 101.4);
+    let _ = writeln!(md, "\n## During the flight: `zpb track` on this trace\n");
+    let _ = writeln!(md, "[track/README.md](track/README.md) (`zpb reproduce --only track-bexus32`): the trace cut at several times after launch, each cut given to `zpb track` with this scenario and the rest of the flight predicted; the real positions and altitudes later in the trace are the truth, with the fitted helium and its σ at each cut and the no-telemetry baseline.");
     let _ = writeln!(md, "\n## Other flights\n");
     let _ = writeln!(md, "No other public trace of a zero-pressure flight with usable altitude data was found (searched: GitHub repositories of BEXUS teams — `rexusbexus/tubular-bexus-obs` (ground-station logs of ground tests only), `EggiEl/SpiCy-BEXUS` (sensor packets without altitude), `simle-stardust/BEXUS-Groundstation`, `nehsch/R2C2_BEXUS_Simulations` (soundings, no flight), `MTelschow/bexusclouds`, `retinabexus/retinabexus` (this flight); EarthSHAB's traces are solar balloons, not zero-pressure helium ones). The frozen model is therefore validated on this one flight only; the parameters it adds are published (the film's optics, Loon's PE01) or the paper's own (eq 44's subcritical branch), none fitted on this flight.");
     md

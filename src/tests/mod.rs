@@ -1,5 +1,6 @@
 //! Tests of crate internals that span layers (moved from tests/ when the modules became private).
 mod balloon;
+mod bexus32_track;
 mod browser;
 mod closed_loop;
 mod config;
