@@ -15,7 +15,9 @@ use crate::environment::time::UtcInstant;
 use crate::error::ZpbError;
 use crate::output::files::write_file;
 use crate::output::plots::chart;
-use crate::reproduce::validation::{self, Measured, GEOID_M, LAUNCH_UTC, SCENARIO_PATH, TRACE_CSV, TRACE_PATH};
+use crate::reproduce::validation::{
+    self, Measured, GEOID_M, LAUNCH_UTC, SCENARIO_PATH, TRACE_CSV, TRACE_HEADER, TRACE_PATH,
+};
 use crate::sim::flight::{simulate, Flight, SimOptions};
 use serde_json::{json, Value};
 use std::fmt::Write as _;
@@ -42,8 +44,8 @@ pub fn telemetry_csv(trace: &str, geoid_m: f64) -> Result<String, ZpbError> {
     };
     let mut lines = trace.lines().enumerate();
     match lines.next() {
-        Some((_, h)) if h.trim() == "time_utc,latitude_deg,longitude_deg,height_m,satellites" => {}
-        _ => return Err(fail(1, "expected the header time_utc,latitude_deg,longitude_deg,height_m,satellites".into())),
+        Some((_, h)) if h.trim() == TRACE_HEADER => {}
+        _ => return Err(fail(1, format!("expected the header {TRACE_HEADER}"))),
     }
     let mut out = String::from(TELEMETRY_HEADER);
     out.push('\n');

@@ -33,6 +33,8 @@ use std::path::{Path, PathBuf};
 
 /// The GPS trace (copy of `shared/data/flights/bexus32/gps-10s.csv`, provenance in its README).
 pub(crate) const TRACE_CSV: &str = include_str!("../../data/flights/bexus32/gps-10s.csv");
+/// The trace's header (its README).
+pub(crate) const TRACE_HEADER: &str = "time_utc,latitude_deg,longitude_deg,height_m,satellites";
 /// Where the trace is, for messages and outputs.
 pub const TRACE_PATH: &str = "data/flights/bexus32/gps-10s.csv";
 /// The validated scenario (natural-shape drag, polyethylene film), embedded; its relative sounding
@@ -98,13 +100,8 @@ impl Profile {
         };
         let mut lines = csv.lines().enumerate();
         match lines.next() {
-            Some((_, h)) if h.trim() == "time_utc,latitude_deg,longitude_deg,height_m,satellites" => {}
-            _ => {
-                return Err(fail(
-                    1,
-                    "expected the header time_utc,latitude_deg,longitude_deg,height_m,satellites".into(),
-                ))
-            }
+            Some((_, h)) if h.trim() == TRACE_HEADER => {}
+            _ => return Err(fail(1, format!("expected the header {TRACE_HEADER}"))),
         }
         let mut points = Vec::new();
         for (i, line) in lines {
