@@ -312,7 +312,7 @@ pub fn reproduce(out: &Path) -> Result<Vec<PathBuf>, ZpbError> {
             "warnings": r.warnings,
         }));
     }
-    let _ = writeln!(md, "\nMiss: geodesic distance of the predicted position from the real one at that time (the trace interpolated between its 10 s points). Real travel: how far the real balloon moved from the cut's last point to then (for the baseline, from the launch point). Altitude error: predicted − measured. Helium, drag and absorptivity: the fit's value ± its σ ((JᵀJ/σ² + P⁻¹)⁻¹, docs/telemetry.md); \"(prior)\" marks a parameter the telemetry so far does not identify. [`miss.svg`](miss.svg) draws the misses against the telemetry time.\n");
+    let _ = writeln!(md, "\nMiss: geodesic distance of the predicted position from the real one at that time (the trace interpolated between its 10 s points). Real travel: how far the real balloon moved from the cut's last point to then (for the baseline, from the launch point). Altitude error: predicted − measured. Float reached: the prediction's first arrival at float; for a cut at or after the float, the fitted flight's (the model flown from the launch with the fitted parameters), which is a fit, not a prediction. Helium, drag and absorptivity: the fit's value ± its σ ((JᵀJ/σ² + P⁻¹)⁻¹, docs/telemetry.md); \"(prior)\" marks a parameter the telemetry so far does not identify. [`miss.svg`](miss.svg) draws the misses against the telemetry time.\n");
 
     // The reading, from the numbers above.
     let _ = writeln!(md, "## Where it deviates, and the likely cause\n");
