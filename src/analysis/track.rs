@@ -291,6 +291,15 @@ fn thinned(points: &[(f64, TelemetryPoint)], spacing_s: f64) -> Vec<(f64, Teleme
     out
 }
 
+/// One vertical fit: the whitened parameters at the optimum, the residual scale (m) and lag-1
+/// autocorrelation there, and the altitude's Jacobian (m per prior σ; 0 for a held parameter).
+struct VerticalFit {
+    x: [f64; N_PARAMS],
+    sd_alt: f64,
+    rho: f64,
+    jac: DMatrix<f64>,
+}
+
 fn lag1(r: &[f64]) -> f64 {
     if r.len() < 3 {
         return 0.0;
@@ -477,72 +486,107 @@ pub fn track(
     let evaluations = Mutex::new(0usize);
     let (prior_alt, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &[0.0; N_PARAMS])?;
     let altitude_rms_prior_m = rms(&prior_alt, &obs);
-    let mut x_best = vec![0.0; N_PARAMS];
-    let mut sd_alt = ALTITUDE_SD_START_M;
-    let mut residual_sd = 0.0;
-    let mut rho = 0.0;
-    let mut jac = DMatrix::<f64>::zeros(obs.len(), N_PARAMS);
-    for pass in 0..2 {
-        let best = Mutex::new((f64::INFINITY, x_best.clone()));
-        let cost = |x: &[f64]| -> Result<f64, ZpbError> {
-            let (h, _, _) = altitudes(&fit_base, &priors, strategy, &obs, x)?;
-            *evaluations.lock().unwrap_or_else(|e| e.into_inner()) += 1;
-            let c = h.iter().zip(&obs).map(|(a, (_, b))| ((a - b) / sd_alt).powi(2)).sum::<f64>()
-                + x.iter().map(|v| v * v).sum::<f64>();
-            let mut b = best.lock().unwrap_or_else(|e| e.into_inner());
-            if c < b.0 {
-                *b = (c, x.to_vec());
+    // One least-squares fit of the parameters marked `free` (the others held at their priors, x = 0),
+    // from `x_start`, in up to two passes (the second with the residual scale of the first).
+    let fit = |free: [bool; N_PARAMS], x_start: Vec<f64>, mut sd_alt: f64| -> Result<VerticalFit, ZpbError> {
+        let dims: Vec<usize> = (0..N_PARAMS).filter(|&j| free[j]).collect();
+        let full = |z: &[f64]| {
+            let mut x = [0.0; N_PARAMS];
+            for (k, &j) in dims.iter().enumerate() {
+                x[j] = z[k];
             }
-            Ok(c)
+            x
         };
-        let mut simplex = vec![x_best.clone()];
-        for j in 0..N_PARAMS {
-            let mut v = x_best.clone();
-            v[j] += if pass == 0 { 1.0 } else { 0.3 };
-            simplex.push(v);
-        }
-        crate::planner::nelder_mead::minimise(&cost, simplex, FIT_MAX_ITERS, FIT_SD_TOLERANCE, "track fit")?;
-        x_best = best.into_inner().unwrap_or_else(|e| e.into_inner()).1;
-        // Residuals and Jacobian at the optimum.
-        let (h, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &x_best)?;
-        let r: Vec<f64> = h.iter().zip(&obs).map(|(a, (_, b))| a - b).collect();
-        let dof = (obs.len() as f64 - N_PARAMS as f64).max(1.0);
-        residual_sd = (r.iter().map(|v| v * v).sum::<f64>() / dof).sqrt();
-        rho = lag1(&r);
-        for j in 0..N_PARAMS {
-            let (mut xp, mut xm) = (x_best.clone(), x_best.clone());
-            xp[j] += JACOBIAN_STEP;
-            xm[j] -= JACOBIAN_STEP;
-            let (hp, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &xp)?;
-            let (hm, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &xm)?;
-            for i in 0..obs.len() {
-                jac[(i, j)] = (hp[i] - hm[i]) / (2.0 * JACOBIAN_STEP);
+        let mut z_best: Vec<f64> = dims.iter().map(|&j| x_start[j]).collect();
+        let mut out = VerticalFit { x: full(&z_best), sd_alt, rho: 0.0, jac: DMatrix::zeros(obs.len(), N_PARAMS) };
+        for pass in 0..2 {
+            if !dims.is_empty() {
+                let best = Mutex::new((f64::INFINITY, z_best.clone()));
+                let cost = |z: &[f64]| -> Result<f64, ZpbError> {
+                    let x = full(z);
+                    let (h, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &x)?;
+                    *evaluations.lock().unwrap_or_else(|e| e.into_inner()) += 1;
+                    let c = h.iter().zip(&obs).map(|(a, (_, b))| ((a - b) / sd_alt).powi(2)).sum::<f64>()
+                        + x.iter().map(|v| v * v).sum::<f64>();
+                    let mut b = best.lock().unwrap_or_else(|e| e.into_inner());
+                    if c < b.0 {
+                        *b = (c, z.to_vec());
+                    }
+                    Ok(c)
+                };
+                let mut simplex = vec![z_best.clone()];
+                for k in 0..dims.len() {
+                    let mut v = z_best.clone();
+                    v[k] += if pass == 0 { 1.0 } else { 0.3 };
+                    simplex.push(v);
+                }
+                crate::planner::nelder_mead::minimise(&cost, simplex, FIT_MAX_ITERS, FIT_SD_TOLERANCE, "track fit")?;
+                z_best = best.into_inner().unwrap_or_else(|e| e.into_inner()).1;
+            }
+            let x = full(&z_best);
+            // Residuals and Jacobian (of the free parameters; a held one's column stays 0) at the optimum.
+            let (h, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &x)?;
+            let r: Vec<f64> = h.iter().zip(&obs).map(|(a, (_, b))| a - b).collect();
+            let dof = (obs.len() as f64 - dims.len() as f64).max(1.0);
+            let residual_sd = (r.iter().map(|v| v * v).sum::<f64>() / dof).sqrt();
+            let mut jac = DMatrix::<f64>::zeros(obs.len(), N_PARAMS);
+            for &j in &dims {
+                let (mut xp, mut xm) = (x, x);
+                xp[j] += JACOBIAN_STEP;
+                xm[j] -= JACOBIAN_STEP;
+                let (hp, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &xp)?;
+                let (hm, _, _) = altitudes(&fit_base, &priors, strategy, &obs, &xm)?;
+                for i in 0..obs.len() {
+                    jac[(i, j)] = (hp[i] - hm[i]) / (2.0 * JACOBIAN_STEP);
+                }
+            }
+            *evaluations.lock().unwrap_or_else(|e| e.into_inner()) += 1 + 2 * dims.len();
+            let new_sd = residual_sd.max(1.0);
+            let settled = pass == 0 && (new_sd / sd_alt - 1.0).abs() < 0.5;
+            sd_alt = new_sd;
+            out = VerticalFit { x, sd_alt, rho: lag1(&r), jac };
+            if settled {
+                break;
             }
         }
-        *evaluations.lock().unwrap_or_else(|e| e.into_inner()) += 1 + 2 * N_PARAMS;
-        let new_sd = residual_sd.max(1.0);
-        if pass == 0 && (new_sd / sd_alt - 1.0).abs() < 0.5 {
-            sd_alt = new_sd;
-            break;
-        }
-        sd_alt = new_sd;
-    }
-    let inflation = (1.0 + rho) / (1.0 - rho);
-    let noise_var = sd_alt.powi(2) * inflation;
-    let jtj = jac.transpose() * &jac;
-    let info = Matrix3::from_fn(|i, j| jtj[(i, j)] / noise_var + if i == j { 1.0 } else { 0.0 });
-    let mut cov = info.try_inverse().unwrap_or_else(Matrix3::identity);
+        Ok(out)
+    };
+    // The posterior covariance in units of the prior's σ: (JᵀJ/σ² + I)⁻¹, σ² the residual variance
+    // inflated for the residuals' lag-1 autocorrelation. A held parameter's Jacobian column is 0, so
+    // its row is the prior's.
+    let covariance = |f: &VerticalFit| {
+        let noise_var = f.sd_alt.powi(2) * (1.0 + f.rho) / (1.0 - f.rho);
+        let jtj = f.jac.transpose() * &f.jac;
+        let info = Matrix3::from_fn(|i, j| jtj[(i, j)] / noise_var + if i == j { 1.0 } else { 0.0 });
+        info.try_inverse().unwrap_or_else(Matrix3::identity)
+    };
+    let sds = [priors.helium_sd_kg, priors.drag_sd * scenario.setup.scales.drag, priors.absorptivity_sd];
+    let all_free = fit([true; N_PARAMS], vec![0.0; N_PARAMS], ALTITUDE_SD_START_M)?;
+    let ratios: [f64; N_PARAMS] = {
+        let c = covariance(&all_free);
+        std::array::from_fn(|j| c[(j, j)].max(0.0).sqrt())
+    };
+    let identified: [bool; N_PARAMS] = std::array::from_fn(|j| ratios[j] < IDENTIFIED_RATIO && sds[j] > 0.0);
+    // A parameter the data do not identify is held at its prior, and the others are fitted again
+    // with it held: the values reported and flown are then the optimum of the model that is flown
+    // (keeping the first fit's values of the others would carry the held one's fitted value into
+    // them: on the real BEXUS 32 trace that left the fitted altitude worse than the unfitted one).
+    let vertical = if identified.iter().all(|&i| i) {
+        all_free
+    } else {
+        let start: Vec<f64> = (0..N_PARAMS).map(|j| if identified[j] { all_free.x[j] } else { 0.0 }).collect();
+        fit(identified, start, all_free.sd_alt)?
+    };
+    let rho = vertical.rho;
+    let mut cov = covariance(&vertical);
     let names = [("helium_mass_kg", "kg"), ("drag_scale", "1"), ("solar_absorptivity", "1")];
     let optics = &scenario.setup.system.optics;
     let prior_values = [scenario.setup.initial.helium_mass_kg, scenario.setup.scales.drag, optics.solar_absorptivity];
-    let sds = [priors.helium_sd_kg, priors.drag_sd * scenario.setup.scales.drag, priors.absorptivity_sd];
-    let mut x_used = x_best.clone();
+    let x_used = vertical.x.to_vec();
     let mut parameters = Vec::new();
     for j in 0..N_PARAMS {
-        let ratio = cov[(j, j)].max(0.0).sqrt();
-        let identified = ratio < IDENTIFIED_RATIO && sds[j] > 0.0;
+        let (ratio, identified) = (ratios[j], identified[j]);
         if !identified {
-            x_used[j] = 0.0;
             for k in 0..N_PARAMS {
                 cov[(j, k)] = if j == k { 1.0 } else { 0.0 };
                 cov[(k, j)] = cov[(j, k)];
@@ -551,7 +595,7 @@ pub fn track(
                 warnings.push(Warning::new(
                     WarningCode::ParameterAtPrior,
                     format!(
-                        "the telemetry so far does not identify `{}` (its σ would be {:.0} % of the prior's): it stays at its prior {} ± {}",
+                        "the telemetry so far does not identify `{}` (its σ would be {:.0} % of the prior's): it stays at its prior {} ± {}, and the others are fitted with it there",
                         names[j].0,
                         100.0 * ratio,
                         prior_values[j],
@@ -683,7 +727,6 @@ pub fn track(
         residual_autocorrelation: rho,
         evaluations: evaluations.into_inner().unwrap_or_else(|e| e.into_inner()),
     };
-    let _ = residual_sd;
     let plan = match &options.mission {
         None => TrackPlan::not_requested(),
         Some(m) => replan(

@@ -40,3 +40,23 @@ fn a_cut_holds_the_telemetry_from_the_launch_to_its_time() {
     assert_eq!(c.points().len(), 814 - 635 + 1);
     assert_eq!(c.points().last().unwrap().time, UtcInstant::parse("2023-09-24T06:37:50.1Z").unwrap());
 }
+
+/// The fit's optimum flies no worse than the unfitted model: the altitude RMS after the fit is at
+/// most the prior's on the real trace's first 30 min (the identity x = 0 is a candidate of the fit,
+/// and a held parameter is held in the flown model as in the fitted one). Before the refit with the
+/// drag held at its prior, this cut gave 40 m before and 158 m after the fit.
+#[test]
+fn the_fit_on_the_real_trace_flies_no_worse_than_the_prior() {
+    use crate::analysis::track::{track, TrackOptions};
+    use crate::control::strategy::Strategy;
+    let scenario = crate::reproduce::validation::scenario().unwrap();
+    let tel = cut(&real_telemetry().unwrap(), 1800.0);
+    let options = TrackOptions { runs: 0, ..TrackOptions::default() };
+    let fit = track(&scenario, &Strategy::None {}, &tel, &options).unwrap().report.fit;
+    assert!(
+        fit.altitude_rms_m <= fit.altitude_rms_prior_m,
+        "altitude RMS {} m after the fit, {} m before",
+        fit.altitude_rms_m,
+        fit.altitude_rms_prior_m
+    );
+}
