@@ -15,7 +15,8 @@
 //!   (central differences), σ² the residual variance inflated for the residuals' lag-1
 //!   autocorrelation (n/n_eff), and P the prior covariance. A parameter whose posterior σ is still
 //!   more than [`IDENTIFIED_RATIO`] of the prior's is not identified by the data so far: it is held at
-//!   its prior with the prior's σ (the output says so).
+//!   its prior with the prior's σ (the output says so), and the others are fitted again with it
+//!   held.
 //! - **Prediction.** From the last telemetry point: observed altitude, position and vertical speed,
 //!   the fitted simulation's temperatures, helium and ballast; the fitted model, the forecast plus
 //!   the observed winds. A seeded Monte Carlo over the fitted uncertainties gives the footprint (run k
