@@ -336,3 +336,65 @@ fn paper_declination_and_time_difference_match_the_almanac() {
         assert!((dth - want_min).abs() < tol, "{utc}: paper ΔTH {dth} min vs {want_min} min");
     }
 }
+
+/// The lead-time wind error's standard deviation (`dispersions.wind: lead_time`, docs/scenario.md):
+/// linear between the user's rows, the first row's value before it and the last row's after it.
+/// Expected values by hand from the rows below.
+#[test]
+fn lead_time_wind_error_sd_interpolates_between_rows_and_holds_the_ends() {
+    use crate::environment::ambient::LeadTimeWindError;
+    let e = LeadTimeWindError {
+        run_unix_s: 0.0,
+        sd_by_lead: vec![(0.0, 1.0), (21_600.0, 2.5), (86_400.0, 4.0)],
+        band_m: 1000.0,
+        bands: vec![(0.0, 0.0)],
+    };
+    for (lead_s, sd) in [
+        (-3600.0, 1.0),
+        (0.0, 1.0),
+        (10_800.0, 1.75),            // half-way between 1.0 and 2.5
+        (21_600.0, 2.5),             // on a row
+        (54_000.0, 2.5 + 0.5 * 1.5), // half-way between 2.5 and 4.0
+        (1.0e6, 4.0),                // after the last row: held
+    ] {
+        assert!((e.sd_m_s(lead_s) - sd).abs() < 1e-12, "lead {lead_s} s: {} m/s, expected {sd}", e.sd_m_s(lead_s));
+    }
+}
+
+/// The observed-wind correction of `zpb track` (docs/telemetry.md): per band the observed (east,
+/// north) weighted exp(−|t − t_obs| / memory), the background (the forecast's own error) with the
+/// complementary weight; a band not observed gives the background; above the top band the top
+/// band's holds, below the ground the lowest's. Values by hand, with north and east of opposite
+/// signs so that a swapped component shows.
+#[test]
+fn wind_correction_fades_observed_winds_into_the_background_by_band() {
+    use crate::environment::ambient::WindCorrection;
+    let w1 = (-1.0f64).exp(); // |Δt| = memory
+    let close = |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).abs() < 1e-12 && (a.1 - b.1).abs() < 1e-12;
+    let mut c = WindCorrection {
+        band_m: 1000.0,
+        bands: vec![Some((2.0, -1.0, 100.0)), None, Some((-3.0, 4.0, 500.0))],
+        memory_s: 1000.0,
+        background: Vec::new(),
+    };
+    for (z, t, want) in [
+        (500.0, 100.0, (2.0, -1.0)),      // at the observation: all of it
+        (500.0, 1100.0, (2.0 * w1, -w1)), // one memory later
+        (500.0, -900.0, (2.0 * w1, -w1)), // one memory earlier: the same weight
+        (-10.0, 100.0, (2.0, -1.0)),      // below the ground: the lowest band
+        (1500.0, 100.0, (0.0, 0.0)),      // not observed, no background: the forecast
+        (2500.0, 500.0, (-3.0, 4.0)),     // the top band
+        (10_000.0, 500.0, (-3.0, 4.0)),   // above it: held
+    ] {
+        assert!(close(c.at(z, t), want), "at {z} m, {t} s: {:?}, expected {want:?}", c.at(z, t));
+    }
+    // With a background shorter than the bands (its last row applies above it).
+    c.background = vec![(0.5, 0.25), (1.0, -2.0)];
+    for (z, t, want) in [
+        (500.0, 1100.0, (2.0 * w1 + (1.0 - w1) * 0.5, -w1 + (1.0 - w1) * 0.25)),
+        (1500.0, 100.0, (1.0, -2.0)),
+        (2500.0, 1500.0, (-3.0 * w1 + (1.0 - w1) * 1.0, 4.0 * w1 + (1.0 - w1) * -2.0)),
+    ] {
+        assert!(close(c.at(z, t), want), "at {z} m, {t} s: {:?}, expected {want:?}", c.at(z, t));
+    }
+}
