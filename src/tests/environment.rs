@@ -398,3 +398,72 @@ fn wind_correction_fades_observed_winds_into_the_background_by_band() {
         assert!(close(c.at(z, t), want), "at {z} m, {t} s: {:?}, expected {want:?}", c.at(z, t));
     }
 }
+
+/// Longitudes brought into [−180, 180) and longitude differences, by hand: a longitude already in
+/// the range is returned unchanged (bit for bit: 0.1 + 540 − 540 is not 0.1 in floating point), one
+/// outside it is moved by whole turns, and the range is closed at −180 and open at +180.
+#[test]
+fn longitudes_are_normalised_by_whole_turns() {
+    for lon in [0.1, -179.9, 179.9, -180.0, 45.123_456_789] {
+        assert_eq!(earth::normalize_lon_deg(lon).to_bits(), lon.to_bits(), "{lon}° is already in range");
+    }
+    for (lon, want) in
+        [(180.0, -180.0), (190.0, -170.0), (-190.0, 170.0), (550.0, -170.0), (-540.0, -180.0), (725.0, 5.0)]
+    {
+        let got = earth::normalize_lon_deg(lon);
+        assert!((got - want).abs() < 1e-12, "normalize({lon}°) = {got}°, expected {want}°");
+    }
+    // lon − from, the short way round: east of `from` positive, west negative, across the antimeridian.
+    for (lon, from, want) in [
+        (10.0, 350.0, 20.0),
+        (350.0, 10.0, -20.0),
+        (-170.0, 170.0, 20.0),
+        (170.0, -170.0, -20.0),
+        (30.0, 10.0, 20.0),
+        (10.0, 30.0, -20.0),
+    ] {
+        let got = earth::lon_difference_deg(lon, from);
+        assert!((got - want).abs() < 1e-12, "{lon}° − {from}° = {got}°, expected {want}°");
+    }
+}
+
+/// Great-circle distances on the mean sphere against the spherical law of cosines, cos c = sin φ₁ sin
+/// φ₂ + cos φ₁ cos φ₂ cos Δλ, evaluated by hand: (0°, 0°) to (60° N, 90° E): cos c = 0, a quarter
+/// circle, πR/2 = 10 007 543.398 m; (30° N, 0°) to (30° N, 90° E): cos c = ¼, c = acos ¼ =
+/// 1.318 116 071 7 rad, 8 397 717.49 m; (30° S, 10° E) to (45° N, 20° W): cos c = −√2/4 + (¾)(√2/2) =
+/// √2/8, c = 1.393 085 7 rad, 8 875 349.16 m (R = 6 371 000 m).
+#[test]
+fn haversine_matches_the_spherical_law_of_cosines() {
+    let d = |la1: f64, lo1: f64, la2: f64, lo2: f64| {
+        earth::haversine_m(la1.to_radians(), lo1.to_radians(), la2.to_radians(), lo2.to_radians())
+    };
+    let quarter = std::f64::consts::FRAC_PI_2 * earth::MEAN_RADIUS_M;
+    for (got, want) in [
+        (d(0.0, 0.0, 60.0, 90.0), quarter),
+        (d(60.0, 90.0, 0.0, 0.0), quarter),
+        (d(30.0, 0.0, 30.0, 90.0), 8_397_717.49),
+        (d(-30.0, 10.0, 45.0, -20.0), 8_875_349.16),
+        (d(45.0, -20.0, -30.0, 10.0), 8_875_349.16),
+        (d(12.0, 34.0, 12.0, 34.0), 0.0),
+    ] {
+        assert!((got - want).abs() < 0.01, "{got} m, expected {want} m");
+    }
+}
+
+/// The unit vector through a point of the sphere, (cos φ cos λ, cos φ sin λ, sin φ), at points where
+/// it is known by hand: the equator at 0° and 90° E, the north pole, and (30° N, 60° E) = (√3/4, ¾, ½).
+#[test]
+fn unit_vector_points_through_the_point() {
+    let close = |a: [f64; 3], b: [f64; 3]| a.iter().zip(b).all(|(x, y)| (x - y).abs() < 1e-12);
+    for (lat, lon, want) in [
+        (0.0, 0.0, [1.0, 0.0, 0.0]),
+        (0.0, 90.0, [0.0, 1.0, 0.0]),
+        (0.0, -90.0, [0.0, -1.0, 0.0]),
+        (90.0, 0.0, [0.0, 0.0, 1.0]),
+        (30.0, 60.0, [3f64.sqrt() / 4.0, 0.75, 0.5]),
+        (-30.0, 60.0, [3f64.sqrt() / 4.0, 0.75, -0.5]),
+    ] {
+        let v = earth::unit_vector(f64::to_radians(lat), f64::to_radians(lon));
+        assert!(close(v, want), "({lat}°, {lon}°): {v:?}, expected {want:?}");
+    }
+}
