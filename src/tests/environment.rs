@@ -42,6 +42,45 @@ fn ussa1976_matches_published_tables() {
     }
 }
 
+/// USSA-1976 in its top layer (71–86 km geometric, lapse rate −2 K/km'), which the reference table
+/// above (0–70 km) does not reach: U.S. Standard Atmosphere 1976, Table I (NOAA-S/T 76-1562), as
+/// reproduced by the independent `ussa1976` Python implementation (version 0.3.4, `ussa1976.compute`)
+/// to seven digits. Temperatures only up to 80 km, where the standard's kinetic and molecular-scale
+/// temperatures are still equal (M/M0 = 1); above it pressure and density, which both forms share.
+#[test]
+fn ussa1976_top_layer_matches_the_published_table() {
+    let atm = Ussa1976::default();
+    let rel = |x: f64, y: f64| ((x - y) / y).abs();
+    for (z, t, p, rho) in [
+        (75_000.0, Some(208.3991), 2.388_121, 3.992_074e-5),
+        (80_000.0, Some(198.6386), 1.052_463, 1.845_786e-5),
+        (84_000.0, None, 0.531_039_3, 9.693_778e-6),
+        (86_000.0, None, 0.373_376_4, 6.957_754e-6),
+    ] {
+        let a = atm.at(z);
+        if let Some(t) = t {
+            assert!((a.temperature_k - t).abs() < 2e-3, "T at {z} m: {} vs {t}", a.temperature_k);
+        }
+        assert!(rel(a.pressure_pa, p) < 2e-5, "P at {z} m: {} vs {p}", a.pressure_pa);
+        assert!(rel(a.density_kg_m3, rho) < 2e-5, "rho at {z} m: {} vs {rho}", a.density_kg_m3);
+    }
+}
+
+/// The standard atmosphere's temperature offset survives being written back as a scenario file
+/// (`Scenario::to_file`, which writes a Monte Carlo draw or a `zpb track` fit as a scenario that
+/// replays): the offset given, 7.5 K, is the one written (the embedded default has none).
+#[test]
+fn temperature_offset_is_written_back_into_the_scenario_file() {
+    use crate::config::scenario_file::AtmosphereFile;
+    let mut f = crate::Scenario::embedded_default().to_file();
+    f.atmosphere = AtmosphereFile::Ussa1976 { temperature_offset_k: 7.5 };
+    let sc = crate::tests::scenario_from_file("<temperature offset test>", f).unwrap();
+    match sc.to_file().atmosphere {
+        AtmosphereFile::Ussa1976 { temperature_offset_k } => assert_eq!(temperature_offset_k, 7.5),
+        other => panic!("written back as {other:?}"),
+    }
+}
+
 #[test]
 fn ussa1976_pressure_gradient_is_hydrostatic() {
     // Finite difference of P(z) against the reported dP/dz.
