@@ -3,11 +3,15 @@
 //! unlike wall time), with the landing point's move under 100× tighter tolerances (the flight's
 //! convergence resolution). The closed-loop long float is flown again with the drag crisis taken
 //! out (a constant C_d, and the natural-shape law), which tells the cost of eq 44's kinks from the
-//! cost of the law's oscillation itself. Run: `cargo run --release --example float_costs`; strategy
-//! files given as arguments are flown on the long-float scenario too.
+//! cost of the law's oscillation itself. A second table splits the closed-loop float into 4-hour
+//! windows (each flown to its end with the scenario's time limit there, so the counts up to it are the
+//! whole flight's): what each window costs per hour against the baseline, its mean accepted step, the
+//! commands and full ↔ slack changes in it, and the range of the vertical speed. Run: `cargo run
+//! --release --example float_costs`; strategy files given as arguments are flown on the long-float
+//! scenario too.
 
 use std::error::Error;
-use zpb::{fly_with, geodesic, Scenario, SimOptions, Strategy, ZpbError};
+use zpb::{fly_with, geodesic, EventKind, Scenario, SimOptions, Strategy, ZpbError};
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
@@ -37,7 +41,7 @@ fn main() -> Result<(), Box<dyn Error>> {
         (
             "long float, closed loop, natural-shape drag".into(),
             long_float(|v| v["model"] = serde_json::json!({ "drag_law": "natural_shape" }))?,
-            closed,
+            closed.clone(),
         ),
     ];
     for path in std::env::args().skip(1) {
@@ -61,6 +65,42 @@ fn main() -> Result<(), Box<dyn Error>> {
             f.rhs_evaluations,
             per_hour / base
         );
+    }
+    let window_s = 4.0 * 3600.0;
+    let (whole, _) = fly_with(&long_float(|_| ())?, &closed, &SimOptions::default())?;
+    println!();
+    println!("The closed-loop long float by window:");
+    println!();
+    println!("| hours | rhs calls | per hour over the baseline's | accepted steps | mean accepted step (s) | rejected | commands | full ↔ slack | vertical speed (m/s) |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---|");
+    let (mut t0, mut before) = (0.0, (0, 0, 0));
+    while t0 < whole.final_time_s {
+        let t1 = (t0 + window_s).min(whole.final_time_s);
+        let upto = if t1 < whole.final_time_s {
+            let (f, _) = fly_with(&long_float(|v| v["time_limit_s"] = t1.into())?, &closed, &SimOptions::default())?;
+            (f.rhs_evaluations, f.accepted_steps, f.rejected_steps)
+        } else {
+            (whole.rhs_evaluations, whole.accepted_steps, whole.rejected_steps)
+        };
+        let (rhs, accepted, rejected) = (upto.0 - before.0, upto.1 - before.1, upto.2 - before.2);
+        let inside = |t: f64| t >= t0 && t < t1;
+        let commands = whole.events.iter().filter(|e| inside(e.t_s) && matches!(e.kind, EventKind::Control(_))).count();
+        let modes = whole
+            .events
+            .iter()
+            .filter(|e| inside(e.t_s) && matches!(e.kind, EventKind::BecameFull | EventKind::BecameSlack))
+            .count();
+        let speeds = whole.samples.iter().filter(|s| inside(s.t_s)).map(|s| s.state.vertical_speed_m_s);
+        let (lo, hi) = speeds.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
+        let hours = (t1 - t0) / 3600.0;
+        println!(
+            "| {:.0}–{:.0} | {rhs} | {:.2}× | {accepted} | {:.1} | {rejected} | {commands} | {modes} | {lo:.1} to {hi:.1} |",
+            t0 / 3600.0,
+            t1 / 3600.0,
+            rhs as f64 / hours / baseline_per_hour.unwrap_or(f64::NAN),
+            (t1 - t0) / accepted.max(1) as f64
+        );
+        (t0, before) = (t1, upto);
     }
     Ok(())
 }
