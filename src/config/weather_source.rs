@@ -111,27 +111,42 @@ fn read_gfs_files(v: &Validator<'_>, field: &str, paths: &[String], base: &Path)
 
 /// Checks that a forecast covers the launch point and, with `outside_time: error`, the flight's
 /// whole time window; returns its valid span in words.
+/// `covers` tells whether the forecast's grid holds a point and `(t0, t1)` is its valid span, Unix s
+/// (from the files before they are unpacked, or from a field already unpacked).
 fn check_coverage(
     v: &Validator<'_>,
     field: &str,
-    gfs: &GfsFiles,
+    covers: impl Fn(f64, f64) -> bool,
+    (t0, t1): (f64, f64),
     outside_time: OutsideTime,
     f: &ScenarioFile,
 ) -> Result<String, ZpbError> {
-    if !gfs.covers(f.launch.latitude_deg, f.launch.longitude_deg) {
+    if !covers(f.launch.latitude_deg, f.launch.longitude_deg) {
         return Err(v.fail(
             "launch",
             format!("{}, {}", f.launch.latitude_deg, f.launch.longitude_deg),
             format!("the launch point is outside the {field} field's grid"),
         ));
     }
-    let (t0, t1) = gfs.time_span_unix_s();
     let launch = UtcInstant::parse(&f.launch.time_utc).map(|t| t.unix_seconds()).unwrap_or(t0);
     let span = format!("{} to {}", UtcInstant::from_unix_seconds(t0), UtcInstant::from_unix_seconds(t1));
     if outside_time == OutsideTime::Error && (launch < t0 - 1.0 || launch + f.time_limit_s > t1 + 1.0) {
         return Err(v.fail(&format!("{field}.outside_time"), "error", format!("the forecast is valid {span} but the flight may run from launch to launch + time_limit_s; shorten time_limit_s, add forecast files, or choose `hold`")));
     }
     Ok(span)
+}
+
+/// The note that names where a field's forecast comes from and what happens outside its span.
+fn source_note(field: &str, span: &str, outside_time: OutsideTime) -> Warning {
+    Warning::new(
+        WarningCode::WeatherSource,
+        match outside_time {
+            OutsideTime::Hold => {
+                format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held")
+            }
+            OutsideTime::Error => format!("{field} from GFS, valid {span}"),
+        },
+    )
 }
 
 impl GfsCache {
@@ -144,9 +159,21 @@ impl GfsCache {
         f: &ScenarioFile,
         notes: &mut Vec<Warning>,
     ) -> Result<Arc<GfsField>, ZpbError> {
-        if let Some((paths, field)) = &self.loaded {
+        // The atmosphere and the wind may name the same files: they are read once, but each field is
+        // checked against its own `outside_time` and named in its own note.
+        if let Some((paths, loaded)) = &self.loaded {
             if *paths == src.paths {
-                return Ok(field.clone());
+                let loaded = loaded.clone();
+                let span = check_coverage(
+                    v,
+                    field,
+                    |lat, lon| loaded.covers(lat, lon),
+                    loaded.time_span_unix_s(),
+                    src.outside_time,
+                    f,
+                )?;
+                notes.push(source_note(field, &span, src.outside_time));
+                return Ok(loaded);
             }
         }
         if let Some((paths, field)) = self.outer_for(f).and_then(|o| o.loaded.clone()) {
@@ -156,16 +183,9 @@ impl GfsCache {
             }
         }
         let files = read_gfs_files(v, field, &src.paths, base)?;
-        let span = check_coverage(v, field, &files, src.outside_time, f)?;
-        notes.push(Warning::new(
-            WarningCode::WeatherSource,
-            match src.outside_time {
-                OutsideTime::Hold => {
-                    format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held")
-                }
-                OutsideTime::Error => format!("{field} from GFS, valid {span}"),
-            },
-        ));
+        let span =
+            check_coverage(v, field, |lat, lon| files.covers(lat, lon), files.time_span_unix_s(), src.outside_time, f)?;
+        notes.push(source_note(field, &span, src.outside_time));
         let gfs = files.decode_parallel();
         let shared = Arc::new(gfs);
         self.loaded = Some((src.paths.clone(), shared.clone()));
@@ -229,7 +249,14 @@ impl GfsCache {
             .map(|(k, m)| {
                 let name = format!("{field}.members[{k}]");
                 let files = read_gfs_files(v, &name, &m.paths, base)?;
-                let span = check_coverage(v, &name, &files, src.outside_time, f)?;
+                let span = check_coverage(
+                    v,
+                    &name,
+                    |lat, lon| files.covers(lat, lon),
+                    files.time_span_unix_s(),
+                    src.outside_time,
+                    f,
+                )?;
                 Ok((files, span))
             })
             .collect();

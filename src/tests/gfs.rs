@@ -125,6 +125,39 @@ fn forecast_span_is_enforced_when_asked() {
     assert!(bad.source_name == "bad.grib2" && matches!(bad.problem, GribProblem::Unreadable(_)), "{bad}");
 }
 
+/// The atmosphere and the wind read the same files once; each field's own `outside_time` is still
+/// checked (the wind's `error` was skipped when the atmosphere, with `hold`, had read those files
+/// first, and the flight then held the forecast silently), and each field gets its own note.
+#[test]
+fn each_field_sharing_forecast_files_is_checked_against_its_own_outside_time() {
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/gfs-2011-01-15.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(v["atmosphere"]["paths"], v["wind"]["paths"], "the test needs both fields on the same files");
+    let at = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/")).join("strict.json");
+    let with = |atmosphere: &str, wind: &str| {
+        let mut v = v.clone();
+        v["atmosphere"]["outside_time"] = serde_json::json!(atmosphere);
+        v["wind"]["outside_time"] = serde_json::json!(wind);
+        Scenario::from_json_at(&v.to_string(), &at)
+    };
+    // One forecast file, a flight of hours: `error` cannot be met.
+    let e = with("hold", "error").unwrap_err();
+    assert!(
+        matches!(&e, crate::ZpbError::Invalid { field, value, .. } if field == "wind.outside_time" && value == "error"),
+        "{e}"
+    );
+    let held = with("hold", "hold").unwrap();
+    let notes: Vec<_> = held
+        .warnings()
+        .iter()
+        .filter(|n| n.code == crate::WarningCode::WeatherSource)
+        .map(|n| n.message.split(" from GFS").next().unwrap_or_default().to_string())
+        .collect();
+    assert_eq!(notes, ["atmosphere", "wind"], "{:?}", held.warnings());
+}
+
 #[test]
 fn flight_through_the_forecast_lands() {
     let sc = Scenario::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/gfs-2011-01-15.json")).unwrap();
