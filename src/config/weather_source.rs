@@ -110,8 +110,7 @@ fn read_gfs_files(v: &Validator<'_>, field: &str, paths: &[String], base: &Path)
 }
 
 /// Checks that a forecast covers the launch point and, with `outside_time: error`, the flight's
-/// whole time window; returns its valid span in words.
-/// `covers` tells whether the forecast's grid holds a point and `(t0, t1)` is its valid span, Unix s
+/// whole time window; returns its valid span in words. `covers` tells whether the forecast's grid holds a point and `(t0, t1)` is its valid span, Unix s
 /// (from the files before they are unpacked, or from a field already unpacked).
 fn check_coverage(
     v: &Validator<'_>,
