@@ -10,6 +10,7 @@ use crate::environment::weather::gfs::{GfsField, GfsFiles, OutsideTime};
 use crate::environment::weather::sounding::{Sounding, SoundingFormat};
 use crate::error::ZpbError;
 use crate::warning::{Warning, WarningCode};
+use serde::Serialize;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -148,6 +149,33 @@ fn source_note(field: &str, span: &str, outside_time: OutsideTime) -> Warning {
     )
 }
 
+/// Where `src` differs from the ensemble the atmosphere named, which the wind must repeat (a run flies
+/// one member of one ensemble for both fields, read by the same rules): the key, its value here and
+/// the rule, to name in the error.
+fn ensemble_difference(named: &EnsembleSource, src: &EnsembleSource) -> (&'static str, String, String) {
+    fn text<T: Serialize>(x: &T) -> String {
+        match serde_json::to_value(x) {
+            Ok(serde_json::Value::String(s)) => s,
+            Ok(other) => other.to_string(),
+            Err(_) => String::new(),
+        }
+    }
+    let same = |key: &str, atmosphere: String| {
+        format!("the atmosphere's is {atmosphere}: both fields fly one ensemble, so give both the same {key} (or one of them another kind)")
+    };
+    if named.members != src.members {
+        let rule = "names another ensemble than the atmosphere: a run flies one member for both, so give both the same members (or one of them another kind)";
+        let n = src.members.len();
+        ("members", format!("{n} member{}", if n == 1 { "" } else { "s" }), rule.into())
+    } else if named.member != src.member {
+        ("member", text(&src.member), same("member", text(&named.member)))
+    } else if named.outside_time != src.outside_time {
+        ("outside_time", text(&src.outside_time), same("outside_time", text(&named.outside_time)))
+    } else {
+        ("outside_box", text(&src.outside_box), same("outside_box", text(&named.outside_box)))
+    }
+}
+
 impl GfsCache {
     pub fn load(
         &mut self,
@@ -207,11 +235,8 @@ impl GfsCache {
             if named == src {
                 return Ok(members.field(*flown));
             }
-            return Err(v.fail(
-                &format!("{field}.members"),
-                format!("{} members", src.members.len()),
-                "names another ensemble than the atmosphere: a run flies one member for both, so give both the same members and `member` (or one of them another kind)",
-            ));
+            let (name, value, rule) = ensemble_difference(named, src);
+            return Err(v.fail(&format!("{field}.{name}"), value, rule));
         }
         if let Some((named, members)) = self.outer_for(f).and_then(|o| o.ensemble.clone()) {
             if (EnsembleSource { member: src.member, ..named }) == *src {

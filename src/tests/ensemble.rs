@@ -248,3 +248,37 @@ fn a_lead_time_wind_error_given_beside_a_mission_without_a_forecast_run_is_an_er
     let e = run(&m, &PAPER, &d, 2, 1, &Quiet).unwrap_err();
     assert_eq!(crate::tests::field(&e), "dispersions.wind", "{e}");
 }
+
+/// The atmosphere and the wind name one ensemble; where the wind's differs, the error names the key
+/// that differs (it named `members` for every difference, though the members were the same).
+#[test]
+fn an_ensemble_named_twice_with_one_key_changed_names_that_key() {
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/ensemble-example.json")).unwrap(),
+    )
+    .unwrap();
+    let at = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/")).join("changed.json");
+    let other = |key: &str, value: serde_json::Value| {
+        let mut v = v.clone();
+        v["wind"][key] = value;
+        crate::Scenario::from_json_at(&v.to_string(), &at).unwrap_err()
+    };
+    let here = v["wind"]["outside_time"].as_str().unwrap().to_string();
+    let flipped = if here == "hold" { "error" } else { "hold" };
+    for (key, value, shown) in [
+        ("outside_time", serde_json::json!(flipped), flipped.to_string()),
+        ("member", serde_json::json!(2), "2".to_string()),
+        (
+            "members",
+            serde_json::json!([{ "number": 0, "paths": ["data/ensemble/member-00.grib2"] }]),
+            "1 member".into(),
+        ),
+    ] {
+        let e = other(key, value);
+        let wanted = format!("wind.{key}");
+        assert!(
+            matches!(&e, crate::ZpbError::Invalid { field, value, .. } if *field == wanted && *value == shown),
+            "{key}: {e}"
+        );
+    }
+}
