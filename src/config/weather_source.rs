@@ -110,24 +110,49 @@ fn read_gfs_files(v: &Validator<'_>, field: &str, paths: &[String], base: &Path)
     GfsFiles::read(files).map_err(|e| v.unusable(&format!("{field}.paths"), format!("{paths:?}"), e))
 }
 
+/// What the coverage check reads of a forecast: its grid and its valid times, from the files before
+/// they are unpacked or from a field already unpacked (the same grid and times).
+trait Coverage {
+    fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool;
+    /// Valid times covered (first, last), Unix seconds.
+    fn time_span_unix_s(&self) -> (f64, f64);
+}
+
+impl Coverage for GfsFiles {
+    fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
+        GfsFiles::covers(self, lat_deg, lon_deg)
+    }
+    fn time_span_unix_s(&self) -> (f64, f64) {
+        GfsFiles::time_span_unix_s(self)
+    }
+}
+
+impl Coverage for GfsField {
+    fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
+        GfsField::covers(self, lat_deg, lon_deg)
+    }
+    fn time_span_unix_s(&self) -> (f64, f64) {
+        GfsField::time_span_unix_s(self)
+    }
+}
+
 /// Checks that a forecast covers the launch point and, with `outside_time: error`, the flight's
-/// whole time window; returns its valid span in words. `covers` tells whether the forecast's grid holds a point and `(t0, t1)` is its valid span, Unix s
-/// (from the files before they are unpacked, or from a field already unpacked).
+/// whole time window; returns its valid span in words.
 fn check_coverage(
     v: &Validator<'_>,
     field: &str,
-    covers: impl Fn(f64, f64) -> bool,
-    (t0, t1): (f64, f64),
+    gfs: &impl Coverage,
     outside_time: OutsideTime,
     f: &ScenarioFile,
 ) -> Result<String, ZpbError> {
-    if !covers(f.launch.latitude_deg, f.launch.longitude_deg) {
+    if !gfs.covers(f.launch.latitude_deg, f.launch.longitude_deg) {
         return Err(v.fail(
             "launch",
             format!("{}, {}", f.launch.latitude_deg, f.launch.longitude_deg),
             format!("the launch point is outside the {field} field's grid"),
         ));
     }
+    let (t0, t1) = gfs.time_span_unix_s();
     let launch = UtcInstant::parse(&f.launch.time_utc).map(|t| t.unix_seconds()).unwrap_or(t0);
     let span = format!("{} to {}", UtcInstant::from_unix_seconds(t0), UtcInstant::from_unix_seconds(t1));
     if outside_time == OutsideTime::Error && (launch < t0 - 1.0 || launch + f.time_limit_s > t1 + 1.0) {
@@ -163,12 +188,14 @@ fn ensemble_difference(named: &EnsembleSource, src: &EnsembleSource) -> (&'stati
     let same = |key: &str, atmosphere: String| {
         format!("the atmosphere's is {atmosphere}: both fields fly one ensemble, so give both the same {key} (or one of them another kind)")
     };
+    let count = |n: usize| format!("{n} member{}", if n == 1 { "" } else { "s" });
+    let member =
+        |m: Option<u32>| m.map_or("left out (the control, or the first member)".to_string(), |m| m.to_string());
     if named.members != src.members {
-        let rule = "names another ensemble than the atmosphere: a run flies one member for both, so give both the same members (or one of them another kind)";
-        let n = src.members.len();
-        ("members", format!("{n} member{}", if n == 1 { "" } else { "s" }), rule.into())
+        let rule = format!("names another ensemble than the atmosphere's ({}): a run flies one member for both, so give both the same members (or one of them another kind)", count(named.members.len()));
+        ("members", count(src.members.len()), rule)
     } else if named.member != src.member {
-        ("member", text(&src.member), same("member", text(&named.member)))
+        ("member", member(src.member), same("member", member(named.member)))
     } else if named.outside_time != src.outside_time {
         ("outside_time", text(&src.outside_time), same("outside_time", text(&named.outside_time)))
     } else {
@@ -191,14 +218,7 @@ impl GfsCache {
         if let Some((paths, loaded)) = &self.loaded {
             if *paths == src.paths {
                 let loaded = loaded.clone();
-                let span = check_coverage(
-                    v,
-                    field,
-                    |lat, lon| loaded.covers(lat, lon),
-                    loaded.time_span_unix_s(),
-                    src.outside_time,
-                    f,
-                )?;
+                let span = check_coverage(v, field, &*loaded, src.outside_time, f)?;
                 notes.push(source_note(field, &span, src.outside_time));
                 return Ok(loaded);
             }
@@ -210,8 +230,7 @@ impl GfsCache {
             }
         }
         let files = read_gfs_files(v, field, &src.paths, base)?;
-        let span =
-            check_coverage(v, field, |lat, lon| files.covers(lat, lon), files.time_span_unix_s(), src.outside_time, f)?;
+        let span = check_coverage(v, field, &files, src.outside_time, f)?;
         notes.push(source_note(field, &span, src.outside_time));
         let gfs = files.decode_parallel();
         let shared = Arc::new(gfs);
@@ -273,14 +292,7 @@ impl GfsCache {
             .map(|(k, m)| {
                 let name = format!("{field}.members[{k}]");
                 let files = read_gfs_files(v, &name, &m.paths, base)?;
-                let span = check_coverage(
-                    v,
-                    &name,
-                    |lat, lon| files.covers(lat, lon),
-                    files.time_span_unix_s(),
-                    src.outside_time,
-                    f,
-                )?;
+                let span = check_coverage(v, &name, &files, src.outside_time, f)?;
                 Ok((files, span))
             })
             .collect();

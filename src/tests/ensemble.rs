@@ -268,6 +268,7 @@ fn an_ensemble_named_twice_with_one_key_changed_names_that_key() {
     for (key, value, shown) in [
         ("outside_time", serde_json::json!(flipped), flipped.to_string()),
         ("member", serde_json::json!(2), "2".to_string()),
+        ("outside_box", serde_json::json!("error"), "error".to_string()),
         (
             "members",
             serde_json::json!([{ "number": 0, "paths": ["data/ensemble/member-00.grib2"] }]),

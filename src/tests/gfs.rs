@@ -136,26 +136,29 @@ fn each_field_sharing_forecast_files_is_checked_against_its_own_outside_time() {
     .unwrap();
     assert_eq!(v["atmosphere"]["paths"], v["wind"]["paths"], "the test needs both fields on the same files");
     let at = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/")).join("strict.json");
-    let with = |atmosphere: &str, wind: &str| {
-        let mut v = v.clone();
-        v["atmosphere"]["outside_time"] = serde_json::json!(atmosphere);
-        v["wind"]["outside_time"] = serde_json::json!(wind);
-        Scenario::from_json_at(&v.to_string(), &at)
-    };
-    // One forecast file, a flight of hours: `error` cannot be met.
-    let e = with("hold", "error").unwrap_err();
+    // One forecast file, a flight of hours: the wind's `error` cannot be met.
+    let mut long = v.clone();
+    long["atmosphere"]["outside_time"] = serde_json::json!("hold");
+    long["wind"]["outside_time"] = serde_json::json!("error");
+    let e = Scenario::from_json_at(&long.to_string(), &at).unwrap_err();
     assert!(
         matches!(&e, crate::ZpbError::Invalid { field, value, .. } if field == "wind.outside_time" && value == "error"),
         "{e}"
     );
-    let held = with("hold", "hold").unwrap();
-    let notes: Vec<_> = held
+    // A one-second flight fits the single forecast time, so `error` passes: each field's note then
+    // says what its own `outside_time` does.
+    let mut short = v.clone();
+    short["time_limit_s"] = serde_json::json!(1.0);
+    short["atmosphere"]["outside_time"] = serde_json::json!("error");
+    short["wind"]["outside_time"] = serde_json::json!("hold");
+    let sc = Scenario::from_json_at(&short.to_string(), &at).unwrap();
+    let notes: Vec<_> = sc
         .warnings()
         .iter()
         .filter(|n| n.code == crate::WarningCode::WeatherSource)
-        .map(|n| n.message.split(" from GFS").next().unwrap_or_default().to_string())
+        .map(|n| (n.message.split(" from GFS").next().unwrap_or_default(), n.message.contains("is held")))
         .collect();
-    assert_eq!(notes, ["atmosphere", "wind"], "{:?}", held.warnings());
+    assert_eq!(notes, [("atmosphere", false), ("wind", true)], "{:?}", sc.warnings());
 }
 
 #[test]
