@@ -5,8 +5,9 @@
 //! out (a constant C_d, and the natural-shape law), which tells the cost of eq 44's kinks from the
 //! cost of the law's oscillation itself. A second table splits the closed-loop float into 4-hour
 //! windows (each flown to its end with the scenario's time limit there, so the counts up to it are the
-//! whole flight's): what each window costs per hour against the baseline, its mean accepted step, the
-//! commands and full ↔ slack changes in it, and the range of the vertical speed. Run: `cargo run
+//! whole flight's, to within its last step, clipped at the window's end): what each window costs per
+//! hour against the baseline, its mean accepted step, the commands and full ↔ slack changes in it,
+//! the range of the vertical speed and the ballast left at its end. Run: `cargo run
 //! --release --example float_costs`; strategy files given as arguments are flown on the long-float
 //! scenario too.
 
@@ -71,8 +72,8 @@ fn main() -> Result<(), Box<dyn Error>> {
     println!();
     println!("The closed-loop long float by window:");
     println!();
-    println!("| hours | rhs calls | per hour over the baseline's | accepted steps | mean accepted step (s) | rejected | commands | full ↔ slack | vertical speed (m/s) |");
-    println!("|---|---:|---:|---:|---:|---:|---:|---:|---|");
+    println!("| hours | rhs calls | per hour over the baseline's | accepted steps | mean accepted step (s) | rejected | commands | full ↔ slack | vertical speed (m/s) | ballast left (kg) |");
+    println!("|---|---:|---:|---:|---:|---:|---:|---:|---|---:|");
     let (mut t0, mut before) = (0.0, (0, 0, 0));
     while t0 < whole.final_time_s {
         let t1 = (t0 + window_s).min(whole.final_time_s);
@@ -91,10 +92,11 @@ fn main() -> Result<(), Box<dyn Error>> {
             .filter(|e| inside(e.t_s) && matches!(e.kind, EventKind::BecameFull | EventKind::BecameSlack))
             .count();
         let speeds = whole.samples.iter().filter(|s| inside(s.t_s)).map(|s| s.state.vertical_speed_m_s);
+        let ballast_kg = whole.samples.iter().rev().find(|s| s.t_s <= t1).map_or(f64::NAN, |s| s.state.ballast_mass_kg);
         let (lo, hi) = speeds.fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
         let hours = (t1 - t0) / 3600.0;
         println!(
-            "| {:.0}–{:.0} | {rhs} | {:.2}× | {accepted} | {:.1} | {rejected} | {commands} | {modes} | {lo:.1} to {hi:.1} |",
+            "| {:.0}–{:.0} | {rhs} | {:.2}× | {accepted} | {:.1} | {rejected} | {commands} | {modes} | {lo:.1} to {hi:.1} | {ballast_kg:.0} |",
             t0 / 3600.0,
             t1 / 3600.0,
             rhs as f64 / hours / baseline_per_hour.unwrap_or(f64::NAN),
