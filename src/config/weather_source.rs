@@ -10,6 +10,7 @@ use crate::environment::weather::gfs::{GfsField, GfsFiles, OutsideTime};
 use crate::environment::weather::sounding::{Sounding, SoundingFormat};
 use crate::error::ZpbError;
 use crate::warning::{Warning, WarningCode};
+use serde::Serialize;
 use std::path::Path;
 use std::sync::Arc;
 
@@ -109,12 +110,38 @@ fn read_gfs_files(v: &Validator<'_>, field: &str, paths: &[String], base: &Path)
     GfsFiles::read(files).map_err(|e| v.unusable(&format!("{field}.paths"), format!("{paths:?}"), e))
 }
 
+/// What the coverage check reads of a forecast: its grid and its valid times, from the files before
+/// they are unpacked or from a field already unpacked (the same grid and times).
+trait Coverage {
+    fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool;
+    /// Valid times covered (first, last), Unix seconds.
+    fn time_span_unix_s(&self) -> (f64, f64);
+}
+
+impl Coverage for GfsFiles {
+    fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
+        GfsFiles::covers(self, lat_deg, lon_deg)
+    }
+    fn time_span_unix_s(&self) -> (f64, f64) {
+        GfsFiles::time_span_unix_s(self)
+    }
+}
+
+impl Coverage for GfsField {
+    fn covers(&self, lat_deg: f64, lon_deg: f64) -> bool {
+        GfsField::covers(self, lat_deg, lon_deg)
+    }
+    fn time_span_unix_s(&self) -> (f64, f64) {
+        GfsField::time_span_unix_s(self)
+    }
+}
+
 /// Checks that a forecast covers the launch point and, with `outside_time: error`, the flight's
 /// whole time window; returns its valid span in words.
 fn check_coverage(
     v: &Validator<'_>,
     field: &str,
-    gfs: &GfsFiles,
+    gfs: &impl Coverage,
     outside_time: OutsideTime,
     f: &ScenarioFile,
 ) -> Result<String, ZpbError> {
@@ -134,6 +161,48 @@ fn check_coverage(
     Ok(span)
 }
 
+/// The note that names where a field's forecast comes from and what happens outside its span.
+fn source_note(field: &str, span: &str, outside_time: OutsideTime) -> Warning {
+    Warning::new(
+        WarningCode::WeatherSource,
+        match outside_time {
+            OutsideTime::Hold => {
+                format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held")
+            }
+            OutsideTime::Error => format!("{field} from GFS, valid {span}"),
+        },
+    )
+}
+
+/// Where `src` differs from the ensemble the atmosphere named, which the wind must repeat (a run flies
+/// one member of one ensemble for both fields, read by the same rules): the key, its value here and
+/// the rule, to name in the error.
+fn ensemble_difference(named: &EnsembleSource, src: &EnsembleSource) -> (&'static str, String, String) {
+    fn text<T: Serialize>(x: &T) -> String {
+        match serde_json::to_value(x) {
+            Ok(serde_json::Value::String(s)) => s,
+            Ok(other) => other.to_string(),
+            Err(_) => String::new(),
+        }
+    }
+    let same = |key: &str, atmosphere: String| {
+        format!("the atmosphere's is {atmosphere}: both fields fly one ensemble, so give both the same {key} (or one of them another kind)")
+    };
+    let count = |n: usize| format!("{n} member{}", if n == 1 { "" } else { "s" });
+    let member =
+        |m: Option<u32>| m.map_or("left out (the control, or the first member)".to_string(), |m| m.to_string());
+    if named.members != src.members {
+        let rule = format!("names another ensemble than the atmosphere's ({}): a run flies one member for both, so give both the same members (or one of them another kind)", count(named.members.len()));
+        ("members", count(src.members.len()), rule)
+    } else if named.member != src.member {
+        ("member", member(src.member), same("member", member(named.member)))
+    } else if named.outside_time != src.outside_time {
+        ("outside_time", text(&src.outside_time), same("outside_time", text(&named.outside_time)))
+    } else {
+        ("outside_box", text(&src.outside_box), same("outside_box", text(&named.outside_box)))
+    }
+}
+
 impl GfsCache {
     pub fn load(
         &mut self,
@@ -144,9 +213,14 @@ impl GfsCache {
         f: &ScenarioFile,
         notes: &mut Vec<Warning>,
     ) -> Result<Arc<GfsField>, ZpbError> {
-        if let Some((paths, field)) = &self.loaded {
+        // The atmosphere and the wind may name the same files: they are read once, but each field is
+        // checked against its own `outside_time` and named in its own note.
+        if let Some((paths, loaded)) = &self.loaded {
             if *paths == src.paths {
-                return Ok(field.clone());
+                let loaded = loaded.clone();
+                let span = check_coverage(v, field, &*loaded, src.outside_time, f)?;
+                notes.push(source_note(field, &span, src.outside_time));
+                return Ok(loaded);
             }
         }
         if let Some((paths, field)) = self.outer_for(f).and_then(|o| o.loaded.clone()) {
@@ -157,15 +231,7 @@ impl GfsCache {
         }
         let files = read_gfs_files(v, field, &src.paths, base)?;
         let span = check_coverage(v, field, &files, src.outside_time, f)?;
-        notes.push(Warning::new(
-            WarningCode::WeatherSource,
-            match src.outside_time {
-                OutsideTime::Hold => {
-                    format!("{field} from GFS, valid {span}; outside that span the nearest forecast is held")
-                }
-                OutsideTime::Error => format!("{field} from GFS, valid {span}"),
-            },
-        ));
+        notes.push(source_note(field, &span, src.outside_time));
         let gfs = files.decode_parallel();
         let shared = Arc::new(gfs);
         self.loaded = Some((src.paths.clone(), shared.clone()));
@@ -188,11 +254,8 @@ impl GfsCache {
             if named == src {
                 return Ok(members.field(*flown));
             }
-            return Err(v.fail(
-                &format!("{field}.members"),
-                format!("{} members", src.members.len()),
-                "names another ensemble than the atmosphere: a run flies one member for both, so give both the same members and `member` (or one of them another kind)",
-            ));
+            let (name, value, rule) = ensemble_difference(named, src);
+            return Err(v.fail(&format!("{field}.{name}"), value, rule));
         }
         if let Some((named, members)) = self.outer_for(f).and_then(|o| o.ensemble.clone()) {
             if (EnsembleSource { member: src.member, ..named }) == *src {

@@ -125,6 +125,42 @@ fn forecast_span_is_enforced_when_asked() {
     assert!(bad.source_name == "bad.grib2" && matches!(bad.problem, GribProblem::Unreadable(_)), "{bad}");
 }
 
+/// The atmosphere and the wind read the same files once; each field's own `outside_time` is still
+/// checked (the wind's `error` was skipped when the atmosphere, with `hold`, had read those files
+/// first, and the flight then held the forecast silently), and each field gets its own note.
+#[test]
+fn each_field_sharing_forecast_files_is_checked_against_its_own_outside_time() {
+    let v: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/gfs-2011-01-15.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(v["atmosphere"]["paths"], v["wind"]["paths"], "the test needs both fields on the same files");
+    let at = std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/")).join("strict.json");
+    // One forecast file, a flight of hours: the wind's `error` cannot be met.
+    let mut long = v.clone();
+    long["atmosphere"]["outside_time"] = serde_json::json!("hold");
+    long["wind"]["outside_time"] = serde_json::json!("error");
+    let e = Scenario::from_json_at(&long.to_string(), &at).unwrap_err();
+    assert!(
+        matches!(&e, crate::ZpbError::Invalid { field, value, .. } if field == "wind.outside_time" && value == "error"),
+        "{e}"
+    );
+    // A one-second flight fits the single forecast time, so `error` passes: each field's note then
+    // says what its own `outside_time` does.
+    let mut short = v.clone();
+    short["time_limit_s"] = serde_json::json!(1.0);
+    short["atmosphere"]["outside_time"] = serde_json::json!("error");
+    short["wind"]["outside_time"] = serde_json::json!("hold");
+    let sc = Scenario::from_json_at(&short.to_string(), &at).unwrap();
+    let notes: Vec<_> = sc
+        .warnings()
+        .iter()
+        .filter(|n| n.code == crate::WarningCode::WeatherSource)
+        .map(|n| (n.message.split(" from GFS").next().unwrap_or_default(), n.message.contains("is held")))
+        .collect();
+    assert_eq!(notes, [("atmosphere", false), ("wind", true)], "{:?}", sc.warnings());
+}
+
 #[test]
 fn flight_through_the_forecast_lands() {
     let sc = Scenario::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/gfs-2011-01-15.json")).unwrap();
