@@ -179,3 +179,29 @@ fn wind_perturbation_veers_clockwise_and_picks_its_band() {
     let c = w(3999.0);
     assert!((c.east_m_s - 7.5).abs() < 1e-9, "{c:?}");
 }
+
+/// The same rotation with a wind that has both components, (east, north) = (3, 4) m/s, so that each
+/// product of the rotation is seen: turned 30° clockwise and scaled 1.5,
+/// (1.5 (3 cos 30° + 4 sin 30°), 1.5 (4 cos 30° − 3 sin 30°)) = (6.897114, 2.946152) (by hand). And
+/// the lead-time wind error adds σ times its band's draw, the band being ⌊z / band⌋: at 1 500 m with
+/// 1 000 m bands, band 1's (1.5, 0.25) times σ = 2 m/s, (3.0, 0.5).
+#[test]
+fn wind_perturbation_and_lead_time_error_act_on_east_and_north() {
+    use crate::environment::{LeadTimeWindError, WindPerturbation};
+    let mut f = Scenario::embedded_default().to_file();
+    f.wind = WindFile::Table { rows: vec![[0.0, 3.0, 4.0], [40_000.0, 3.0, 4.0]] };
+    let sc = crate::tests::scenario_from_file("<perturbation test>", f).unwrap();
+    let mut turned = sc.setup.environment.clone();
+    turned.wind_perturbation = Some(WindPerturbation::new(1.5, 30.0, 2000.0, vec![(1.0, 0.0)]));
+    let a = turned.air_and_wind(0.0, 0.68, 1.83, 1000.0).1;
+    assert!((a.east_m_s - 6.897_114).abs() < 1e-6 && (a.north_m_s - 2.946_152).abs() < 1e-6, "{a:?}");
+    let mut erred = sc.setup.environment.clone();
+    erred.wind_error = Some(LeadTimeWindError {
+        run_unix_s: erred.launch_time.unix_seconds() - 3600.0,
+        sd_by_lead: vec![(0.0, 2.0)],
+        band_m: 1000.0,
+        bands: vec![(0.5, -1.0), (1.5, 0.25), (-2.0, 3.0)],
+    });
+    let b = erred.air_and_wind(0.0, 0.68, 1.83, 1500.0).1;
+    assert!((b.east_m_s - 6.0).abs() < 1e-12 && (b.north_m_s - 4.5).abs() < 1e-12, "{b:?}");
+}

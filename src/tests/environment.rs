@@ -506,3 +506,15 @@ fn unit_vector_points_through_the_point() {
         assert!(close(v, want), "({lat}°, {lon}°): {v:?}, expected {want:?}");
     }
 }
+
+/// A wind perturbation gives back the parts it was built with (a Monte Carlo run's replay file is
+/// written from them, `config::scenario::Scenario::to_file`): scale, rotation in degrees, band height
+/// and the per-band pairs in order, none of them 0 or ±1 so that a constant cannot pass.
+#[test]
+fn wind_perturbation_gives_back_the_parts_it_was_built_with() {
+    let p = crate::environment::WindPerturbation::new(1.3, -20.0, 1500.0, vec![(0.9, 5.0), (1.1, -7.5)]);
+    assert_eq!(p.speed_scale(), 1.3);
+    assert_eq!(p.rotation_deg(), -20.0);
+    assert_eq!(p.band_m(), 1500.0);
+    assert_eq!(p.bands_deg().collect::<Vec<_>>(), [(0.9, 5.0), (1.1, -7.5)]);
+}
