@@ -183,8 +183,9 @@ fn wind_perturbation_veers_clockwise_and_picks_its_band() {
 /// The same rotation with a wind that has both components, (east, north) = (3, 4) m/s, so that each
 /// product of the rotation is seen: turned 30° clockwise and scaled 1.5,
 /// (1.5 (3 cos 30° + 4 sin 30°), 1.5 (4 cos 30° − 3 sin 30°)) = (6.897114, 2.946152) (by hand). And
-/// the lead-time wind error adds σ times its band's draw, the band being ⌊z / band⌋: at 1 500 m with
-/// 1 000 m bands, band 1's (1.5, 0.25) times σ = 2 m/s, (3.0, 0.5).
+/// the lead-time wind error adds σ times its band's draw, the band being ⌊z / band⌋ and σ linear in
+/// the lead between its rows: at 1 500 m with 1 000 m bands, 1 h after the run (σ 1 m/s at 0 h, 3 m/s
+/// at 2 h: 2 m/s), band 1's (1.5, 0.25) times 2 m/s, (3.0, 0.5).
 #[test]
 fn wind_perturbation_and_lead_time_error_act_on_east_and_north() {
     use crate::environment::{LeadTimeWindError, WindPerturbation};
@@ -198,7 +199,7 @@ fn wind_perturbation_and_lead_time_error_act_on_east_and_north() {
     let mut erred = sc.setup.environment.clone();
     erred.wind_error = Some(LeadTimeWindError {
         run_unix_s: erred.launch_time.unix_seconds() - 3600.0,
-        sd_by_lead: vec![(0.0, 2.0)],
+        sd_by_lead: vec![(0.0, 1.0), (7200.0, 3.0)],
         band_m: 1000.0,
         bands: vec![(0.5, -1.0), (1.5, 0.25), (-2.0, 3.0)],
     });
