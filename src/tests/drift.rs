@@ -205,4 +205,32 @@ fn wind_perturbation_and_lead_time_error_act_on_east_and_north() {
     });
     let b = erred.air_and_wind(0.0, 0.68, 1.83, 1500.0).1;
     assert!((b.east_m_s - 6.0).abs() < 1e-12 && (b.north_m_s - 4.5).abs() < 1e-12, "{b:?}");
+    // An observed-wind correction is added to the forecast: at its observation (band 0, t = 100 s)
+    // all of it, (2, −1): (3 + 2, 4 − 1) = (5, 3).
+    let mut corrected = sc.setup.environment.clone();
+    corrected.wind_correction = Some(std::sync::Arc::new(crate::environment::ambient::WindCorrection {
+        band_m: 1000.0,
+        bands: vec![Some((2.0, -1.0, 100.0))],
+        memory_s: 1000.0,
+        background: Vec::new(),
+    }));
+    let c = corrected.air_and_wind(100.0, 0.68, 1.83, 500.0).1;
+    assert!((c.east_m_s - 5.0).abs() < 1e-12 && (c.north_m_s - 3.0).abs() < 1e-12, "{c:?}");
+}
+
+/// The GFS fields a flight reads, once each: the atmosphere and the wind on the same files share one
+/// field (one entry); a scenario whose wind is not from GFS has the atmosphere's only.
+#[test]
+fn gfs_fields_lists_a_shared_field_once() {
+    let sc = Scenario::from_path(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/gfs-2011-01-15.json")).unwrap();
+    assert_eq!(sc.setup.environment.gfs_fields().len(), 1);
+    let mut f = sc.to_file();
+    f.wind = WindFile::Table { rows: vec![[0.0, 3.0, 4.0], [40_000.0, 3.0, 4.0]] };
+    let own = Scenario::from_file_in(
+        "<gfs atmosphere only>",
+        f,
+        std::path::Path::new(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios")),
+    )
+    .unwrap();
+    assert_eq!(own.setup.environment.gfs_fields().len(), 1);
 }
